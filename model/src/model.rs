@@ -1,0 +1,282 @@
+//! The validated robot model: what every other stage (the generator, the reference, the
+//! runtime configuration) reads. Immutable once built; see [`crate::load`].
+
+use std::fmt;
+
+/// DH convention of the joint table.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum DhConvention {
+    /// Craig's modified DH: `T_{i-1,i} = RotX(alpha_{i-1}) TransX(a_{i-1}) RotZ(theta_i) TransZ(d_i)`.
+    Modified,
+    /// Standard DH: `T_{i-1,i} = RotZ(theta_i) TransZ(d_i) TransX(a_i) RotX(alpha_i)`.
+    Standard,
+}
+
+/// Kind of a joint, real or virtual.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum JointKind {
+    /// Rotation about the joint axis (rad).
+    Revolute,
+    /// Translation along the joint axis (m).
+    Prismatic,
+}
+
+impl JointKind {
+    /// `"revolute"` or `"prismatic"`, as in the spec.
+    pub fn as_str(self) -> &'static str {
+        match self {
+            JointKind::Revolute => "revolute",
+            JointKind::Prismatic => "prismatic",
+        }
+    }
+}
+
+impl fmt::Display for JointKind {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.as_str())
+    }
+}
+
+/// Optional limits of a real joint.
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct Limits {
+    /// `[lower, upper]` position (rad or m).
+    pub position: Option<[f64; 2]>,
+    /// Maximum absolute rate (rad/s or m/s).
+    pub velocity: Option<f64>,
+    /// Maximum absolute effort (N m or N).
+    pub effort: Option<f64>,
+}
+
+/// Inertial parameters of one rigid link, in its own DH frame.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// Mass (kg), >= 0.
+    pub mass: f64,
+    /// Centre of mass in the link frame (m).
+    pub com: [f64; 3],
+    /// Symmetric inertia tensor about the centre of mass, in the link frame (kg m^2), row-major.
+    pub inertia: [[f64; 3]; 3],
+}
+
+/// One real joint and the link it moves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Joint {
+    /// Unique name.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// DH `a` (m): `a_{i-1}` for modified, `a_i` for standard.
+    pub a: f64,
+    /// DH `alpha` (rad): `alpha_{i-1}` for modified, `alpha_i` for standard.
+    pub alpha: f64,
+    /// DH `d` (m); added to the joint variable if prismatic.
+    pub d: f64,
+    /// DH `theta` (rad); added to the joint variable if revolute.
+    pub theta: f64,
+    /// Reflected rotor inertia `Jm G^2`, added to this joint's diagonal entry of M.
+    pub rotor_inertia: f64,
+    /// Joint limits (all optional).
+    pub limits: Limits,
+    /// The link moved by this joint.
+    pub link: Link,
+}
+
+/// Where a virtual joint or the control point is attached.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Attachment {
+    /// The fixed base frame.
+    Base,
+    /// The link frame of real joint `i` (index into [`Model::joints`]).
+    Joint(usize),
+}
+
+/// A virtual joint: it exists only in the controller's model and sits at `q = 0` in the
+/// kinematics, but contributes a Jacobian column and a row and column of M.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VirtualJoint {
+    /// Unique name.
+    pub name: String,
+    /// Revolute or prismatic.
+    pub kind: JointKind,
+    /// The link it rides on; it is inserted in the chain right after that joint.
+    pub after: Attachment,
+    /// Unit axis in the frame of `after`.
+    pub axis: [f64; 3],
+    /// A point on the axis in the frame of `after` (m).
+    pub origin: [f64; 3],
+    /// Its own diagonal entry of M (kg or kg m^2), > 0.
+    pub inertia: f64,
+    /// Stiffness `k_i` of the null-space potential `V_0 = 1/2 sum k_i q_i^2`.
+    pub stiffness: f64,
+    /// Damping of the virtual state.
+    pub damping: f64,
+}
+
+/// One entry of the augmented chain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChainJoint {
+    /// Real joint `i` (index into [`Model::joints`]).
+    Real(usize),
+    /// Virtual joint `i` (index into [`Model::virtual_joints`]).
+    Virtual(usize),
+}
+
+/// The controlled point.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ControlPoint {
+    /// The frame it is fixed in. It rides on that link and on the virtual joints inserted right
+    /// after it; real joints further down the chain do not move it.
+    pub frame: Attachment,
+    /// Offset in that frame (m).
+    pub offset: [f64; 3],
+}
+
+/// A row of the 6-D twist `[vx vy vz wx wy wz]` (base frame).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum TaskRow {
+    /// Linear velocity along base x.
+    X,
+    /// Linear velocity along base y.
+    Y,
+    /// Linear velocity along base z.
+    Z,
+    /// Angular velocity about base x.
+    Rx,
+    /// Angular velocity about base y.
+    Ry,
+    /// Angular velocity about base z.
+    Rz,
+}
+
+impl TaskRow {
+    /// All six rows in twist order.
+    pub const ALL: [TaskRow; 6] = [
+        TaskRow::X,
+        TaskRow::Y,
+        TaskRow::Z,
+        TaskRow::Rx,
+        TaskRow::Ry,
+        TaskRow::Rz,
+    ];
+
+    /// Index of this row in the 6-D twist `[v; w]`.
+    pub fn twist_index(self) -> usize {
+        self as usize
+    }
+
+    /// The spec keyword: `x y z rx ry rz`.
+    pub fn as_str(self) -> &'static str {
+        ["x", "y", "z", "rx", "ry", "rz"][self as usize]
+    }
+
+    /// Parse a spec keyword.
+    pub fn parse(s: &str) -> Option<TaskRow> {
+        TaskRow::ALL.into_iter().find(|r| r.as_str() == s)
+    }
+}
+
+/// A validated robot: real joints, virtual joints, their augmented chain order, control point
+/// and task. Immutable; everything downstream reads it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// Robot name (a Rust identifier).
+    pub name: String,
+    /// DH convention of [`Model::joints`].
+    pub dh: DhConvention,
+    /// Gravity in the base frame (m/s^2).
+    pub gravity: [f64; 3],
+    /// The real joints, base to tip.
+    pub joints: Vec<Joint>,
+    /// The virtual joints, in the order listed in the spec.
+    pub virtual_joints: Vec<VirtualJoint>,
+    /// The augmented chain, ordered by position along the chain: virtual joints on the base
+    /// first, then each real joint followed by the virtual joints that ride on its link.
+    pub chain: Vec<ChainJoint>,
+    /// The controlled point.
+    pub control_point: ControlPoint,
+    /// The controlled rows of the twist, in task order.
+    pub task_rows: Vec<TaskRow>,
+}
+
+impl Model {
+    /// Number of real joints `n`.
+    pub fn n_real(&self) -> usize {
+        self.joints.len()
+    }
+
+    /// Number of virtual joints `v`.
+    pub fn n_virtual(&self) -> usize {
+        self.virtual_joints.len()
+    }
+
+    /// Size of the augmented chain `n + v`.
+    pub fn dof(&self) -> usize {
+        self.chain.len()
+    }
+
+    /// Number of task rows `m`.
+    pub fn task_dim(&self) -> usize {
+        self.task_rows.len()
+    }
+
+    /// Name of a chain joint.
+    pub fn joint_name(&self, j: ChainJoint) -> &str {
+        match j {
+            ChainJoint::Real(i) => &self.joints[i].name,
+            ChainJoint::Virtual(i) => &self.virtual_joints[i].name,
+        }
+    }
+
+    /// Kind of a chain joint.
+    pub fn joint_kind(&self, j: ChainJoint) -> JointKind {
+        match j {
+            ChainJoint::Real(i) => self.joints[i].kind,
+            ChainJoint::Virtual(i) => self.virtual_joints[i].kind,
+        }
+    }
+
+    /// For each real joint, its index in the augmented chain.
+    pub fn real_chain_indices(&self) -> Vec<usize> {
+        let mut out = vec![0; self.n_real()];
+        for (k, j) in self.chain.iter().enumerate() {
+            if let ChainJoint::Real(i) = *j {
+                out[i] = k;
+            }
+        }
+        out
+    }
+
+    /// For each virtual joint, its index in the augmented chain.
+    pub fn virtual_chain_indices(&self) -> Vec<usize> {
+        let mut out = vec![0; self.n_virtual()];
+        for (k, j) in self.chain.iter().enumerate() {
+            if let ChainJoint::Virtual(i) = *j {
+                out[i] = k;
+            }
+        }
+        out
+    }
+
+    /// Augmented vector (chain order) from real-joint values, virtual entries set to `fill`.
+    ///
+    /// `real.len()` must be [`Model::n_real`]; entries beyond it are ignored, missing ones are 0.
+    pub fn augment(&self, real: &[f64], fill: f64) -> Vec<f64> {
+        self.chain
+            .iter()
+            .map(|j| match *j {
+                ChainJoint::Real(i) => real.get(i).copied().unwrap_or(0.0),
+                ChainJoint::Virtual(_) => fill,
+            })
+            .collect()
+    }
+
+    /// The same model with its virtual joints removed (the plain arm).
+    pub fn without_virtual_joints(&self) -> Model {
+        Model {
+            virtual_joints: Vec::new(),
+            chain: (0..self.n_real()).map(ChainJoint::Real).collect(),
+            ..self.clone()
+        }
+    }
+}
