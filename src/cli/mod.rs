@@ -1,0 +1,99 @@
+//! The `vjoint` command line: argument parsing and one module per subcommand.
+//!
+//! Exit status: 0 on success, 2 for a bad spec or bad arguments (one clear line per problem),
+//! 1 for any other failure.
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+mod check;
+mod eval;
+
+/// Exit status for a rejected spec or bad command-line input.
+pub const EXIT_BAD_INPUT: u8 = 2;
+
+/// vjoint: singularity-robust manipulator control with virtual joints.
+#[derive(Debug, Parser)]
+#[command(name = "vjoint", version, about, long_about = None)]
+pub struct Cli {
+    /// The subcommand.
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+/// The subcommands.
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Validate a robot spec and print a summary of its model.
+    ///
+    /// Example: vjoint check generated/robots/puma560.toml
+    Check {
+        /// The robot spec (TOML).
+        spec: PathBuf,
+    },
+    /// Evaluate the model at a configuration: pose, Jacobian, M, g, b, Lambda.
+    ///
+    /// Example: vjoint eval generated/robots/puma560.toml --q 0,0.3,0.2,0,0.4,0 --json
+    Eval(eval::EvalArgs),
+}
+
+/// Run the command line and map failures to exit codes.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let result = match cli.command {
+        Command::Check { spec } => check::run(&spec),
+        Command::Eval(args) => eval::run(&args),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("{}", e.message);
+            ExitCode::from(e.code)
+        }
+    }
+}
+
+/// A failure of a subcommand: what to print and the exit status.
+#[derive(Debug)]
+pub struct CliError {
+    /// Printed to stderr as is (one line per problem).
+    pub message: String,
+    /// Exit status.
+    pub code: u8,
+}
+
+impl CliError {
+    /// Bad input (spec or arguments): exit status 2.
+    pub fn bad_input(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            code: EXIT_BAD_INPUT,
+        }
+    }
+    /// Any other failure: exit status 1.
+    pub fn failure(message: impl Into<String>) -> Self {
+        CliError {
+            message: message.into(),
+            code: 1,
+        }
+    }
+}
+
+impl From<vjoint_model::SpecError> for CliError {
+    fn from(e: vjoint_model::SpecError) -> Self {
+        let mut lines: Vec<String> = e.errors.iter().map(|d| d.to_string()).collect();
+        lines.extend(e.warnings.iter().map(|d| d.to_string()));
+        CliError::bad_input(lines.join("\n"))
+    }
+}
+
+/// Load a spec, print its warnings to stderr, and return the model.
+pub(crate) fn load_model(spec: &std::path::Path) -> Result<vjoint_model::Model, CliError> {
+    let checked = vjoint_model::load(spec)?;
+    for w in &checked.warnings {
+        eprintln!("{w}");
+    }
+    Ok(checked.model)
+}

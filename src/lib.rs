@@ -1,0 +1,15 @@
+//! # vjoint
+//!
+//! Singularity-robust manipulator control with virtual joints (Oetomo, Ang, Lim): a robot spec,
+//! an independent numeric reference, a kernel generator and controllers. This crate is the
+//! facade and the `vjoint` command-line program; the pieces live in their own crates:
+//!
+//! - [`model`] (vjoint-model): the TOML robot spec and the validated [`model::Model`];
+//! - [`reference`] (vjoint-reference): the generic faer reference of every quantity.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+
+pub use vjoint_model as model;
+pub use vjoint_reference as reference;
+
+pub mod cli;
