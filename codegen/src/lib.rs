@@ -1,1 +1,10 @@
-//! placeholder
+//! vjoint-codegen: the symbolic code generator of vjoint.
+//!
+//! The generator runs the robot algorithms (forward kinematics, Jacobian, composite-rigid-body
+//! mass matrix, recursive Newton-Euler) symbolically on an expression graph ([`expr::Graph`]),
+//! where hash-consing and local simplification share common subexpressions and remove what the
+//! robot's zeros and right angles make trivial, and then writes the result as readable,
+//! allocation-free, `no_std` Rust ([`expr::Emitter`], [`expr::format_source`]).
+#![warn(missing_docs)]
+
+pub mod expr;
