@@ -60,8 +60,12 @@
 //!   that fold into a subtraction are free" hold by construction).
 //! * **Commutative operands are ordered**: in `Add` and `Mul` a constant comes first, otherwise
 //!   the operand with the smaller [`ExprId`] comes first. So `a * b` and `b * a` are one node.
-//! * **A product carries at most one constant factor, outermost**: `c1 * (c2 * x) = (c1 c2) * x`
-//!   and `(c * x) * y = c * (x * y)`. Constants are positive (see above) and never `0` or `1`.
+//! * **Constant factors merge**: `c1 * (c2 * x) = (c1 c2) * x`. Constant factors are positive
+//!   (see above) and never `0` or `1`. A constant is *not* pulled out of a product of
+//!   non-constants (`(c x) y` stays as is, it does not become `c (x y)`): measured on the PUMA 560
+//!   kernels that rewrite costs more than it shares (mass matrix 350 against 327 operations,
+//!   operational-space inertia 1450 against 1370; 10-joint forward kinematics and Jacobian 314
+//!   against 308), because `c x` is typically a shared lever-arm term.
 //! * **Like terms merge**: `c1 x + c2 x = (c1 + c2) x`, `c1 x - c2 x = (c1 - c2) x`,
 //!   `x + x = 2 x` (with `c = 1` when a term has no constant factor).
 //! * **A sum carries at most one constant, first**: `c1 + (c2 + x) = (c1 + c2) + x`, and the
@@ -608,13 +612,6 @@ impl Graph {
                 return self.mul(k, q);
             }
             return self.intern(Node::Mul(a, b));
-        }
-        let (ca, xa) = self.coef(a);
-        let (cb, xb) = self.coef(b);
-        if ca != 1.0 || cb != 1.0 {
-            let m = self.mul(xa, xb);
-            let k = self.constant(ca * cb);
-            return self.mul(k, m);
         }
         self.intern(Node::Mul(a, b))
     }

@@ -215,7 +215,7 @@ fn constants_come_first() {
 }
 
 #[test]
-fn constant_factors_merge_and_move_out() {
+fn constant_factors_merge() {
     let (mut g, x, y) = xy();
     let c2 = g.constant(2.0);
     let c3 = g.constant(3.0);
@@ -223,13 +223,9 @@ fn constant_factors_merge_and_move_out() {
     let three_x = g.mul(c3, x);
     let e = g.mul(c2, three_x);
     assert_eq!(*g.node(e), Node::Mul(c6, x));
-    // (3 x) * y = 3 (x y), (2 x)(3 y) = 6 (x y)
-    let xy = g.mul(x, y);
+    // A constant is not pulled out of a product of non-constants: (3 x) y stays.
     let f = g.mul(three_x, y);
-    assert_eq!(*g.node(f), Node::Mul(c3, xy));
-    let two_y = g.mul(c2, y);
-    let h = g.mul(three_x, two_y);
-    assert_eq!(*g.node(h), Node::Mul(c6, xy));
+    assert_eq!(*g.node(f), Node::Mul(y, three_x));
 }
 
 #[test]
