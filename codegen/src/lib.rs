@@ -7,4 +7,10 @@
 //! allocation-free, `no_std` Rust ([`expr::Emitter`], [`expr::format_source`]).
 #![warn(missing_docs)]
 
+pub mod builder;
 pub mod expr;
+pub mod generate;
+pub mod sym;
+
+pub use builder::{BuildError, Builder, compile, configure};
+pub use generate::{GenerateOptions, Generated, generate, generate_with};

@@ -34,7 +34,9 @@ pub mod spec;
 mod validate;
 
 pub use model::*;
-pub use validate::{from_toml_str, symmetric_eigenvalues, Checked, Diagnostic, Severity, SpecError};
+pub use validate::{
+    Checked, Diagnostic, Severity, SpecError, from_toml_str, symmetric_eigenvalues,
+};
 
 use std::path::Path;
 

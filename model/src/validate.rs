@@ -257,7 +257,10 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
                 format!("duplicate name {name:?} (already used by {first})"),
             );
         } else {
-            names.insert(name.to_string(), field.trim_end_matches(".name").to_string());
+            names.insert(
+                name.to_string(),
+                field.trim_end_matches(".name").to_string(),
+            );
         }
     };
 
@@ -271,8 +274,7 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
         c.finite(Some(span), &f("alpha"), &[j.alpha]);
         c.finite(Some(span), &f("d"), &[j.d]);
         c.finite(Some(span), &f("theta"), &[j.theta]);
-        if c.finite(Some(span), &f("rotor_inertia"), &[j.rotor_inertia]) && j.rotor_inertia < 0.0
-        {
+        if c.finite(Some(span), &f("rotor_inertia"), &[j.rotor_inertia]) && j.rotor_inertia < 0.0 {
             c.error(
                 Some(span),
                 f("rotor_inertia"),
@@ -514,9 +516,10 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
             );
         }
         for (i, v) in virtual_joints.iter().enumerate() {
-            if let Attachment::Joint(a) = v.after {
-                if a > k {
-                    c.warn(
+            if let Attachment::Joint(a) = v.after
+                && a > k
+            {
+                c.warn(
                         Some(spec.virtual_joints[i].span().start),
                         format!("virtual_joints[{i}].after"),
                         format!(
@@ -524,7 +527,6 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
                             v.name, joints[a].name, joints[k].name
                         ),
                     );
-                }
             }
         }
     } else if !joints.is_empty() {

@@ -1,7 +1,7 @@
 //! Every validation rule, triggered from a spec file with one defect, and its message checked
 //! for the field, the line and what is wrong. The shipped specs must pass cleanly.
 
-use vjoint_model::{from_toml_str, load, Attachment, ChainJoint, JointKind, Severity, TaskRow};
+use vjoint_model::{Attachment, ChainJoint, JointKind, Severity, TaskRow, from_toml_str, load};
 
 fn robots() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots")
@@ -17,7 +17,11 @@ fn planar_src() -> String {
 
 /// Replace exactly one occurrence (the test itself must not silently do nothing).
 fn mutate(src: &str, from: &str, to: &str) -> String {
-    assert_eq!(src.matches(from).count(), 1, "pattern {from:?} must occur once");
+    assert_eq!(
+        src.matches(from).count(),
+        1,
+        "pattern {from:?} must occur once"
+    );
     src.replacen(from, to, 1)
 }
 
@@ -52,7 +56,10 @@ fn shipped_specs_are_valid() {
     ] {
         let checked = load(robots().join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         let model = checked.model;
-        assert_eq!((model.n_real(), model.n_virtual(), model.task_dim()), (n, v, m));
+        assert_eq!(
+            (model.n_real(), model.n_virtual(), model.task_dim()),
+            (n, v, m)
+        );
         // The only warning the PUMA may raise is link 1's triangle inequality.
         for w in &checked.warnings {
             assert!(
@@ -117,7 +124,11 @@ fn unknown_field_in_link_is_an_error() {
 
 #[test]
 fn missing_field_is_an_error() {
-    let src = mutate(&plain_src(), "kind = \"revolute\"\na = 0.4318", "a = 0.4318");
+    let src = mutate(
+        &plain_src(),
+        "kind = \"revolute\"\na = 0.4318",
+        "a = 0.4318",
+    );
     rejects(&src, &["missing field", "kind"]);
     let src = mutate(&plain_src(), "dh = \"modified\"\n", "");
     rejects(&src, &["missing field", "dh"]);
@@ -127,7 +138,11 @@ fn missing_field_is_an_error() {
 fn unknown_keyword_is_an_error() {
     let src = mutate(&plain_src(), "dh = \"modified\"", "dh = \"craig\"");
     rejects(&src, &["craig"]);
-    let src = mutate(&plain_src(), "kind = \"revolute\"\na = 0.4318", "kind = \"spherical\"\na = 0.4318");
+    let src = mutate(
+        &plain_src(),
+        "kind = \"revolute\"\na = 0.4318",
+        "kind = \"spherical\"\na = 0.4318",
+    );
     rejects(&src, &["spherical"]);
 }
 
@@ -137,9 +152,17 @@ fn non_finite_numbers_are_errors() {
     rejects(&src, &["joints[2].a", "finite", "NaN"]);
     let src = mutate(&plain_src(), "mass = 17.4", "mass = inf");
     rejects(&src, &["joints[1].link.mass", "finite"]);
-    let src = mutate(&plain_src(), "gravity = [0.0, 0.0, -9.81]", "gravity = [0.0, -inf, -9.81]");
+    let src = mutate(
+        &plain_src(),
+        "gravity = [0.0, 0.0, -9.81]",
+        "gravity = [0.0, -inf, -9.81]",
+    );
     rejects(&src, &["gravity", "finite"]);
-    let src = mutate(&plain_src(), "offset = [0.0, 0.0, 0.0]", "offset = [0.0, nan, 0.0]");
+    let src = mutate(
+        &plain_src(),
+        "offset = [0.0, 0.0, 0.0]",
+        "offset = [0.0, nan, 0.0]",
+    );
     rejects(&src, &["control_point.offset", "finite"]);
 }
 
@@ -157,7 +180,9 @@ fn semantic_errors_name_the_joint_tables_line() {
         .0
         + 1;
     assert!(
-        lines[0].starts_with(&format!("bad.toml:{table_line}: error: joints[2].link.mass")),
+        lines[0].starts_with(&format!(
+            "bad.toml:{table_line}: error: joints[2].link.mass"
+        )),
         "{}",
         lines[0]
     );
@@ -181,9 +206,17 @@ fn indefinite_inertia_is_an_error() {
 
 #[test]
 fn negative_rotor_inertia_and_bad_limits_are_errors() {
-    let src = mutate(&plain_src(), "rotor_inertia = 4.754246358025", "rotor_inertia = -1.0");
+    let src = mutate(
+        &plain_src(),
+        "rotor_inertia = 4.754246358025",
+        "rotor_inertia = -1.0",
+    );
     rejects(&src, &["joints[1].rotor_inertia", ">= 0"]);
-    let src = mutate(&plain_src(), "position = [-2.7925, 2.7925]", "position = [2.7925, -2.7925]");
+    let src = mutate(
+        &plain_src(),
+        "position = [-2.7925, 2.7925]",
+        "position = [2.7925, -2.7925]",
+    );
     rejects(&src, &["joints[0].limits.position", "below"]);
     let src = mutate(&plain_src(), "velocity = 8.0", "velocity = 0.0");
     rejects(&src, &["joints[0].limits.velocity", "> 0"]);
@@ -193,13 +226,21 @@ fn negative_rotor_inertia_and_bad_limits_are_errors() {
 
 #[test]
 fn zero_axis_is_an_error() {
-    let src = mutate(&planar_src(), "axis = [1.0, 0.0, 0.0]", "axis = [0.0, 0.0, 0.0]");
+    let src = mutate(
+        &planar_src(),
+        "axis = [1.0, 0.0, 0.0]",
+        "axis = [0.0, 0.0, 0.0]",
+    );
     rejects(&src, &["virtual_joints[0].axis", "zero axis"]);
 }
 
 #[test]
 fn axis_is_normalised() {
-    let src = mutate(&planar_src(), "axis = [1.0, 0.0, 0.0]", "axis = [3.0, 4.0, 0.0]");
+    let src = mutate(
+        &planar_src(),
+        "axis = [1.0, 0.0, 0.0]",
+        "axis = [3.0, 4.0, 0.0]",
+    );
     let model = from_toml_str(&src, "ok.toml").unwrap().model;
     let a = model.virtual_joints[0].axis;
     assert!((a[0] - 0.6).abs() < 1e-15 && (a[1] - 0.8).abs() < 1e-15);
@@ -208,7 +249,10 @@ fn axis_is_normalised() {
 #[test]
 fn duplicate_names_are_errors() {
     let src = mutate(&plain_src(), "name = \"q5\"", "name = \"q2\"");
-    rejects(&src, &["joints[4].name", "duplicate name \"q2\"", "joints[1]"]);
+    rejects(
+        &src,
+        &["joints[4].name", "duplicate name \"q2\"", "joints[1]"],
+    );
     // Virtual and real joints share one namespace.
     let src = mutate(&planar_src(), "name = \"v1\"", "name = \"q1\"");
     rejects(&src, &["virtual_joints[0].name", "duplicate name \"q1\""]);
@@ -217,7 +261,10 @@ fn duplicate_names_are_errors() {
 #[test]
 fn after_and_frame_must_name_a_joint() {
     let src = mutate(&planar_src(), "after = \"q2\"", "after = \"q9\"");
-    rejects(&src, &["virtual_joints[0].after", "names no joint", "q9", "q1, q2"]);
+    rejects(
+        &src,
+        &["virtual_joints[0].after", "names no joint", "q9", "q1, q2"],
+    );
     let src = mutate(&planar_src(), "frame = \"q2\"", "frame = \"elbow\"");
     rejects(&src, &["control_point.frame", "names no joint", "elbow"]);
     let src = mutate(&planar_src(), "frame = \"q2\"", "frame = \"v1\"");
@@ -242,9 +289,17 @@ fn empty_chain_is_an_error() {
 
 #[test]
 fn task_rows_must_be_known_and_distinct() {
-    let src = mutate(&planar_src(), "rows = [\"x\", \"y\"]", "rows = [\"x\", \"w\"]");
+    let src = mutate(
+        &planar_src(),
+        "rows = [\"x\", \"y\"]",
+        "rows = [\"x\", \"w\"]",
+    );
     rejects(&src, &["task.rows[1]", "unknown task row \"w\""]);
-    let src = mutate(&planar_src(), "rows = [\"x\", \"y\"]", "rows = [\"x\", \"x\"]");
+    let src = mutate(
+        &planar_src(),
+        "rows = [\"x\", \"y\"]",
+        "rows = [\"x\", \"x\"]",
+    );
     rejects(&src, &["task.rows[1]", "repeated"]);
     let src = mutate(&planar_src(), "rows = [\"x\", \"y\"]", "rows = []");
     rejects(&src, &["task.rows", "no task rows"]);
@@ -270,10 +325,12 @@ fn every_problem_is_reported_not_just_the_first() {
 fn control_point_before_the_last_joint_warns() {
     let src = mutate(&plain_src(), "frame = \"q6\"", "frame = \"q4\"");
     let checked = from_toml_str(&src, "w.toml").unwrap();
-    assert!(checked
-        .warnings
-        .iter()
-        .any(|w| w.field == "control_point.frame" && w.message.contains("q5, q6")));
+    assert!(
+        checked
+            .warnings
+            .iter()
+            .any(|w| w.field == "control_point.frame" && w.message.contains("q5, q6"))
+    );
 }
 
 #[test]

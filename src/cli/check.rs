@@ -5,7 +5,7 @@ use std::path::Path;
 
 use vjoint_model::{Attachment, ChainJoint, DhConvention, Model};
 
-use super::{load_model, CliError};
+use super::{CliError, load_model};
 
 /// Validate the spec and print the summary.
 pub fn run(spec: &Path) -> Result<(), CliError> {
@@ -78,7 +78,11 @@ pub fn summary(model: &Model, spec: &Path) -> String {
             ChainJoint::Real(_) => "real",
             ChainJoint::Virtual(_) => "virtual",
         };
-        let _ = writeln!(s, "    {k:>2}  {name:<8} {kind:<9} {role:<8} {}", details.trim_end());
+        let _ = writeln!(
+            s,
+            "    {k:>2}  {name:<8} {kind:<9} {role:<8} {}",
+            details.trim_end()
+        );
     }
     let cp = &model.control_point;
     let _ = writeln!(

@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 mod check;
 mod eval;
+mod generate;
 
 /// Exit status for a rejected spec or bad command-line input.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -37,6 +38,10 @@ pub enum Command {
     ///
     /// Example: vjoint eval generated/robots/puma560.toml --q 0,0.3,0.2,0,0.4,0 --json
     Eval(eval::EvalArgs),
+    /// Generate the specialised Rust kernels of a robot.
+    ///
+    /// Example: vjoint generate generated/robots/puma560.toml -o puma560.rs
+    Generate(generate::GenerateArgs),
 }
 
 /// Run the command line and map failures to exit codes.
@@ -45,6 +50,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::Check { spec } => check::run(&spec),
         Command::Eval(args) => eval::run(&args),
+        Command::Generate(args) => generate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,650 @@
+//! Model -> Rust source: the pure generation step (no files, no environment).
+//!
+//! The emitted module is `no_std`, allocation-free and panic-free: fixed-size arrays in and
+//! out, `libm` for the trigonometry, pivots checked instead of trusted.
+
+use std::fmt::Write as _;
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::{format_ident, quote};
+use vjoint_model::{ChainJoint, Model};
+
+use crate::expr::{Emitter, ExprId, Graph, OpCount, format_source};
+use crate::sym::{Kernel, Kernels};
+
+/// The version of the generator, written into every generated file's header.
+pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// Relative pivot tolerance of the generated Lambda kernel: a pivot `d_i` of `J M^-1 J^T` at or
+/// below this fraction of its largest diagonal entry means the task Jacobian lost rank (the same
+/// test as the reference's Cholesky).
+pub const RELATIVE_PIVOT_TOLERANCE: f64 = 1e-10;
+
+/// Options of [`generate_with`].
+#[derive(Clone, Debug)]
+pub struct GenerateOptions {
+    /// How the header names the spec (e.g. `robots/puma560.toml`).
+    pub spec_name: String,
+    /// Path of the runtime crate in the generated code (its `Robot` trait and `KernelError`).
+    /// `None`: emit no trait impl and a local error type (standalone kernels).
+    pub runtime_path: Option<String>,
+}
+
+impl Default for GenerateOptions {
+    fn default() -> Self {
+        GenerateOptions {
+            spec_name: "<memory>".into(),
+            runtime_path: Some("::vjoint_runtime".into()),
+        }
+    }
+}
+
+/// The result of generation: the source and what it costs.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// Formatted Rust source of the robot's module.
+    pub source: String,
+    /// Arithmetic per kernel after sharing, in [`Kernel::ALL`] order.
+    pub op_counts: Vec<(Kernel, OpCount)>,
+}
+
+/// Generate the kernels module for `model` with default options.
+pub fn generate(model: &Model) -> Generated {
+    generate_with(model, &GenerateOptions::default())
+}
+
+/// A float literal in its shortest round-trip form (`0.4318`, `1e-10`); infinities as
+/// `f64::INFINITY` (limits that the spec leaves open).
+fn lit(x: f64) -> TokenStream {
+    if x == f64::INFINITY {
+        quote!(f64::INFINITY)
+    } else if x == f64::NEG_INFINITY {
+        quote!(f64::NEG_INFINITY)
+    } else {
+        let text = format!("{x:?}");
+        let text = if x < 0.0 {
+            format!("-{}", &text[1..])
+        } else {
+            text
+        };
+        text.parse().unwrap_or_else(|_| {
+            let l = Literal::f64_unsuffixed(x);
+            quote!(#l)
+        })
+    }
+}
+
+/// An unsuffixed integer literal (`3`, not `3usize`).
+fn int(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// Whether any node reachable from `outputs` is the input `input`.
+fn uses(graph: &Graph, outputs: &[ExprId], input: ExprId) -> bool {
+    let mut seen = vec![false; graph.len()];
+    let mut stack: Vec<ExprId> = outputs.to_vec();
+    while let Some(n) = stack.pop() {
+        if n == input {
+            return true;
+        }
+        if std::mem::replace(&mut seen[n.index()], true) {
+            continue;
+        }
+        stack.extend(graph.node(n).operands());
+    }
+    false
+}
+
+fn uses_any(graph: &Graph, outputs: &[ExprId], inputs: &[ExprId]) -> bool {
+    inputs.iter().any(|&i| uses(graph, outputs, i))
+}
+
+/// `let _ = name;` for a parameter the kernel does not read (a robot whose M does not depend
+/// on q1, say), so the signature stays uniform without warnings.
+fn touch_unused(graph: &Graph, outputs: &[ExprId], inputs: &[ExprId], name: &str) -> TokenStream {
+    if uses_any(graph, outputs, inputs) {
+        TokenStream::new()
+    } else {
+        let id = Ident::new(name, Span::call_site());
+        quote!(let _ = #id;)
+    }
+}
+
+/// Assignments of the non-zero entries of a matrix (`upper`: only `i <= j`).
+fn matrix_targets(
+    name: &str,
+    m: &[Vec<ExprId>],
+    upper: bool,
+    g: &Graph,
+) -> Vec<(ExprId, TokenStream)> {
+    let id = Ident::new(name, Span::call_site());
+    let mut out = Vec::new();
+    for (i, row) in m.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate() {
+            if (upper && j < i) || g.is_zero(e) {
+                continue;
+            }
+            let (i, j) = (int(i), int(j));
+            out.push((e, quote!(#id[#i][#j])));
+        }
+    }
+    out
+}
+
+fn vector_targets(name: &str, v: &[ExprId], g: &Graph) -> Vec<(ExprId, TokenStream)> {
+    let id = Ident::new(name, Span::call_site());
+    v.iter()
+        .enumerate()
+        .filter(|(_, e)| !g.is_zero(**e))
+        .map(|(i, &e)| {
+            let i = int(i);
+            (e, quote!(#id[#i]))
+        })
+        .collect()
+}
+
+/// Generate the kernels module for `model`.
+pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
+    let k = Kernels::build(model);
+    let g = &k.graph;
+    let op_counts: Vec<(Kernel, OpCount)> =
+        Kernel::ALL.iter().map(|&kn| (kn, k.op_count(kn))).collect();
+
+    let (n, dof, m, nv) = (k.n_real, k.dof, k.task_dim, model.n_virtual());
+    let (n_lit, dof_lit, m_lit, nv_lit) = (int(n), int(dof), int(m), int(nv));
+
+    let names: Vec<&str> = model.chain.iter().map(|&j| model.joint_name(j)).collect();
+    let is_virtual: Vec<bool> = model
+        .chain
+        .iter()
+        .map(|j| matches!(j, ChainJoint::Virtual(_)))
+        .collect();
+    let real_index = model.real_chain_indices();
+    let virtual_index = model.virtual_chain_indices();
+    let real_index_lit: Vec<Literal> = real_index.iter().map(|&i| int(i)).collect();
+    let virtual_index_lit: Vec<Literal> = virtual_index.iter().map(|&i| int(i)).collect();
+    let task_rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let stiffness: Vec<TokenStream> = model
+        .virtual_joints
+        .iter()
+        .map(|v| lit(v.stiffness))
+        .collect();
+    let damping: Vec<TokenStream> = model
+        .virtual_joints
+        .iter()
+        .map(|v| lit(v.damping))
+        .collect();
+    let own_inertia: Vec<TokenStream> = model
+        .virtual_joints
+        .iter()
+        .map(|v| lit(v.inertia))
+        .collect();
+    let vel_limit: Vec<TokenStream> = model
+        .joints
+        .iter()
+        .map(|j| lit(j.limits.velocity.unwrap_or(f64::INFINITY)))
+        .collect();
+    let effort_limit: Vec<TokenStream> = model
+        .joints
+        .iter()
+        .map(|j| lit(j.limits.effort.unwrap_or(f64::INFINITY)))
+        .collect();
+    let pos_lo: Vec<TokenStream> = model
+        .joints
+        .iter()
+        .map(|j| lit(j.limits.position.map_or(f64::NEG_INFINITY, |p| p[0])))
+        .collect();
+    let pos_hi: Vec<TokenStream> = model
+        .joints
+        .iter()
+        .map(|j| lit(j.limits.position.map_or(f64::INFINITY, |p| p[1])))
+        .collect();
+    let gravity_vec: Vec<TokenStream> = model.gravity.iter().map(|&x| lit(x)).collect();
+    let robot_name = &model.name;
+
+    // ---- pose
+    let pose_fn = {
+        let mut e = Emitter::new();
+        let outs: Vec<ExprId> = k.pose.concat();
+        let unused = touch_unused(g, &outs, &k.q, "q");
+        let body = e.emit_section(
+            g,
+            "Forward kinematics to the control point",
+            &matrix_targets("pose", &k.pose, false, g),
+        );
+        quote! {
+            /// Pose of the control point in the base frame, 4 x 4 homogeneous, row-major.
+            ///
+            /// `q`: real joint positions (rad or m), chain order of the real joints.
+            pub fn pose(q: &[f64; N_REAL]) -> [[f64; 4]; 4] {
+                #unused
+                let mut pose = [[0.0_f64; 4]; 4];
+                pose[3][3] = 1.0;
+                #body
+                pose
+            }
+        }
+    };
+
+    // ---- jacobian
+    let jac_fn = {
+        let mut e = Emitter::new();
+        let outs: Vec<ExprId> = k.jacobian.concat();
+        let unused = touch_unused(g, &outs, &k.q, "q");
+        let body = e.emit_section(
+            g,
+            "Columns: revolute [a x (p - o); a], prismatic [a; 0]",
+            &matrix_targets("jacobian", &k.jacobian, false, g),
+        );
+        quote! {
+            /// Augmented geometric Jacobian at the control point, task rows x augmented joints
+            /// (`TASK_DIM x DOF`), base frame, rows `[v; w]` restricted to [`TASK_ROWS`].
+            ///
+            /// `q`: real joint positions; virtual joints sit at 0.
+            pub fn jacobian(q: &[f64; N_REAL]) -> [[f64; DOF]; TASK_DIM] {
+                #unused
+                let mut jacobian = [[0.0_f64; DOF]; TASK_DIM];
+                #body
+                jacobian
+            }
+        }
+    };
+
+    let symmetric_fill = |name: &str, size: usize| {
+        let id = Ident::new(name, Span::call_site());
+        if size <= 1 {
+            return TokenStream::new();
+        }
+        let size = int(size);
+        let mut ts = crate::expr::section_marker("Lower triangle by symmetry");
+        ts.extend(quote! {
+            for i in 1..#size {
+                for j in 0..i {
+                    #id[i][j] = #id[j][i];
+                }
+            }
+        });
+        ts
+    };
+
+    // ---- mass matrix
+    let mass_fn = {
+        let mut e = Emitter::new();
+        let outs = k.outputs(Kernel::MassMatrix);
+        let unused = touch_unused(g, &outs, &k.q, "q");
+        let body = e.emit_section(
+            g,
+            "Composite-rigid-body algorithm, upper triangle",
+            &matrix_targets("mass", &k.mass, true, g),
+        );
+        let fill = symmetric_fill("mass", dof);
+        quote! {
+            /// Augmented joint-space mass matrix `M(q)` (`DOF x DOF`, symmetric positive
+            /// definite): link inertias, reflected rotor inertia on the real joints' diagonal,
+            /// each virtual joint's own inertia on its diagonal.
+            ///
+            /// `q`: real joint positions; virtual joints sit at 0.
+            pub fn mass_matrix(q: &[f64; N_REAL]) -> [[f64; DOF]; DOF] {
+                #unused
+                let mut mass = [[0.0_f64; DOF]; DOF];
+                #body
+                #fill
+                mass
+            }
+        }
+    };
+
+    // ---- gravity
+    let gravity_fn = {
+        let mut e = Emitter::new();
+        let unused = touch_unused(g, &k.gravity, &k.q, "q");
+        let body = e.emit_section(
+            g,
+            "Newton-Euler, base accelerated against gravity",
+            &vector_targets("tau", &k.gravity, g),
+        );
+        quote! {
+            /// Gravity torques `g(q)` (`DOF`): the joint torques that hold the arm still.
+            ///
+            /// `q`: real joint positions; virtual joints sit at 0.
+            pub fn gravity(q: &[f64; N_REAL]) -> [f64; DOF] {
+                #unused
+                let mut tau = [0.0_f64; DOF];
+                #body
+                tau
+            }
+        }
+    };
+
+    // ---- bias
+    let bias_fn = {
+        let mut e = Emitter::new();
+        let uq = touch_unused(g, &k.bias, &k.q, "q");
+        let uqd = touch_unused(g, &k.bias, &k.qd, "qd");
+        let body = e.emit_section(
+            g,
+            "Newton-Euler without gravity, qdd = 0",
+            &vector_targets("tau", &k.bias, g),
+        );
+        quote! {
+            /// Coriolis and centrifugal torques `b(q, qd) = C(q, qd) qd` (`DOF`).
+            ///
+            /// `q`: real joint positions (virtual joints at 0); `qd`: augmented joint rates in
+            /// chain order (virtual rates usually 0).
+            pub fn bias(q: &[f64; N_REAL], qd: &[f64; DOF]) -> [f64; DOF] {
+                #uq
+                #uqd
+                let mut tau = [0.0_f64; DOF];
+                #body
+                tau
+            }
+        }
+    };
+
+    // ---- jdot qdot
+    let jdot_fn = {
+        let mut e = Emitter::new();
+        let uq = touch_unused(g, &k.jdot_qdot, &k.q, "q");
+        let uqd = touch_unused(g, &k.jdot_qdot, &k.qd, "qd");
+        let body = e.emit_section(
+            g,
+            "Velocities and accelerations out to the control point",
+            &vector_targets("acc", &k.jdot_qdot, g),
+        );
+        quote! {
+            /// `Jdot qd` on the task rows (`TASK_DIM`): the control point's acceleration with
+            /// zero joint accelerations, base frame.
+            ///
+            /// `q`: real joint positions; `qd`: augmented joint rates in chain order.
+            pub fn jdot_qdot(q: &[f64; N_REAL], qd: &[f64; DOF]) -> [f64; TASK_DIM] {
+                #uq
+                #uqd
+                let mut acc = [0.0_f64; TASK_DIM];
+                #body
+                acc
+            }
+        }
+    };
+
+    // ---- Lambda
+    let (err_ty, err_path) = match &opts.runtime_path {
+        Some(p) => {
+            let path: TokenStream = p.parse().expect("runtime path is Rust tokens");
+            (quote!(#path::KernelError), quote!(#path::KernelError))
+        }
+        None => (quote!(KernelError), quote!(KernelError)),
+    };
+    let lambda_fn = {
+        let mut e = Emitter::new();
+        e.declare_outputs(g, &k.outputs(Kernel::OperationalSpaceInertia));
+        let s1 = e.emit_section(
+            g,
+            "M = L D L^T: the pivots of the mass matrix",
+            &vector_targets("mass_pivots", &k.mass_pivots, g),
+        );
+        let mut s2 = e.emit_section(
+            g,
+            "J M^-1 J^T = Y^T D^-1 Y, Y = L^-1 J^T; its pivots",
+            &vector_targets("task_diagonal", &k.task_diagonal, g),
+        );
+        s2.extend(e.emit_assignments(g, &vector_targets("task_pivots", &k.task_pivots, g)));
+        let s3 = e.emit_section(
+            g,
+            "Lambda = L_A^-T D_A^-1 L_A^-1, upper triangle",
+            &matrix_targets("lambda", &k.lambda, true, g),
+        );
+        let fill = symmetric_fill("lambda", m);
+        quote! {
+            /// Operational-space inertia `Lambda = (J M^-1 J^T)^-1` (`TASK_DIM x TASK_DIM`),
+            /// Khatib 1987, through a fixed-size `L D L^T` of `M` and of `J M^-1 J^T`.
+            ///
+            /// `q`: real joint positions; virtual joints sit at 0.
+            ///
+            /// # Errors
+            /// `NonFiniteInput` if `q` has a NaN or infinity; `NotPositiveDefinite { index }`
+            /// if a pivot of M is not positive; `RankDeficient { row }` if a pivot of
+            /// `J M^-1 J^T` is at or below [`RELATIVE_PIVOT_TOLERANCE`] times its largest
+            /// diagonal entry (the task Jacobian lost rank: a plain arm at a singularity).
+            pub fn operational_space_inertia(
+                q: &[f64; N_REAL],
+            ) -> Result<[[f64; TASK_DIM]; TASK_DIM], #err_ty> {
+                if !q.iter().all(|x| x.is_finite()) {
+                    return Err(#err_path::NonFiniteInput);
+                }
+                let mut mass_pivots = [0.0_f64; DOF];
+                let mut task_diagonal = [0.0_f64; TASK_DIM];
+                let mut task_pivots = [0.0_f64; TASK_DIM];
+                let mut lambda = [[0.0_f64; TASK_DIM]; TASK_DIM];
+                #s1
+                #s2
+                #s3
+                let mass_scale = mass_pivots.iter().fold(0.0_f64, |a, &b| a.max(b));
+                for (index, &d) in mass_pivots.iter().enumerate() {
+                    if !(d > RELATIVE_PIVOT_TOLERANCE * mass_scale) {
+                        return Err(#err_path::NotPositiveDefinite { index });
+                    }
+                }
+                let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+                for (row, &d) in task_pivots.iter().enumerate() {
+                    if !(d > RELATIVE_PIVOT_TOLERANCE * task_scale) {
+                        return Err(#err_path::RankDeficient { row });
+                    }
+                }
+                #fill
+                Ok(lambda)
+            }
+        }
+    };
+
+    let local_error = if opts.runtime_path.is_none() {
+        quote! {
+            /// Why a kernel could not produce a result.
+            #[derive(Clone, Copy, Debug, PartialEq, Eq)]
+            pub enum KernelError {
+                /// An input was NaN or infinite.
+                NonFiniteInput,
+                /// Pivot `index` of the mass matrix was not positive.
+                NotPositiveDefinite {
+                    /// Pivot index (chain order).
+                    index: usize,
+                },
+                /// `J M^-1 J^T` lost rank at pivot `row`.
+                RankDeficient {
+                    /// Pivot index (task-row order).
+                    row: usize,
+                },
+            }
+        }
+    } else {
+        TokenStream::new()
+    };
+
+    let type_name = format_ident!("{}", upper_camel(robot_name));
+    let trait_impl = match &opts.runtime_path {
+        Some(p) => {
+            let path: TokenStream = p.parse().expect("runtime path is Rust tokens");
+            let doc = format!(
+                "The generated kernels of `{robot_name}` behind the runtime's [`Robot`]({p}::Robot) trait."
+            );
+            quote! {
+                #[doc = #doc]
+                #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+                pub struct #type_name;
+
+                impl #path::Robot<N_REAL, DOF, TASK_DIM> for #type_name {
+                    fn info(&self) -> &#path::RobotInfo<N_REAL, DOF, TASK_DIM> {
+                        &INFO
+                    }
+                    fn pose(&self, q: &[f64; N_REAL]) -> [[f64; 4]; 4] {
+                        pose(q)
+                    }
+                    fn jacobian(&self, q: &[f64; N_REAL]) -> [[f64; DOF]; TASK_DIM] {
+                        jacobian(q)
+                    }
+                    fn mass_matrix(&self, q: &[f64; N_REAL]) -> [[f64; DOF]; DOF] {
+                        mass_matrix(q)
+                    }
+                    fn gravity(&self, q: &[f64; N_REAL]) -> [f64; DOF] {
+                        gravity(q)
+                    }
+                    fn bias(&self, q: &[f64; N_REAL], qd: &[f64; DOF]) -> [f64; DOF] {
+                        bias(q, qd)
+                    }
+                    fn jdot_qdot(&self, q: &[f64; N_REAL], qd: &[f64; DOF]) -> [f64; TASK_DIM] {
+                        jdot_qdot(q, qd)
+                    }
+                    fn operational_space_inertia(
+                        &self,
+                        q: &[f64; N_REAL],
+                    ) -> Result<[[f64; TASK_DIM]; TASK_DIM], #path::KernelError> {
+                        operational_space_inertia(q)
+                    }
+                }
+
+                /// Names, roles, gains and limits of this robot's joints.
+                pub const INFO: #path::RobotInfo<N_REAL, DOF, TASK_DIM> = #path::RobotInfo {
+                    name: NAME,
+                    joint_names: JOINT_NAMES,
+                    is_virtual: IS_VIRTUAL,
+                    real_index: REAL_INDEX,
+                    task_rows: TASK_ROWS,
+                    gravity: GRAVITY,
+                    virtual_stiffness: VIRTUAL_STIFFNESS_BY_CHAIN,
+                    virtual_damping: VIRTUAL_DAMPING_BY_CHAIN,
+                    velocity_limit: VELOCITY_LIMIT,
+                    effort_limit: EFFORT_LIMIT,
+                    position_lower: POSITION_LOWER,
+                    position_upper: POSITION_UPPER,
+                };
+            }
+        }
+        None => TokenStream::new(),
+    };
+
+    // Per-chain stiffness/damping (0 on real joints), handy for the null-space potential.
+    let mut stiff_chain = vec![lit(0.0); dof];
+    let mut damp_chain = vec![lit(0.0); dof];
+    for (i, v) in model.virtual_joints.iter().enumerate() {
+        stiff_chain[virtual_index[i]] = lit(v.stiffness);
+        damp_chain[virtual_index[i]] = lit(v.damping);
+    }
+
+    let tolerance = lit(RELATIVE_PIVOT_TOLERANCE);
+    let file = quote! {
+        /// Robot name, as in the spec.
+        pub const NAME: &str = #robot_name;
+        /// Number of real joints `n`.
+        pub const N_REAL: usize = #n_lit;
+        /// Number of virtual joints `v`.
+        pub const N_VIRTUAL: usize = #nv_lit;
+        /// Size of the augmented chain `n + v`.
+        pub const DOF: usize = #dof_lit;
+        /// Number of task rows `m`.
+        pub const TASK_DIM: usize = #m_lit;
+        /// Joint names in augmented chain order.
+        pub const JOINT_NAMES: [&str; DOF] = [#(#names),*];
+        /// Whether each chain joint is virtual.
+        pub const IS_VIRTUAL: [bool; DOF] = [#(#is_virtual),*];
+        /// Chain index of each real joint.
+        pub const REAL_INDEX: [usize; N_REAL] = [#(#real_index_lit),*];
+        /// Chain index of each virtual joint.
+        pub const VIRTUAL_INDEX: [usize; N_VIRTUAL] = [#(#virtual_index_lit),*];
+        /// The controlled rows of the twist `[vx vy vz wx wy wz]`, in task order.
+        pub const TASK_ROWS: [&str; TASK_DIM] = [#(#task_rows),*];
+        /// Gravity in the base frame (m/s^2).
+        pub const GRAVITY: [f64; 3] = [#(#gravity_vec),*];
+        /// Stiffness `k_i` of each virtual joint's null-space potential, spec order.
+        pub const VIRTUAL_STIFFNESS: [f64; N_VIRTUAL] = [#(#stiffness),*];
+        /// Damping of each virtual joint's state, spec order.
+        pub const VIRTUAL_DAMPING: [f64; N_VIRTUAL] = [#(#damping),*];
+        /// Own inertia of each virtual joint, spec order.
+        pub const VIRTUAL_INERTIA: [f64; N_VIRTUAL] = [#(#own_inertia),*];
+        /// Virtual stiffness by chain index (0 for real joints).
+        pub const VIRTUAL_STIFFNESS_BY_CHAIN: [f64; DOF] = [#(#stiff_chain),*];
+        /// Virtual damping by chain index (0 for real joints).
+        pub const VIRTUAL_DAMPING_BY_CHAIN: [f64; DOF] = [#(#damp_chain),*];
+        /// Velocity limit of each real joint (infinite where the spec gives none).
+        pub const VELOCITY_LIMIT: [f64; N_REAL] = [#(#vel_limit),*];
+        /// Effort limit of each real joint (infinite where the spec gives none).
+        pub const EFFORT_LIMIT: [f64; N_REAL] = [#(#effort_limit),*];
+        /// Lower position limit of each real joint (-infinity where none).
+        pub const POSITION_LOWER: [f64; N_REAL] = [#(#pos_lo),*];
+        /// Upper position limit of each real joint (+infinity where none).
+        pub const POSITION_UPPER: [f64; N_REAL] = [#(#pos_hi),*];
+        /// Relative pivot tolerance of [`operational_space_inertia`].
+        pub const RELATIVE_PIVOT_TOLERANCE: f64 = #tolerance;
+
+        #local_error
+        #pose_fn
+        #jac_fn
+        #mass_fn
+        #gravity_fn
+        #bias_fn
+        #jdot_fn
+        #lambda_fn
+        #trait_impl
+    };
+    let body = space_items(&format_source(file));
+    let source = header(model, opts, &op_counts) + &body;
+    Generated { source, op_counts }
+}
+
+fn header(model: &Model, opts: &GenerateOptions, counts: &[(Kernel, OpCount)]) -> String {
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
+        "// Generated by vjoint-codegen {GENERATOR_VERSION} from `{}` (robot `{}`). Do not edit:",
+        opts.spec_name, model.name
+    );
+    let _ = writeln!(h, "// change the spec and regenerate.");
+    let _ = writeln!(h, "//");
+    let chain: Vec<&str> = model.chain.iter().map(|&j| model.joint_name(j)).collect();
+    let _ = writeln!(
+        h,
+        "// Augmented chain ({} real + {} virtual): {}",
+        model.n_real(),
+        model.n_virtual(),
+        chain.join(" ")
+    );
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let _ = writeln!(h, "// Task rows: {}", rows.join(" "));
+    let _ = writeln!(h, "//");
+    let _ = writeln!(h, "// Operations per kernel, after sharing:");
+    for (k, c) in counts {
+        let _ = writeln!(h, "//   {:<26} {c}", k.name());
+    }
+    h.push('\n');
+    h
+}
+
+/// A blank line before each top-level item (prettyplease packs them).
+fn space_items(src: &str) -> String {
+    let mut out = String::with_capacity(src.len() + 1024);
+    let mut previous = "";
+    for line in src.lines() {
+        let starts_item = !line.starts_with(' ') && !line.starts_with('}') && !line.is_empty();
+        let previous_is_head =
+            previous.starts_with("///") || previous.starts_with("#[") || previous.is_empty();
+        if starts_item && !previous_is_head {
+            out.push('\n');
+        }
+        out.push_str(line);
+        out.push('\n');
+        previous = line;
+    }
+    out
+}
+
+/// `puma560_plain` -> `Puma560Plain`.
+pub fn upper_camel(name: &str) -> String {
+    name.split('_')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut c = p.chars();
+            match c.next() {
+                Some(f) => f.to_ascii_uppercase().to_string() + c.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,246 @@
+//! All kernels of one robot on one shared graph: the forward kinematics is built once and
+//! shared by the pose, the Jacobian, `Jdot qd` and Lambda; the composite inertias by M and
+//! Lambda.
+
+use vjoint_model::Model;
+
+use super::dynamics::{Composites, mass_matrix, newton_euler};
+use super::factor::operational_space_inertia;
+use super::kinematics::{ForwardKinematics, mat_vec};
+use super::robot::SymRobot;
+use super::spatial::*;
+use crate::expr::{ExprId, Graph, OpCount};
+
+/// The symbolic kernels of one robot.
+pub struct Kernels {
+    /// The shared expression graph.
+    pub graph: Graph,
+    /// Number of real joints `n`.
+    pub n_real: usize,
+    /// Augmented chain size `n + v`.
+    pub dof: usize,
+    /// Task rows `m`.
+    pub task_dim: usize,
+    /// Inputs `q[i]` (n).
+    pub q: Vec<ExprId>,
+    /// Inputs `qd[k]` (n+v, chain order).
+    pub qd: Vec<ExprId>,
+    /// Control-point pose, 3x4 (rotation | position), row-major; the last row is `0 0 0 1`.
+    pub pose: Vec<Vec<ExprId>>,
+    /// Task Jacobian, m x (n+v).
+    pub jacobian: Vec<Vec<ExprId>>,
+    /// Mass matrix, (n+v) x (n+v), full (the lower triangle repeats the upper one's nodes).
+    pub mass: Vec<Vec<ExprId>>,
+    /// Gravity torques, n+v.
+    pub gravity: Vec<ExprId>,
+    /// Coriolis/centrifugal torques, n+v.
+    pub bias: Vec<ExprId>,
+    /// `Jdot qd` on the task rows, m.
+    pub jdot_qdot: Vec<ExprId>,
+    /// Lambda, m x m, full.
+    pub lambda: Vec<Vec<ExprId>>,
+    /// Pivots of `M = L D L^T` (n+v).
+    pub mass_pivots: Vec<ExprId>,
+    /// Pivots of `J M^-1 J^T = L D L^T` (m).
+    pub task_pivots: Vec<ExprId>,
+    /// Diagonal of `J M^-1 J^T` (m), the scale of the rank test.
+    pub task_diagonal: Vec<ExprId>,
+}
+
+/// One kernel's outputs, for op counts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// Control-point pose.
+    Pose,
+    /// Task Jacobian.
+    Jacobian,
+    /// Mass matrix.
+    MassMatrix,
+    /// Gravity torques.
+    Gravity,
+    /// Coriolis/centrifugal torques.
+    Bias,
+    /// `Jdot qd`.
+    JdotQdot,
+    /// Lambda.
+    OperationalSpaceInertia,
+}
+
+impl Kernel {
+    /// Every kernel, in emission order.
+    pub const ALL: [Kernel; 7] = [
+        Kernel::Pose,
+        Kernel::Jacobian,
+        Kernel::MassMatrix,
+        Kernel::Gravity,
+        Kernel::Bias,
+        Kernel::JdotQdot,
+        Kernel::OperationalSpaceInertia,
+    ];
+
+    /// The generated function's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Kernel::Pose => "pose",
+            Kernel::Jacobian => "jacobian",
+            Kernel::MassMatrix => "mass_matrix",
+            Kernel::Gravity => "gravity",
+            Kernel::Bias => "bias",
+            Kernel::JdotQdot => "jdot_qdot",
+            Kernel::OperationalSpaceInertia => "operational_space_inertia",
+        }
+    }
+}
+
+fn upper(m: &[Vec<ExprId>]) -> Vec<ExprId> {
+    let n = m.len();
+    (0..n).flat_map(|i| (i..n).map(move |j| m[i][j])).collect()
+}
+
+impl Kernels {
+    /// Run every symbolic algorithm for `model`.
+    pub fn build(model: &Model) -> Kernels {
+        let mut g = Graph::new();
+        let robot = SymRobot::new(&mut g, model);
+        let fk = ForwardKinematics::new(&mut g, &robot);
+
+        let (r, p) = fk.control_point(&mut g, &robot);
+        let pose = (0..3)
+            .map(|i| vec![r[i][0], r[i][1], r[i][2], p[i]])
+            .collect();
+
+        let cols = fk.jacobian(&mut g, &robot);
+        let jacobian: Vec<Vec<ExprId>> = model
+            .task_rows
+            .iter()
+            .map(|row| cols.iter().map(|c| c[row.twist_index()]).collect())
+            .collect();
+
+        let comp = Composites::new(&mut g, &robot);
+        let upper_m = mass_matrix(&mut g, &robot, &comp);
+        let dof = robot.dof();
+        let mass: Vec<Vec<ExprId>> = (0..dof)
+            .map(|i| {
+                (0..dof)
+                    .map(|j| if i <= j { upper_m[i][j] } else { upper_m[j][i] })
+                    .collect()
+            })
+            .collect();
+
+        let (gravity, _, _) = newton_euler(&mut g, &robot, true, false);
+        let (bias, (w, v), (aw, av)) = newton_euler(&mut g, &robot, false, true);
+
+        // Jdot qd: classical acceleration of the control point with qdd = 0.
+        let off = vconst(&mut g, robot.cp_offset);
+        let wr = cross(&mut g, w, off);
+        let vp = vadd(&mut g, v, wr);
+        let awr = cross(&mut g, aw, off);
+        let wvp = cross(&mut g, w, vp);
+        let ap = {
+            let t = vadd(&mut g, av, awr);
+            vadd(&mut g, t, wvp)
+        };
+        let (rot, _) = fk.frame(&mut g, robot.cp_body);
+        let ap0 = mat_vec(&mut g, &rot, ap);
+        let aw0 = mat_vec(&mut g, &rot, aw);
+        let full = [ap0[0], ap0[1], ap0[2], aw0[0], aw0[1], aw0[2]];
+        let jdot_qdot = model
+            .task_rows
+            .iter()
+            .map(|row| full[row.twist_index()])
+            .collect();
+
+        let os = operational_space_inertia(&mut g, &upper_m, &jacobian);
+        let m = model.task_dim();
+        let lambda = (0..m)
+            .map(|i| {
+                (0..m)
+                    .map(|j| {
+                        if i <= j {
+                            os.lambda[i][j]
+                        } else {
+                            os.lambda[j][i]
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+
+        Kernels {
+            graph: g,
+            n_real: model.n_real(),
+            dof,
+            task_dim: m,
+            q: robot.q.clone(),
+            qd: robot.qd.clone(),
+            pose,
+            jacobian,
+            mass,
+            gravity,
+            bias,
+            jdot_qdot,
+            lambda,
+            mass_pivots: os.mass_pivots,
+            task_pivots: os.task_pivots,
+            task_diagonal: os.task_diagonal,
+        }
+    }
+
+    /// The distinct output nodes of one kernel (symmetric matrices: upper triangle).
+    pub fn outputs(&self, kernel: Kernel) -> Vec<ExprId> {
+        match kernel {
+            Kernel::Pose => self.pose.concat(),
+            Kernel::Jacobian => self.jacobian.concat(),
+            Kernel::MassMatrix => upper(&self.mass),
+            Kernel::Gravity => self.gravity.clone(),
+            Kernel::Bias => self.bias.clone(),
+            Kernel::JdotQdot => self.jdot_qdot.clone(),
+            Kernel::OperationalSpaceInertia => {
+                let mut v = upper(&self.lambda);
+                v.extend(&self.mass_pivots);
+                v.extend(&self.task_pivots);
+                v.extend(&self.task_diagonal);
+                v
+            }
+        }
+    }
+
+    /// Operation count of one kernel after sharing.
+    pub fn op_count(&self, kernel: Kernel) -> OpCount {
+        self.graph.op_count(&self.outputs(kernel))
+    }
+
+    /// The graph's input vector for a configuration: `q` (n), `qd` (n+v; missing = 0).
+    pub fn inputs(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        let mut x = vec![0.0; self.graph.inputs().len()];
+        for (i, &e) in self.q.iter().enumerate() {
+            if let crate::expr::Node::Input(k) = *self.graph.node(e) {
+                x[k as usize] = q.get(i).copied().unwrap_or(0.0);
+            }
+        }
+        for (i, &e) in self.qd.iter().enumerate() {
+            if let crate::expr::Node::Input(k) = *self.graph.node(e) {
+                x[k as usize] = qd.get(i).copied().unwrap_or(0.0);
+            }
+        }
+        x
+    }
+
+    /// Evaluate one kernel's outputs (as listed by [`Kernels::outputs`]) with the interpreter.
+    pub fn eval(&self, kernel: Kernel, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        self.graph.eval(&self.outputs(kernel), &self.inputs(q, qd))
+    }
+
+    /// Evaluate a matrix of nodes with the interpreter.
+    pub fn eval_matrix(&self, m: &[Vec<ExprId>], q: &[f64], qd: &[f64]) -> Vec<Vec<f64>> {
+        let flat: Vec<ExprId> = m.concat();
+        let vals = self.graph.eval(&flat, &self.inputs(q, qd));
+        let cols = m.first().map_or(0, |r| r.len());
+        vals.chunks(cols.max(1)).map(|c| c.to_vec()).collect()
+    }
+
+    /// Evaluate a vector of nodes with the interpreter.
+    pub fn eval_vector(&self, v: &[ExprId], q: &[f64], qd: &[f64]) -> Vec<f64> {
+        self.graph.eval(v, &self.inputs(q, qd))
+    }
+}

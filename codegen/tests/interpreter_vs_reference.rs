@@ -1,0 +1,105 @@
+//! The symbolic stage, evaluated by the graph interpreter, against the independent faer
+//! reference: shipped robots and seeded random chains.
+
+use vjoint_codegen::sym::{Kernel, Kernels};
+use vjoint_model::Model;
+use vjoint_reference as reference;
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+fn load(name: &str) -> Model {
+    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../generated/robots")
+        .join(name);
+    vjoint_model::load(p).unwrap().model
+}
+
+fn close(what: &str, got: &[f64], want: &[f64], tol: f64) {
+    assert_eq!(got.len(), want.len(), "{what}: length");
+    let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    for (i, (g, w)) in got.iter().zip(want).enumerate() {
+        assert!(
+            (g - w).abs() <= tol * scale,
+            "{what}[{i}]: generated {g} vs reference {w} (scale {scale})"
+        );
+    }
+}
+
+fn rows(m: &faer::Mat<f64>) -> Vec<f64> {
+    reference::to_rows(m).concat()
+}
+
+fn check_model(model: &Model, rng: &mut Rng, samples: usize) {
+    let k = Kernels::build(model);
+    let n = model.n_real();
+    for _ in 0..samples {
+        let q: Vec<f64> = (0..n).map(|_| rng.range(-3.0, 3.0)).collect();
+        let qd: Vec<f64> = (0..model.dof()).map(|_| rng.range(-2.0, 2.0)).collect();
+        let qa = model.augment(&q, 0.0);
+        let name = &model.name;
+        let pose = k.eval_matrix(&k.pose, &q, &qd).concat();
+        let want = rows(&reference::pose(model, &qa));
+        close(&format!("{name} pose"), &pose, &want[..12], 1e-12);
+        let j = k.eval_matrix(&k.jacobian, &q, &qd).concat();
+        close(
+            &format!("{name} jacobian"),
+            &j,
+            &rows(&reference::task_jacobian(model, &qa)),
+            1e-12,
+        );
+        let m = k.eval_matrix(&k.mass, &q, &qd).concat();
+        close(
+            &format!("{name} mass"),
+            &m,
+            &rows(&reference::mass_matrix(model, &qa)),
+            1e-12,
+        );
+        let gv = k.eval_vector(&k.gravity, &q, &qd);
+        close(
+            &format!("{name} gravity"),
+            &gv,
+            &reference::gravity_torques(model, &qa),
+            1e-12,
+        );
+        let b = k.eval_vector(&k.bias, &q, &qd);
+        close(
+            &format!("{name} bias"),
+            &b,
+            &reference::bias_torques(model, &qa, &qd),
+            1e-11,
+        );
+        let a = k.eval_vector(&k.jdot_qdot, &q, &qd);
+        close(
+            &format!("{name} jdot_qdot"),
+            &a,
+            &reference::jdot_qdot(model, &qa, &qd),
+            1e-11,
+        );
+        if let Ok(l) = reference::lambda(model, &qa) {
+            let lam = k.eval_matrix(&k.lambda, &q, &qd).concat();
+            close(&format!("{name} lambda"), &lam, &rows(&l), 1e-8);
+        }
+    }
+    for kernel in Kernel::ALL {
+        eprintln!("{}: {} {}", model.name, kernel.name(), k.op_count(kernel));
+    }
+}
+
+#[test]
+fn shipped_robots_match_the_reference() {
+    let mut rng = Rng(0x9e3779b97f4a7c15);
+    for name in ["puma560.toml", "puma560_plain.toml", "planar2.toml"] {
+        check_model(&load(name), &mut rng, 200);
+    }
+}

@@ -1,0 +1,41 @@
+//! `vjoint generate SPEC [-o FILE]`: write the generated kernels of a robot.
+
+use std::path::PathBuf;
+
+use clap::Args;
+use vjoint_codegen::generate::{GenerateOptions, generate_with};
+
+use super::{CliError, load_model};
+
+/// Arguments of `vjoint generate`.
+#[derive(Debug, Args)]
+pub struct GenerateArgs {
+    /// The robot spec (TOML).
+    pub spec: PathBuf,
+    /// Write the source here instead of standard output.
+    #[arg(short = 'o', long = "output")]
+    pub output: Option<PathBuf>,
+    /// Emit standalone kernels (a local error type, no `vjoint_runtime::Robot` impl).
+    #[arg(long)]
+    pub standalone: bool,
+}
+
+/// Run `vjoint generate`: the source to stdout or the file, op counts to stderr.
+pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
+    let model = load_model(&args.spec)?;
+    let opts = GenerateOptions {
+        spec_name: args.spec.display().to_string(),
+        runtime_path: (!args.standalone).then(|| "::vjoint_runtime".to_string()),
+    };
+    let generated = generate_with(&model, &opts);
+    match &args.output {
+        Some(path) => std::fs::write(path, &generated.source)
+            .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))?,
+        None => print!("{}", generated.source),
+    }
+    eprintln!("{}: operations per kernel, after sharing", model.name);
+    for (kernel, count) in &generated.op_counts {
+        eprintln!("  {:<26} {count}", kernel.name());
+    }
+    Ok(())
+}
