@@ -20,6 +20,19 @@ pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
 /// test as the reference's Cholesky).
 pub const RELATIVE_PIVOT_TOLERANCE: f64 = 1e-10;
 
+/// A 64-bit fingerprint of a validated model (FNV-1a over its full `Debug` form): the
+/// generated module records it as `SPEC_FINGERPRINT`, so a tool that loads a spec can tell
+/// whether the kernels it links were generated from the same model.
+pub fn fingerprint(model: &Model) -> u64 {
+    let text = format!("{model:?}");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
 /// Options of [`generate_with`].
 #[derive(Clone, Debug)]
 pub struct GenerateOptions {
@@ -530,9 +543,13 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
     }
 
     let tolerance = lit(RELATIVE_PIVOT_TOLERANCE);
+    let fingerprint = Literal::u64_unsuffixed(fingerprint(model));
     let file = quote! {
         /// Robot name, as in the spec.
         pub const NAME: &str = #robot_name;
+        /// Fingerprint of the model these kernels were generated from
+        /// (`vjoint_codegen::generate::fingerprint`).
+        pub const SPEC_FINGERPRINT: u64 = #fingerprint;
         /// Number of real joints `n`.
         pub const N_REAL: usize = #n_lit;
         /// Number of virtual joints `v`.

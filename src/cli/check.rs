@@ -9,7 +9,7 @@ use super::{CliError, load_model};
 
 /// Validate the spec and print the summary.
 pub fn run(spec: &Path) -> Result<(), CliError> {
-    let model = load_model(spec)?;
+    let model = load_model(spec, true)?;
     print!("{}", summary(&model, spec));
     Ok(())
 }

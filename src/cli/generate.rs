@@ -22,7 +22,7 @@ pub struct GenerateArgs {
 
 /// Run `vjoint generate`: the source to stdout or the file, op counts to stderr.
 pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
-    let model = load_model(&args.spec)?;
+    let model = load_model(&args.spec, true)?;
     let opts = GenerateOptions {
         spec_name: args.spec.display().to_string(),
         runtime_path: (!args.standalone).then(|| "::vjoint_runtime".to_string()),

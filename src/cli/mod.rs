@@ -95,11 +95,17 @@ impl From<vjoint_model::SpecError> for CliError {
     }
 }
 
-/// Load a spec, print its warnings to stderr, and return the model.
-pub(crate) fn load_model(spec: &std::path::Path) -> Result<vjoint_model::Model, CliError> {
+/// Load a spec and return the model; its warnings go to stderr when `warnings` is set
+/// (`check` and `generate` show them; `eval` stays quiet).
+pub(crate) fn load_model(
+    spec: &std::path::Path,
+    warnings: bool,
+) -> Result<vjoint_model::Model, CliError> {
     let checked = vjoint_model::load(spec)?;
-    for w in &checked.warnings {
-        eprintln!("{w}");
+    if warnings {
+        for w in &checked.warnings {
+            eprintln!("{w}");
+        }
     }
     Ok(checked.model)
 }
