@@ -221,7 +221,7 @@ impl Builder {
                     o.spec.display()
                 );
                 text.push_str(&format!(
-                    "\n#[doc = {doc:?}]\npub mod {} {{\n    include!({:?});\n}}\n",
+                    "\n#[doc = {doc:?}]\n// Spec data (a 0.7854 rad limit, say) is not an approximation of a constant.\n#[allow(clippy::approx_constant)]\npub mod {} {{\n    include!({:?});\n}}\n",
                     o.robot,
                     o.file.display().to_string()
                 ));

@@ -268,15 +268,8 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         if size <= 1 {
             return TokenStream::new();
         }
-        let size = int(size);
         let mut ts = crate::expr::section_marker("Lower triangle by symmetry");
-        ts.extend(quote! {
-            for i in 1..#size {
-                for j in 0..i {
-                    #id[i][j] = #id[j][i];
-                }
-            }
-        });
+        ts.extend(quote!(fill_lower(&mut #id);));
         ts
     };
 
@@ -433,13 +426,13 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
                 #s3
                 let mass_scale = mass_pivots.iter().fold(0.0_f64, |a, &b| a.max(b));
                 for (index, &d) in mass_pivots.iter().enumerate() {
-                    if !(d > RELATIVE_PIVOT_TOLERANCE * mass_scale) {
+                    if d.is_nan() || d <= RELATIVE_PIVOT_TOLERANCE * mass_scale {
                         return Err(#err_path::NotPositiveDefinite { index });
                     }
                 }
                 let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
                 for (row, &d) in task_pivots.iter().enumerate() {
-                    if !(d > RELATIVE_PIVOT_TOLERANCE * task_scale) {
+                    if d.is_nan() || d <= RELATIVE_PIVOT_TOLERANCE * task_scale {
                         return Err(#err_path::RankDeficient { row });
                     }
                 }
@@ -592,6 +585,17 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         pub const RELATIVE_PIVOT_TOLERANCE: f64 = #tolerance;
 
         #local_error
+
+        /// Copy the upper triangle of a square matrix into its lower triangle.
+        #[allow(clippy::needless_range_loop)]
+        fn fill_lower<const K: usize>(a: &mut [[f64; K]; K]) {
+            for i in 1..K {
+                for j in 0..i {
+                    a[i][j] = a[j][i];
+                }
+            }
+        }
+
         #pose_fn
         #jac_fn
         #mass_fn
