@@ -1,0 +1,139 @@
+//! The build-script API: files written only when their content changes, a changed virtual joint
+//! changes the output, bad specs fail with the CLI's message, the index file.
+
+use std::path::{Path, PathBuf};
+
+use vjoint_codegen::configure;
+
+fn shipped(name: &str) -> String {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../generated/robots")
+        .join(name);
+    std::fs::read_to_string(p).unwrap()
+}
+
+/// A fresh scratch directory under the target dir (no tempfile dependency).
+fn scratch(test: &str) -> PathBuf {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join(format!("builder-{test}"));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+#[test]
+fn writes_only_when_content_changes_and_picks_up_a_changed_virtual_joint() {
+    let dir = scratch("change");
+    let spec = dir.join("planar2.toml");
+    let out = dir.join("out");
+    std::fs::write(&spec, shipped("planar2.toml")).unwrap();
+    let builder = configure()
+        .out_dir(&out)
+        .emit_rerun_if_changed(false)
+        .print_warnings(false);
+
+    let first = builder.compile(&[&spec]).unwrap();
+    assert_eq!(first.len(), 1);
+    assert!(first[0].written, "first build writes the file");
+    let file = out.join("planar2.rs");
+    assert_eq!(first[0].file, file);
+    let before = std::fs::read_to_string(&file).unwrap();
+    assert!(before.contains("pub fn mass_matrix"));
+    let mtime = std::fs::metadata(&file).unwrap().modified().unwrap();
+
+    // Unchanged spec: the file is left alone (no needless recompilation downstream).
+    let second = builder.compile(&[&spec]).unwrap();
+    assert!(!second[0].written);
+    assert_eq!(std::fs::metadata(&file).unwrap().modified().unwrap(), mtime);
+
+    // Move the virtual joint: turn it to the y axis of link 2 and make it heavier.
+    let src = std::fs::read_to_string(&spec).unwrap();
+    let changed = src
+        .replacen("axis = [1.0, 0.0, 0.0]", "axis = [0.0, 1.0, 0.0]", 1)
+        .replacen("inertia = 2.0", "inertia = 3.0", 1);
+    assert_ne!(src, changed);
+    std::fs::write(&spec, changed).unwrap();
+    let third = builder.compile(&[&spec]).unwrap();
+    assert!(third[0].written, "a changed spec rewrites the kernels");
+    let after = std::fs::read_to_string(&file).unwrap();
+    assert_ne!(before, after);
+    // The virtual joint's own inertia is the constant on its diagonal.
+    assert!(after.contains("mass[2][2] = 3.0;"), "new inertia in M");
+    assert!(before.contains("mass[2][2] = 2.0;"), "old inertia in M");
+}
+
+#[test]
+fn bad_spec_fails_with_the_cli_message() {
+    let dir = scratch("bad");
+    let spec = dir.join("bad.toml");
+    let src = shipped("planar2.toml").replacen("inertia = 2.0", "inertia = -2.0", 1);
+    std::fs::write(&spec, &src).unwrap();
+    let err = configure()
+        .out_dir(dir.join("out"))
+        .emit_rerun_if_changed(false)
+        .compile(&[&spec])
+        .unwrap_err();
+    let direct = vjoint_model::load(&spec).unwrap_err().to_string();
+    assert_eq!(err.to_string(), direct, "same text as vjoint check");
+    assert!(
+        err.to_string()
+            .contains("virtual_joints[0].inertia: must be > 0")
+    );
+    // Debug (what a build script's `main() -> Result` prints) carries the message too.
+    let debug = format!("{err:?}");
+    assert!(debug.contains("virtual_joints[0].inertia"), "{debug}");
+    assert!(
+        !dir.join("out/planar2.rs").exists(),
+        "nothing written on error"
+    );
+}
+
+#[test]
+fn every_spec_is_checked_and_names_must_be_unique() {
+    let dir = scratch("dupes");
+    let a = dir.join("a.toml");
+    let b = dir.join("b.toml");
+    std::fs::write(&a, shipped("planar2.toml")).unwrap();
+    std::fs::write(&b, shipped("planar2.toml")).unwrap();
+    let err = configure()
+        .out_dir(dir.join("out"))
+        .emit_rerun_if_changed(false)
+        .print_warnings(false)
+        .compile(&[&a, &b])
+        .unwrap_err();
+    assert!(err.to_string().contains("also defined by"), "{err}");
+}
+
+#[test]
+fn index_file_exposes_one_module_per_robot() {
+    let dir = scratch("index");
+    let out = dir.join("out");
+    let specs = [dir.join("planar2.toml"), dir.join("puma560.toml")];
+    std::fs::write(&specs[0], shipped("planar2.toml")).unwrap();
+    std::fs::write(&specs[1], shipped("puma560.toml")).unwrap();
+    let outputs = configure()
+        .out_dir(&out)
+        .emit_rerun_if_changed(false)
+        .print_warnings(false)
+        .index_file("robots.rs")
+        .compile(&specs)
+        .unwrap();
+    assert_eq!(outputs.len(), 2);
+    let index = std::fs::read_to_string(out.join("robots.rs")).unwrap();
+    for robot in ["planar2", "puma560"] {
+        assert!(index.contains(&format!("pub mod {robot} {{")), "{index}");
+        assert!(index.contains(&format!("{robot}.rs\");")), "{index}");
+    }
+}
+
+#[test]
+fn missing_out_dir_is_an_error_not_a_panic() {
+    // Outside a build script OUT_DIR is not set (cargo test does not set it for this crate).
+    if std::env::var_os("OUT_DIR").is_some() {
+        return;
+    }
+    let dir = scratch("no-out-dir");
+    let spec = dir.join("planar2.toml");
+    std::fs::write(&spec, shipped("planar2.toml")).unwrap();
+    let err = vjoint_codegen::compile(&spec).unwrap_err();
+    assert!(err.to_string().contains("OUT_DIR"));
+}
