@@ -11,6 +11,16 @@ use super::{CliError, load_model};
 pub fn run(spec: &Path) -> Result<(), CliError> {
     let model = load_model(spec, true)?;
     print!("{}", summary(&model, spec));
+    let start = std::time::Instant::now();
+    let kernels = vjoint_codegen::sym::Kernels::build(&model);
+    let elapsed = start.elapsed();
+    println!(
+        "  generated kernels (symbolic stage {:.1} ms), operations after sharing:",
+        elapsed.as_secs_f64() * 1e3
+    );
+    for kernel in vjoint_codegen::sym::Kernel::ALL {
+        println!("    {:<26} {}", kernel.name(), kernels.op_count(kernel));
+    }
     Ok(())
 }
 
