@@ -1,13 +1,72 @@
 //! # vjoint-runtime
 //!
 //! The controllers of vjoint, generic over any robot whose kernels the generator emitted (and
-//! over the faer reference), through the [`Robot`] trait.
+//! over the faer reference, [`ReferenceRobot`], feature `std`), through the [`Robot`] trait.
 //!
-//! `no_std`: the trait and the controllers use fixed-size arrays only and never allocate.
+//! Every controller is an immutable configuration run against a caller-owned workspace through
+//! the [`Controller`] trait, so one loop runs any of them:
+//!
+//! | controller | command | method |
+//! |---|---|---|
+//! | [`VirtualOsc`] | torque | operational space on the augmented model, virtual state and `V_0` (the paper, eqs. 6-7) |
+//! | [`VirtualRrc`] | rate | resolved rate `qd = Jbar xd* + N qd_0`, weighting `M` or diagonal (eqs. 8-9) |
+//! | [`PlainOsc`] | torque | Khatib 1987 on the real joints (blows up at singularities) |
+//! | [`Dls`] | rate | damped least squares, fixed or adaptive damping (Nakamura & Hanafusa 1986, Wampler 1986) |
+//! | [`SingularDirectionRemoval`] | rate | degenerate directions removed inside a switching region (Chiaverini 1997; Oetomo et al. 2001) |
+//! | [`GravityCompensation`] | torque | `tau = g(q)` |
+//! | [`VelocityToTorque`] | torque | a rate controller followed by a joint-level computed-torque velocity loop |
+//!
+//! `step` never allocates and never panics: non-finite inputs and failed factorisations are
+//! reported in [`ControlOutput::fault`] with a safe command ([`SafeOutput`]); effort and
+//! velocity limits from the spec are applied and reported per joint.
+//!
+//! Baselines use the real columns/blocks of whatever robot they are given (with virtual
+//! joints at zero those are the plain arm's quantities), so the augmented `Puma560` and the
+//! plain `Puma560Plain` give them the same numbers and one loop runs every comparison.
+//!
+//! `no_std` without features: fixed-size arrays only, [`linalg`] for the algebra, `libm` for
+//! the transcendental functions. Feature `std` adds [`ReferenceRobot`] and the simulator
+//! ([`sim`]).
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// Matrix code indexes by row and column on purpose; every loop runs over const dimensions.
+#![allow(clippy::needless_range_loop)]
+// `!(x > t)` is the NaN-rejecting comparison, on purpose.
+#![allow(clippy::neg_cmp_op_on_partial_ord)]
 
+#[cfg(any(feature = "std", test))]
+extern crate std;
+
+pub mod control;
+mod dls;
+mod gravity;
+pub mod linalg;
+pub mod osc;
+mod plain_osc;
 mod robot;
+mod sdr;
+mod velocity_loop;
+mod virtual_osc;
+mod virtual_rrc;
 
+#[cfg(feature = "std")]
+mod reference_robot;
+#[cfg(feature = "std")]
+pub mod sim;
+
+pub use control::{
+    ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
+    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+};
+pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};
+pub use gravity::GravityCompensation;
+pub use plain_osc::{PlainOsc, PlainOscConfig, PlainOscWorkspace};
 pub use robot::{KernelError, Robot, RobotInfo};
+pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
+pub use velocity_loop::{JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace};
+pub use virtual_osc::{VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState};
+pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighting};
+
+#[cfg(feature = "std")]
+pub use reference_robot::{DimensionMismatch, ReferenceRobot};

@@ -1,0 +1,69 @@
+//! The operational-space law shared by [`crate::VirtualOsc`] (on the augmented model) and
+//! [`crate::PlainOsc`] (on the real joints): Khatib 1987, unified motion/force control.
+//!
+//! With `K` joint-space dimensions (the augmented `D`, or the real `N`) and `M` task rows:
+//! - `Lambda = (J M^-1 J^T)^-1` (`M x M`), `Jbar = M^-1 J^T Lambda` (`K x M`), Chang & Khatib 1995;
+//! - motion rows: `f*_i = xdd_d,i + kv_i (xd_d,i - xd_i) + kp_i e_i`; force rows: `f*_i = -kv_i xd_i`
+//!   (damping), `F_force,i = F_d,i + kf_i (F_d,i - F_measured,i)`;
+//! - `F = Lambda f* + (I - Omega) F_force + mu + p`, `mu = Jbar^T b - Lambda Jdot qd`, `p = Jbar^T g`;
+//! - `Gamma = J^T F + N^T Gamma_0`, `N^T Gamma_0 = Gamma_0 - J^T (Jbar^T Gamma_0)`.
+
+use crate::control::{Inverse, TaskGains, TaskTarget};
+use crate::linalg;
+
+/// Inputs of one OSC evaluation (all in the `K`-dimensional joint space of the law).
+pub(crate) struct OscTerms<'a, const K: usize, const M: usize> {
+    pub(crate) j: &'a [[f64; K]; M],
+    pub(crate) inv: &'a Inverse<K, M>,
+    pub(crate) b: &'a [f64; K],
+    pub(crate) g: &'a [f64; K],
+    pub(crate) jdot_qdot: &'a [f64; M],
+    /// Task-row pose error.
+    pub(crate) error: &'a [f64; M],
+    /// Task-row velocity `J qd`.
+    pub(crate) xd: &'a [f64; M],
+    /// Null-space torque `Gamma_0`.
+    pub(crate) gamma0: &'a [f64; K],
+}
+
+/// `(Gamma, f*)` of the law above.
+pub(crate) fn osc_torque<const K: usize, const M: usize>(
+    gains: &TaskGains<M>,
+    target: &TaskTarget,
+    measured_wrench: &[f64; 6],
+    t: &OscTerms<'_, K, M>,
+) -> ([f64; K], [f64; M]) {
+    let acc = gains.select(&target.acceleration);
+    let vel = gains.select(&target.velocity);
+    let wd = gains.select(&target.wrench);
+    let wm = gains.select(measured_wrench);
+    let mut f_star = [0.0; M];
+    let mut f_force = [0.0; M];
+    for i in 0..M {
+        if gains.motion[i] {
+            f_star[i] = acc[i] + gains.kv[i] * (vel[i] - t.xd[i]) + gains.kp[i] * t.error[i];
+        } else {
+            f_star[i] = -gains.kv[i] * t.xd[i];
+            f_force[i] = wd[i] + gains.kf[i] * (wd[i] - wm[i]);
+        }
+    }
+    let lf = linalg::mat_vec(&t.inv.lambda, &f_star);
+    let mu_b = linalg::mat_t_vec(&t.inv.jbar, t.b);
+    let p = linalg::mat_t_vec(&t.inv.jbar, t.g);
+    let l_jdq = linalg::mat_vec(&t.inv.lambda, t.jdot_qdot);
+    let mut f = [0.0; M];
+    for i in 0..M {
+        f[i] = lf[i] + f_force[i] + mu_b[i] - l_jdq[i] + p[i];
+    }
+    // Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0.
+    let jbt_g0 = linalg::mat_t_vec(&t.inv.jbar, t.gamma0);
+    let mut f_net = [0.0; M];
+    for i in 0..M {
+        f_net[i] = f[i] - jbt_g0[i];
+    }
+    let mut gamma = linalg::mat_t_vec(t.j, &f_net);
+    for (g, &g0) in gamma.iter_mut().zip(t.gamma0.iter()) {
+        *g += g0;
+    }
+    (gamma, f_star)
+}

@@ -1,0 +1,136 @@
+//! Baseline: plain operational-space control (Khatib 1987) on the REAL joints only.
+//!
+//! The same law as [`crate::VirtualOsc`] ([`crate::osc`] docs) with `J_r` (`M x N`, the real
+//! columns of the robot's Jacobian), `M_r` (`N x N`, the real-real block of its mass matrix),
+//! and the real rows of `g`, `b(q, [qd; 0])`, `Jdot qd`: with virtual joints at zero and at
+//! rest these are exactly the plain arm's quantities, so this controller runs on the augmented
+//! robot (one loop for every comparison) or on a plain one (`D = N`) with the same numbers.
+//!
+//! `Lambda_r = (J_r M_r^-1 J_r^T)^-1` grows like `1/sigma^2` as the smallest singular value
+//! `sigma` of `J_r` falls, and `Gamma = J_r^T F` like `1/sigma` wherever the command has a
+//! component along the lost direction: the classic blow-up. At an exact singularity the
+//! factorisation fails and the step reports [`Fault::Kernel`] with the safe output.
+//! Optional real-joint null-space terms (redundant arms only; `N = M` has no null space).
+
+use crate::control::{
+    self, ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
+    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+};
+use crate::linalg;
+use crate::osc::{OscTerms, osc_torque};
+use crate::robot::Robot;
+
+/// Immutable configuration of [`PlainOsc`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlainOscConfig<const N: usize, const M: usize> {
+    /// Task gains and motion/force selection.
+    pub gains: TaskGains<M>,
+    /// Real-joint null-space terms.
+    pub real_null: RealNullSpace<N>,
+    /// Effort limit per real joint.
+    pub effort_limit: [f64; N],
+    /// Output on a fault.
+    pub safe: SafeOutput,
+    /// Relative pivot tolerance.
+    pub pivot_tolerance: f64,
+    /// Chain index of each real joint.
+    pub real_index: [usize; N],
+}
+
+impl<const N: usize, const M: usize> PlainOscConfig<N, M> {
+    /// Uniform gains `kp` (1/s^2), `kv` (1/s); limits from the spec.
+    ///
+    /// # Errors
+    /// [`UnknownTaskRow`] if a task row name is not a twist row.
+    pub fn new<const D: usize, R: Robot<N, D, M>>(
+        robot: &R,
+        kp: f64,
+        kv: f64,
+    ) -> Result<Self, UnknownTaskRow> {
+        let info = robot.info();
+        Ok(PlainOscConfig {
+            gains: TaskGains::uniform(info, kp, kv)?,
+            real_null: RealNullSpace::off(info),
+            effort_limit: info.effort_limit,
+            safe: SafeOutput::GravityCompensation,
+            pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
+            real_index: info.real_index,
+        })
+    }
+}
+
+/// Diagnostics of the last [`PlainOsc`] step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlainOscWorkspace<const M: usize> {
+    /// Last task error.
+    pub error: [f64; M],
+    /// Last `Lambda_r`.
+    pub lambda: [[f64; M]; M],
+}
+
+/// Plain operational-space control; see the module docs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlainOsc<const N: usize, const M: usize> {
+    /// The configuration.
+    pub config: PlainOscConfig<N, M>,
+}
+
+impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for PlainOsc<N, M> {
+    type Workspace = PlainOscWorkspace<M>;
+
+    fn workspace(&self) -> Self::Workspace {
+        PlainOscWorkspace {
+            error: [0.0; M],
+            lambda: [[0.0; M]; M],
+        }
+    }
+
+    fn kind(&self) -> CommandKind {
+        CommandKind::Torque
+    }
+
+    fn step<R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        ws: &mut Self::Workspace,
+        state: &ArmState<N>,
+        target: &TaskTarget,
+    ) -> ControlOutput<N> {
+        let c = &self.config;
+        let kind = CommandKind::Torque;
+        if !control::inputs_finite(state, target) {
+            return control::faulted(robot, kind, c.safe, &state.q, Fault::NonFiniteInput);
+        }
+        let q = &state.q;
+        let qd_aug = control::augment(&c.real_index, &state.qd, &[0.0; D]);
+        let j = control::real_columns(&c.real_index, &robot.jacobian(q));
+        let mass = control::real_block(&c.real_index, &robot.mass_matrix(q));
+        let g = control::real_rows(&c.real_index, &robot.gravity(q));
+        let b = control::real_rows(&c.real_index, &robot.bias(q, &qd_aug));
+        let jdq = robot.jdot_qdot(q, &qd_aug);
+        let inv = match control::dynamically_consistent(&j, &mass, c.pivot_tolerance) {
+            Ok((_, inv)) => inv,
+            Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
+        };
+        let error = c.gains.pose_error(&robot.pose(q), target);
+        let xd = linalg::mat_vec(&j, &state.qd);
+        let mut gamma0 = [0.0; N];
+        for (i, g0) in gamma0.iter_mut().enumerate() {
+            *g0 = c.real_null.term(i, state.q[i], state.qd[i]);
+        }
+        let terms = OscTerms {
+            j: &j,
+            inv: &inv,
+            b: &b,
+            g: &g,
+            jdot_qdot: &jdq,
+            error: &error,
+            xd: &xd,
+            gamma0: &gamma0,
+        };
+        let (gamma, _) = osc_torque(&c.gains, target, &state.wrench, &terms);
+        ws.error = error;
+        ws.lambda = inv.lambda;
+        control::finish(robot, kind, c.safe, q, gamma, &c.effort_limit)
+    }
+}

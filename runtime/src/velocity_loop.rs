@@ -1,0 +1,146 @@
+//! A joint-level inner loop that tracks a velocity command with torques, so that the
+//! resolved-rate controllers run in the same torque-controlled simulation as the
+//! operational-space ones.
+//!
+//! Computed torque on the real joints (`N`), with the robot's own kernels (real blocks):
+//! `tau = M_r(q) (kv (qd_c - qd) + kp (q_ref - q)) + b_r(q, qd) + g_r(q)`, where the reference
+//! `q_ref` integrates the command, `q_ref += dt qd_c` (initialised to the measured `q` at the
+//! first step), so that the loop does not drift. No command-acceleration feed-forward: a
+//! switching controller's jumps would turn into torque spikes.
+
+use crate::control::{self, ArmState, CommandKind, ControlOutput, Controller, Fault, TaskTarget};
+use crate::linalg;
+use crate::robot::Robot;
+
+/// Gains of the inner loop.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointVelocityLoop<const N: usize> {
+    /// Position gain per joint (1/s^2).
+    pub kp: [f64; N],
+    /// Velocity gain per joint (1/s).
+    pub kv: [f64; N],
+    /// Period (s).
+    pub dt: f64,
+    /// Effort limit per real joint.
+    pub effort_limit: [f64; N],
+    /// Chain index of each real joint.
+    pub real_index: [usize; N],
+}
+
+impl<const N: usize> JointVelocityLoop<N> {
+    /// Critically damped loop of natural frequency `omega` (rad/s): `kp = omega^2`,
+    /// `kv = 2 omega`; limits from the spec.
+    pub fn new<const D: usize, const M: usize, R: Robot<N, D, M>>(
+        robot: &R,
+        omega: f64,
+        dt: f64,
+    ) -> Self {
+        let info = robot.info();
+        JointVelocityLoop {
+            kp: [omega * omega; N],
+            kv: [2.0 * omega; N],
+            dt,
+            effort_limit: info.effort_limit,
+            real_index: info.real_index,
+        }
+    }
+}
+
+/// A velocity controller `C` followed by [`JointVelocityLoop`]: a torque controller.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityToTorque<C, const N: usize> {
+    /// The velocity controller.
+    pub outer: C,
+    /// The inner loop.
+    pub inner: JointVelocityLoop<N>,
+}
+
+/// Workspace of [`VelocityToTorque`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VelocityToTorqueWorkspace<W, const N: usize> {
+    /// The outer controller's workspace.
+    pub outer: W,
+    /// Integrated joint reference.
+    pub q_ref: [f64; N],
+    /// Whether `q_ref` was initialised.
+    pub started: bool,
+    /// The last velocity command (the outer controller's output).
+    pub last_rate: ControlOutput<N>,
+}
+
+impl<C, const N: usize, const D: usize, const M: usize> Controller<N, D, M>
+    for VelocityToTorque<C, N>
+where
+    C: Controller<N, D, M>,
+{
+    type Workspace = VelocityToTorqueWorkspace<C::Workspace, N>;
+
+    fn workspace(&self) -> Self::Workspace {
+        VelocityToTorqueWorkspace {
+            outer: self.outer.workspace(),
+            q_ref: [0.0; N],
+            started: false,
+            last_rate: ControlOutput {
+                kind: CommandKind::Velocity,
+                command: [0.0; N],
+                raw: [0.0; N],
+                saturated: [false; N],
+                fault: None,
+            },
+        }
+    }
+
+    fn kind(&self) -> CommandKind {
+        CommandKind::Torque
+    }
+
+    fn step<R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        ws: &mut Self::Workspace,
+        state: &ArmState<N>,
+        target: &TaskTarget,
+    ) -> ControlOutput<N> {
+        let kind = CommandKind::Torque;
+        let safe = control::SafeOutput::GravityCompensation;
+        let rate = self.outer.step(robot, &mut ws.outer, state, target);
+        ws.last_rate = rate;
+        if !(linalg::all_finite(&state.q) && linalg::all_finite(&state.qd)) {
+            return control::faulted(robot, kind, safe, &state.q, Fault::NonFiniteInput);
+        }
+        // A torque outer controller passes through unchanged.
+        if rate.kind == CommandKind::Torque {
+            return rate;
+        }
+        if !ws.started || !linalg::all_finite(&ws.q_ref) {
+            ws.q_ref = state.q;
+            ws.started = true;
+        }
+        let l = &self.inner;
+        let qd_c = &rate.command;
+        let mut acc = [0.0; N];
+        for i in 0..N {
+            acc[i] = l.kv[i] * (qd_c[i] - state.qd[i]) + l.kp[i] * (ws.q_ref[i] - state.q[i]);
+        }
+        let q = &state.q;
+        let qd_aug = control::augment(&l.real_index, &state.qd, &[0.0; D]);
+        let mass = control::real_block(&l.real_index, &robot.mass_matrix(q));
+        let b = control::real_rows(&l.real_index, &robot.bias(q, &qd_aug));
+        let g = control::real_rows(&l.real_index, &robot.gravity(q));
+        let mut tau = linalg::mat_vec(&mass, &acc);
+        for ((t, bi), gi) in tau.iter_mut().zip(b.iter()).zip(g.iter()) {
+            *t += bi + gi;
+        }
+        for (r, &v) in ws.q_ref.iter_mut().zip(qd_c.iter()) {
+            *r += l.dt * v;
+        }
+        let mut out = control::finish(robot, kind, safe, q, tau, &l.effort_limit);
+        if out.fault.is_none() {
+            out.fault = rate.fault;
+        }
+        for (s, &sv) in out.saturated.iter_mut().zip(rate.saturated.iter()) {
+            *s |= sv;
+        }
+        out
+    }
+}

@@ -1,0 +1,220 @@
+//! Resolved-rate (velocity) control with virtual joints (the paper's eqs. 8-9).
+//!
+//! `qd = Jbar xd* + N qd_0` (`D`), `xd* = xd_d + K e` (`M`), `N = I - Jbar J` (`D x D`), with the
+//! weighted right inverse `Jbar = W^-1 J^T (J W^-1 J^T)^-1` (`D x M`) for
+//! - [`Weighting::Inertia`]: `W = M(q)`, the dynamically consistent inverse (Chang & Khatib 1995);
+//! - [`Weighting::Diagonal`]: a constant diagonal `W`. With six virtual joints at the control
+//!   point (prismatic along, revolute about, three orthogonal axes) of weight `w` and unit
+//!   weights on the real joints, the real rows of `Jbar` are the damped least-squares inverse
+//!   `J_r^T (J_r J_r^T + (1/w) I)^-1` (design.md section 1; tested).
+//!
+//! The task error is `e = [p_d - p; log(R_d R^T)] - J q_v` (the virtual displacement counts as
+//! task motion, `virtual_feedback`; see [`crate::VirtualOsc`]). The null-space rate is
+//! `qd_0 = -(k_i / c_i) q_v,i` on virtual rows: the gradient of the paper's `V_0` divided by the
+//! virtual damping `c_i`, i.e. the overdamped (first-order) limit `c qd = -k q` of the virtual
+//! mass-spring-damper, a rate of `k/c` (5 1/s for the shipped PUMA); overridable
+//! (`virtual_gain`). Plus optional real-joint posture and joint-limit terms. The virtual state
+//! integrates `q_v += dt qd_v`; the real rows of `qd` are the command, clipped to the velocity
+//! limits.
+
+use crate::control::{
+    self, ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
+    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+};
+use crate::linalg::{self, Ldlt};
+use crate::robot::{KernelError, Robot};
+use crate::virtual_osc::VirtualState;
+
+/// The weighting of the right inverse.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Weighting<const D: usize> {
+    /// `W = M(q)`: dynamically consistent.
+    Inertia,
+    /// `W = diag(w)`, `w` by chain index, all > 0.
+    Diagonal([f64; D]),
+}
+
+/// Immutable configuration of [`VirtualRrc`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VirtualRrcConfig<const N: usize, const D: usize, const M: usize> {
+    /// Task gains: `kp` is the closed-loop rate `K` (1/s); `kv`, `motion`, `kf` are unused.
+    pub gains: TaskGains<M>,
+    /// Weighting of the inverse.
+    pub weighting: Weighting<D>,
+    /// Controller period (s).
+    pub dt: f64,
+    /// Null-space rate gain by chain index: `qd_0,i = -virtual_gain_i q_v,i` (virtual rows).
+    pub virtual_gain: [f64; D],
+    /// Whether the task error includes the virtual displacement `J q_v`.
+    pub virtual_feedback: bool,
+    /// Real-joint null-space terms (posture; joint limits).
+    pub real_null: RealNullSpace<N>,
+    /// Velocity limit per real joint.
+    pub velocity_limit: [f64; N],
+    /// Output on a fault (always a zero rate for velocity control).
+    pub safe: SafeOutput,
+    /// Relative pivot tolerance.
+    pub pivot_tolerance: f64,
+    /// Chain index of each real joint.
+    pub real_index: [usize; N],
+    /// Whether each chain joint is virtual.
+    pub is_virtual: [bool; D],
+}
+
+impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
+    /// Rate gain `k` (1/s) on all rows, inertia weighting, `virtual_gain = k_i / c_i` from the
+    /// spec (0 where `c_i = 0`), limits from the spec.
+    ///
+    /// # Errors
+    /// [`UnknownTaskRow`] if a task row name is not a twist row.
+    pub fn new<R: Robot<N, D, M>>(robot: &R, k: f64, dt: f64) -> Result<Self, UnknownTaskRow> {
+        let info = robot.info();
+        let mut virtual_gain = [0.0; D];
+        for (k, vg) in virtual_gain.iter_mut().enumerate() {
+            let c = info.virtual_damping[k];
+            if info.is_virtual[k] && c > 0.0 {
+                *vg = info.virtual_stiffness[k] / c;
+            }
+        }
+        Ok(VirtualRrcConfig {
+            gains: TaskGains::uniform(info, k, 0.0)?,
+            weighting: Weighting::Inertia,
+            dt,
+            virtual_gain,
+            virtual_feedback: true,
+            real_null: RealNullSpace::off(info),
+            velocity_limit: info.velocity_limit,
+            safe: SafeOutput::Zero,
+            pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
+            real_index: info.real_index,
+            is_virtual: info.is_virtual,
+        })
+    }
+}
+
+/// Caller-owned state of [`VirtualRrc`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VirtualRrcWorkspace<const D: usize, const M: usize> {
+    /// The integrated virtual state (`qd` holds the last virtual rates).
+    pub virtual_state: VirtualState<D>,
+    /// Last augmented rate `qd` (`D`).
+    pub qd: [f64; D],
+    /// Last task error.
+    pub error: [f64; M],
+}
+
+/// Resolved-rate control with virtual joints; see the module docs.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct VirtualRrc<const N: usize, const D: usize, const M: usize> {
+    /// The configuration.
+    pub config: VirtualRrcConfig<N, D, M>,
+}
+
+impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for VirtualRrc<N, D, M> {
+    type Workspace = VirtualRrcWorkspace<D, M>;
+
+    fn workspace(&self) -> Self::Workspace {
+        VirtualRrcWorkspace {
+            virtual_state: VirtualState::default(),
+            qd: [0.0; D],
+            error: [0.0; M],
+        }
+    }
+
+    fn kind(&self) -> CommandKind {
+        CommandKind::Velocity
+    }
+
+    fn step<R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        ws: &mut Self::Workspace,
+        state: &ArmState<N>,
+        target: &TaskTarget,
+    ) -> ControlOutput<N> {
+        let c = &self.config;
+        let kind = CommandKind::Velocity;
+        if !control::inputs_finite(state, target) {
+            return control::faulted(robot, kind, c.safe, &state.q, Fault::NonFiniteInput);
+        }
+        let vs = &mut ws.virtual_state;
+        if !linalg::all_finite(&vs.q) {
+            *vs = VirtualState::default();
+        }
+        let q = &state.q;
+        let j = robot.jacobian(q);
+        let winv_jt = match c.weighting {
+            Weighting::Inertia => match Ldlt::factor(&robot.mass_matrix(q), c.pivot_tolerance) {
+                Ok(f) => f.solve_transposed(&j),
+                Err(e) => {
+                    let e = KernelError::NotPositiveDefinite { index: e.index };
+                    return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e));
+                }
+            },
+            Weighting::Diagonal(w) => {
+                let mut out = [[0.0; M]; D];
+                for (k, row) in out.iter_mut().enumerate() {
+                    let wk = w[k];
+                    if !(wk > 0.0 && wk.is_finite()) {
+                        let e = KernelError::NotPositiveDefinite { index: k };
+                        return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e));
+                    }
+                    for (i, x) in row.iter_mut().enumerate() {
+                        *x = j[i][k] / wk;
+                    }
+                }
+                out
+            }
+        };
+        let inv = match control::weighted_inverse_from(&j, &winv_jt, c.pivot_tolerance) {
+            Ok(inv) => inv,
+            Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
+        };
+        let mut error = c.gains.pose_error(&robot.pose(q), target);
+        if c.virtual_feedback {
+            let jq_v = linalg::mat_vec(&j, &vs.q);
+            for (e, d) in error.iter_mut().zip(jq_v.iter()) {
+                *e -= d;
+            }
+        }
+        let vel = c.gains.select(&target.velocity);
+        let mut xd_star = [0.0; M];
+        for i in 0..M {
+            xd_star[i] = vel[i] + c.gains.kp[i] * error[i];
+        }
+        let mut qd0 = [0.0; D];
+        for (k, x) in qd0.iter_mut().enumerate() {
+            if c.is_virtual[k] {
+                *x = -c.virtual_gain[k] * vs.q[k];
+            }
+        }
+        for (i, &k) in c.real_index.iter().enumerate() {
+            if let Some(x) = qd0.get_mut(k) {
+                *x += c.real_null.term(i, state.q[i], 0.0);
+            }
+        }
+        // qd = Jbar (xd* - J qd_0) + qd_0.
+        let jqd0 = linalg::mat_vec(&j, &qd0);
+        let mut rhs = [0.0; M];
+        for i in 0..M {
+            rhs[i] = xd_star[i] - jqd0[i];
+        }
+        let mut qd = linalg::mat_vec(&inv.jbar, &rhs);
+        for (x, &x0) in qd.iter_mut().zip(qd0.iter()) {
+            *x += x0;
+        }
+        if !linalg::all_finite(&qd) {
+            return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
+        }
+        for k in 0..D {
+            if c.is_virtual[k] {
+                vs.qd[k] = qd[k];
+                vs.q[k] += c.dt * qd[k];
+            }
+        }
+        ws.qd = qd;
+        ws.error = error;
+        let raw = control::real_rows(&c.real_index, &qd);
+        control::finish(robot, kind, c.safe, q, raw, &c.velocity_limit)
+    }
+}
