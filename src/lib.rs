@@ -13,3 +13,4 @@ pub use vjoint_model as model;
 pub use vjoint_reference as reference;
 
 pub mod cli;
+pub mod coverage;

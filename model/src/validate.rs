@@ -142,6 +142,14 @@ impl Collector<'_> {
     }
 }
 
+/// Largest link mass accepted (kg): beyond it the numbers are a units mistake, and squares of
+/// them in the kernels overflow long before `f64::MAX`.
+pub const MAX_MASS: f64 = 1e6;
+/// Largest length accepted (m).
+pub const MAX_LENGTH: f64 = 1e3;
+/// Largest inertia component accepted (kg m^2).
+pub const MAX_INERTIA: f64 = 1e6;
+
 /// Parse and validate a spec given as text. `file` names it in the messages.
 pub fn from_toml_str(src: &str, file: &str) -> Result<Checked, SpecError> {
     let mut c = Collector {
@@ -314,7 +322,31 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
                 format!("must be >= 0, got {}", link.mass),
             );
         }
+        if link.mass > MAX_MASS {
+            c.error(
+                Some(span),
+                f("link.mass"),
+                format!(
+                    "{} kg is not a physical link mass (over {MAX_MASS:e} kg): check the units",
+                    link.mass
+                ),
+            );
+        }
         c.finite(Some(span), &f("link.com"), &link.com);
+        for (name, v) in [("a", j.a), ("d", j.d)]
+            .into_iter()
+            .chain(link.com.iter().map(|&x| ("link.com", x)))
+        {
+            if v.abs() > MAX_LENGTH {
+                c.error(
+                    Some(span),
+                    f(name),
+                    format!(
+                        "{v} m is not a physical length (over {MAX_LENGTH:e} m): check the units"
+                    ),
+                );
+            }
+        }
         let t = link.inertia;
         let inertia = [[t.xx, t.xy, t.xz], [t.xy, t.yy, t.yz], [t.xz, t.yz, t.zz]];
         if c.finite(
@@ -322,7 +354,20 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
             &f("link.inertia"),
             &[t.xx, t.yy, t.zz, t.xy, t.xz, t.yz],
         ) {
-            check_inertia(c, span, &f("link.inertia"), &inertia);
+            if [t.xx, t.yy, t.zz, t.xy, t.xz, t.yz]
+                .iter()
+                .any(|v| v.abs() > MAX_INERTIA)
+            {
+                c.error(
+                    Some(span),
+                    f("link.inertia"),
+                    format!(
+                        "a component over {MAX_INERTIA:e} kg m^2 is not physical: check the units"
+                    ),
+                );
+            } else {
+                check_inertia(c, span, &f("link.inertia"), &inertia);
+            }
         }
         joints.push(Joint {
             name: j.name.clone(),

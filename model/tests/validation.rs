@@ -339,3 +339,20 @@ fn unreadable_file_is_an_error_not_a_panic() {
     assert!(err.to_string().contains("/nonexistent/robot.toml"));
     assert!(err.to_string().contains("cannot read"));
 }
+
+#[test]
+fn unphysical_magnitudes_are_errors_that_name_the_units() {
+    let src = mutate(&plain_src(), "mass = 17.4", "mass = 1e300");
+    rejects(
+        &src,
+        &["joints[1].link.mass", "not a physical link mass", "units"],
+    );
+    let src = mutate(&plain_src(), "a = 0.4318", "a = 4318.0");
+    rejects(&src, &["joints[2].a", "not a physical length"]);
+    let src = mutate(
+        &plain_src(),
+        "inertia = { xx = 0.066, yy = 0.0125, zz = 0.066 }",
+        "inertia = { xx = 6.6e9, yy = 0.0125, zz = 0.066 }",
+    );
+    rejects(&src, &["joints[2].link.inertia", "not physical"]);
+}

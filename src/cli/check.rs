@@ -21,7 +21,74 @@ pub fn run(spec: &Path) -> Result<(), CliError> {
     for kernel in vjoint_codegen::sym::Kernel::ALL {
         println!("    {:<26} {}", kernel.name(), kernels.op_count(kernel));
     }
+    coverage(&model, spec);
     Ok(())
+}
+
+fn fmt_q(q: &[f64]) -> String {
+    let parts: Vec<String> = q.iter().map(|x| format!("{x:.4}")).collect();
+    format!("[{}]", parts.join(", "))
+}
+
+/// Search the real arm's singularities and report how the virtual joints cover them; gaps
+/// and useless virtual joints are warnings on stderr (what to change), in the diagnostics'
+/// format.
+fn coverage(model: &Model, spec: &Path) {
+    const STARTS: usize = 12;
+    let report = crate::coverage::check_rank_coverage(model, STARTS);
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    println!(
+        "  singularity search ({STARTS} starts): {} singular configuration(s) of the real arm found",
+        report.singular.len()
+    );
+    const SHOWN: usize = 6;
+    if report.singular.len() > SHOWN {
+        println!(
+            "    (the {SHOWN} most singular; {} more of the same families)",
+            report.singular.len() - SHOWN
+        );
+    }
+    for p in report.singular.iter().take(SHOWN) {
+        let status = if model.n_virtual() == 0 {
+            "no virtual joints"
+        } else if p.augmented_sigma < crate::coverage::RANK_TOLERANCE * report.scale {
+            "NOT covered"
+        } else {
+            "covered"
+        };
+        println!(
+            "    q = {}: smallest singular value real {:.1e}, augmented {:.3e} ({status})",
+            fmt_q(&p.q),
+            p.real_sigma,
+            p.augmented_sigma
+        );
+    }
+    let file = spec.display();
+    for p in &report.uncovered {
+        let dir: Vec<String> = rows
+            .iter()
+            .zip(&p.lost_direction)
+            .filter(|(_, v)| v.abs() > 1e-3)
+            .map(|(r, v)| format!("{v:+.3} {r}"))
+            .collect();
+        eprintln!(
+            "{file}: warning: virtual_joints: the virtual joints do not restore rank at q = {} (augmented smallest singular value {:.1e}); the lost task direction is {}: add a virtual joint along it",
+            fmt_q(&p.q),
+            p.augmented_sigma,
+            dir.join(" ")
+        );
+    }
+    for name in &report.useless_virtual {
+        eprintln!(
+            "{file}: warning: virtual_joints: {name} adds no direction at any of the {} singular configurations found: remove it or move it to a lost direction",
+            report.singular.len()
+        );
+    }
+    for (v, r) in &report.duplicates {
+        eprintln!(
+            "{file}: warning: virtual_joints: {v} has the same Jacobian column as {r} everywhere (parallel axes through the same points): it can never add a direction; move it"
+        );
+    }
 }
 
 fn attachment(model: &Model, a: Attachment) -> &str {
