@@ -103,3 +103,52 @@ fn shipped_robots_match_the_reference() {
         check_model(&load(name), &mut rng, 200);
     }
 }
+
+/// Parallel-axis merging must carry a constant angle: a prismatic joint with a `theta` offset
+/// followed by a revolute joint on a parallel axis (`alpha = 0`) composes into
+/// `Rz(theta_1 + q_2 + theta_2)`, not `Rz(q_2 + theta_2)`.
+#[test]
+fn merged_angles_keep_constant_offsets() {
+    for dh in ["modified", "standard"] {
+        let src = format!(
+            r#"
+name = "merge"
+dh = "{dh}"
+[[joints]]
+name = "q1"
+kind = "prismatic"
+theta = 0.7
+a = 0.2
+[joints.link]
+mass = 1.0
+com = [0.1, 0.0, 0.0]
+inertia = {{ xx = 0.01, yy = 0.01, zz = 0.01 }}
+[[joints]]
+name = "q2"
+kind = "revolute"
+theta = 0.3
+a = 0.4
+[joints.link]
+mass = 1.0
+com = [0.1, 0.05, 0.0]
+inertia = {{ xx = 0.01, yy = 0.02, zz = 0.02 }}
+[[joints]]
+name = "q3"
+kind = "revolute"
+a = 0.3
+[joints.link]
+mass = 0.5
+com = [0.1, 0.0, 0.0]
+inertia = {{ xx = 0.01, yy = 0.01, zz = 0.01 }}
+[control_point]
+frame = "q3"
+offset = [0.1, 0.0, 0.0]
+"#
+        );
+        let model = vjoint_model::from_toml_str(&src, "merge.toml")
+            .unwrap()
+            .model;
+        let mut rng = Rng(7);
+        check_model(&model, &mut rng, 50);
+    }
+}

@@ -103,7 +103,7 @@ impl ForwardKinematics {
                     s: g.constant(s),
                     c: g.constant(c),
                 }
-            } else if joints == [r] {
+            } else if sum == j.angle {
                 j.rz
             } else {
                 let s = g.sin(sum);
