@@ -113,7 +113,14 @@ fn the_equivalence_needs_equal_weights() {
     let state = ArmState::at_rest(q);
     let target = displaced(&robot.pose(&q), [0.02, -0.01, 0.03], [0.0; 3], [0.0; 6]);
     let a = rrc.step(&robot, &mut rrc.workspace(), &state, &target);
-    let b = dls.step(&robot, &mut Controller::<6, 12, 6>::workspace(&dls), &state, &target);
-    let diff = (0..6).map(|i| (a.raw[i] - b.raw[i]).abs()).fold(0.0, f64::max);
+    let b = dls.step(
+        &robot,
+        &mut Controller::<6, 12, 6>::workspace(&dls),
+        &state,
+        &target,
+    );
+    let diff = (0..6)
+        .map(|i| (a.raw[i] - b.raw[i]).abs())
+        .fold(0.0, f64::max);
     assert!(diff > 1e-6, "{diff}");
 }

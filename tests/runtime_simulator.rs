@@ -36,7 +36,10 @@ fn energy_is_conserved_with_zero_torque() {
     assert!(drift < 1e-8 * kmax, "RK4 drift {drift} J");
     let (drift_e, _) = energy_drift(Integrator::SemiImplicitEuler, Q_GENERIC, 1000);
     println!("semi-implicit Euler: max |E - E0| = {drift_e:.3e} J");
-    assert!(drift_e < 1e-2 * kmax, "symplectic Euler stays bounded: {drift_e}");
+    assert!(
+        drift_e < 1e-2 * kmax,
+        "symplectic Euler stays bounded: {drift_e}"
+    );
     assert!(drift_e > drift, "RK4 is the more accurate");
 }
 
@@ -87,10 +90,15 @@ fn gravity_compensation_holds_the_arm_still() {
         worst = worst.max(d);
         assert!(d < 1e-6, "drift {d} m at {q0:?}");
     }
-    println!("gravity compensation (generated g, reference plant): drift over 1 s <= {worst:.2e} m");
+    println!(
+        "gravity compensation (generated g, reference plant): drift over 1 s <= {worst:.2e} m"
+    );
     let fall = gravity_hold(Q_GENERIC, false);
     println!("without it: {fall:.3} m");
-    assert!(fall > 1e-2, "the test can fail: without compensation the arm falls");
+    assert!(
+        fall > 1e-2,
+        "the test can fail: without compensation the arm falls"
+    );
 }
 
 #[test]
@@ -110,10 +118,8 @@ fn delay_and_noise() {
     // A torque applied with a 5-step delay moves the arm 5 steps later.
     let mut delayed = Simulator::new(plant(), [0.0; 6]);
     delayed.delay_steps = 5;
-    let g = vjoint_runtime::control::real_rows(
-        &Puma560.info().real_index,
-        &Puma560.gravity(&[0.0; 6]),
-    );
+    let g =
+        vjoint_runtime::control::real_rows(&Puma560.info().real_index, &Puma560.gravity(&[0.0; 6]));
     delayed.step(&g).unwrap(); // the buffer starts filled with the first command
     let mut kick = g;
     kick[0] += 10.0;
@@ -140,7 +146,10 @@ fn delay_and_noise() {
     }
     let mean = sum / n as f64;
     let std = (sq / n as f64 - mean * mean).sqrt();
-    assert!(mean.abs() < 1e-4 && (std - 1e-3).abs() < 1e-4, "{mean} {std}");
+    assert!(
+        mean.abs() < 1e-4 && (std - 1e-3).abs() < 1e-4,
+        "{mean} {std}"
+    );
     let mut s2 = Simulator::new(plant(), Q_GENERIC).with_noise(noise);
     let mut s3 = Simulator::new(plant(), Q_GENERIC).with_noise(noise);
     assert_eq!(s2.measure(), s3.measure());

@@ -12,9 +12,9 @@ mod runtime_common;
 use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
 use vjoint_runtime::{
-    ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, PlainOsc, PlainOscConfig, Robot,
-    SdrConfig, SingularDirectionRemoval, VirtualOsc, VirtualOscConfig, VirtualRrc,
-    VirtualRrcConfig, control, linalg,
+    ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, PlainOsc,
+    PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, VirtualOsc, VirtualOscConfig,
+    VirtualRrc, VirtualRrcConfig, control, linalg,
 };
 
 const DELTAS: [f64; 5] = [1e-1, 1e-2, 1e-3, 1e-4, 0.0];
@@ -72,11 +72,17 @@ fn fmt(v: &[Option<f64>]) -> String {
 fn assert_bounded(name: &str, what: &str, v: &[Option<f64>], bound: f64) {
     for (x, d) in v.iter().zip(DELTAS) {
         let x = x.unwrap_or_else(|| panic!("{what} faulted at {name}, delta {d}"));
-        assert!(x.is_finite() && x < bound, "{what} at {name}, delta {d}: {x} >= {bound}");
+        assert!(
+            x.is_finite() && x < bound,
+            "{what} at {name}, delta {d}: {x} >= {bound}"
+        );
     }
     // No growth toward the singularity: the value at delta = 0 is within 3x of delta = 0.1.
     let (far, at) = (v[0].unwrap(), v[4].unwrap());
-    assert!(at < 3.0 * far.max(1e-3), "{what} at {name}: {at} vs {far} away from it");
+    assert!(
+        at < 3.0 * far.max(1e-3),
+        "{what} at {name}: {at} vs {far} away from it"
+    );
 }
 
 fn assert_blows_up(name: &str, what: &str, v: &[Option<f64>]) {
@@ -87,7 +93,10 @@ fn assert_blows_up(name: &str, what: &str, v: &[Option<f64>]) {
     // numerically singular), but the first value must be finite.
     let inf = |x: Option<f64>| x.unwrap_or(f64::INFINITY);
     let (a, b, c) = (v[1].unwrap(), inf(v[2]), inf(v[3]));
-    assert!(c > 10.0 * a && c > 3.0 * b, "{what} at {name}: {a} {b} {c} do not blow up");
+    assert!(
+        c > 10.0 * a && c > 3.0 * b,
+        "{what} at {name}: {a} {b} {c} do not blow up"
+    );
     if let Some(x) = v[4] {
         assert!(x > 3.0 * c, "{what} at {name}: exact singularity gives {x}");
     }

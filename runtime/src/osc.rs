@@ -7,6 +7,15 @@
 //!   (damping), `F_force,i = F_d,i + kf_i (F_d,i - F_measured,i)`;
 //! - `F = Lambda f* + (I - Omega) F_force + mu + p`, `mu = Jbar^T b - Lambda Jdot qd`, `p = Jbar^T g`;
 //! - `Gamma = J^T F + N^T Gamma_0`, `N^T Gamma_0 = Gamma_0 - J^T (Jbar^T Gamma_0)`.
+//!
+//! With `full_compensation` (the default of the controllers), `b + g` is also compensated in
+//! the null space: `Gamma = J^T F + N^T (Gamma_0 + b + g)`, which simplifies (since
+//! `J^T Jbar^T + N^T = I`) to `Gamma = J^T (Lambda (f* - Jdot qd) + (I - Omega) F_force) + b + g
+//! + N^T Gamma_0`. The task-space behaviour is the same; the difference is that gravity does
+//! not act in the null space. On the augmented model this matters: the literal form leaves
+//! `N^T g` uncompensated, so the virtual vertical joint sags under the arm's weight until
+//! `k q_v` balances it (3 cm on the shipped PUMA), and the real rows of `Gamma` carry that
+//! error; with full compensation the real rows get exactly the real arm's `g_r`.
 
 use crate::control::{Inverse, TaskGains, TaskTarget};
 use crate::linalg;
@@ -24,6 +33,8 @@ pub(crate) struct OscTerms<'a, const K: usize, const M: usize> {
     pub(crate) xd: &'a [f64; M],
     /// Null-space torque `Gamma_0`.
     pub(crate) gamma0: &'a [f64; K],
+    /// Compensate `b + g` in joint space (see the module docs).
+    pub(crate) full_compensation: bool,
 }
 
 /// `(Gamma, f*)` of the law above.
@@ -48,12 +59,21 @@ pub(crate) fn osc_torque<const K: usize, const M: usize>(
         }
     }
     let lf = linalg::mat_vec(&t.inv.lambda, &f_star);
-    let mu_b = linalg::mat_t_vec(&t.inv.jbar, t.b);
-    let p = linalg::mat_t_vec(&t.inv.jbar, t.g);
+    let (mu_b, p) = if t.full_compensation {
+        ([0.0; M], [0.0; M])
+    } else {
+        (
+            linalg::mat_t_vec(&t.inv.jbar, t.b),
+            linalg::mat_t_vec(&t.inv.jbar, t.g),
+        )
+    };
     let l_jdq = linalg::mat_vec(&t.inv.lambda, t.jdot_qdot);
     let mut f = [0.0; M];
     for i in 0..M {
-        f[i] = lf[i] + f_force[i] + mu_b[i] - l_jdq[i] + p[i];
+        f[i] = lf[i] + f_force[i] - l_jdq[i];
+        if !t.full_compensation {
+            f[i] += mu_b[i] + p[i];
+        }
     }
     // Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0.
     let jbt_g0 = linalg::mat_t_vec(&t.inv.jbar, t.gamma0);
@@ -62,8 +82,11 @@ pub(crate) fn osc_torque<const K: usize, const M: usize>(
         f_net[i] = f[i] - jbt_g0[i];
     }
     let mut gamma = linalg::mat_t_vec(t.j, &f_net);
-    for (g, &g0) in gamma.iter_mut().zip(t.gamma0.iter()) {
-        *g += g0;
+    for k in 0..K {
+        gamma[k] += t.gamma0[k];
+        if t.full_compensation {
+            gamma[k] += t.b[k] + t.g[k];
+        }
     }
     (gamma, f_star)
 }

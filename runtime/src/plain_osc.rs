@@ -29,6 +29,9 @@ pub struct PlainOscConfig<const N: usize, const M: usize> {
     pub real_null: RealNullSpace<N>,
     /// Effort limit per real joint.
     pub effort_limit: [f64; N],
+    /// Compensate `b + g` in joint space, null space included (default); `false`: the
+    /// literal `F = Lambda f* + mu + p` (see [`crate::osc`]).
+    pub full_compensation: bool,
     /// Output on a fault.
     pub safe: SafeOutput,
     /// Relative pivot tolerance.
@@ -52,6 +55,7 @@ impl<const N: usize, const M: usize> PlainOscConfig<N, M> {
             gains: TaskGains::uniform(info, kp, kv)?,
             real_null: RealNullSpace::off(info),
             effort_limit: info.effort_limit,
+            full_compensation: true,
             safe: SafeOutput::GravityCompensation,
             pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
             real_index: info.real_index,
@@ -127,6 +131,7 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
             error: &error,
             xd: &xd,
             gamma0: &gamma0,
+            full_compensation: c.full_compensation,
         };
         let (gamma, _) = osc_torque(&c.gains, target, &state.wrench, &terms);
         ws.error = error;

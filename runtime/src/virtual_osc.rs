@@ -69,6 +69,9 @@ pub struct VirtualOscConfig<const N: usize, const D: usize, const M: usize> {
     pub real_null: RealNullSpace<N>,
     /// Effort limit per real joint (spec).
     pub effort_limit: [f64; N],
+    /// Compensate `b + g` in joint space, null space included (default); `false`: the
+    /// literal `F = Lambda f* + mu + p` (see [`crate::osc`]).
+    pub full_compensation: bool,
     /// Output on a fault.
     pub safe: SafeOutput,
     /// Relative pivot tolerance of the factorisations.
@@ -99,6 +102,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
             virtual_feedback: true,
             real_null: RealNullSpace::off(info),
             effort_limit: info.effort_limit,
+            full_compensation: true,
             safe: SafeOutput::GravityCompensation,
             pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
             real_index: info.real_index,
@@ -198,6 +202,7 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
             error: &error,
             xd: &xd,
             gamma0: &gamma0,
+            full_compensation: c.full_compensation,
         };
         let (gamma, _f_star) = osc_torque(&c.gains, target, &state.wrench, &terms);
         if !linalg::all_finite(&gamma) {

@@ -11,7 +11,10 @@ pub const A2: f64 = 0.4318;
 pub const A3: f64 = -0.0203;
 
 pub fn load(name: &str) -> Model {
-    let path = format!("{}/generated/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/generated/robots/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     vjoint_model::load(&path).expect("shipped spec loads").model
 }
 
@@ -95,8 +98,8 @@ pub fn sigma_min(q: &[f64; 6]) -> f64 {
 /// twist `v`.
 pub fn displaced(pose: &[[f64; 4]; 4], dp: [f64; 3], dr: [f64; 3], v: [f64; 6]) -> TaskTarget {
     let mut t = TaskTarget::hold(pose);
-    for i in 0..3 {
-        t.position[i] += dp[i];
+    for (p, d) in t.position.iter_mut().zip(dp) {
+        *p += d;
     }
     t.rotation = linalg::mat3_mul(&linalg::rotation_from_vector(dr), &t.rotation);
     t.velocity = v;
