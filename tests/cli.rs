@@ -117,8 +117,8 @@ fn generated_backend_refuses_unknown_or_modified_robots() {
     );
     // Same name, different virtual joint: the fingerprint catches it.
     let src = std::fs::read_to_string(robot("planar2")).unwrap().replacen(
-        "stiffness = 200.0",
-        "stiffness = 300.0",
+        "stiffness = 20000.0",
+        "stiffness = 30000.0",
         1,
     );
     let p = scratch("planar2.toml", &src);

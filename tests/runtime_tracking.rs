@@ -76,27 +76,26 @@ fn run<C: Controller<6, 10, 6>>(
     out
 }
 
-fn stiff_osc() -> VirtualOsc<6, 10, 6> {
-    let mut config = VirtualOscConfig::new(&Puma560, 400.0, 40.0, 1e-3).unwrap();
-    for k in 0..10 {
-        config.virtual_stiffness[k] *= 100.0;
-        config.virtual_damping[k] *= 10.0;
+fn spec_osc() -> VirtualOsc<6, 10, 6> {
+    VirtualOsc {
+        config: VirtualOscConfig::new(&Puma560, 400.0, 40.0, 1e-3).unwrap(),
     }
-    VirtualOsc { config }
 }
 
 #[test]
 fn virtual_osc_tracks_like_plain_osc() {
     let robot = Puma560;
-    let spec = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap(),
-    };
-    let s = run(&spec, &mut spec.workspace(), |_| {});
+    let mut soft = spec_osc();
+    for k in 0..10 {
+        soft.config.virtual_stiffness[k] /= 100.0;
+        soft.config.virtual_damping[k] /= 10.0;
+    }
+    let s = run(&soft, &mut soft.workspace(), |_| {});
     println!(
-        "OSC with the spec's V_0 stiffness: max error {:.3e} m",
+        "OSC with a 10 rad/s V_0 (100x softer than the spec): max error {:.3e} m",
         s.max_error
     );
-    let vj = stiff_osc();
+    let vj = spec_osc();
     let plain = PlainOsc {
         config: PlainOscConfig::new(&robot, 400.0, 40.0).unwrap(),
     };
@@ -137,7 +136,7 @@ fn virtual_rrc_tracks_like_plain_rrc() {
     };
     let s = run(&spec, &mut spec.workspace(), |_| {});
     println!(
-        "RRC with the spec's k/c = 5 1/s: max error {:.3e} m",
+        "RRC with the spec's k/c = 50 1/s: max error {:.3e} m",
         s.max_error
     );
     for (g, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {

@@ -86,7 +86,7 @@ fn puma_chain_is_the_papers_ten_joint_mechanism() {
     assert_eq!(model.control_point.frame, Attachment::Joint(5));
     assert_eq!(model.task_rows, TaskRow::ALL.to_vec());
     // Default damping is critical: 2 sqrt(k m).
-    assert!((v4.damping - 2.0 * (100.0f64 * 1.0).sqrt()).abs() < 1e-12);
+    assert!((v4.damping - 2.0 * (10000.0f64 * 1.0).sqrt()).abs() < 1e-12);
     // Rotor inertia as Jm G^2.
     assert!((model.joints[0].rotor_inertia - 291e-6 * 62.6111f64.powi(2)).abs() < 1e-12);
 }
@@ -277,7 +277,7 @@ fn virtual_inertia_must_be_positive() {
     rejects(&src, &["virtual_joints[0].inertia", "must be > 0"]);
     let src = mutate(&planar_src(), "inertia = 2.0", "inertia = -2.0");
     rejects(&src, &["virtual_joints[0].inertia", "must be > 0"]);
-    let src = mutate(&planar_src(), "stiffness = 200.0", "stiffness = -1.0");
+    let src = mutate(&planar_src(), "stiffness = 20000.0", "stiffness = -1.0");
     rejects(&src, &["virtual_joints[0].stiffness", ">= 0"]);
 }
 
