@@ -8,9 +8,12 @@
 //! - [`reference`] (vjoint-reference): the generic faer reference of every quantity.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
+// Small dense linear algebra (Jacobi sweeps, elimination) reads best with explicit indices.
+#![allow(clippy::needless_range_loop)]
 
 pub use vjoint_model as model;
 pub use vjoint_reference as reference;
 
 pub mod cli;
 pub mod coverage;
+pub mod experiments;

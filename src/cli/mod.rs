@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod check;
 mod eval;
 mod generate;
+mod simulate;
 
 /// Exit status for a rejected spec or bad command-line input.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -19,9 +20,9 @@ pub const EXIT_BAD_INPUT: u8 = 2;
 #[derive(Debug, Parser)]
 #[command(name = "vjoint", version, about, long_about = None)]
 pub struct Cli {
-    /// The subcommand.
+    /// The subcommand; without one, the flagship demo runs (`vjoint demo`).
     #[command(subcommand)]
-    pub command: Command,
+    pub command: Option<Command>,
 }
 
 /// The subcommands.
@@ -42,15 +43,33 @@ pub enum Command {
     ///
     /// Example: vjoint generate generated/robots/puma560.toml -o puma560.rs
     Generate(generate::GenerateArgs),
+    /// Simulate a scenario with every controller (or the chosen ones): table, CSV, plots.
+    ///
+    /// Example: vjoint simulate wrist --controller virtual-osc --controller plain-osc --out out
+    Simulate(simulate::SimulateArgs),
+    /// The flagship demo (what `vjoint` runs without arguments): the paper's two PUMA
+    /// experiments, the planar arm and the non-singular yardstick, every controller, ideal and
+    /// noisy plant; prints the comparison table and writes CSV and plots.
+    ///
+    /// Example: vjoint demo --out out
+    Demo {
+        /// Where to write the CSV files and plots.
+        #[arg(long, default_value = "out")]
+        out: std::path::PathBuf,
+    },
 }
 
 /// Run the command line and map failures to exit codes.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
-    let result = match cli.command {
+    let result = match cli.command.unwrap_or(Command::Demo {
+        out: std::path::PathBuf::from("out"),
+    }) {
+        Command::Demo { out } => simulate::demo(&out),
         Command::Check { spec } => check::run(&spec),
         Command::Eval(args) => eval::run(&args),
         Command::Generate(args) => generate::run(&args),
+        Command::Simulate(args) => simulate::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,343 @@
+//! One closed-loop run: a controller (generated kernels) against the simulated real arm (the
+//! faer reference as the plant), 1 kHz control on a 1 ms RK4 plant, with everything a reader
+//! needs recorded per step and summarised.
+
+use vjoint_runtime::sim::{Plant, ReferencePlant, SensorNoise, Simulator};
+use vjoint_runtime::{
+    Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
+    VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
+};
+
+use super::scenarios::Scenario;
+
+/// Plant options: the paper scenarios run once on a perfect plant and once with these on.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PlantOptions {
+    /// Gaussian sensor noise, if any.
+    pub noise: Option<SensorNoise>,
+    /// Torque-command delay in plant steps (1 ms each).
+    pub delay_steps: usize,
+    /// Viscous friction on every joint (N m s/rad).
+    pub friction: f64,
+}
+
+impl PlantOptions {
+    /// A perfect plant.
+    pub const IDEAL: PlantOptions = PlantOptions {
+        noise: None,
+        delay_steps: 0,
+        friction: 0.0,
+    };
+
+    /// Sensor noise (1e-5 rad on q, 1e-3 rad/s on qd), a 1 ms command delay and light viscous
+    /// friction: an encoder-grade real arm.
+    pub fn realistic() -> PlantOptions {
+        PlantOptions {
+            noise: Some(SensorNoise {
+                q_std: 1e-5,
+                qd_std: 1e-3,
+                seed: 0x5eed,
+            }),
+            delay_steps: 1,
+            friction: 0.05,
+        }
+    }
+
+    /// Whether anything is switched on.
+    pub fn is_ideal(&self) -> bool {
+        self.noise.is_none() && self.delay_steps == 0 && self.friction == 0.0
+    }
+}
+
+/// The virtual joint state of a controller's workspace, for the record (`None` for controllers
+/// without one).
+pub trait VirtualView {
+    /// Virtual positions by chain index (0 on real rows), if the controller integrates them.
+    fn virtual_positions(&self) -> Option<Vec<f64>>;
+}
+
+impl<const D: usize, const M: usize> VirtualView for VirtualOscWorkspace<D, M> {
+    fn virtual_positions(&self) -> Option<Vec<f64>> {
+        Some(self.virtual_state.q.to_vec())
+    }
+}
+
+impl<const D: usize, const M: usize> VirtualView for VirtualRrcWorkspace<D, M> {
+    fn virtual_positions(&self) -> Option<Vec<f64>> {
+        Some(self.virtual_state.q.to_vec())
+    }
+}
+
+impl<W: VirtualView, const N: usize> VirtualView for VelocityToTorqueWorkspace<W, N> {
+    fn virtual_positions(&self) -> Option<Vec<f64>> {
+        self.outer.virtual_positions()
+    }
+}
+
+impl<const M: usize> VirtualView for PlainOscWorkspace<M> {
+    fn virtual_positions(&self) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+impl VirtualView for DlsWorkspace {
+    fn virtual_positions(&self) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+impl VirtualView for SdrWorkspace {
+    fn virtual_positions(&self) -> Option<Vec<f64>> {
+        None
+    }
+}
+
+/// Everything recorded at one control step (true state, not the measured one).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Record {
+    /// Time (s).
+    pub t: f64,
+    /// Desired position of the control point (m).
+    pub desired: [f64; 3],
+    /// Actual position (m).
+    pub actual: [f64; 3],
+    /// Task error `[p_d - p; log(R_d R^T)]` restricted to the task rows (m, rad).
+    pub error: Vec<f64>,
+    /// Joint positions (rad).
+    pub q: Vec<f64>,
+    /// Joint velocities (rad/s).
+    pub qd: Vec<f64>,
+    /// Commanded torques (N m), after limits.
+    pub tau: Vec<f64>,
+    /// Determinant of the real task Jacobian (square tasks; else the product of its singular
+    /// values).
+    pub det: f64,
+    /// Smallest singular value of the real task Jacobian.
+    pub sigma_min: f64,
+    /// The task error in the real arm's lost directions (see [`split_error`]).
+    pub lost_error: f64,
+    /// The task error in the other directions.
+    pub other_error: f64,
+    /// Virtual joint positions (chain order), if the controller has them.
+    pub virtual_q: Option<Vec<f64>>,
+    /// Whether a limit saturated the command.
+    pub saturated: bool,
+    /// Whether the controller reported a fault.
+    pub fault: bool,
+}
+
+/// How a run ended.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Outcome {
+    /// Ran to the end.
+    Completed,
+    /// Stopped early: non-finite state, runaway error or rates, or a plant failure.
+    Diverged {
+        /// When (s).
+        t: f64,
+        /// Why.
+        reason: String,
+    },
+}
+
+/// A whole run.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Run {
+    /// Scenario name.
+    pub scenario: String,
+    /// Controller name.
+    pub controller: String,
+    /// Whether the plant had noise, delay and friction.
+    pub realistic: bool,
+    /// Real joint names.
+    pub joint_names: Vec<String>,
+    /// Task row names.
+    pub task_rows: Vec<String>,
+    /// Chain index of each real joint.
+    pub real_index: Vec<usize>,
+    /// Per control step.
+    pub records: Vec<Record>,
+    /// How it ended.
+    pub outcome: Outcome,
+}
+
+fn determinant(a: &[Vec<f64>]) -> f64 {
+    let n = a.len();
+    let mut m = a.to_vec();
+    let mut det = 1.0;
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+            .unwrap_or(c);
+        if m[p][c] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            m.swap(p, c);
+            det = -det;
+        }
+        det *= m[c][c];
+        for r in c + 1..n {
+            let f = m[r][c] / m[c][c];
+            for k in c..n {
+                m[r][k] -= f * m[c][k];
+            }
+        }
+    }
+    det
+}
+
+/// The task error split into its part in the real arm's lost directions and the rest: the
+/// lost directions are the left singular vectors of `J_r` whose singular value is below
+/// [`LOST_DIRECTION_SIGMA`] (always at least the weakest one). Returns `(sigma_min, |e_lost|,
+/// |e_other|)`.
+pub fn split_error(j_real: &[Vec<f64>], e: &[f64]) -> (f64, f64, f64) {
+    let m = j_real.len();
+    let jjt: Vec<Vec<f64>> = (0..m)
+        .map(|a| {
+            (0..m)
+                .map(|b| j_real[a].iter().zip(&j_real[b]).map(|(x, y)| x * y).sum())
+                .collect()
+        })
+        .collect();
+    let (values, vectors) = crate::coverage::symmetric_eigen(&jjt);
+    let sigma_min = values[0].max(0.0).sqrt();
+    let mut lost = vec![0.0; m];
+    for (k, &v) in values.iter().enumerate() {
+        if k > 0 && v.max(0.0).sqrt() >= LOST_DIRECTION_SIGMA {
+            break;
+        }
+        let along: f64 = (0..m).map(|i| vectors[i][k] * e[i]).sum();
+        for (i, l) in lost.iter_mut().enumerate() {
+            *l += along * vectors[i][k];
+        }
+    }
+    let norm = |v: &mut dyn Iterator<Item = f64>| v.map(|x| x * x).sum::<f64>().sqrt();
+    let lost_norm = norm(&mut lost.iter().copied());
+    let other_norm = norm(&mut e.iter().zip(&lost).map(|(a, b)| a - b));
+    (sigma_min, lost_norm, other_norm)
+}
+
+/// Singular values of `J_r` below this count as lost directions.
+pub const LOST_DIRECTION_SIGMA: f64 = 0.02;
+
+/// Rates above this (rad/s) mean the run has run away.
+pub const RUNAWAY_RATE: f64 = 100.0;
+/// A position error above this (m) means the run has run away.
+pub const RUNAWAY_ERROR: f64 = 0.5;
+
+/// Simulate `controller` on `scenario` with the robot's generated kernels in the controller
+/// and the faer reference of `model` as the plant.
+#[allow(clippy::too_many_arguments)]
+pub fn simulate<R, C, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    model: &vjoint_model::Model,
+    controller_name: &str,
+    controller: &C,
+    scenario: &Scenario,
+    options: PlantOptions,
+) -> Run
+where
+    R: Robot<N, D, M>,
+    C: Controller<N, D, M>,
+    C::Workspace: VirtualView,
+{
+    let info = robot.info();
+    let mut q0 = [0.0; N];
+    for (o, &x) in q0.iter_mut().zip(&scenario.q0) {
+        *o = x;
+    }
+    let plant = ReferencePlant::<N>::new(model).expect("scenario arm matches the model");
+    let mut sim = Simulator::new(plant, q0);
+    if let Some(noise) = options.noise {
+        sim = sim.with_noise(noise);
+    }
+    sim.delay_steps = options.delay_steps;
+    sim.friction = [options.friction; N];
+    let gains = TaskGains::uniform(info, 1.0, 1.0).expect("task rows of a generated robot");
+    let mut ws = controller.workspace();
+    let steps = (scenario.duration() / sim.dt).round() as usize;
+    let mut records = Vec::with_capacity(steps);
+    let mut outcome = Outcome::Completed;
+    for _ in 0..steps {
+        let t = sim.t;
+        let measured = sim.measure();
+        let target = scenario.target(t);
+        let out = controller.step(robot, &mut ws, &measured, &target);
+
+        let truth = sim.state();
+        let pose = sim.plant.pose(&truth.q);
+        let error = gains.pose_error(&pose, &target);
+        let jac = robot.jacobian(&truth.q);
+        let real: Vec<Vec<f64>> = jac
+            .iter()
+            .map(|row| info.real_index.iter().map(|&c| row[c]).collect())
+            .collect();
+        let (sigma_min, lost, other) = split_error(&real, &error);
+        let det = if M == N { determinant(&real) } else { f64::NAN };
+        records.push(Record {
+            t,
+            desired: target.position,
+            actual: [pose[0][3], pose[1][3], pose[2][3]],
+            error: error.to_vec(),
+            q: truth.q.to_vec(),
+            qd: truth.qd.to_vec(),
+            tau: out.command.to_vec(),
+            det,
+            sigma_min,
+            lost_error: lost,
+            other_error: other,
+            virtual_q: ws.virtual_positions(),
+            saturated: out.any_saturated(),
+            fault: out.fault.is_some(),
+        });
+
+        let perr = (0..3)
+            .map(|i| (target.position[i] - pose[i][3]).powi(2))
+            .sum::<f64>()
+            .sqrt();
+        let rate = truth.qd.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        if !perr.is_finite() || !rate.is_finite() {
+            outcome = Outcome::Diverged {
+                t,
+                reason: "the state became non-finite".into(),
+            };
+            break;
+        }
+        if perr > RUNAWAY_ERROR {
+            outcome = Outcome::Diverged {
+                t,
+                reason: format!("position error {perr:.2} m > {RUNAWAY_ERROR} m"),
+            };
+            break;
+        }
+        if rate > RUNAWAY_RATE {
+            outcome = Outcome::Diverged {
+                t,
+                reason: format!("joint rate {rate:.0} rad/s > {RUNAWAY_RATE} rad/s"),
+            };
+            break;
+        }
+        if let Err(e) = sim.step(&out.command) {
+            outcome = Outcome::Diverged {
+                t,
+                reason: e.to_string(),
+            };
+            break;
+        }
+    }
+    Run {
+        scenario: scenario.name.to_string(),
+        controller: controller_name.to_string(),
+        realistic: !options.is_ideal(),
+        joint_names: info
+            .real_index
+            .iter()
+            .map(|&c| info.joint_names[c].to_string())
+            .collect(),
+        task_rows: info.task_rows.iter().map(|s| s.to_string()).collect(),
+        real_index: info.real_index.to_vec(),
+        records,
+        outcome,
+    }
+}
