@@ -196,8 +196,9 @@ mod tests {
         ];
         let h = 1e-5;
         for path in paths {
-            for k in 1..50 {
-                let t = path.duration() * k as f64 / 50.0;
+            // Off the segment junctions, where the quintic's jerk (not its acceleration) jumps.
+            for k in 0..50 {
+                let t = path.duration() * (k as f64 + 0.37) / 50.0;
                 let (_, v, a) = path.sample(t);
                 let (p1, v1, _) = path.sample(t + h);
                 let (p0, v0, _) = path.sample(t - h);
