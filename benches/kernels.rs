@@ -1,0 +1,678 @@
+//! Generated kernels against the faer reference (and, with `--features peers`, against the Rust
+//! peers `k` and `dynibo`) on the PUMA 560: plain (6 joints) and with the paper's virtual layout
+//! (10 joints); plus the full control step of every runtime controller on both backends.
+//!
+//! ```sh
+//! cargo bench --bench kernels                    # generated vs reference
+//! cargo bench --bench kernels --features peers   # and k, dynibo
+//! ```
+//!
+//! Every benchmark walks through 1024 seeded random configurations (one per iteration, so the
+//! compiler cannot fold a fixed `q`), with `black_box` on inputs and outputs. Before timing,
+//! each implementation is checked against the reference on those configurations. At the end a
+//! table of medians and ratios (reference / generated, peer / generated) is printed and written
+//! to `target/criterion/vjoint-summary.md`.
+
+// Inputs are indexed by configuration across several parallel tables, on purpose.
+#![allow(clippy::needless_range_loop)]
+
+use std::collections::BTreeMap;
+use std::hint::black_box;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, SystemTime};
+
+use criterion::Criterion;
+use vjoint_generated::{puma560, puma560_plain};
+use vjoint_model::Model;
+use vjoint_reference as reference;
+use vjoint_runtime::{
+    ArmState, Controller, Damping, Dls, DlsConfig, GravityCompensation, JointVelocityLoop,
+    PlainOsc, PlainOscConfig, ReferenceRobot, Robot, SdrConfig, SingularDirectionRemoval,
+    TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
+};
+
+/// Configurations per benchmark (a power of two: the index wraps with a mask).
+const NCFG: usize = 1024;
+
+/// SplitMix64.
+struct Rng(u64);
+impl Rng {
+    fn unit(&mut self) -> f64 {
+        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
+        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
+    }
+    fn range(&mut self, lo: f64, hi: f64) -> f64 {
+        lo + (hi - lo) * self.unit()
+    }
+}
+
+fn load(name: &str) -> Model {
+    let p = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("generated/robots")
+        .join(format!("{name}.toml"));
+    vjoint_model::load(p).expect("shipped spec").model
+}
+
+/// The seeded inputs of one robot: real `q`, augmented `qd` (virtual rates non-zero), the same
+/// as augmented vectors for the reference, and per configuration a target near its pose.
+struct Inputs<const N: usize, const D: usize> {
+    q: Vec<[f64; N]>,
+    qd_real: Vec<[f64; N]>,
+    qd: Vec<[f64; D]>,
+    qa: Vec<Vec<f64>>,
+    qda: Vec<Vec<f64>>,
+    targets: Vec<TaskTarget>,
+}
+
+impl<const N: usize, const D: usize> Inputs<N, D> {
+    fn new<R: Robot<N, D, M>, const M: usize>(robot: &R, model: &Model, seed: u64) -> Self {
+        let mut rng = Rng(seed);
+        let info = robot.info();
+        let mut me = Inputs {
+            q: Vec::new(),
+            qd_real: Vec::new(),
+            qd: Vec::new(),
+            qa: Vec::new(),
+            qda: Vec::new(),
+            targets: Vec::new(),
+        };
+        for _ in 0..NCFG {
+            let q: [f64; N] = std::array::from_fn(|_| rng.range(-2.5, 2.5));
+            let qd_real: [f64; N] = std::array::from_fn(|_| rng.range(-1.0, 1.0));
+            let mut qd = [0.0; D];
+            for (c, v) in qd.iter_mut().enumerate() {
+                *v = if info.is_virtual[c] {
+                    rng.range(-0.1, 0.1)
+                } else {
+                    0.0
+                };
+            }
+            for (k, &c) in info.real_index.iter().enumerate() {
+                qd[c] = qd_real[k];
+            }
+            // Target: the pose a little way off (a tracking error of a few cm / degrees).
+            let q_near: [f64; N] = std::array::from_fn(|i| q[i] + rng.range(-0.05, 0.05));
+            me.targets.push(TaskTarget::hold(&robot.pose(&q_near)));
+            me.qa.push(model.augment(&q, 0.0));
+            me.qda.push(qd.to_vec());
+            me.q.push(q);
+            me.qd_real.push(qd_real);
+            me.qd.push(qd);
+        }
+        me
+    }
+}
+
+fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
+    m.iter().flat_map(|r| r.iter().copied()).collect()
+}
+
+fn rows(m: &faer::Mat<f64>) -> Vec<f64> {
+    reference::to_rows(m).concat()
+}
+
+/// Largest `|got - want|` relative to the largest `|want|` (floor 1).
+fn rel_err(got: &[f64], want: &[f64]) -> f64 {
+    assert_eq!(got.len(), want.len());
+    let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    got.iter()
+        .zip(want)
+        .map(|(g, w)| (g - w).abs() / scale)
+        .fold(0.0, f64::max)
+}
+
+/// The generated kernels through the `Robot` trait against the faer functions.
+fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
+    c: &mut Criterion,
+    label: &str,
+    robot: &R,
+    model: &Model,
+    inp: &Inputs<N, D>,
+) {
+    // Agreement first (every configuration, every kernel but Lambda where it is defined).
+    let mut worst = 0.0f64;
+    for i in 0..NCFG {
+        let (q, qa, qd, qda) = (&inp.q[i], &inp.qa[i], &inp.qd[i], &inp.qda[i]);
+        worst = worst.max(rel_err(
+            &flat(&robot.pose(q)),
+            &rows(&reference::pose(model, qa)),
+        ));
+        worst = worst.max(rel_err(
+            &flat(&robot.jacobian(q)),
+            &rows(&reference::task_jacobian(model, qa)),
+        ));
+        worst = worst.max(rel_err(
+            &flat(&robot.mass_matrix(q)),
+            &rows(&reference::mass_matrix(model, qa)),
+        ));
+        worst = worst.max(rel_err(
+            &robot.gravity(q),
+            &reference::gravity_torques(model, qa),
+        ));
+        worst = worst.max(rel_err(
+            &robot.bias(q, qd),
+            &reference::bias_torques(model, qa, qda),
+        ));
+        worst = worst.max(rel_err(
+            &robot.jdot_qdot(q, qd),
+            &reference::jdot_qdot(model, qa, qda),
+        ));
+    }
+    assert!(
+        worst < 1e-9,
+        "{label}: generated and reference disagree ({worst:e})"
+    );
+    eprintln!("{label}: generated == reference on {NCFG} configurations (worst {worst:.1e})");
+
+    macro_rules! pair {
+        ($kernel:literal, |$i:ident| $gen:expr, $refr:expr) => {{
+            let mut g = c.benchmark_group(format!("{label}/{}", $kernel));
+            g.bench_function("generated", |b| {
+                let mut $i = 0usize;
+                b.iter(|| {
+                    $i = ($i + 1) & (NCFG - 1);
+                    black_box($gen)
+                })
+            });
+            g.bench_function("reference", |b| {
+                let mut $i = 0usize;
+                b.iter(|| {
+                    $i = ($i + 1) & (NCFG - 1);
+                    black_box($refr)
+                })
+            });
+            g.finish();
+        }};
+    }
+    pair!(
+        "pose",
+        |i| robot.pose(black_box(&inp.q[i])),
+        reference::pose(model, black_box(&inp.qa[i]))
+    );
+    pair!(
+        "jacobian",
+        |i| robot.jacobian(black_box(&inp.q[i])),
+        reference::task_jacobian(model, black_box(&inp.qa[i]))
+    );
+    pair!(
+        "mass_matrix",
+        |i| robot.mass_matrix(black_box(&inp.q[i])),
+        reference::mass_matrix(model, black_box(&inp.qa[i]))
+    );
+    pair!(
+        "gravity",
+        |i| robot.gravity(black_box(&inp.q[i])),
+        reference::gravity_torques(model, black_box(&inp.qa[i]))
+    );
+    pair!(
+        "bias",
+        |i| robot.bias(black_box(&inp.q[i]), black_box(&inp.qd[i])),
+        reference::bias_torques(model, black_box(&inp.qa[i]), black_box(&inp.qda[i]))
+    );
+    pair!(
+        "jdot_qdot",
+        |i| robot.jdot_qdot(black_box(&inp.q[i]), black_box(&inp.qd[i])),
+        reference::jdot_qdot(model, black_box(&inp.qa[i]), black_box(&inp.qda[i]))
+    );
+    pair!(
+        "operational_space_inertia",
+        |i| robot.operational_space_inertia(black_box(&inp.q[i])),
+        reference::lambda(model, black_box(&inp.qa[i]))
+    );
+}
+
+/// One controller's `step` on the generated robot and on the reference robot.
+fn controller<C, R, const N: usize, const D: usize, const M: usize>(
+    c: &mut Criterion,
+    name: &str,
+    ctrl: &C,
+    robot: &R,
+    refr: &ReferenceRobot<N, D, M>,
+    inp: &Inputs<N, D>,
+) where
+    C: Controller<N, D, M>,
+    R: Robot<N, D, M>,
+{
+    let states: Vec<ArmState<N>> = (0..NCFG)
+        .map(|i| ArmState {
+            q: inp.q[i],
+            qd: inp.qd_real[i],
+            wrench: [0.0; 6],
+        })
+        .collect();
+    // Agreement of the two backends on the first step from a fresh workspace.
+    let mut worst = 0.0f64;
+    let mut faults = 0;
+    for i in 0..64 {
+        let (mut w1, mut w2) = (ctrl.workspace(), ctrl.workspace());
+        let a = ctrl.step(robot, &mut w1, &states[i], &inp.targets[i]);
+        let b = ctrl.step(refr, &mut w2, &states[i], &inp.targets[i]);
+        faults += usize::from(a.fault.is_some());
+        worst = worst.max(rel_err(&a.raw, &b.raw));
+    }
+    eprintln!("{name}: generated vs reference step, worst {worst:.1e}, {faults}/64 faulted");
+    let mut g = c.benchmark_group(name.to_string());
+    g.bench_function("generated", |b| {
+        let mut ws = ctrl.workspace();
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            black_box(ctrl.step(
+                robot,
+                &mut ws,
+                black_box(&states[i]),
+                black_box(&inp.targets[i]),
+            ))
+        })
+    });
+    g.bench_function("reference", |b| {
+        let mut ws = ctrl.workspace();
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            black_box(ctrl.step(
+                refr,
+                &mut ws,
+                black_box(&states[i]),
+                black_box(&inp.targets[i]),
+            ))
+        })
+    });
+    g.finish();
+}
+
+const DT: f64 = 1e-3;
+
+fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) {
+    let robot = puma560::Puma560;
+    let refr = ReferenceRobot::<6, 10, 6>::new(model).expect("dimensions");
+    let p = "puma560";
+    let osc = VirtualOsc {
+        config: VirtualOscConfig::new(&robot, 100.0, 20.0, DT).unwrap(),
+    };
+    controller(
+        c,
+        &format!("{p}/step_virtual_osc"),
+        &osc,
+        &robot,
+        &refr,
+        inp,
+    );
+    let rrc = VirtualRrc {
+        config: VirtualRrcConfig::new(&robot, 10.0, DT).unwrap(),
+    };
+    controller(
+        c,
+        &format!("{p}/step_virtual_rrc"),
+        &rrc,
+        &robot,
+        &refr,
+        inp,
+    );
+    let vt = VelocityToTorque {
+        outer: rrc,
+        inner: JointVelocityLoop::new(&robot, 50.0, DT),
+    };
+    controller(
+        c,
+        &format!("{p}/step_virtual_rrc_velocity_loop"),
+        &vt,
+        &robot,
+        &refr,
+        inp,
+    );
+    let grav = GravityCompensation::new(&robot);
+    controller(
+        c,
+        &format!("{p}/step_gravity_compensation"),
+        &grav,
+        &robot,
+        &refr,
+        inp,
+    );
+}
+
+fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
+    let robot = puma560_plain::Puma560Plain;
+    let refr = ReferenceRobot::<6, 6, 6>::new(model).expect("dimensions");
+    let p = "puma560_plain";
+    let osc = PlainOsc {
+        config: PlainOscConfig::new(&robot, 100.0, 20.0).unwrap(),
+    };
+    controller(c, &format!("{p}/step_plain_osc"), &osc, &robot, &refr, inp);
+    let dls = Dls {
+        config: DlsConfig::new(
+            &robot,
+            10.0,
+            Damping::Adaptive {
+                lambda_max: 0.1,
+                epsilon: 0.05,
+            },
+        )
+        .unwrap(),
+    };
+    controller(c, &format!("{p}/step_dls"), &dls, &robot, &refr, inp);
+    let sdr = SingularDirectionRemoval {
+        config: SdrConfig::new(&robot, 10.0, 0.05).unwrap(),
+    };
+    controller(c, &format!("{p}/step_sdr"), &sdr, &robot, &refr, inp);
+    let grav = GravityCompensation::new(&robot);
+    controller(
+        c,
+        &format!("{p}/step_gravity_compensation"),
+        &grav,
+        &robot,
+        &refr,
+        inp,
+    );
+}
+
+/// `tau = M qdd + b + g`: the generated kernels composed, against the reference RNEA (and
+/// dynibo's RNEA with the peers). Plain PUMA only.
+fn inverse_dynamics(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) -> Vec<[f64; 6]> {
+    let mut rng = Rng(99);
+    let qdd: Vec<[f64; 6]> = (0..NCFG)
+        .map(|_| std::array::from_fn(|_| rng.range(-2.0, 2.0)))
+        .collect();
+    let generated = |q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]| {
+        let m = puma560_plain::mass_matrix(q);
+        let b = puma560_plain::bias(q, qd);
+        let g = puma560_plain::gravity(q);
+        let mut tau = [0.0; 6];
+        for r in 0..6 {
+            let mut s = b[r] + g[r];
+            for k in 0..6 {
+                s += m[r][k] * qdd[k];
+            }
+            tau[r] = s;
+        }
+        tau
+    };
+    let mut worst = 0.0f64;
+    for i in 0..NCFG {
+        let want = reference::inverse_dynamics(model, &inp.qa[i], &inp.qda[i], &qdd[i]);
+        worst = worst.max(rel_err(&generated(&inp.q[i], &inp.qd[i], &qdd[i]), &want));
+    }
+    assert!(worst < 1e-9, "inverse dynamics disagree ({worst:e})");
+    let mut g = c.benchmark_group("puma560_plain/inverse_dynamics");
+    g.bench_function("generated", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            black_box(generated(
+                black_box(&inp.q[i]),
+                black_box(&inp.qd[i]),
+                black_box(&qdd[i]),
+            ))
+        })
+    });
+    g.bench_function("reference", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            black_box(reference::inverse_dynamics(
+                model,
+                black_box(&inp.qa[i]),
+                black_box(&inp.qda[i]),
+                black_box(&qdd[i]),
+            ))
+        })
+    });
+    g.finish();
+    qdd
+}
+
+/// What the transcendental calls alone cost: the generated kernels call `libm::sin` and
+/// `libm::cos` once per joint angle they read (and once for `q2 + q3`), so six sin/cos pairs
+/// are a floor under pose, Jacobian and M; `f64::sin_cos` (the platform's libm) for comparison.
+fn trig_floor(c: &mut Criterion, inp: &Inputs<6, 6>) {
+    let mut g = c.benchmark_group("floor/six_sin_cos_pairs");
+    g.bench_function("libm", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            let q = black_box(&inp.q[i]);
+            let sc: [(f64, f64); 6] = std::array::from_fn(|k| (libm::sin(q[k]), libm::cos(q[k])));
+            black_box(sc)
+        })
+    });
+    g.bench_function("libm_sincos", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            let q = black_box(&inp.q[i]);
+            let sc: [(f64, f64); 6] = std::array::from_fn(|k| libm::sincos(q[k]));
+            black_box(sc)
+        })
+    });
+    g.bench_function("std_sin_cos", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            let q = black_box(&inp.q[i]);
+            let sc: [(f64, f64); 6] = std::array::from_fn(|k| q[k].sin_cos());
+            black_box(sc)
+        })
+    });
+    g.finish();
+}
+
+/// Where the virtual-joint OSC step's time goes: the six kernel calls it makes (generated), and
+/// the dense algebra it then does on their results (`M = L D L^T`, `M^-1 J^T`,
+/// `J M^-1 J^T = L D L^T`, its inverse Lambda, `Jbar`: what the runtime's
+/// `dynamically_consistent` does, rebuilt here from the public `linalg`).
+fn osc_parts(c: &mut Criterion, inp: &Inputs<6, 10>) {
+    use vjoint_runtime::linalg::{self, Ldlt};
+    let js: Vec<_> = inp.q.iter().map(puma560::jacobian).collect();
+    let ms: Vec<_> = inp.q.iter().map(puma560::mass_matrix).collect();
+    let mut g = c.benchmark_group("puma560/step_virtual_osc_parts");
+    g.bench_function("kernels_J_M_g_b_jdq_pose", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            let (q, qd) = (black_box(&inp.q[i]), black_box(&inp.qd[i]));
+            black_box((
+                puma560::jacobian(q),
+                puma560::mass_matrix(q),
+                puma560::gravity(q),
+                puma560::bias(q, qd),
+                puma560::jdot_qdot(q, qd),
+                puma560::pose(q),
+            ))
+        })
+    });
+    g.bench_function("linalg_ldlt_lambda_jbar", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            let (j, m) = (black_box(&js[i]), black_box(&ms[i]));
+            let fm = Ldlt::factor(m, 1e-10).ok()?;
+            let minv_jt = fm.solve_transposed(j);
+            let a = linalg::mat_mul(j, &minv_jt);
+            let fa = Ldlt::factor(&a, 1e-10).ok()?;
+            let lambda = fa.inverse();
+            let jbar = linalg::mat_mul(&minv_jt, &lambda);
+            black_box(Some((lambda, jbar)))
+        })
+    });
+    g.bench_function("generated_lambda_kernel", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            black_box(puma560::operational_space_inertia(black_box(&inp.q[i])))
+        })
+    });
+    g.finish();
+}
+
+#[cfg(feature = "peers")]
+mod peers;
+
+// ---------------------------------------------------------------------------------------------
+// Summary: medians from criterion's JSON estimates, ratios against "generated".
+
+fn criterion_dir() -> PathBuf {
+    if let Some(h) = std::env::var_os("CRITERION_HOME") {
+        return PathBuf::from(h);
+    }
+    if let Some(t) = std::env::var_os("CARGO_TARGET_DIR") {
+        return PathBuf::from(t).join("criterion");
+    }
+    // target/release/deps/kernels-HASH
+    let exe = std::env::current_exe().expect("exe path");
+    exe.ancestors()
+        .nth(3)
+        .map(|t| t.join("criterion"))
+        .unwrap_or_else(|| PathBuf::from("target/criterion"))
+}
+
+fn read_json(p: &Path) -> Option<serde_json::Value> {
+    serde_json::from_str(&std::fs::read_to_string(p).ok()?).ok()
+}
+
+fn summary(since: SystemTime) {
+    let dir = criterion_dir();
+    // group -> function -> median ns
+    let mut table: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();
+    // group -> function -> fastest sample (mean time per iteration of the least disturbed of
+    // the samples): on a machine shared with other work this is the steadier figure.
+    let mut best: BTreeMap<String, BTreeMap<String, f64>> = BTreeMap::new();
+    let Ok(groups) = std::fs::read_dir(&dir) else {
+        return;
+    };
+    for g in groups.flatten() {
+        let Ok(funcs) = std::fs::read_dir(g.path()) else {
+            continue;
+        };
+        for f in funcs.flatten() {
+            let new = f.path().join("new");
+            let est = new.join("estimates.json");
+            let fresh = std::fs::metadata(&est)
+                .and_then(|m| m.modified())
+                .is_ok_and(|t| t >= since);
+            if !fresh {
+                continue;
+            }
+            let (Some(bm), Some(es)) = (read_json(&new.join("benchmark.json")), read_json(&est))
+            else {
+                continue;
+            };
+            let (Some(group), Some(func), Some(median)) = (
+                bm["group_id"].as_str(),
+                bm["function_id"].as_str(),
+                es["median"]["point_estimate"].as_f64(),
+            ) else {
+                continue;
+            };
+            table
+                .entry(group.to_string())
+                .or_default()
+                .insert(func.to_string(), median);
+            if let Some(sm) = read_json(&new.join("sample.json")) {
+                let (Some(iters), Some(times)) = (sm["iters"].as_array(), sm["times"].as_array())
+                else {
+                    continue;
+                };
+                let fastest = iters
+                    .iter()
+                    .zip(times)
+                    .filter_map(|(n, t)| Some(t.as_f64()? / n.as_f64()?))
+                    .fold(f64::INFINITY, f64::min);
+                best.entry(group.to_string())
+                    .or_default()
+                    .insert(func.to_string(), fastest);
+            }
+        }
+    }
+    if table.is_empty() {
+        return;
+    }
+    let fmt = |ns: f64| {
+        if ns >= 1e5 {
+            format!("{:.1} us", ns / 1e3)
+        } else if ns >= 100.0 {
+            format!("{ns:.0} ns")
+        } else {
+            format!("{ns:.1} ns")
+        }
+    };
+    let mut out = String::from(
+        "Medians (fastest sample in brackets); ratios of medians.\n\n\
+         | benchmark | generated | reference (faer) | ref / gen | k | k / gen | dynibo | dynibo / gen |\n\
+         | --- | ---: | ---: | ---: | ---: | ---: | ---: | ---: |\n",
+    );
+    let mut others = String::new();
+    let with_best =
+        |group: &str, name: &str, v: f64| match best.get(group).and_then(|b| b.get(name)) {
+            Some(&m) => format!("{} ({})", fmt(v), fmt(m)),
+            None => fmt(v),
+        };
+    for (group, f) in &table {
+        if !f.contains_key("generated") {
+            let cells: Vec<String> = f
+                .iter()
+                .map(|(k, v)| format!("{k} {}", with_best(group, k, *v)))
+                .collect();
+            others.push_str(&format!("- {group}: {}\n", cells.join(", ")));
+            continue;
+        }
+        let gen_ns = f.get("generated").copied();
+        let cell = |name: &str| match (f.get(name), gen_ns) {
+            (Some(&v), Some(g)) => (with_best(group, name, v), format!("{:.1}x", v / g)),
+            (Some(&v), None) => (with_best(group, name, v), String::new()),
+            _ => (String::new(), String::new()),
+        };
+        let (r, rr) = cell("reference");
+        let (k, kr) = cell("k");
+        let (d, dr) = cell("dynibo");
+        out.push_str(&format!(
+            "| {group} | {} | {r} | {rr} | {k} | {kr} | {d} | {dr} |\n",
+            gen_ns
+                .map(|g| with_best(group, "generated", g))
+                .unwrap_or_default()
+        ));
+    }
+    out.push('\n');
+    out.push_str(&others);
+    println!("\n{out}");
+    let path = dir.join("vjoint-summary.md");
+    if std::fs::write(&path, &out).is_ok() {
+        println!("(written to {})", path.display());
+    }
+}
+
+fn main() {
+    let since = SystemTime::now() - Duration::from_secs(1);
+    let mut c = Criterion::default()
+        .warm_up_time(Duration::from_millis(500))
+        .measurement_time(Duration::from_secs(2))
+        .sample_size(50)
+        .configure_from_args();
+
+    let plain = load("puma560_plain");
+    let aug = load("puma560");
+    let inp_plain = Inputs::new(&puma560_plain::Puma560Plain, &plain, 1);
+    let inp_aug = Inputs::new(&puma560::Puma560, &aug, 2);
+
+    trig_floor(&mut c, &inp_plain);
+    kernels(
+        &mut c,
+        "puma560_plain",
+        &puma560_plain::Puma560Plain,
+        &plain,
+        &inp_plain,
+    );
+    kernels(&mut c, "puma560", &puma560::Puma560, &aug, &inp_aug);
+    let _qdd = inverse_dynamics(&mut c, &plain, &inp_plain);
+    #[cfg(feature = "peers")]
+    peers::bench(&mut c, &plain, &inp_plain, &_qdd);
+    controllers_augmented(&mut c, &aug, &inp_aug);
+    osc_parts(&mut c, &inp_aug);
+    controllers_plain(&mut c, &plain, &inp_plain);
+
+    c.final_summary();
+    summary(since);
+}
