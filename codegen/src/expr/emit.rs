@@ -27,6 +27,11 @@ pub struct EmitOptions {
     pub cos: TokenStream,
     /// Path of the square root function. Default `libm::sqrt`.
     pub sqrt: TokenStream,
+    /// Path of a function returning `(sin x, cos x)` in one call, used where a section needs
+    /// both of the same argument (`let (s2, c2) = libm::sincos(q[1]);`: one argument
+    /// reduction instead of two; libm's results are bit-identical to the separate calls).
+    /// `None`: always separate calls. Default `libm::sincos`.
+    pub sincos: Option<TokenStream>,
     /// Prefix of the temporaries without a name hint: `t0`, `t1`, ... Default `"t"`.
     ///
     /// Must be a valid start of an identifier.
@@ -39,6 +44,7 @@ impl Default for EmitOptions {
             sin: quote!(libm::sin),
             cos: quote!(libm::cos),
             sqrt: quote!(libm::sqrt),
+            sincos: Some(quote!(libm::sincos)),
             temp_prefix: "t".to_owned(),
         }
     }
@@ -203,6 +209,30 @@ impl Emitter {
         }
         trig.sort_unstable();
         self.epoch += 1;
+        if let Some(sincos) = self.opts.sincos.clone() {
+            // Pairs sin(a), cos(a) of one argument: one call for both.
+            for &t in &trig {
+                let Node::Sin(arg) = *graph.node(t) else {
+                    continue;
+                };
+                let Some(&c) = trig
+                    .iter()
+                    .find(|&&u| matches!(*graph.node(u), Node::Cos(b) if b == arg))
+                else {
+                    continue;
+                };
+                if self.bound[t.index()].is_some() || self.bound[c.index()].is_some() {
+                    continue;
+                }
+                self.bind_below(graph, arg, &mut stmts);
+                let value = self.expr(graph, arg).0;
+                let sn = self.fresh_name(graph, t);
+                let cn = self.fresh_name(graph, c);
+                stmts.extend(quote!(let (#sn, #cn) = #sincos(#value);));
+                self.bound[t.index()] = Some(sn);
+                self.bound[c.index()] = Some(cn);
+            }
+        }
         for &t in &trig {
             self.bind_below(graph, t, &mut stmts);
         }

@@ -740,6 +740,30 @@ impl Mini {
         let block: syn::Block = syn::parse2(quote!({ #stmts })).expect("emitted code parses");
         for stmt in &block.stmts {
             match stmt {
+                syn::Stmt::Local(local) if matches!(local.pat, syn::Pat::Tuple(_)) => {
+                    // let (s, c) = libm::sincos(x);
+                    let syn::Pat::Tuple(t) = &local.pat else {
+                        unreachable!()
+                    };
+                    let init = &local.init.as_ref().unwrap().expr;
+                    let syn::Expr::Call(c) = &**init else {
+                        panic!("tuple let of a call")
+                    };
+                    let syn::Expr::Path(f) = &*c.func else {
+                        panic!("callee")
+                    };
+                    assert_eq!(f.path.segments.last().unwrap().ident, "sincos");
+                    let arg = self.eval(&c.args[0]);
+                    let (sv, cv) = libm::sincos(arg);
+                    self.ops.sin_cos += 2;
+                    for (pat, v) in t.elems.iter().zip([sv, cv]) {
+                        let syn::Pat::Ident(p) = pat else {
+                            panic!("tuple element")
+                        };
+                        assert!(self.env.insert(p.ident.to_string(), v).is_none());
+                        self.lets += 1;
+                    }
+                }
                 syn::Stmt::Local(local) => {
                     let syn::Pat::Ident(p) = &local.pat else {
                         panic!("let pattern")
@@ -963,11 +987,9 @@ fn emitted_code_of_a_small_graph() {
     let expected = "\
 pub fn fk(q: &[f64; 2], out: &mut [f64; 7]) {
     // Planar 2R
-    let s1 = libm::sin(q[0]);
-    let c1 = libm::cos(q[0]);
+    let (s1, c1) = libm::sincos(q[0]);
     let t0 = q[0] + q[1];
-    let s12 = libm::sin(t0);
-    let c12 = libm::cos(t0);
+    let (s12, c12) = libm::sincos(t0);
     let t1 = 0.4331 * c12;
     let t2 = 0.4318 * c1 + t1;
     let t3 = 0.4331 * s12;
@@ -1014,7 +1036,7 @@ fn sections_reuse_earlier_lets() {
         .collect();
     body.extend(em.emit_section(&g, "Jacobian", &second));
     let src = format_source(quote!(fn f() { #body }));
-    assert!(src.contains("    // Position\n    let s1"), "{src}");
+    assert!(src.contains("    // Position\n    let (s1, c1)"), "{src}");
     assert!(src.contains(";\n\n    // Jacobian\n"), "{src}");
     // The second section refers to the position's temporaries by name.
     let y_name = em
@@ -1109,6 +1131,7 @@ fn custom_function_paths_and_temp_prefix() {
         sin: quote!(f64::sin),
         cos: quote!(crate::math::cos),
         sqrt: quote!(my_sqrt),
+        sincos: None,
         temp_prefix: "v".to_owned(),
     };
     let code = Emitter::with_options(opts).emit_assignments(&g, &[(r2, quote!(out[0]))]);
@@ -1120,6 +1143,24 @@ fn custom_function_paths_and_temp_prefix() {
     );
     assert!(src.contains("let v0 = my_sqrt(sin_q0 + cos_q1);"), "{src}");
     assert!(src.contains("out[0] = v0 * v0;"), "{src}");
+}
+
+#[test]
+fn sin_and_cos_of_one_argument_share_a_sincos_call() {
+    let (mut g, x, y) = xy();
+    let s = g.sin(x);
+    let c = g.cos(x);
+    let d = g.cos(y);
+    let sc = g.mul(s, c);
+    let e = g.add(sc, d);
+    let code = Emitter::new().emit_assignments(&g, &[(e, quote!(out[0]))]);
+    let src = format_source(quote!(fn f() { #code }));
+    assert!(
+        src.contains("let (sin_q0, cos_q0) = libm::sincos(q[0]);"),
+        "{src}"
+    );
+    assert!(src.contains("let cos_q1 = libm::cos(q[1]);"), "{src}");
+    assert_eq!(src.matches("libm::sin(").count(), 0, "{src}");
 }
 
 #[test]
