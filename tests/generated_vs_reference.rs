@@ -252,3 +252,22 @@ fn non_finite_input_is_reported() {
         Err(vjoint_runtime::KernelError::NonFiniteInput)
     );
 }
+
+/// The fused kernel is the six single kernels, bit for bit (the same graph nodes, evaluated in
+/// the same order), at random states; the defaults of the trait agree too.
+#[test]
+fn fused_dynamics_terms_equal_the_single_kernels() {
+    let mut rng = Rng(99);
+    for _ in 0..200 {
+        let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
+        let qd: [f64; 10] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
+        let r = vjoint_generated::puma560::Puma560;
+        let t = r.dynamics_terms(&q, &qd);
+        assert_eq!(t.pose, r.pose(&q));
+        assert_eq!(t.jacobian, r.jacobian(&q));
+        assert_eq!(t.mass, r.mass_matrix(&q));
+        assert_eq!(t.gravity, r.gravity(&q));
+        assert_eq!(t.bias, r.bias(&q, &qd));
+        assert_eq!(t.jdot_qdot, r.jdot_qdot(&q, &qd));
+    }
+}

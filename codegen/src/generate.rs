@@ -442,6 +442,89 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         }
     };
 
+    // ---- fused: everything a torque controller reads, sharing FK and the sines
+    let fused_fn = {
+        let mut e = Emitter::new();
+        let mut all: Vec<ExprId> = k.pose.concat();
+        all.extend(k.jacobian.concat());
+        all.extend(k.outputs(Kernel::MassMatrix));
+        all.extend(&k.gravity);
+        all.extend(&k.bias);
+        all.extend(&k.jdot_qdot);
+        e.declare_outputs(g, &all);
+        let uq = touch_unused(g, &all, &k.q, "q");
+        let uqd = touch_unused(g, &all, &k.qd, "qd");
+        let mut body = e.emit_section(
+            g,
+            "Forward kinematics to the control point",
+            &matrix_targets("pose", &k.pose, false, g),
+        );
+        body.extend(e.emit_section(
+            g,
+            "Jacobian columns",
+            &matrix_targets("jacobian", &k.jacobian, false, g),
+        ));
+        body.extend(e.emit_section(
+            g,
+            "Composite-rigid-body algorithm, upper triangle",
+            &matrix_targets("mass", &k.mass, true, g),
+        ));
+        body.extend(e.emit_section(
+            g,
+            "Newton-Euler, base accelerated against gravity",
+            &vector_targets("gravity", &k.gravity, g),
+        ));
+        body.extend(e.emit_section(
+            g,
+            "Newton-Euler without gravity, qdd = 0",
+            &vector_targets("bias", &k.bias, g),
+        ));
+        body.extend(e.emit_section(
+            g,
+            "Velocities and accelerations out to the control point",
+            &vector_targets("acc", &k.jdot_qdot, g),
+        ));
+        let fill = if dof > 1 {
+            let mut ts = crate::expr::section_marker("Lower triangle by symmetry");
+            ts.extend(quote!(fill_lower(mass);));
+            ts
+        } else {
+            TokenStream::new()
+        };
+        quote! {
+            /// [`pose`], [`jacobian`], [`mass_matrix`], [`gravity`], [`bias`] and
+            /// [`jdot_qdot`] in one pass, sharing the forward kinematics, the joint sines and
+            /// every common subexpression: what a torque controller reads at each step.
+            ///
+            /// `q`: real joint positions; `qd`: augmented joint rates in chain order. Results
+            /// are written into the arguments, every entry (dimensions as in the single
+            /// kernels).
+            #[allow(clippy::too_many_arguments)]
+            pub fn dynamics_terms(
+                q: &[f64; N_REAL],
+                qd: &[f64; DOF],
+                pose: &mut [[f64; 4]; 4],
+                jacobian: &mut [[f64; DOF]; TASK_DIM],
+                mass: &mut [[f64; DOF]; DOF],
+                gravity: &mut [f64; DOF],
+                bias: &mut [f64; DOF],
+                acc: &mut [f64; TASK_DIM],
+            ) {
+                #uq
+                #uqd
+                *pose = [[0.0_f64; 4]; 4];
+                pose[3][3] = 1.0;
+                *jacobian = [[0.0_f64; DOF]; TASK_DIM];
+                *mass = [[0.0_f64; DOF]; DOF];
+                *gravity = [0.0_f64; DOF];
+                *bias = [0.0_f64; DOF];
+                *acc = [0.0_f64; TASK_DIM];
+                #body
+                #fill
+            }
+        }
+    };
+
     let local_error = if opts.runtime_path.is_none() {
         quote! {
             /// Why a kernel could not produce a result.
@@ -504,6 +587,31 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
                         q: &[f64; N_REAL],
                     ) -> Result<[[f64; TASK_DIM]; TASK_DIM], #path::KernelError> {
                         operational_space_inertia(q)
+                    }
+                    fn dynamics_terms(
+                        &self,
+                        q: &[f64; N_REAL],
+                        qd: &[f64; DOF],
+                    ) -> #path::DynamicsTerms<N_REAL, DOF, TASK_DIM> {
+                        let mut t = #path::DynamicsTerms {
+                            pose: [[0.0; 4]; 4],
+                            jacobian: [[0.0; DOF]; TASK_DIM],
+                            mass: [[0.0; DOF]; DOF],
+                            gravity: [0.0; DOF],
+                            bias: [0.0; DOF],
+                            jdot_qdot: [0.0; TASK_DIM],
+                        };
+                        dynamics_terms(
+                            q,
+                            qd,
+                            &mut t.pose,
+                            &mut t.jacobian,
+                            &mut t.mass,
+                            &mut t.gravity,
+                            &mut t.bias,
+                            &mut t.jdot_qdot,
+                        );
+                        t
                     }
                 }
 
@@ -603,6 +711,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         #bias_fn
         #jdot_fn
         #lambda_fn
+        #fused_fn
         #trait_impl
     };
     let body = space_items(&format_source(file));

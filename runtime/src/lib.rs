@@ -62,7 +62,7 @@ pub use control::{
 pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};
 pub use gravity::GravityCompensation;
 pub use plain_osc::{PlainOsc, PlainOscConfig, PlainOscWorkspace};
-pub use robot::{KernelError, Robot, RobotInfo};
+pub use robot::{DynamicsTerms, KernelError, Robot, RobotInfo};
 pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
 pub use velocity_loop::{JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace};
 pub use virtual_osc::{VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState};

@@ -107,16 +107,17 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
         }
         let q = &state.q;
         let qd_aug = control::augment(&c.real_index, &state.qd, &[0.0; D]);
-        let j = control::real_columns(&c.real_index, &robot.jacobian(q));
-        let mass = control::real_block(&c.real_index, &robot.mass_matrix(q));
-        let g = control::real_rows(&c.real_index, &robot.gravity(q));
-        let b = control::real_rows(&c.real_index, &robot.bias(q, &qd_aug));
-        let jdq = robot.jdot_qdot(q, &qd_aug);
+        let terms = robot.dynamics_terms(q, &qd_aug);
+        let j = control::real_columns(&c.real_index, &terms.jacobian);
+        let mass = control::real_block(&c.real_index, &terms.mass);
+        let g = control::real_rows(&c.real_index, &terms.gravity);
+        let b = control::real_rows(&c.real_index, &terms.bias);
+        let jdq = terms.jdot_qdot;
         let inv = match control::dynamically_consistent(&j, &mass, c.pivot_tolerance) {
             Ok((_, inv)) => inv,
             Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
         };
-        let error = c.gains.pose_error(&robot.pose(q), target);
+        let error = c.gains.pose_error(&terms.pose, target);
         let xd = linalg::mat_vec(&j, &state.qd);
         let mut gamma0 = [0.0; N];
         for (i, g0) in gamma0.iter_mut().enumerate() {

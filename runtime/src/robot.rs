@@ -89,4 +89,37 @@ pub trait Robot<const N: usize, const D: usize, const M: usize> {
     fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M];
     /// `Lambda = (J M^-1 J^T)^-1` (`M x M`).
     fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError>;
+
+    /// Pose, Jacobian, M, g, b and `Jdot qd` at one state. The default calls the six kernels;
+    /// generated robots override it with one fused kernel that computes the forward kinematics
+    /// and the joint sines once for all of them.
+    fn dynamics_terms(&self, q: &[f64; N], qd: &[f64; D]) -> DynamicsTerms<N, D, M> {
+        DynamicsTerms {
+            pose: self.pose(q),
+            jacobian: self.jacobian(q),
+            mass: self.mass_matrix(q),
+            gravity: self.gravity(q),
+            bias: self.bias(q, qd),
+            jdot_qdot: self.jdot_qdot(q, qd),
+        }
+    }
+}
+
+/// Everything a torque controller reads at one state, in one call.
+///
+/// `N`: real joints, `D`: augmented chain size, `M`: task rows.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct DynamicsTerms<const N: usize, const D: usize, const M: usize> {
+    /// Control-point pose, 4 x 4 homogeneous, base frame.
+    pub pose: [[f64; 4]; 4],
+    /// Task Jacobian (`M x D`).
+    pub jacobian: [[f64; D]; M],
+    /// Augmented mass matrix (`D x D`).
+    pub mass: [[f64; D]; D],
+    /// Gravity torques (`D`).
+    pub gravity: [f64; D],
+    /// Coriolis/centrifugal torques (`D`).
+    pub bias: [f64; D],
+    /// `Jdot qd` (`M`).
+    pub jdot_qdot: [f64; M],
 }

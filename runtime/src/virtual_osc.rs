@@ -165,16 +165,19 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         }
         let q = &state.q;
         let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
-        let j = robot.jacobian(q);
-        let mass = robot.mass_matrix(q);
-        let g = robot.gravity(q);
-        let b = robot.bias(q, &qd);
-        let jdq = robot.jdot_qdot(q, &qd);
+        let terms = robot.dynamics_terms(q, &qd);
+        let (j, mass, g, b, jdq) = (
+            terms.jacobian,
+            terms.mass,
+            terms.gravity,
+            terms.bias,
+            terms.jdot_qdot,
+        );
         let (fm, inv) = match control::dynamically_consistent(&j, &mass, c.pivot_tolerance) {
             Ok(x) => x,
             Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
         };
-        let mut error = c.gains.pose_error(&robot.pose(q), target);
+        let mut error = c.gains.pose_error(&terms.pose, target);
         if c.virtual_feedback {
             let jq_v = linalg::mat_vec(&j, &vs.q);
             for (e, d) in error.iter_mut().zip(jq_v.iter()) {
