@@ -114,7 +114,17 @@ impl Collector<'_> {
             file: self.file.to_string(),
             line: span.map(|o| self.lines.line(o)),
             field,
-            message,
+            // One line per problem, whatever the spec's strings hold (a name with "\n").
+            message: message
+                .chars()
+                .map(|ch| {
+                    if ch.is_control() {
+                        ch.escape_debug().to_string()
+                    } else {
+                        ch.to_string()
+                    }
+                })
+                .collect(),
         };
         match severity {
             Severity::Error => self.errors.push(d),
@@ -149,6 +159,8 @@ pub const MAX_MASS: f64 = 1e6;
 pub const MAX_LENGTH: f64 = 1e3;
 /// Largest inertia component accepted (kg m^2).
 pub const MAX_INERTIA: f64 = 1e6;
+/// Largest gravity component accepted (m/s^2, a hundred times the Earth's).
+pub const MAX_GRAVITY: f64 = 1e3;
 
 /// Parse and validate a spec given as text. `file` names it in the messages.
 pub fn from_toml_str(src: &str, file: &str) -> Result<Checked, SpecError> {
@@ -237,7 +249,18 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
         DhSpec::Modified => DhConvention::Modified,
         DhSpec::Standard => DhConvention::Standard,
     };
-    c.finite(None, "gravity", &spec.gravity);
+    if c.finite(None, "gravity", &spec.gravity)
+        && spec.gravity.iter().any(|g| g.abs() > MAX_GRAVITY)
+    {
+        c.error(
+            None,
+            "gravity",
+            format!(
+                "{:?} m/s^2 is not a physical gravity (a component over {MAX_GRAVITY:e} m/s^2): check the units",
+                spec.gravity
+            ),
+        );
+    }
 
     if spec.joints.is_empty() {
         c.error(
@@ -252,6 +275,12 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Model> {
     let mut check_name = |c: &mut Collector<'_>, span: usize, field: String, name: &str| {
         if name.is_empty() {
             c.error(Some(span), field, "empty name");
+        } else if name.chars().any(char::is_control) {
+            c.error(
+                Some(span),
+                field,
+                format!("{name:?} contains a control character: use letters, digits and '_'"),
+            );
         } else if name == "base" {
             c.error(
                 Some(span),

@@ -105,7 +105,11 @@ where
         let safe = control::SafeOutput::GravityCompensation;
         let rate = self.outer.step(robot, &mut ws.outer, state, target);
         ws.last_rate = rate;
-        if !(linalg::all_finite(&state.q) && linalg::all_finite(&state.qd)) {
+        // A non-finite input anywhere (the outer controller also reads the target and the
+        // wrench) gets the safe output, not an inner-loop hold toward a stale reference.
+        if rate.fault == Some(Fault::NonFiniteInput)
+            || !(linalg::all_finite(&state.q) && linalg::all_finite(&state.qd))
+        {
             return control::faulted(robot, kind, safe, &state.q, Fault::NonFiniteInput);
         }
         // A torque outer controller passes through unchanged.
