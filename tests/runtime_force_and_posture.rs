@@ -90,13 +90,8 @@ fn posture_term_moves_only_the_task_null_space() {
         },
     )
     .unwrap();
-    for k in 3..6 {
-        assert!(
-            (sim.q[k] - rest[k]).abs() < 2e-2,
-            "wrist joint {k} at {} (rest {})",
-            sim.q[k],
-            rest[k]
-        );
+    for (k, (q, r)) in sim.q.iter().zip(&rest).enumerate().skip(3) {
+        assert!((q - r).abs() < 2e-2, "wrist joint {k} at {q} (rest {r})");
     }
     assert!(max_drift < 1e-3, "the wrist centre drifted {max_drift} m");
     // Without the posture term the wrist does not move.
