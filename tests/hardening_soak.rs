@@ -13,13 +13,14 @@
 //!
 //! What the soak shows, and is NOT asserted tight (seed-fixed numbers from one run):
 //! - virtual-osc (with the experiments' 2 N m s/rad wrist damping): no fault, no NaN, max
-//!   |q_v| 0.24, but joint rates past the spec's limits in about 14 000 of 3 million joint-steps
-//!   (peak 3.6x, q4) and errors up to 0.2 m on segments that cross the ELBOW and HEAD
+//!   |q_v| 0.25, but joint rates past the spec's limits in about 3 200 of 3 million joint-steps
+//!   (peak 1.57x, q4) and errors up to 0.12 m on segments that cross the ELBOW and HEAD
 //!   singularities: a task-space controller sees only the pose, so where the joint plan crosses
 //!   a boundary between inverse-kinematics branches the arm may take the other branch and then
-//!   needs large joint motion (q1 or q4/q6 flips) to follow; torque saturation (6 667 steps)
-//!   bounds it. Wrist crossings stay within 2 cm. The torque controller has no velocity limit
-//!   of its own (only the rate controllers clip to the spec's rates).
+//!   needs large joint motion (q1 or q4/q6 flips) to follow. The torque controllers brake above
+//!   80 % of the spec's rate limits (`RateGuard`; before it: 13 900 joint-steps over, peak
+//!   3.6x), but braking is itself clipped by the effort limits, so the limits still give way
+//!   at those flips. Wrist crossings stay within 2 cm.
 //! - virtual-rrc behind the 40 rad/s velocity loop: rates clipped to the limits by the outer
 //!   loop, the inner loop overshoots them by at most 9 %; errors up to 5 cm.
 //!

@@ -347,16 +347,83 @@ pub(crate) fn finish<const N: usize, const D: usize, const M: usize, R: Robot<N,
     raw: [f64; N],
     limit: &[f64; N],
 ) -> ControlOutput<N> {
+    finish_guarded(robot, kind, safe, q, raw, limit, [false; N])
+}
+
+/// [`finish`] with joints already flagged (a rate guard acted on them).
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn finish_guarded<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    kind: CommandKind,
+    safe: SafeOutput,
+    q: &[f64; N],
+    raw: [f64; N],
+    limit: &[f64; N],
+    flagged: [bool; N],
+) -> ControlOutput<N> {
     if !linalg::all_finite(&raw) {
         return faulted(robot, kind, safe, q, Fault::NonFiniteOutput);
     }
-    let (command, saturated) = saturate(&raw, limit);
+    let (command, mut saturated) = saturate(&raw, limit);
+    for (s, f) in saturated.iter_mut().zip(flagged) {
+        *s |= f;
+    }
     ControlOutput {
         kind,
         command,
         raw,
         saturated,
         fault: None,
+    }
+}
+
+/// Joint-rate guard of the torque controllers: the spec's velocity limits applied as braking.
+///
+/// A torque controller cannot clip a rate directly; above `onset * limit` it adds
+/// `-inertia_i * gain * (|qd_i| - onset * limit_i) sign(qd_i)` to joint `i` (the joint's own
+/// diagonal inertia, so the deceleration is `gain` per unit of excess rate whatever the joint)
+/// and reports the joint as saturated. Inside `onset * limit` it does nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RateGuard<const N: usize> {
+    /// Velocity limit per real joint (infinite: no guard on that joint).
+    pub limit: [f64; N],
+    /// Fraction of the limit where braking starts.
+    pub onset: f64,
+    /// Braking rate (1/s).
+    pub gain: f64,
+}
+
+impl<const N: usize> RateGuard<N> {
+    /// The spec's velocity limits, braking from 80 % of them at 200 1/s.
+    pub fn from_limits(limit: [f64; N]) -> Self {
+        RateGuard {
+            limit,
+            onset: 0.8,
+            gain: 200.0,
+        }
+    }
+
+    /// No guard.
+    pub fn off() -> Self {
+        RateGuard {
+            limit: [f64::INFINITY; N],
+            onset: 1.0,
+            gain: 0.0,
+        }
+    }
+
+    /// Add the braking torques to `tau`; returns which joints were braked.
+    pub fn apply(&self, tau: &mut [f64; N], qd: &[f64; N], inertia: &[f64; N]) -> [bool; N] {
+        let mut braked = [false; N];
+        for i in 0..N {
+            let threshold = self.onset * self.limit[i];
+            let excess = qd[i].abs() - threshold;
+            if threshold.is_finite() && excess > 0.0 {
+                tau[i] -= inertia[i] * self.gain * excess * qd[i].signum();
+                braked[i] = true;
+            }
+        }
+        braked
     }
 }
 

@@ -56,7 +56,7 @@ mod reference_robot;
 pub mod sim;
 
 pub use control::{
-    ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
+    ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault, RateGuard,
     RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
 };
 pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};

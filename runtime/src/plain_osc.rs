@@ -29,6 +29,8 @@ pub struct PlainOscConfig<const N: usize, const M: usize> {
     pub real_null: RealNullSpace<N>,
     /// Effort limit per real joint.
     pub effort_limit: [f64; N],
+    /// The spec's velocity limits, applied as braking (see [`crate::control::RateGuard`]).
+    pub rate_guard: control::RateGuard<N>,
     /// Compensate `b + g` in joint space, null space included (default); `false`: the
     /// literal `F = Lambda f* + mu + p` (see [`crate::osc`]).
     pub full_compensation: bool,
@@ -55,6 +57,7 @@ impl<const N: usize, const M: usize> PlainOscConfig<N, M> {
             gains: TaskGains::uniform(info, kp, kv)?,
             real_null: RealNullSpace::off(info),
             effort_limit: info.effort_limit,
+            rate_guard: control::RateGuard::from_limits(info.velocity_limit),
             full_compensation: true,
             safe: SafeOutput::GravityCompensation,
             pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
@@ -137,6 +140,9 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
         let (gamma, _) = osc_torque(&c.gains, target, &state.wrench, &terms);
         ws.error = error;
         ws.lambda = inv.lambda;
-        control::finish(robot, kind, c.safe, q, gamma, &c.effort_limit)
+        let mut gamma = gamma;
+        let inertia: [f64; N] = core::array::from_fn(|i| mass[i][i]);
+        let braked = c.rate_guard.apply(&mut gamma, &state.qd, &inertia);
+        control::finish_guarded(robot, kind, c.safe, q, gamma, &c.effort_limit, braked)
     }
 }

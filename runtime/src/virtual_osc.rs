@@ -69,6 +69,8 @@ pub struct VirtualOscConfig<const N: usize, const D: usize, const M: usize> {
     pub real_null: RealNullSpace<N>,
     /// Effort limit per real joint (spec).
     pub effort_limit: [f64; N],
+    /// The spec's velocity limits, applied as braking (see [`control::RateGuard`]).
+    pub rate_guard: control::RateGuard<N>,
     /// Compensate `b + g` in joint space, null space included (default); `false`: the
     /// literal `F = Lambda f* + mu + p` (see [`crate::osc`]).
     pub full_compensation: bool,
@@ -102,6 +104,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
             virtual_feedback: true,
             real_null: RealNullSpace::off(info),
             effort_limit: info.effort_limit,
+            rate_guard: control::RateGuard::from_limits(info.velocity_limit),
             full_compensation: true,
             safe: SafeOutput::GravityCompensation,
             pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
@@ -231,7 +234,15 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         ws.gamma = gamma;
         ws.error = error;
         ws.lambda = inv.lambda;
-        let raw = control::real_rows(&c.real_index, &gamma);
-        control::finish(robot, kind, c.safe, q, raw, &c.effort_limit)
+        let mut raw = control::real_rows(&c.real_index, &gamma);
+        let inertia: [f64; N] = core::array::from_fn(|i| {
+            let k = c.real_index[i];
+            mass.get(k)
+                .and_then(|row| row.get(k))
+                .copied()
+                .unwrap_or(0.0)
+        });
+        let braked = c.rate_guard.apply(&mut raw, &state.qd, &inertia);
+        control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, braked)
     }
 }
