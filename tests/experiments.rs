@@ -64,23 +64,17 @@ fn wrist_virtual_joints_pass_q5_zero_smoothly_and_plain_osc_does_not() {
 }
 
 #[test]
-fn wrist_resolved_rate_stays_within_limits_and_its_own_yardstick() {
+fn wrist_resolved_rate_passes_q5_zero_within_limits() {
     let s = scenario("wrist").unwrap();
-    let y = scenario("yardstick").unwrap();
-    let (r, v) = run(&s, "virtual-rrc", PlantOptions::IDEAL);
-    let (_, yard) = run(&y, "virtual-rrc", PlantOptions::IDEAL);
-    assert!(v.completed && passes_q5_zero(&r));
-    for j in [3, 5] {
-        assert!(v.peak_rate[j] < VELOCITY_LIMIT[j], "{:?}", v.peak_rate);
+    for plant in [PlantOptions::IDEAL, PlantOptions::realistic()] {
+        let (r, v) = run(&s, "virtual-rrc", plant);
+        assert!(v.completed && passes_q5_zero(&r));
+        assert!(max_error_mm(&v) < 0.5, "max error {} mm", max_error_mm(&v));
+        for j in [3, 5] {
+            assert!(v.peak_rate[j] < VELOCITY_LIMIT[j], "{:?}", v.peak_rate);
+        }
+        assert!(v.peak_acceleration < 20.0, "{}", v.peak_acceleration);
     }
-    // Resolved rate tracks this path to about 1.5 mm even far from any singularity; passing
-    // the wrist singularity costs it nothing beyond that.
-    assert!(
-        max_error_mm(&v) < 1.2 * max_error_mm(&yard),
-        "{} vs yardstick {}",
-        max_error_mm(&v),
-        max_error_mm(&yard)
-    );
 }
 
 #[test]

@@ -45,6 +45,9 @@ pub const K_RATE: f64 = 20.0;
 pub const VELOCITY_LOOP: f64 = 40.0;
 /// Joint damping in the null space of the virtual-joint torque controller (N m s/rad).
 pub const NULL_SPACE_DAMPING: f64 = 2.0;
+/// Rate at which the resolved-rate controller returns its virtual state to zero (1/s):
+/// `qd_0 = -500 q_v` on the virtual rows (the spec's `k/c` is 50 1/s).
+pub const RRC_VIRTUAL_RETURN: f64 = 500.0;
 /// Controller period (s): 1 kHz.
 pub const DT: f64 = 1e-3;
 
@@ -75,10 +78,14 @@ where
             simulate(robot, model, name, &c, scenario, options)
         }
         "virtual-rrc" => {
+            let mut config = VirtualRrcConfig::new(robot, K_RATE, DT).ok()?;
+            for (g, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
+                if v {
+                    *g = RRC_VIRTUAL_RETURN;
+                }
+            }
             let c = VelocityToTorque {
-                outer: VirtualRrc {
-                    config: VirtualRrcConfig::new(robot, K_RATE, DT).ok()?,
-                },
+                outer: VirtualRrc { config },
                 inner,
             };
             simulate(robot, model, name, &c, scenario, options)
