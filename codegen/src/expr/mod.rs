@@ -35,8 +35,7 @@
 //! assert_eq!(src, "\
 //! pub fn position(q: &[f64; 1], p: &mut [f64; 2]) {
 //!     // Position
-//!     let s1 = libm::sin(q[0]);
-//!     let c1 = libm::cos(q[0]);
+//!     let (s1, c1) = libm::sincos(q[0]);
 //!     p[0] = 0.4318 * c1;
 //!     p[1] = -(0.4318 * s1);
 //! }
