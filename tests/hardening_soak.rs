@@ -8,21 +8,22 @@
 //!
 //! Asserted at every step: no fault, finite command, torques within the effort limits, the
 //! virtual state below 1 (m or rad) and not growing (second half's peak no larger than the
-//! first's); at the end, peak joint rate under 10x its limit and position error under 0.5 m
+//! first's); at the end, peak joint rate within 2 % of its limit and position error under 0.5 m
 //! (no divergence). Printed: peaks per segment kind, and the timing (about 5 s release).
 //!
 //! What the soak shows, and is NOT asserted tight (seed-fixed numbers from one run):
 //! - virtual-osc (with the experiments' 2 N m s/rad wrist damping): no fault, no NaN, max
-//!   |q_v| 0.25, but joint rates past the spec's limits in about 3 200 of 3 million joint-steps
-//!   (peak 1.57x, q4) and errors up to 0.12 m on segments that cross the ELBOW and HEAD
-//!   singularities: a task-space controller sees only the pose, so where the joint plan crosses
-//!   a boundary between inverse-kinematics branches the arm may take the other branch and then
-//!   needs large joint motion (q1 or q4/q6 flips) to follow. The torque controllers brake above
-//!   80 % of the spec's rate limits (`RateGuard`; before it: 13 900 joint-steps over, peak
-//!   3.6x), but braking is itself clipped by the effort limits, so the limits still give way
-//!   at those flips. Wrist crossings stay within 2 cm.
+//!   |q_v| 0.27, joint rates past the spec's limits in 17 of 3 million joint-steps (peak
+//!   1.01x, q4), errors up to 0.11 m on segments that cross the ELBOW and HEAD singularities:
+//!   a task-space controller sees only the pose, so where the joint plan crosses a boundary
+//!   between inverse-kinematics branches the arm may take the other branch and then needs
+//!   large joint motion (q1 or q4/q6 flips) to follow. What holds the rates is the torque
+//!   controllers' `RateGuard`, braking from half of each limit at 400 1/s (history: no guard,
+//!   13 900 joint-steps over and a 3.6x peak; from 80 % at 200 1/s, 3 200 and 1.57x; from 60 %,
+//!   105 and 1.06x). Wrist crossings stay within 2 cm.
 //! - virtual-rrc behind the 40 rad/s velocity loop: rates clipped to the limits by the outer
-//!   loop, the inner loop overshoots them by at most 9 %; errors up to 5 cm.
+//!   loop; the inner loop's overshoot (9 % without a guard) is braked from 90 % of the limit:
+//!   peak 0.99x; errors up to 5 cm.
 //!
 //! Without the wrist damping, q6 passes its 5 rad/s limit about 13 s in (`VJOINT_SOAK_UNDAMPED`).
 //!
@@ -355,9 +356,11 @@ fn a_million_steps_through_and_near_singularities() {
             h2 <= 1.5 * h1 + 0.05,
             "{name}: virtual state grows: {h1} then {h2}"
         );
-        // Bounded, not tight: see the module docs for the rates and errors past the spec.
+        // Within the spec's rates: the rate controllers clip to them; the torque controllers
+        // brake in a soft band from half of them, and their braking is itself bounded by the
+        // effort limits, so a few steps may overshoot by a percent (see the module docs).
         assert!(
-            p.rate_ratio < 10.0,
+            p.rate_ratio < 1.02,
             "{name}: peak rate {} x its limit",
             p.rate_ratio
         );

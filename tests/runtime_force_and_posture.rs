@@ -111,11 +111,11 @@ fn posture_term_moves_only_the_task_null_space() {
 fn rate_guard_brakes_above_the_onset_only() {
     let guard = vjoint_runtime::RateGuard::from_limits([5.0, 5.0]);
     let mut tau = [1.0, 1.0];
-    let braked = guard.apply(&mut tau, &[3.9, -6.0], &[2.0, 0.5]);
+    let braked = guard.apply(&mut tau, &[2.4, -6.0], &[2.0, 0.5]);
     assert_eq!(braked, [false, true]);
     assert_eq!(tau[0], 1.0);
-    // excess 6 - 0.8 * 5 = 2, braking 0.5 * 200 * 2 against the motion
-    assert!((tau[1] - (1.0 + 200.0)).abs() < 1e-12, "{}", tau[1]);
+    // excess 6 - 0.5 * 5 = 3.5, braking 0.5 * 400 * 3.5 against the motion
+    assert!((tau[1] - (1.0 + 700.0)).abs() < 1e-12, "{}", tau[1]);
 
     let robot = Puma560;
     let c = VirtualOsc {
@@ -124,7 +124,7 @@ fn rate_guard_brakes_above_the_onset_only() {
     let target = TaskTarget::hold(&robot.pose(&Q));
     let mut state = ArmState::at_rest(Q);
     let calm = c.step(&robot, &mut c.workspace(), &state, &target);
-    state.qd[3] = 4.5; // q4 limit 5 rad/s: above the 80 % onset
+    state.qd[3] = 4.5; // q4 limit 5 rad/s: above the onset at half of it
     let fast = c.step(&robot, &mut c.workspace(), &state, &target);
     assert!(!calm.saturated[3] && fast.saturated[3]);
     assert!(fast.raw[3] < calm.raw[3], "braking opposes the motion");

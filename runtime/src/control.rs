@@ -383,6 +383,10 @@ pub(crate) fn finish_guarded<const N: usize, const D: usize, const M: usize, R: 
 /// `-inertia_i * gain * (|qd_i| - onset * limit_i) sign(qd_i)` to joint `i` (the joint's own
 /// diagonal inertia, so the deceleration is `gain` per unit of excess rate whatever the joint)
 /// and reports the joint as saturated. Inside `onset * limit` it does nothing.
+///
+/// [`RateGuard::from_limits`] is the torque controllers' default; the joint velocity loop behind
+/// the rate controllers (which clip their commands to the limits already) uses
+/// [`RateGuard::at_limits`], braking only near the limits themselves.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct RateGuard<const N: usize> {
     /// Velocity limit per real joint (infinite: no guard on that joint).
@@ -394,12 +398,25 @@ pub struct RateGuard<const N: usize> {
 }
 
 impl<const N: usize> RateGuard<N> {
-    /// The spec's velocity limits, braking from 80 % of them at 200 1/s.
+    /// The spec's velocity limits, braking from half of them at 400 1/s: a soft-limit band
+    /// wide enough that a torque controller, whose braking is itself bounded by the effort
+    /// limits, stops a joint at its limit (the 10^6-step soak: peak 1.01x with these; 1.06x
+    /// braking from 60 %, 1.57x from 80 % at 200 1/s, 3.6x with no guard).
     pub fn from_limits(limit: [f64; N]) -> Self {
         RateGuard {
             limit,
-            onset: 0.8,
-            gain: 200.0,
+            onset: 0.5,
+            gain: 400.0,
+        }
+    }
+
+    /// The spec's velocity limits, braking from 90 % of them at 400 1/s (for a loop whose
+    /// commands are already clipped to the limits).
+    pub fn at_limits(limit: [f64; N]) -> Self {
+        RateGuard {
+            limit,
+            onset: 0.9,
+            gain: 400.0,
         }
     }
 

@@ -23,6 +23,9 @@ pub struct JointVelocityLoop<const N: usize> {
     pub dt: f64,
     /// Effort limit per real joint.
     pub effort_limit: [f64; N],
+    /// Braking past the spec's rate limits (the outer controller clips its commands to them;
+    /// this catches the loop's own overshoot).
+    pub rate_guard: control::RateGuard<N>,
     /// Chain index of each real joint.
     pub real_index: [usize; N],
 }
@@ -41,6 +44,7 @@ impl<const N: usize> JointVelocityLoop<N> {
             kv: [2.0 * omega; N],
             dt,
             effort_limit: info.effort_limit,
+            rate_guard: control::RateGuard::at_limits(info.velocity_limit),
             real_index: info.real_index,
         }
     }
@@ -138,7 +142,9 @@ where
         for (r, &v) in ws.q_ref.iter_mut().zip(qd_c.iter()) {
             *r += l.dt * v;
         }
-        let mut out = control::finish(robot, kind, safe, q, tau, &l.effort_limit);
+        let inertia: [f64; N] = core::array::from_fn(|i| mass[i][i]);
+        let braked = l.rate_guard.apply(&mut tau, &state.qd, &inertia);
+        let mut out = control::finish_guarded(robot, kind, safe, q, tau, &l.effort_limit, braked);
         if out.fault.is_none() {
             out.fault = rate.fault;
         }
