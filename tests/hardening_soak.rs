@@ -36,6 +36,9 @@
 // Joint loops index several arrays at once.
 #![allow(clippy::needless_range_loop)]
 
+mod runtime_common;
+
+use runtime_common::{A3, D4, head_q2};
 use vjoint_generated::puma560::Puma560;
 use vjoint_generated::puma560_plain::Puma560Plain;
 use vjoint_runtime::sim::{RobotPlant, Simulator, position_error};
@@ -44,38 +47,9 @@ use vjoint_runtime::{
     VirtualOscConfig, VirtualRrc, VirtualRrcConfig, control, linalg,
 };
 
-const D4: f64 = 0.4331;
-const A2: f64 = 0.4318;
-const A3: f64 = -0.0203;
-
 /// The elbow singularity inside the joint limits (`tan q3 = d4 / a3`, the root near +pi/2).
 fn elbow_q3() -> f64 {
     (D4 / A3).atan() + std::f64::consts::PI
-}
-
-/// The head singularity's `q2` for a given `q3` (bisection on the wrist centre's reach).
-fn head_q2(q3: f64) -> f64 {
-    let f = |q2: f64| A2 * q2.cos() + A3 * (q2 + q3).cos() + D4 * (q2 + q3).sin();
-    let (mut lo, mut hi) = (-std::f64::consts::PI, 0.0);
-    let n = 64;
-    for k in 0..n {
-        let a = -std::f64::consts::PI + std::f64::consts::PI * k as f64 / n as f64;
-        let b = a + std::f64::consts::PI / n as f64;
-        if f(a) * f(b) <= 0.0 {
-            lo = a;
-            hi = b;
-            break;
-        }
-    }
-    for _ in 0..100 {
-        let mid = 0.5 * (lo + hi);
-        if f(lo) * f(mid) <= 0.0 {
-            hi = mid;
-        } else {
-            lo = mid;
-        }
-    }
-    0.5 * (lo + hi)
 }
 
 struct Rng(u64);

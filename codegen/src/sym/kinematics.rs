@@ -166,7 +166,6 @@ impl ForwardKinematics {
                             vadd(g, o, d)
                         }
                     };
-                    let _ = lin;
                     let arm = vsub(g, p, point);
                     let v = cross(g, a, arm);
                     [v[0], v[1], v[2], a[0], a[1], a[2]]

@@ -97,13 +97,12 @@ pub fn trig_name(prefix: &str, joints: &[usize]) -> String {
     }
 }
 
-fn inertia_to_body(rot: &C3, pos: [f64; 3], mass: f64, com: [f64; 3], ic: &C3) -> ([f64; 3], C3) {
+fn inertia_to_body(rot: &C3, pos: [f64; 3], com: [f64; 3], ic: &C3) -> ([f64; 3], C3) {
     let com_b = {
         let c = cmatvec(rot, com);
         [c[0] + pos[0], c[1] + pos[1], c[2] + pos[2]]
     };
     let ic_b = cmatmul(&cmatmul(rot, ic), &transpose(rot));
-    let _ = mass;
     (com_b, ic_b)
 }
 
@@ -168,7 +167,7 @@ impl SymRobot {
             };
             let dbl = DoubleAngle::new(g, &rz);
             let (prot, ppos) = post(r);
-            let (com, ic) = inertia_to_body(&prot, ppos, j.link.mass, j.link.com, &j.link.inertia);
+            let (com, ic) = inertia_to_body(&prot, ppos, j.link.com, &j.link.inertia);
             let inertia = BodyInertia::constant(g, j.link.mass, com, &ic);
             joints.push(SymJoint {
                 kind: j.kind,
