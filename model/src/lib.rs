@@ -29,6 +29,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod ident;
 mod model;
 pub mod spec;
 mod validate;
