@@ -110,9 +110,9 @@ pub const KEYWORDS: &[(&str, KeywordKind, u16)] = {
     ]
 };
 
-/// The names the generated module defines or uses unqualified, other than its functions (which
-/// are lower case and cannot collide with a type name): a robot's unit type must not be one of
-/// them. `tests/hardening_names.rs` walks the generated code and fails if the generator starts
+/// The capitalised names the generated module defines or uses unqualified (its functions are
+/// lower case and cannot collide with a type name; the runtime's `Robot`, `RobotInfo`, ... are
+/// written as absolute paths): a robot's unit type must not be one of them. `tests/hardening_names.rs` walks the generated code and fails if the generator starts
 /// using a capitalised name that is missing here.
 pub const GENERATED_ITEMS: &[&str] = &[
     "NAME",
@@ -139,12 +139,6 @@ pub const GENERATED_ITEMS: &[&str] = &[
     "RELATIVE_PIVOT_TOLERANCE",
     "INFO",
     "KernelError",
-    "NonFiniteInput",
-    "NotPositiveDefinite",
-    "RankDeficient",
-    "Robot",
-    "RobotInfo",
-    "DynamicsTerms",
 ];
 
 /// The capitalised names of Rust's standard prelude (editions 2015 to 2024): a unit type of
@@ -228,11 +222,11 @@ pub fn type_name(name: &str) -> String {
 }
 
 /// Why robot `name` cannot name the generated module and type, or `None` if it can. The text
-/// completes "`name` is ...".
+/// follows the name: `"loop" is a strict Rust keyword: ...`.
 pub fn robot_name_problem(name: &str) -> Option<String> {
     if !is_identifier(name) {
         return Some(
-            "not a Rust identifier (letters, digits, '_'; not starting with a digit): it names the generated module".into(),
+            "is not a Rust identifier (letters, digits, '_'; not starting with a digit): it names the generated module".into(),
         );
     }
     if let Some((kind, edition)) = keyword_kind(name)
@@ -244,7 +238,7 @@ pub fn robot_name_problem(name: &str) -> Option<String> {
             String::new()
         };
         return Some(format!(
-            "a {} Rust keyword{since}: it names the generated module (`pub mod {name}` does not compile); choose another name",
+            "is a {} Rust keyword{since}: it names the generated module (`pub mod {name}` does not compile); choose another name",
             kind.as_str()
         ));
     }

@@ -865,14 +865,12 @@ impl Graph {
     }
 }
 
-/// Whether `s` is a plain (non-raw) Rust identifier other than `_`.
+/// Whether `s` can be bound with `let s = ...;`: a plain (non-raw) Rust identifier other than
+/// `_` and no strict or reserved keyword, by the project's one rule
+/// ([`vjoint_model::ident::is_identifier`], [`vjoint_model::ident::keyword_kind`]).
 fn is_identifier(s: &str) -> bool {
-    let mut chars = s.chars();
-    match chars.next() {
-        Some(c) if c.is_ascii_alphabetic() || c == '_' => {}
-        _ => return false,
-    }
-    s != "_" && chars.all(|c| c.is_ascii_alphanumeric() || c == '_')
+    use vjoint_model::ident::{KeywordKind, is_identifier, keyword_kind};
+    is_identifier(s) && keyword_kind(s).is_none_or(|(kind, _)| kind == KeywordKind::Weak)
 }
 
 /// `(sin(angle), cos(angle))` for a constant angle, exact at right angles.

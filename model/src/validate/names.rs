@@ -5,6 +5,7 @@
 use std::collections::HashMap;
 
 use super::Collector;
+use crate::ident::is_text_direction_codepoint;
 use crate::model::Attachment;
 use crate::spec::RobotSpec;
 
@@ -24,6 +25,15 @@ impl Names {
                 Some(span),
                 field,
                 format!("{name:?} contains a control character: use letters, digits and '_'"),
+            );
+        } else if let Some(ch) = name.chars().find(|&ch| is_text_direction_codepoint(ch)) {
+            c.error(
+                Some(span),
+                field,
+                format!(
+                    "{name:?} contains the text-direction codepoint U+{:04X}, which rustc refuses in the generated file's comments: use letters, digits and '_'",
+                    ch as u32
+                ),
             );
         } else if name == "base" {
             c.error(

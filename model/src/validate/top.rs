@@ -33,15 +33,10 @@ pub(super) fn check_top_level(spec: &RobotSpec, c: &mut Collector<'_>) -> DhConv
     dh
 }
 
-/// The robot's name names the generated module and unit type.
+/// The robot's name names the generated module and unit type: the rule is
+/// [`crate::ident::robot_name_problem`] (no keyword, a usable type name).
 fn check_robot_name(name: &str, c: &mut Collector<'_>) {
-    if !crate::ident::is_identifier(name) {
-        c.error(
-            None,
-            "name",
-            format!(
-                "{name:?} is not a Rust identifier (letters, digits, '_'; not starting with a digit): it names the generated module"
-            ),
-        );
+    if let Some(why) = crate::ident::robot_name_problem(name) {
+        c.error(None, "name", format!("{name:?} {why}"));
     }
 }
