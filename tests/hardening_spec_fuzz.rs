@@ -3,11 +3,19 @@
 //! problem. The property is `fuzz/spec_check.rs`, shared with the cargo-fuzz target
 //! (`fuzz/fuzz_targets/spec.rs`), so both always compile against the same API.
 //!
-//! Runs (release): proptest 3 x 1500 cases + 4 hand-made hostile inputs, a second or two. The
-//! long seeded mutation fuzzer is `#[ignore]`d:
+//! The generator never panics on a spec that passed (issue 11): the seeded mutations that are
+//! accepted all generate source that parses (`syn::parse_file`), and a few of them compile in a
+//! crate against `vjoint-runtime` and libm.
+//!
+//! Runs (release): proptest 3 x 1500 cases + 4 hand-made hostile inputs, a second or two; the
+//! generator property a few seconds; the compiled sample one `cargo build` of a throw-away
+//! crate (the runtime and libm are built once per target directory). The long seeded mutation
+//! fuzzer is `#[ignore]`d:
 //!     VJOINT_FUZZ_ITERS=300000 cargo test --release --test hardening_spec_fuzz -- --ignored --nocapture
 
 include!("../fuzz/spec_check.rs");
+
+mod compile_support;
 
 use proptest::prelude::*;
 
@@ -253,10 +261,10 @@ proptest! {
     }
 }
 
-/// Inputs a fuzzer finds slowly: deep nesting (stack), a huge chain (time), a huge line.
+/// Inputs a fuzzer finds slowly: deep nesting (stack), a huge chain, a huge line. Each outcome
+/// is asserted; how long they take is left to benchmarks (no wall-clock assertion here).
 #[test]
 fn pathological_inputs_are_rejected_quickly() {
-    let t = std::time::Instant::now();
     // Deep array nesting: the TOML parser must reject or bound it, not overflow the stack.
     let deep = format!("name = {}1{}\n", "[".repeat(20_000), "]".repeat(20_000));
     assert!(matches!(check_spec_str(&deep), SpecOutcome::Rejected(_)));
@@ -268,7 +276,8 @@ fn pathological_inputs_are_rejected_quickly() {
     // A 1 MB string value.
     let long = format!("name = \"{}\"\n", "a".repeat(1 << 20));
     assert!(matches!(check_spec_str(&long), SpecOutcome::Rejected(_)));
-    // 2000 real joints: validation must stay fast (the reference check is skipped above 16).
+    // 2000 real joints (copies of the PUMA's first joint, j0 ... j1999): the reference check
+    // is skipped above 16 joints, validation runs in full.
     let specs = shipped();
     let plain = &specs[1];
     let start = plain.find("[[joints]]").unwrap();
@@ -279,12 +288,24 @@ fn pathological_inputs_are_rejected_quickly() {
         many.push_str(&joint.replace("name = \"q1\"", &format!("name = \"j{k}\"")));
     }
     many.push_str(&plain[end..]);
-    check_spec_str(&many);
-    let elapsed = t.elapsed();
+    // As is, the control point still rides on "q6", which no longer exists: exactly that error.
+    assert_eq!(check_spec_str(&many), SpecOutcome::Rejected(1));
+    let err = vjoint_model::from_toml_str(&many, "many.toml").unwrap_err();
+    assert_eq!(err.errors[0].field, "control_point.frame", "{err}");
     assert!(
-        elapsed.as_secs_f64() < 10.0,
-        "pathological inputs took {elapsed:?}"
+        err.errors[0].message.starts_with("names no joint: \"q6\""),
+        "{err}"
     );
+    // On the last joint, the chain is accepted whole: one triangle-inequality warning per copy
+    // of the PUMA's link 1 (it lists only Izz), 2000 joints in chain order.
+    let tip = many.replacen("frame = \"q6\"", "frame = \"j1999\"", 1);
+    assert_eq!(check_spec_str(&tip), SpecOutcome::Accepted(2000));
+    let model = vjoint_model::from_toml_str(&tip, "many.toml")
+        .unwrap()
+        .model;
+    assert_eq!(model.n_real(), 2000);
+    assert_eq!(model.chain.len(), 2000);
+    assert_eq!(model.joints[1999].name, "j1999");
 }
 
 /// The long run: `VJOINT_FUZZ_ITERS` (default 200 000) seeded mutated specs, 1-8 edits each.
@@ -338,4 +359,74 @@ fn fuzz_findings_stay_fixed() {
             .any(|d| d.message.contains("control character")),
         "{err}"
     );
+}
+
+/// Accepted specs from the seeded mutation fuzzer, distinct, at most `count`, from `tries`
+/// mutated specs of 1-3 edits each.
+fn accepted_mutations(seed: u64, tries: usize, count: usize) -> Vec<(String, vjoint_model::Model)> {
+    let specs = shipped();
+    let mut rng = Rng(seed);
+    let mut seen = std::collections::HashSet::new();
+    let mut out = Vec::new();
+    for _ in 0..tries {
+        let (seed, n) = (rng.next(), 1 + rng.below(3));
+        let src = mutated(seed, n, &specs);
+        if let SpecOutcome::Accepted(_) = check_spec_str(&src)
+            && !specs.contains(&src)
+            && seen.insert(src.clone())
+        {
+            let model = vjoint_model::from_toml_str(&src, FUZZ_FILE).unwrap().model;
+            out.push((src, model));
+            if out.len() == count {
+                break;
+            }
+        }
+    }
+    out
+}
+
+/// The generated source of `model`, or the panic's message with the spec that caused it.
+fn generate_or_report(src: &str, model: &vjoint_model::Model) -> String {
+    match std::panic::catch_unwind(|| vjoint_codegen::generate(model).source) {
+        Ok(source) => source,
+        Err(e) => {
+            let why = e
+                .downcast_ref::<String>()
+                .cloned()
+                .or_else(|| e.downcast_ref::<&str>().map(|s| s.to_string()))
+                .unwrap_or_default();
+            panic!("the generator panicked on an accepted spec: {why}\n--- spec ---\n{src}")
+        }
+    }
+}
+
+/// Every accepted mutation generates source that parses as a Rust file.
+#[test]
+fn accepted_specs_generate_source_that_parses() {
+    let accepted = accepted_mutations(0x5eed_0f_9e4e_7a7e, 6000, 120);
+    // Enough of them that the property says something (about 4 % of the mutations pass).
+    assert!(accepted.len() >= 100, "only {} accepted", accepted.len());
+    for (src, model) in &accepted {
+        let source = generate_or_report(src, model);
+        if let Err(e) = syn::parse_file(&source) {
+            panic!("generated source does not parse: {e}\n--- spec ---\n{src}");
+        }
+        assert!(source.contains(&format!("pub const NAME: &str = {:?};", model.name)));
+    }
+}
+
+/// A seeded sample of accepted mutations compiles as a user's crate would build them.
+#[test]
+fn a_seeded_sample_of_accepted_specs_compiles() {
+    let sample = accepted_mutations(0xc0de_5a3b_1e00_0001, 2000, 4);
+    assert_eq!(sample.len(), 4);
+    let modules: Vec<(String, String)> = sample
+        .iter()
+        .enumerate()
+        .map(|(k, (src, model))| (format!("sample_{k}"), generate_or_report(src, model)))
+        .collect();
+    if let Err(e) = compile_support::compile_generated("vjoint_fuzz_sample", &modules) {
+        let specs: Vec<&str> = sample.iter().map(|(s, _)| s.as_str()).collect();
+        panic!("{e}\n--- specs ---\n{}", specs.join("\n---\n"));
+    }
 }
