@@ -139,6 +139,13 @@ pub const GENERATED_ITEMS: &[&str] = &[
     "RELATIVE_PIVOT_TOLERANCE",
     "INFO",
     "KernelError",
+    // Its variants (standalone kernels define the enum themselves): scoped to the enum, so no
+    // clash, but listed so that the generated code's names are all accounted for.
+    "NonFiniteInput",
+    "NotPositiveDefinite",
+    "RankDeficient",
+    // The const parameter of the module's private `fill_lower<const K: usize>`.
+    "K",
 ];
 
 /// The capitalised names of Rust's standard prelude (editions 2015 to 2024): a unit type of
