@@ -403,7 +403,7 @@ fn generate_or_report(src: &str, model: &vjoint_model::Model) -> String {
 /// Every accepted mutation generates source that parses as a Rust file.
 #[test]
 fn accepted_specs_generate_source_that_parses() {
-    let accepted = accepted_mutations(0x5eed_0f_9e4e_7a7e, 6000, 120);
+    let accepted = accepted_mutations(0x005e_ed0f_9e4e_7a7e, 6000, 120);
     // Enough of them that the property says something (about 4 % of the mutations pass).
     assert!(accepted.len() >= 100, "only {} accepted", accepted.len());
     for (src, model) in &accepted {
