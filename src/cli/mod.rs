@@ -11,6 +11,7 @@ use clap::{Parser, Subcommand};
 mod check;
 mod eval;
 mod generate;
+mod import;
 mod simulate;
 
 /// Exit status for a rejected spec or bad command-line input.
@@ -43,6 +44,10 @@ pub enum Command {
     ///
     /// Example: vjoint generate generated/robots/puma560.toml -o puma560.rs
     Generate(generate::GenerateArgs),
+    /// Write a spec (URDF-style joint placements) from a URDF file.
+    ///
+    /// Example: vjoint import ur5_robot.urdf --tip tool0 -o ur5.toml
+    Import(import::ImportArgs),
     /// Simulate a scenario with every controller (or the chosen ones): table, CSV, plots.
     ///
     /// Example: vjoint simulate wrist --controller virtual-osc --controller plain-osc --out out
@@ -69,6 +74,7 @@ pub fn main() -> ExitCode {
         Command::Check { spec } => check::run(&spec),
         Command::Eval(args) => eval::run(&args),
         Command::Generate(args) => generate::run(&args),
+        Command::Import(args) => import::run(&args),
         Command::Simulate(args) => simulate::run(&args),
     };
     match result {
