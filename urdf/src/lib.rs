@@ -859,15 +859,19 @@ fn body(robot: &urdf_rs::Robot, tree: &Tree, child: usize, next: Option<usize>) 
             frame.p,
             math::rotate_tensor(&frame.r, &tensor(&inl.inertia)),
         ));
-        for &j in tree.children[l].iter().rev() {
-            if Some(j) == next {
-                continue;
-            }
+        let hung: Vec<usize> = tree.children[l]
+            .iter()
+            .copied()
+            .filter(|&j| Some(j) != next)
+            .collect();
+        for &j in &hung {
             let joint = &robot.joints[j];
             if joint.joint_type != JointType::Fixed {
                 welded.push(joint.name.clone());
             }
-            let o = &joint.origin;
+        }
+        for &j in hung.iter().rev() {
+            let o = &robot.joints[j].origin;
             stack.push((tree.ends[j].1, pose.then(&Iso::from_xyz_rpy(&o.xyz.0, &o.rpy.0))));
         }
     }
