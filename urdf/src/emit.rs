@@ -42,6 +42,10 @@ fn comment(s: &str) -> String {
         .collect()
 }
 
+fn plural(names: &[String]) -> &'static str {
+    if names.len() == 1 { "" } else { "s" }
+}
+
 fn list(names: &[String]) -> String {
     comment(&names.join(", "))
 }
@@ -81,7 +85,8 @@ pub(crate) fn spec_toml(r: &ImportedRobot, file: &str) -> String {
         if !j.folded_joints.is_empty() {
             let _ = writeln!(
                 s,
-                "# origin folds the fixed joints {}.",
+                "# origin folds the fixed joint{} {}.",
+                plural(&j.folded_joints),
                 list(&j.folded_joints)
             );
         }
@@ -118,7 +123,8 @@ pub(crate) fn spec_toml(r: &ImportedRobot, file: &str) -> String {
         if !j.link.welded_joints.is_empty() {
             let _ = writeln!(
                 s,
-                "# welds the joints {} at zero.",
+                "# welds the joint{} {} at zero.",
+                plural(&j.link.welded_joints),
                 list(&j.link.welded_joints)
             );
         }
@@ -142,7 +148,8 @@ pub(crate) fn spec_toml(r: &ImportedRobot, file: &str) -> String {
     if !cp.folded_joints.is_empty() {
         let _ = writeln!(
             s,
-            "# the tip link's frame, through the fixed joints {}.",
+            "# the tip link's frame, through the fixed joint{} {}.",
+            plural(&cp.folded_joints),
             list(&cp.folded_joints)
         );
     }

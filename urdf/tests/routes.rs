@@ -401,6 +401,19 @@ fn fixed_joints_fold_and_off_path_links_weld() {
     assert!(r.dropped_links.iter().any(|d| d == "pedestal"));
 }
 
+/// Two fixed joints (a yaw, then pitch pi/2) fold into a3's origin at gimbal lock: the pitch is
+/// exactly pi/2 and the yaw moves into roll (route (a) checks the transform).
+#[test]
+fn a_folded_origin_at_gimbal_lock_is_canonical() {
+    let (imported, ..) = run("skew6.urdf", None, None);
+    let a3 = &imported.robot.joints[2];
+    assert_eq!(a3.name, "a3");
+    assert_eq!(a3.folded_joints, ["plate_joint", "bracket_joint"]);
+    assert_eq!(a3.origin.rpy[1], std::f64::consts::FRAC_PI_2);
+    assert_eq!(a3.origin.rpy[2], 0.0);
+    assert!((a3.origin.rpy[0] - 0.6).abs() < 1e-15, "{:?}", a3.origin.rpy);
+}
+
 /// `--name` overrides; the default is the sanitised URDF name.
 #[test]
 fn names_are_sanitised_or_given() {

@@ -2,8 +2,8 @@
 <!-- A six-joint arm with general placements, written for these tests (made-up numbers): joint
      origins with roll, pitch and yaw that are not multiples of pi/2, axes off the frame axes (and
      one not of unit length), a prismatic joint, full inertia tensors with products of inertia
-     and rotated inertial frames, two fixed joints in a row inside the chain (one of them turning
-     by pitch = pi/2: the composition sits at gimbal lock), and a tilted tool frame. -->
+     and rotated inertial frames, two fixed joints in a row inside the chain (a yaw, then a pitch
+     of pi/2: the folded origin of a3 sits at gimbal lock), and a tilted tool frame. -->
 <robot name="skew6">
   <link name="base"/>
   <link name="l1">
@@ -80,7 +80,7 @@
   <joint name="plate_joint" type="fixed">
     <parent link="l2"/>
     <child link="l2_plate"/>
-    <origin xyz="0.3 0.01 -0.02" rpy="0.2 0.4 -0.6"/>
+    <origin xyz="0.3 0.01 -0.02" rpy="0 0 -0.6"/>
   </joint>
   <joint name="bracket_joint" type="fixed">
     <parent link="l2_plate"/>
@@ -90,7 +90,7 @@
   <joint name="a3" type="prismatic">
     <parent link="l2_bracket"/>
     <child link="l3"/>
-    <origin xyz="0.01 0.0 0.04" rpy="-0.2 0 0.35"/>
+    <origin xyz="0.01 0.0 0.04"/>
     <axis xyz="0.36 0.48 0.8"/>
     <limit lower="-0.1" upper="0.25" velocity="0.5" effort="300"/>
   </joint>
