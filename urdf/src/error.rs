@@ -171,3 +171,88 @@ fn attribute<'a>(inside: &'a str, key: &str) -> Option<&'a str> {
         rest = &after[close + 2..];
     }
 }
+
+/// Numeric attributes of URDF elements: one number, or a vector of three (four for `rgba`).
+const SCALARS: &[&str] = &[
+    "value",
+    "ixx",
+    "ixy",
+    "ixz",
+    "iyy",
+    "iyz",
+    "izz",
+    "lower",
+    "upper",
+    "effort",
+    "velocity",
+    "multiplier",
+    "offset",
+    "damping",
+    "friction",
+    "radius",
+    "length",
+    "rising",
+    "falling",
+    "soft_lower_limit",
+    "soft_upper_limit",
+    "k_position",
+    "k_velocity",
+];
+const VECTORS: &[(&str, usize)] = &[("xyz", 3), ("rpy", 3), ("size", 3), ("scale", 3), ("rgba", 4)];
+
+/// The first numeric attribute that does not read as its number(s): `line: <tag attr="value">`.
+/// The parser's float errors name no place; this finds the likely one.
+pub(crate) fn find_bad_number(text: &str) -> Option<String> {
+    let mut i = 0;
+    while let Some(off) = text[i..].find('<') {
+        let start = i + off;
+        if text[start..].starts_with("<!--") {
+            i = text[start..].find("-->").map_or(text.len(), |e| start + e + 3);
+            continue;
+        }
+        let end = text[start..].find('>').map_or(text.len(), |e| start + e);
+        let inside = &text[start + 1..end];
+        let tag_end = inside
+            .find(|c: char| c.is_whitespace() || c == '/')
+            .unwrap_or(inside.len());
+        let tag = &inside[..tag_end];
+        let mut rest = &inside[tag_end..];
+        while let Some(eq) = rest.find('=') {
+            let key = rest[..eq].trim();
+            let after = rest[eq + 1..].trim_start();
+            let Some(quote) = after.chars().next().filter(|&q| q == '"' || q == '\'') else {
+                break;
+            };
+            let Some(close) = after[1..].find(quote) else {
+                break;
+            };
+            let value = &after[1..1 + close];
+            let expected = if SCALARS.contains(&key) {
+                Some(1)
+            } else {
+                VECTORS.iter().find(|(k, _)| *k == key).map(|&(_, n)| n)
+            };
+            if let Some(n) = expected {
+                let parsed = value
+                    .split_whitespace()
+                    .filter(|s| s.parse::<f64>().is_ok())
+                    .count();
+                let words = value.split_whitespace().count();
+                if parsed != n || (n == 1 && words != 1) {
+                    let line = text[..start].matches('\n').count() + 1;
+                    let what = if n == 1 {
+                        "a number".to_string()
+                    } else {
+                        format!("{n} numbers")
+                    };
+                    return Some(format!(
+                        "line {line}: <{tag} {key}={value:?}> is not {what}"
+                    ));
+                }
+            }
+            rest = &after[close + 2..];
+        }
+        i = end.max(start + 1);
+    }
+    None
+}

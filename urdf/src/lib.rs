@@ -181,9 +181,17 @@ pub fn import(
     file: &str,
     opts: &ImportOptions,
 ) -> Result<Imported, ImportError> {
-    let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| ImportError::Malformed {
-        file: file.to_string(),
-        message: e.to_string(),
+    let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| {
+        let mut message = e.to_string();
+        if message.contains("float") || message.contains("element count") {
+            if let Some(place) = error::find_bad_number(urdf_text) {
+                message = format!("{message} ({place})");
+            }
+        }
+        ImportError::Malformed {
+            file: file.to_string(),
+            message,
+        }
     })?;
     let cx = Cx {
         text: urdf_text,
@@ -436,7 +444,7 @@ fn validate_links(robot: &urdf_rs::Robot, cx: &Cx<'_>) -> Result<(), ImportError
             return Err(cx.link(
                 &l.name,
                 format!(
-                    "inertia is not positive semi-definite (principal moments {:e}, {:e}, {:e}): a physical inertia has no negative moment",
+                    "inertia is not positive semi-definite (principal moments {:.4e}, {:.4e}, {:.4e}): a physical inertia has no negative moment",
                     e[0], e[1], e[2]
                 ),
             ));
@@ -445,7 +453,7 @@ fn validate_links(robot: &urdf_rs::Robot, cx: &Cx<'_>) -> Result<(), ImportError
             return Err(cx.link(
                 &l.name,
                 format!(
-                    "inertia's principal moments {:e}, {:e}, {:e} break the triangle inequality (the two smaller must sum to at least the largest): no rigid body has them",
+                    "inertia's principal moments {:.4e}, {:.4e}, {:.4e} break the triangle inequality (the two smaller must sum to at least the largest): no rigid body has them",
                     e[0], e[1], e[2]
                 ),
             ));

@@ -81,7 +81,11 @@ fn malformed_files() {
     // A number that does not parse.
     bad(
         arm().replace("<mass value=\"0.5\"/>", "<mass value=\"heavy\"/>"),
-        &["not a readable URDF"],
+        &["not a readable URDF", "line 8: <mass value=\"heavy\"> is not a number"],
+    );
+    bad(
+        arm().replace("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1 0\"/>"),
+        &["not a readable URDF", "<axis xyz=\"1 0\"> is not 3 numbers"],
     );
     // An unknown joint type.
     bad(
