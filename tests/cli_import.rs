@@ -71,15 +71,55 @@ fn import_rejects_bad_input_with_exit_2_and_one_line() {
 <joint name="ab" type="fixed"><parent link="a"/><child link="b"/></joint>
 <joint name="ba" type="fixed"><parent link="b"/><child link="a"/></joint></robot>"#;
     let cases: Vec<(&str, String, Vec<&str>, &str)> = vec![
-        ("negative_mass.urdf", arm("-1", "0 0 1", "revolute"), vec![], "link \"l1\""),
-        ("zero_axis.urdf", arm("1", "0 0 0", "revolute"), vec![], "joint \"j1\""),
-        ("nan_axis.urdf", arm("1", "0 nan 1", "revolute"), vec![], "joint \"j1\""),
-        ("floating.urdf", arm("1", "0 0 1", "floating"), vec![], "floating"),
-        ("unknown_type.urdf", arm("1", "0 0 1", "hinge"), vec![], "hinge"),
+        (
+            "negative_mass.urdf",
+            arm("-1", "0 0 1", "revolute"),
+            vec![],
+            "link \"l1\"",
+        ),
+        (
+            "zero_axis.urdf",
+            arm("1", "0 0 0", "revolute"),
+            vec![],
+            "joint \"j1\"",
+        ),
+        (
+            "nan_axis.urdf",
+            arm("1", "0 nan 1", "revolute"),
+            vec![],
+            "joint \"j1\"",
+        ),
+        (
+            "floating.urdf",
+            arm("1", "0 0 1", "floating"),
+            vec![],
+            "floating",
+        ),
+        (
+            "unknown_type.urdf",
+            arm("1", "0 0 1", "hinge"),
+            vec![],
+            "hinge",
+        ),
         ("cycle.urdf", cycle.to_string(), vec![], "cycle"),
-        ("malformed.urdf", "<robot><link".to_string(), vec![], "not a readable URDF"),
-        ("unknown_tip.urdf", arm("1", "0 0 1", "revolute"), vec!["--tip", "hand"], "--tip"),
-        ("branching.urdf", std::fs::read_to_string(UR5).unwrap(), vec![], "candidate tips"),
+        (
+            "malformed.urdf",
+            "<robot><link".to_string(),
+            vec![],
+            "not a readable URDF",
+        ),
+        (
+            "unknown_tip.urdf",
+            arm("1", "0 0 1", "revolute"),
+            vec!["--tip", "hand"],
+            "--tip",
+        ),
+        (
+            "branching.urdf",
+            std::fs::read_to_string(UR5).unwrap(),
+            vec![],
+            "candidate tips",
+        ),
     ];
     for (name, content, extra, fragment) in cases {
         let p = scratch(name, &content);

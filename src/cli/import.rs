@@ -36,8 +36,8 @@ pub fn run(args: &ImportArgs) -> Result<(), CliError> {
         tip: args.tip.clone(),
         name: args.name.clone(),
     };
-    let imported = vjoint_urdf::import(&text, &file, &opts)
-        .map_err(|e| CliError::bad_input(e.to_string()))?;
+    let imported =
+        vjoint_urdf::import(&text, &file, &opts).map_err(|e| CliError::bad_input(e.to_string()))?;
     match &args.output {
         Some(path) => std::fs::write(path, &imported.spec_toml)
             .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))?,

@@ -67,11 +67,7 @@ pub(crate) fn spec_toml(r: &ImportedRobot, file: &str) -> String {
          # are in its joint's frame.\n",
     );
     if !r.dropped_links.is_empty() {
-        let _ = writeln!(
-            s,
-            "# Not moving, left out: {}.",
-            list(&r.dropped_links)
-        );
+        let _ = writeln!(s, "# Not moving, left out: {}.", list(&r.dropped_links));
     }
     let _ = writeln!(s, "name = {}", string(&r.name));
     s.push_str("placement = \"urdf\"\n");

@@ -86,7 +86,11 @@ impl fmt::Display for ImportError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         match self {
             ImportError::Malformed { file, message } => {
-                write!(f, "{file}: error: not a readable URDF: {}", one_line(message))
+                write!(
+                    f,
+                    "{file}: error: not a readable URDF: {}",
+                    one_line(message)
+                )
             }
             ImportError::Link {
                 file,
@@ -198,7 +202,13 @@ const SCALARS: &[&str] = &[
     "k_position",
     "k_velocity",
 ];
-const VECTORS: &[(&str, usize)] = &[("xyz", 3), ("rpy", 3), ("size", 3), ("scale", 3), ("rgba", 4)];
+const VECTORS: &[(&str, usize)] = &[
+    ("xyz", 3),
+    ("rpy", 3),
+    ("size", 3),
+    ("scale", 3),
+    ("rgba", 4),
+];
 
 /// The first numeric attribute that does not read as its number(s): `line: <tag attr="value">`.
 /// The parser's float errors name no place; this finds the likely one.
@@ -207,7 +217,9 @@ pub(crate) fn find_bad_number(text: &str) -> Option<String> {
     while let Some(off) = text[i..].find('<') {
         let start = i + off;
         if text[start..].starts_with("<!--") {
-            i = text[start..].find("-->").map_or(text.len(), |e| start + e + 3);
+            i = text[start..]
+                .find("-->")
+                .map_or(text.len(), |e| start + e + 3);
             continue;
         }
         let end = text[start..].find('>').map_or(text.len(), |e| start + e);

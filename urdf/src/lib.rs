@@ -176,17 +176,13 @@ pub struct ImportedControlPoint {
 /// Import a URDF: `urdf_text` is the file's content, `file` its name for messages.
 ///
 /// Returns the spec or the first problem found, as one line naming the file and the element.
-pub fn import(
-    urdf_text: &str,
-    file: &str,
-    opts: &ImportOptions,
-) -> Result<Imported, ImportError> {
+pub fn import(urdf_text: &str, file: &str, opts: &ImportOptions) -> Result<Imported, ImportError> {
     let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| {
         let mut message = e.to_string();
-        if message.contains("float") || message.contains("element count") {
-            if let Some(place) = error::find_bad_number(urdf_text) {
-                message = format!("{message} ({place})");
-            }
+        if (message.contains("float") || message.contains("element count"))
+            && let Some(place) = error::find_bad_number(urdf_text)
+        {
+            message = format!("{message} ({place})");
         }
         ImportError::Malformed {
             file: file.to_string(),
@@ -501,10 +497,7 @@ fn validate_joints(robot: &urdf_rs::Robot, cx: &Cx<'_>) -> Result<(), ImportErro
         ) {
             let a = &j.axis.xyz.0;
             if !finite(a) {
-                return Err(cx.joint(
-                    &j.name,
-                    format!("axis {} is not finite", fmt_vec(a)),
-                ));
+                return Err(cx.joint(&j.name, format!("axis {} is not finite", fmt_vec(a))));
             }
             let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
             if norm < 1e-9 {
@@ -525,9 +518,9 @@ fn validate_joints(robot: &urdf_rs::Robot, cx: &Cx<'_>) -> Result<(), ImportErro
 const KEYWORDS: &[&str] = &[
     "abstract", "as", "async", "await", "become", "box", "break", "const", "continue", "crate",
     "do", "dyn", "else", "enum", "extern", "false", "final", "fn", "for", "gen", "if", "impl",
-    "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub",
-    "ref", "return", "self", "static", "struct", "super", "trait", "true", "try", "type",
-    "typeof", "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
+    "in", "let", "loop", "macro", "match", "mod", "move", "mut", "override", "priv", "pub", "ref",
+    "return", "self", "static", "struct", "super", "trait", "true", "try", "type", "typeof",
+    "unsafe", "unsized", "use", "virtual", "where", "while", "yield",
 ];
 
 fn is_identifier(s: &str) -> bool {
@@ -664,8 +657,10 @@ fn build(
                 .filter(|&l| tree.children[l].is_empty())
                 .collect();
             if leaves.len() != 1 {
-                let names: Vec<String> =
-                    leaves.iter().map(|&l| format!("{:?}", link_name(l))).collect();
+                let names: Vec<String> = leaves
+                    .iter()
+                    .map(|&l| format!("{:?}", link_name(l)))
+                    .collect();
                 return Err(cx.option(
                     "--tip",
                     format!(
@@ -836,10 +831,7 @@ fn limits(joint: &urdf_rs::Joint, cx: &Cx<'_>) -> Result<ImportedLimits, ImportE
     } else {
         return Err(cx.joint(
             &joint.name,
-            format!(
-                "limit lower {} is above upper {}",
-                l.lower, l.upper
-            ),
+            format!("limit lower {} is above upper {}", l.lower, l.upper),
         ));
     };
     Ok(ImportedLimits {
@@ -880,7 +872,10 @@ fn body(robot: &urdf_rs::Robot, tree: &Tree, child: usize, next: Option<usize>) 
         }
         for &j in hung.iter().rev() {
             let o = &robot.joints[j].origin;
-            stack.push((tree.ends[j].1, pose.then(&Iso::from_xyz_rpy(&o.xyz.0, &o.rpy.0))));
+            stack.push((
+                tree.ends[j].1,
+                pose.then(&Iso::from_xyz_rpy(&o.xyz.0, &o.rpy.0)),
+            ));
         }
     }
     let mass: f64 = parts.iter().map(|p| p.0).sum();

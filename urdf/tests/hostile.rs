@@ -70,7 +70,10 @@ fn the_template_is_valid() {
 
 #[test]
 fn malformed_files() {
-    bad("<robot name=\"x\"><link name=\"a\">".into(), &["not a readable URDF"]);
+    bad(
+        "<robot name=\"x\"><link name=\"a\">".into(),
+        &["not a readable URDF"],
+    );
     bad("not xml at all".into(), &["not a readable URDF"]);
     bad("".into(), &["not a readable URDF"]);
     // A joint without its child element.
@@ -81,7 +84,10 @@ fn malformed_files() {
     // A number that does not parse.
     bad(
         arm().replace("<mass value=\"0.5\"/>", "<mass value=\"heavy\"/>"),
-        &["not a readable URDF", "line 8: <mass value=\"heavy\"> is not a number"],
+        &[
+            "not a readable URDF",
+            "line 8: <mass value=\"heavy\"> is not a number",
+        ],
     );
     bad(
         arm().replace("<axis xyz=\"1 0 0\"/>", "<axis xyz=\"1 0\"/>"),
@@ -111,23 +117,38 @@ fn broken_trees() {
             "<parent link=\"l2\"/><child link=\"tip\"/>",
             "<parent link=\"l2\"/><child link=\"base\"/>",
         ),
-        &["form a cycle", "\"j1\" -> \"j2\" -> \"tip_joint\" -> \"j1\""],
+        &[
+            "form a cycle",
+            "\"j1\" -> \"j2\" -> \"tip_joint\" -> \"j1\"",
+        ],
     );
     bad(
-        arm().replace("<parent link=\"l1\"/><child link=\"l2\"/>", "<parent link=\"l2\"/><child link=\"l2\"/>"),
+        arm().replace(
+            "<parent link=\"l1\"/><child link=\"l2\"/>",
+            "<parent link=\"l2\"/><child link=\"l2\"/>",
+        ),
         &["joint \"j2\"", "cycle"],
     );
     // Two parents for one link.
     bad(
-        arm().replace("<parent link=\"l2\"/><child link=\"tip\"/>", "<parent link=\"l2\"/><child link=\"l1\"/>"),
+        arm().replace(
+            "<parent link=\"l2\"/><child link=\"tip\"/>",
+            "<parent link=\"l2\"/><child link=\"l1\"/>",
+        ),
         &["joint \"tip_joint\"", "already hangs on joint \"j1\""],
     );
     bad(
-        arm().replace("<link name=\"tip\"/>", "<link name=\"tip\"/><link name=\"stray\"/>"),
+        arm().replace(
+            "<link name=\"tip\"/>",
+            "<link name=\"tip\"/><link name=\"stray\"/>",
+        ),
         &["2 separate trees", "\"stray\""],
     );
     bad(
-        arm().replace("<link name=\"tip\"/>", "<link name=\"tip\"/><link name=\"l1\"/>"),
+        arm().replace(
+            "<link name=\"tip\"/>",
+            "<link name=\"tip\"/><link name=\"l1\"/>",
+        ),
         &["link \"l1\"", "defined twice"],
     );
     bad(
@@ -151,7 +172,10 @@ fn bad_axes_and_origins() {
         &["joint \"j1\"", "not finite"],
     );
     bad(
-        arm().replace("<origin xyz=\"0.2 0 0\"/>", "<origin xyz=\"0.2 0 0\" rpy=\"0 nan 0\"/>"),
+        arm().replace(
+            "<origin xyz=\"0.2 0 0\"/>",
+            "<origin xyz=\"0.2 0 0\" rpy=\"0 nan 0\"/>",
+        ),
         &["joint \"j2\"", "origin is not finite"],
     );
     bad(
@@ -213,7 +237,7 @@ fn unsupported_joints_on_the_path() {
         &["joint \"j2\"", "mimics joint \"j1\""],
     );
     bad(
-        arm().replace("name=\"j2\"", "name=\"base\"").replace("<link name=\"base\"/>", "<link name=\"base\"/>"),
+        arm().replace("name=\"j2\"", "name=\"base\""),
         &["joint \"base\"", "reserved"],
     );
 }
@@ -267,7 +291,11 @@ fn errors_carry_the_line_of_the_element() {
         .position(|l| l.contains("<link name=\"l2\">"))
         .unwrap()
         + 1;
-    assert!(e.to_string().starts_with(&format!("{FILE}:{line}: error: link \"l2\"")), "{e}");
+    assert!(
+        e.to_string()
+            .starts_with(&format!("{FILE}:{line}: error: link \"l2\"")),
+        "{e}"
+    );
 }
 
 /// Every prefix of the UR5 file (and a few corrupted copies) is an error or a spec, never a
@@ -283,7 +311,9 @@ fn truncated_and_corrupted_files_never_panic() {
     cuts.push(text.len());
     let mut errors = 0;
     for cut in cuts {
-        let Some(prefix) = text.get(..cut) else { continue };
+        let Some(prefix) = text.get(..cut) else {
+            continue;
+        };
         if let Err(e) = import(prefix, FILE, &opts) {
             errors += 1;
             assert!(!e.to_string().contains('\n'), "{e}");

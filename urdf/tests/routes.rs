@@ -2,6 +2,8 @@
 //! tree, the whole tree's mass, centre of mass and composite inertia computed from the URDF, and
 //! (for the PUMA) the modified-DH forward kinematics of `puma560_plain.toml`'s table. Every
 //! emitted spec is parsed back with the exact shape of a `placement = "urdf"` spec.
+// The UR5 file's pi/2 and 2 pi are truncated to 11 decimals; the tests use its values.
+#![allow(clippy::approx_constant)]
 
 mod common;
 
@@ -177,8 +179,14 @@ fn puma_urdf_matches_the_dh_table() {
         let mut t = identity();
         for (k, [a, alpha, d, theta]) in dh.iter().enumerate() {
             let step = mul(
-                &mul(&rotation([1.0, 0.0, 0.0], *alpha), &translation([*a, 0.0, 0.0])),
-                &mul(&rotation([0.0, 0.0, 1.0], theta + q[k]), &translation([0.0, 0.0, *d])),
+                &mul(
+                    &rotation([1.0, 0.0, 0.0], *alpha),
+                    &translation([*a, 0.0, 0.0]),
+                ),
+                &mul(
+                    &rotation([0.0, 0.0, 1.0], theta + q[k]),
+                    &translation([0.0, 0.0, *d]),
+                ),
             );
             t = mul(&t, &step);
             worst = worst.max(max_diff(&t, &frames[k]));
@@ -221,7 +229,10 @@ fn puma_urdf_matches_the_dh_table() {
     assert_eq!(names, ["q1", "q2", "q3", "q4", "q5", "q6"]);
     assert_eq!(spec.name, "puma_560");
     let cp = &spec.control_point;
-    assert_eq!((cp.frame.as_str(), cp.offset, cp.rpy), ("q6", [0.0; 3], [0.0; 3]));
+    assert_eq!(
+        (cp.frame.as_str(), cp.offset, cp.rpy),
+        ("q6", [0.0; 3], [0.0; 3])
+    );
 }
 
 /// Every emitted spec has the exact shape (unknown fields are errors in the parse above), and
@@ -258,7 +269,12 @@ fn emitted_specs_round_trip_with_the_exact_shape() {
             assert_eq!(sj.origin.xyz, ij.origin.xyz);
             assert_eq!(sj.origin.rpy, ij.origin.rpy);
             assert!(sj.origin.rpy[1].abs() <= std::f64::consts::FRAC_PI_2 + 1e-15);
-            assert!(sj.origin.rpy.iter().all(|a| a.abs() <= std::f64::consts::PI));
+            assert!(
+                sj.origin
+                    .rpy
+                    .iter()
+                    .all(|a| a.abs() <= std::f64::consts::PI)
+            );
             assert_eq!(sj.axis, ij.axis);
             let n: f64 = sj.axis.iter().map(|x| x * x).sum();
             assert!((n - 1.0).abs() < 1e-15, "{}: {:?}", sj.name, sj.axis);
@@ -304,7 +320,10 @@ fn ur5_imports_as_published() {
     let (imported, ..) = run("ur5_robot.urdf", None, Some("tool0"));
     let r = &imported.robot;
     assert_eq!(r.name, "ur5");
-    assert_eq!((r.base_link.as_str(), r.tip_link.as_str()), ("world", "tool0"));
+    assert_eq!(
+        (r.base_link.as_str(), r.tip_link.as_str()),
+        ("world", "tool0")
+    );
     let names: Vec<&str> = r.joints.iter().map(|j| j.name.as_str()).collect();
     assert_eq!(
         names,
@@ -318,8 +337,11 @@ fn ur5_imports_as_published() {
         ]
     );
     let h = 1.57079632679;
-    let origins: Vec<([f64; 3], [f64; 3])> =
-        r.joints.iter().map(|j| (j.origin.xyz, j.origin.rpy)).collect();
+    let origins: Vec<([f64; 3], [f64; 3])> = r
+        .joints
+        .iter()
+        .map(|j| (j.origin.xyz, j.origin.rpy))
+        .collect();
     assert_eq!(
         origins,
         [
@@ -339,14 +361,14 @@ fn ur5_imports_as_published() {
     // The published pi/2 has 11 decimals: its cosine, 4.9e-12, is above the 1e-12 snap, so
     // these two origins are general rotations to the importer (kept as written).
     assert!(h.cos() > 1e-12);
-    assert_eq!(r.joints[0].limits.position, Some([-6.28318530718, 6.28318530718]));
+    assert_eq!(
+        r.joints[0].limits.position,
+        Some([-6.28318530718, 6.28318530718])
+    );
     assert_eq!(r.joints[0].limits.velocity, Some(3.15));
     assert_eq!(r.joints[0].limits.effort, Some(150.0));
     // ee_link and tool0 (massless) ride on wrist_3_link.
-    assert_eq!(
-        r.joints[5].link.links,
-        ["wrist_3_link", "ee_link", "tool0"]
-    );
+    assert_eq!(r.joints[5].link.links, ["wrist_3_link", "ee_link", "tool0"]);
     assert_eq!(r.joints[5].link.mass, 0.1879);
     let cp = &r.control_point;
     assert_eq!(cp.frame, "wrist_3_joint");
@@ -364,7 +386,15 @@ fn fixed_joints_fold_and_off_path_links_weld() {
     let r = &imported.robot;
     let h = std::f64::consts::FRAC_PI_2;
     let j: Vec<_> = r.joints.iter().map(|j| j.name.as_str()).collect();
-    assert_eq!(j, ["turret_joint", "shoulder_joint", "elbow_joint", "wrist_joint"]);
+    assert_eq!(
+        j,
+        [
+            "turret_joint",
+            "shoulder_joint",
+            "elbow_joint",
+            "wrist_joint"
+        ]
+    );
     // world -> pedestal (xyz 0.5 -0.2 0, yaw pi/2) then the turret's own (0 0 0.5).
     assert_eq!(r.joints[0].origin.xyz, [0.5, -0.2, 0.5]);
     assert_eq!(r.joints[0].origin.rpy, [0.0, 0.0, h]);
@@ -411,7 +441,11 @@ fn a_folded_origin_at_gimbal_lock_is_canonical() {
     assert_eq!(a3.folded_joints, ["plate_joint", "bracket_joint"]);
     assert_eq!(a3.origin.rpy[1], std::f64::consts::FRAC_PI_2);
     assert_eq!(a3.origin.rpy[2], 0.0);
-    assert!((a3.origin.rpy[0] - 0.6).abs() < 1e-15, "{:?}", a3.origin.rpy);
+    assert!(
+        (a3.origin.rpy[0] - 0.6).abs() < 1e-15,
+        "{:?}",
+        a3.origin.rpy
+    );
 }
 
 /// `--name` overrides; the default is the sanitised URDF name.

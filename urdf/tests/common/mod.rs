@@ -292,9 +292,12 @@ impl Urdf {
     }
 }
 
+/// A body: mass, centre of mass, inertia (about the com, or about the origin for a composite).
+pub type Body = (f64, [f64; 3], [[f64; 3]; 3]);
+
 /// Mass, centre of mass and inertia about the base origin of a set of bodies
 /// `(mass, com in base, inertia about com in base axes)`.
-pub fn composite(parts: &[(f64, [f64; 3], [[f64; 3]; 3])]) -> (f64, [f64; 3], [[f64; 3]; 3]) {
+pub fn composite(parts: &[Body]) -> Body {
     let mut m = 0.0;
     let mut mc = [0.0; 3];
     let mut i = [[0.0; 3]; 3];
