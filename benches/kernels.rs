@@ -27,9 +27,10 @@ use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{
     ArmState, Controller, Damping, Dls, DlsConfig, GravityCompensation, JointVelocityLoop,
-    PlainOsc, PlainOscConfig, ReferenceRobot, Robot, SdrConfig, SingularDirectionRemoval,
-    TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
+    PlainOsc, PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, TaskTarget,
+    VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
+use vjoint_sim::ReferenceRobot;
 
 /// Configurations per benchmark (a power of two: the index wraps with a mask).
 const NCFG: usize = 1024;

@@ -41,11 +41,11 @@ mod runtime_common;
 use runtime_common::{A3, D4, head_q2};
 use vjoint_generated::puma560::Puma560;
 use vjoint_generated::puma560_plain::Puma560Plain;
-use vjoint_runtime::sim::{RobotPlant, Simulator, position_error};
 use vjoint_runtime::{
     ArmState, Controller, JointVelocityLoop, Robot, TaskTarget, VelocityToTorque, VirtualOsc,
     VirtualOscConfig, VirtualRrc, VirtualRrcConfig, control, linalg,
 };
+use vjoint_sim::{RobotPlant, Simulator, position_error};
 
 /// The elbow singularity inside the joint limits (`tan q3 = d4 / a3`, the root near +pi/2).
 fn elbow_q3() -> f64 {

@@ -8,9 +8,10 @@ mod runtime_common;
 
 use runtime_common::*;
 use vjoint_runtime::{
-    ArmState, Controller, Damping, Dls, DlsConfig, ReferenceRobot, Robot, VirtualRrc,
-    VirtualRrcConfig, Weighting, linalg,
+    ArmState, Controller, Damping, Dls, DlsConfig, Robot, VirtualRrc, VirtualRrcConfig, Weighting,
+    linalg,
 };
+use vjoint_sim::ReferenceRobot;
 
 fn six_virtual_joints_at_the_control_point() -> vjoint_model::Model {
     let base = std::fs::read_to_string(format!(

@@ -6,11 +6,10 @@ mod runtime_common;
 
 use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
-use vjoint_runtime::sim::{ReferencePlant, Simulator};
 use vjoint_runtime::{
-    ArmState, Controller, PlainOsc, PlainOscConfig, ReferenceRobot, Robot, TaskTarget, VirtualOsc,
-    VirtualOscConfig,
+    ArmState, Controller, PlainOsc, PlainOscConfig, Robot, TaskTarget, VirtualOsc, VirtualOscConfig,
 };
+use vjoint_sim::{ReferencePlant, ReferenceRobot, Simulator};
 
 const Q: [f64; 6] = [0.2, -0.5, 0.9, 0.4, 0.8, -0.3];
 
@@ -86,7 +85,7 @@ fn posture_term_moves_only_the_task_null_space() {
         1,
         |_| target,
         |s| {
-            max_drift = max_drift.max(vjoint_runtime::sim::position_error(&s.pose, s.target));
+            max_drift = max_drift.max(vjoint_sim::position_error(&s.pose, s.target));
         },
     )
     .unwrap();

@@ -6,8 +6,8 @@ mod runtime_common;
 
 use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
-use vjoint_runtime::sim::{Integrator, ReferencePlant, RobotPlant, SensorNoise, Simulator};
 use vjoint_runtime::{Controller, GravityCompensation, Robot, TaskTarget, linalg};
+use vjoint_sim::{Integrator, ReferencePlant, RobotPlant, SensorNoise, Simulator};
 
 fn plant() -> ReferencePlant<6> {
     ReferencePlant::new(&load("puma560")).unwrap()
@@ -77,7 +77,7 @@ fn gravity_hold(q0: [f64; 6], control: bool) -> f64 {
             [0.0; 6]
         };
         sim.step(&tau).unwrap();
-        drift = drift.max(vjoint_runtime::sim::position_error(&sim.pose(), &hold));
+        drift = drift.max(vjoint_sim::position_error(&sim.pose(), &hold));
     }
     drift
 }

@@ -19,12 +19,12 @@ use std::f64::consts::PI;
 
 use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
-use vjoint_runtime::sim::{ReferencePlant, Simulator, position_error};
 use vjoint_runtime::{
     Controller, Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot,
     TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
     linalg,
 };
+use vjoint_sim::{ReferencePlant, Simulator, position_error};
 
 fn trajectory(t: f64) -> TaskTarget {
     let p0 = Puma560.pose(&Q_GENERIC);

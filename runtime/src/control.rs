@@ -141,7 +141,7 @@ impl<const N: usize> ControlOutput<N> {
 /// A controller: an immutable configuration (`self`) run against a caller-owned workspace.
 ///
 /// `N` real joints, `D` augmented chain, `M` task rows; `R` any [`Robot`] with those sizes (the
-/// generated kernels or [`crate::ReferenceRobot`]). `step` never allocates and never panics.
+/// generated kernels or `vjoint_sim::ReferenceRobot`). `step` never allocates and never panics.
 pub trait Controller<const N: usize, const D: usize, const M: usize> {
     /// Caller-owned mutable state (virtual joint state, inner-loop references, diagnostics).
     type Workspace;

@@ -1,7 +1,7 @@
 //! # vjoint-runtime
 //!
 //! The controllers of vjoint, generic over any robot whose kernels the generator emitted (and
-//! over the faer reference, [`ReferenceRobot`], feature `std`), through the [`Robot`] trait.
+//! over the faer reference, `vjoint_sim::ReferenceRobot`), through the [`Robot`] trait.
 //!
 //! Every controller is an immutable configuration run against a caller-owned workspace through
 //! the [`Controller`] trait, so one loop runs any of them:
@@ -24,9 +24,9 @@
 //! joints at zero those are the plain arm's quantities), so the augmented `Puma560` and the
 //! plain `Puma560Plain` give them the same numbers and one loop runs every comparison.
 //!
-//! `no_std` without features: fixed-size arrays only, [`linalg`] for the algebra, `libm` for
-//! the transcendental functions. Feature `std` adds [`ReferenceRobot`] and the simulator
-//! ([`sim`]).
+//! `no_std`, no features: fixed-size arrays only, [`linalg`] for the algebra, `libm` for the
+//! transcendental functions. This crate holds only what runs on the robot; the simulator and
+//! the faer reference behind the [`Robot`] trait (`std`, faer) live in `vjoint-sim`.
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -35,7 +35,7 @@
 // `!(x > t)` is the NaN-rejecting comparison, on purpose.
 #![allow(clippy::neg_cmp_op_on_partial_ord)]
 
-#[cfg(any(feature = "std", test))]
+#[cfg(test)]
 extern crate std;
 
 pub mod control;
@@ -50,11 +50,6 @@ mod velocity_loop;
 mod virtual_osc;
 mod virtual_rrc;
 
-#[cfg(feature = "std")]
-mod reference_robot;
-#[cfg(feature = "std")]
-pub mod sim;
-
 pub use control::{
     ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault, RateGuard,
     RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
@@ -67,6 +62,3 @@ pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
 pub use velocity_loop::{JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace};
 pub use virtual_osc::{VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState};
 pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighting};
-
-#[cfg(feature = "std")]
-pub use reference_robot::{DimensionMismatch, ReferenceRobot};

@@ -2,11 +2,11 @@
 //! faer reference as the plant), 1 kHz control on a 1 ms RK4 plant, with everything a reader
 //! needs recorded per step and summarised.
 
-use vjoint_runtime::sim::{Plant, ReferencePlant, SensorNoise, Simulator};
 use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
+use vjoint_sim::{Plant, ReferencePlant, SensorNoise, Simulator};
 
 use super::scenarios::Scenario;
 

@@ -5,8 +5,8 @@
 //! `cargo run --release -p vjoint-example-myarm`
 
 use vjoint_example_myarm::myarm::{self, Myarm};
-use vjoint_runtime::sim::{RobotPlant, Simulator};
 use vjoint_runtime::{Controller, Robot, TaskTarget, VirtualOsc, VirtualOscConfig};
+use vjoint_sim::{RobotPlant, Simulator};
 
 fn main() {
     let robot = Myarm;

@@ -1,4 +1,4 @@
-//! A simulator of the REAL arm (feature `std`): virtual joints do not exist here.
+//! A simulator of the REAL arm: virtual joints do not exist here.
 //!
 //! `M(q) qdd + b(q, qd) + g(q) + F_v qd = tau`, integrated with a fixed step (default 1 ms,
 //! classic RK4; semi-implicit Euler available), with optional viscous friction `F_v`,
@@ -19,9 +19,9 @@ use std::fmt;
 use vjoint_model::Model;
 use vjoint_reference as reference;
 
-use crate::control::{self, ArmState, ControlOutput, Controller, TaskTarget};
-use crate::linalg::{self, Ldlt};
-use crate::robot::Robot;
+use vjoint_runtime::Robot;
+use vjoint_runtime::control::{self, ArmState, ControlOutput, Controller, TaskTarget};
+use vjoint_runtime::linalg::{self, Ldlt};
 
 /// The dynamics of a real arm with `N` joints.
 pub trait Plant<const N: usize> {
@@ -357,7 +357,7 @@ impl<const N: usize, P: Plant<N>> Simulator<N, P> {
     /// steps (1: at the simulation rate, 1 kHz by default) on the measured state, its torque
     /// held in between. `target(t)` gives the desired task; `observe` sees every control step.
     /// The controller must produce torques (wrap a velocity controller in
-    /// [`crate::VelocityToTorque`]).
+    /// [`vjoint_runtime::VelocityToTorque`]).
     ///
     /// # Errors
     /// [`SimError`] from [`Simulator::step`].

@@ -1,4 +1,4 @@
-//! The faer reference (`vjoint-reference`) behind the [`Robot`] trait (feature `std`): the
+//! The faer reference (`vjoint-reference`) behind the [`Robot`] trait: the
 //! independent route to every kernel, so that a controller can run on either and the two be
 //! compared, and so that robots without generated kernels can be controlled at all.
 //!
@@ -12,7 +12,7 @@ use std::string::String;
 use vjoint_model::{ChainJoint, Model};
 use vjoint_reference as reference;
 
-use crate::robot::{KernelError, Robot, RobotInfo};
+use vjoint_runtime::{KernelError, Robot, RobotInfo};
 
 /// The const dimensions asked for do not match the model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
