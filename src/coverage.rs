@@ -10,9 +10,11 @@
 //! singular value at no configuration found, or whose column duplicates a real joint's column
 //! everywhere (parallel axes through the same points), adds nothing and is reported too.
 //!
-//! Singular values come from the eigenvalues of `J J^T` (at most 6 x 6) by cyclic Jacobi.
+//! Singular values come from the eigenvalues of `J J^T` (at most 6 x 6) by the runtime's cyclic
+//! Jacobi solver, on runtime-sized matrices.
 
 use vjoint_model::Model;
+use vjoint_runtime::linalg;
 
 /// One singular configuration of the real arm and what the virtual joints make of it.
 #[derive(Clone, Debug, PartialEq)]
@@ -55,83 +57,49 @@ impl Rng {
     }
 }
 
-/// Eigenvalues (ascending) and eigenvectors (columns) of a small symmetric matrix.
+/// Eigenvalues (ascending) and eigenvectors (columns, in the same order) of a small symmetric
+/// matrix (`n` rows of `n`, both triangles read): the runtime's cyclic Jacobi solver
+/// ([`linalg::jacobi_eigen_in_place`], the project's one eigen-solver, with its relative
+/// stopping rule) on a runtime-sized copy. A ragged input (a row not of length `n`) gives
+/// empty results.
 pub fn symmetric_eigen(a: &[Vec<f64>]) -> (Vec<f64>, Vec<Vec<f64>>) {
     let n = a.len();
-    let mut a: Vec<Vec<f64>> = a.to_vec();
-    let mut v: Vec<Vec<f64>> = (0..n)
-        .map(|i| (0..n).map(|j| if i == j { 1.0 } else { 0.0 }).collect())
-        .collect();
-    for _sweep in 0..100 {
-        let off: f64 = (0..n)
-            .flat_map(|i| (0..n).filter(move |&j| j != i).map(move |j| (i, j)))
-            .map(|(i, j)| a[i][j] * a[i][j])
-            .sum();
-        if off < 1e-30 {
-            break;
-        }
-        for p in 0..n {
-            for q in p + 1..n {
-                if a[p][q].abs() < 1e-300 {
-                    continue;
-                }
-                let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
-                let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-                let t = if theta == 0.0 { 1.0 } else { t };
-                let c = 1.0 / (t * t + 1.0).sqrt();
-                let s = t * c;
-                for k in 0..n {
-                    let (akp, akq) = (a[k][p], a[k][q]);
-                    a[k][p] = c * akp - s * akq;
-                    a[k][q] = s * akp + c * akq;
-                }
-                for k in 0..n {
-                    let (apk, aqk) = (a[p][k], a[q][k]);
-                    a[p][k] = c * apk - s * aqk;
-                    a[q][k] = s * apk + c * aqk;
-                }
-                for row in v.iter_mut() {
-                    let (vkp, vkq) = (row[p], row[q]);
-                    row[p] = c * vkp - s * vkq;
-                    row[q] = s * vkp + c * vkq;
-                }
-            }
-        }
+    let mut flat: Vec<f64> = a.iter().flatten().copied().collect();
+    let mut v = vec![0.0; n * n];
+    if a.iter().any(|row| row.len() != n)
+        || linalg::jacobi_eigen_in_place(n, &mut flat, &mut v).is_err()
+    {
+        return (Vec::new(), Vec::new());
     }
     let mut order: Vec<usize> = (0..n).collect();
-    order.sort_by(|&i, &j| a[i][i].total_cmp(&a[j][j]));
-    let values = order.iter().map(|&i| a[i][i]).collect();
+    order.sort_by(|&i, &j| flat[i * n + i].total_cmp(&flat[j * n + j]));
+    let values = order.iter().map(|&i| flat[i * n + i]).collect();
     let vectors = (0..n)
-        .map(|r| order.iter().map(|&i| v[r][i]).collect())
+        .map(|r| order.iter().map(|&i| v[r * n + i]).collect())
         .collect();
     (values, vectors)
 }
 
-/// Smallest singular value of `j` (rows x cols) and the matching left singular vector.
-pub fn smallest_singular(j: &[Vec<f64>]) -> (f64, Vec<f64>) {
-    let m = j.len();
-    let jjt: Vec<Vec<f64>> = (0..m)
+/// `J J^T` (rows x rows) of `j` (rows x cols).
+pub fn gram(j: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    j.iter()
         .map(|a| {
-            (0..m)
-                .map(|b| j[a].iter().zip(&j[b]).map(|(x, y)| x * y).sum())
+            j.iter()
+                .map(|b| a.iter().zip(b).map(|(x, y)| x * y).sum())
                 .collect()
         })
-        .collect();
-    let (values, vectors) = symmetric_eigen(&jjt);
-    let u = (0..m).map(|r| vectors[r][0]).collect();
-    (values[0].max(0.0).sqrt(), u)
+        .collect()
+}
+
+/// Smallest singular value of `j` (rows x cols) and the matching left singular vector.
+pub fn smallest_singular(j: &[Vec<f64>]) -> (f64, Vec<f64>) {
+    let (values, vectors) = symmetric_eigen(&gram(j));
+    let u = vectors.iter().map(|row| row[0]).collect();
+    (values.first().copied().unwrap_or(0.0).max(0.0).sqrt(), u)
 }
 
 fn largest_singular(j: &[Vec<f64>]) -> f64 {
-    let m = j.len();
-    let jjt: Vec<Vec<f64>> = (0..m)
-        .map(|a| {
-            (0..m)
-                .map(|b| j[a].iter().zip(&j[b]).map(|(x, y)| x * y).sum())
-                .collect()
-        })
-        .collect();
-    let (values, _) = symmetric_eigen(&jjt);
+    let (values, _) = symmetric_eigen(&gram(j));
     values.last().copied().unwrap_or(0.0).max(0.0).sqrt()
 }
 

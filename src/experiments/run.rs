@@ -193,15 +193,8 @@ fn determinant(a: &[Vec<f64>]) -> f64 {
 /// |e_other|)`.
 pub fn split_error(j_real: &[Vec<f64>], e: &[f64]) -> (f64, f64, f64) {
     let m = j_real.len();
-    let jjt: Vec<Vec<f64>> = (0..m)
-        .map(|a| {
-            (0..m)
-                .map(|b| j_real[a].iter().zip(&j_real[b]).map(|(x, y)| x * y).sum())
-                .collect()
-        })
-        .collect();
-    let (values, vectors) = crate::coverage::symmetric_eigen(&jjt);
-    let sigma_min = values[0].max(0.0).sqrt();
+    let (values, vectors) = crate::coverage::symmetric_eigen(&crate::coverage::gram(j_real));
+    let sigma_min = values.first().copied().unwrap_or(0.0).max(0.0).sqrt();
     let mut lost = vec![0.0; m];
     for (k, &v) in values.iter().enumerate() {
         if k > 0 && v.max(0.0).sqrt() >= LOST_DIRECTION_SIGMA {
