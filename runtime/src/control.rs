@@ -104,13 +104,14 @@ pub enum Fault {
     NonFiniteOutput,
 }
 
-/// What a controller sends when a step faults.
+/// What a controller sends when a step faults (clipped to the spec's effort limits for
+/// torques, velocity limits for rates, the clipped joints reported as saturated).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
 pub enum SafeOutput {
     /// Zero torque / zero rate.
     Zero,
     /// Torque controllers: the gravity torques of the real joints (if `q` is finite; zero
-    /// otherwise). Velocity controllers: zero rate.
+    /// otherwise), within the effort limits. Velocity controllers: zero rate.
     #[default]
     GravityCompensation,
 }
@@ -123,11 +124,12 @@ pub struct ControlOutput<const N: usize> {
     pub kind: CommandKind,
     /// The command to send (saturated), real joints in joint order.
     pub command: [f64; N],
-    /// The command before saturation (equal to `command` on a fault).
+    /// The command before saturation (on a fault: the safe output before it was clipped).
     pub raw: [f64; N],
     /// Per joint: whether `command` was clipped to its effort/velocity limit.
     pub saturated: [bool; N],
-    /// Why the nominal command could not be produced; `command` is then the safe output.
+    /// Why the nominal command could not be produced; `command` is then the safe output,
+    /// clipped to the limits like any command.
     pub fault: Option<Fault>,
 }
 
@@ -310,7 +312,9 @@ pub(crate) fn saturate<const N: usize>(raw: &[f64; N], limit: &[f64; N]) -> ([f6
     (out, sat)
 }
 
-/// Output of a faulted step.
+/// Output of a faulted step: the configured safe output, clipped like any command to the
+/// spec's limits (effort limits for torques, velocity limits for rates; the clipped joints are
+/// reported as saturated, `raw` holds the safe output before clipping).
 pub(crate) fn faulted<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
     robot: &R,
     kind: CommandKind,
@@ -318,22 +322,28 @@ pub(crate) fn faulted<const N: usize, const D: usize, const M: usize, R: Robot<N
     q: &[f64; N],
     fault: Fault,
 ) -> ControlOutput<N> {
-    let mut command = [0.0; N];
+    let info = robot.info();
+    let mut raw = [0.0; N];
     if kind == CommandKind::Torque
         && safe == SafeOutput::GravityCompensation
         && linalg::all_finite(q)
     {
         let g = robot.gravity(q);
-        let real = real_rows(&robot.info().real_index, &g);
+        let real = real_rows(&info.real_index, &g);
         if linalg::all_finite(&real) {
-            command = real;
+            raw = real;
         }
     }
+    let limit = match kind {
+        CommandKind::Torque => &info.effort_limit,
+        CommandKind::Velocity => &info.velocity_limit,
+    };
+    let (command, saturated) = saturate(&raw, limit);
     ControlOutput {
         kind,
         command,
-        raw: command,
-        saturated: [false; N],
+        raw,
+        saturated,
         fault: Some(fault),
     }
 }

@@ -18,7 +18,8 @@
 //!
 //! `step` never allocates and never panics: non-finite inputs and failed factorisations are
 //! reported in [`ControlOutput::fault`] with a safe command ([`SafeOutput`]); effort and
-//! velocity limits from the spec are applied and reported per joint.
+//! velocity limits from the spec are applied to every command, the safe one included, and
+//! reported per joint.
 //!
 //! Baselines use the real columns/blocks of whatever robot they are given (with virtual
 //! joints at zero those are the plain arm's quantities), so the augmented `Puma560` and the

@@ -1,21 +1,12 @@
-//! Files of a scenario: one CSV time series per run and the plots.
+//! Files of a scenario: one CSV time series per run, and the plots (drawn by [`super::plot`]).
 
 use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
 
+use super::plot::scenario_plots;
 use super::run::Run;
 use super::scenarios::Scenario;
-
-/// `<scenario>-<controller>[-noisy]`, the stem of a run's files.
-pub fn stem(run: &Run) -> String {
-    format!(
-        "{}-{}{}",
-        run.scenario,
-        run.controller,
-        if run.realistic { "-noisy" } else { "" }
-    )
-}
 
 /// The CSV of one run: time, desired and actual position, task errors, q, qd, torques, the
 /// real Jacobian's determinant and smallest singular value, the error split along the lost
@@ -81,10 +72,10 @@ pub fn write_all(dir: &Path, scenario: &Scenario, runs: &[Run]) -> io::Result<Ve
     std::fs::create_dir_all(dir)?;
     let mut files = Vec::new();
     for run in runs {
-        let p = dir.join(format!("{}.csv", stem(run)));
+        let p = dir.join(format!("{}.csv", run.stem()));
         std::fs::write(&p, csv(run))?;
         files.push(p);
     }
-    files.extend(super::plot::scenario_plots(dir, scenario, runs)?);
+    files.extend(scenario_plots(dir, scenario, runs)?);
     Ok(files)
 }

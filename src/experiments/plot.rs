@@ -13,7 +13,6 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::output::stem;
 use super::run::{Outcome, Run};
 use super::scenarios::Scenario;
 
@@ -311,7 +310,7 @@ pub fn scenario_plots(dir: &Path, scenario: &Scenario, runs: &[Run]) -> io::Resu
     register_font();
     let mut files = Vec::new();
     for run in runs {
-        let name = stem(run);
+        let name = run.stem();
         let svg = dir.join(format!("{name}.svg"));
         let png = dir.join(format!("{name}.png"));
         draw_run(

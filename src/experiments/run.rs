@@ -161,6 +161,18 @@ pub struct Run {
     pub outcome: Outcome,
 }
 
+impl Run {
+    /// `<scenario>-<controller>[-noisy]`, the stem of the run's files (CSV and plots).
+    pub fn stem(&self) -> String {
+        format!(
+            "{}-{}{}",
+            self.scenario,
+            self.controller,
+            if self.realistic { "-noisy" } else { "" }
+        )
+    }
+}
+
 fn determinant(a: &[Vec<f64>]) -> f64 {
     let n = a.len();
     let mut m = a.to_vec();
