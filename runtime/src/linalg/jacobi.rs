@@ -1,7 +1,8 @@
 //! Symmetric eigen-decomposition by the cyclic Jacobi method, and singular values through it:
 //! the one eigen-solver of the project (the controllers' `sigma_min(J)` for damping schedules
-//! and singular-direction removal, and `vjoint check`'s singularity search, through the slice
-//! core [`jacobi_eigen_in_place`]).
+//! and singular-direction removal; `vjoint check`'s singularity search on runtime-sized
+//! matrices through [`jacobi_eigen_in_place`]). One algorithm, written once over a small
+//! storage trait, so that fixed sizes keep const loops and run-time sizes use slices.
 //!
 //! Golub & Van Loan, *Matrix Computations*, section 8.5 (the symmetric Jacobi method; the
 //! rotation of Algorithm 8.5.1, swept row by row as in the cyclic-by-row Algorithm 8.5.3).
@@ -35,47 +36,72 @@ pub struct ShapeMismatch {
     pub v_len: usize,
 }
 
-/// Cyclic Jacobi on a symmetric `n x n` matrix held row-major in `a` (`n * n` entries, both
-/// triangles, kept symmetric by the sweeps), with the eigenvectors written to `v` (`n * n`,
-/// row-major; its previous content is overwritten with the identity first).
-///
-/// On return the diagonal of `a` holds the eigenvalues (`lambda_k = a[k * n + k]`, unsorted)
-/// and column `k` of `v` the matching unit eigenvector: `A v_k = lambda_k v_k`. Returns the
-/// sweeps made. Allocation-free and panic-free (`no_std`): sizes known only at run time use
-/// this directly, fixed sizes [`jacobi_eigen`]. A NaN entry stops the sweeps at once (the
-/// stopping test fails on NaN).
-///
-/// # Errors
-/// [`ShapeMismatch`] unless `a` and `v` both hold exactly `n * n` entries (nothing is changed).
-#[inline]
-pub fn jacobi_eigen_in_place(
+/// Square storage the one Jacobi algorithm ([`cyclic_jacobi`]) runs on: const-size arrays
+/// (the controllers; the dimension is a constant after monomorphisation, so loops unroll and
+/// indices need no checks) and row-major slices (sizes known only at run time).
+trait Square {
+    /// The dimension `n` of the `n x n` matrix.
+    fn dim(&self) -> usize;
+    /// Entry `(i, j)`, `i, j < n`.
+    fn at(&self, i: usize, j: usize) -> f64;
+    /// Set entry `(i, j)`, `i, j < n`.
+    fn set(&mut self, i: usize, j: usize, x: f64);
+}
+
+impl<const K: usize> Square for [[f64; K]; K] {
+    #[inline(always)]
+    fn dim(&self) -> usize {
+        K
+    }
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self[i][j]
+    }
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, x: f64) {
+        self[i][j] = x;
+    }
+}
+
+/// A row-major `n x n` slice (`data.len() == n * n`, checked by the constructor's caller).
+struct RowMajor<'a> {
     n: usize,
-    a: &mut [f64],
-    v: &mut [f64],
-) -> Result<usize, ShapeMismatch> {
-    let mismatch = ShapeMismatch {
-        n,
-        a_len: a.len(),
-        v_len: v.len(),
-    };
-    match n.checked_mul(n) {
-        Some(nn) if nn == a.len() && nn == v.len() => {}
-        _ => return Err(mismatch),
+    data: &'a mut [f64],
+}
+
+impl Square for RowMajor<'_> {
+    #[inline(always)]
+    fn dim(&self) -> usize {
+        self.n
     }
-    if n == 0 {
-        return Ok(0);
+    #[inline(always)]
+    fn at(&self, i: usize, j: usize) -> f64 {
+        self.data[i * self.n + j]
     }
-    for (k, x) in v.iter_mut().enumerate() {
-        *x = if k % (n + 1) == 0 { 1.0 } else { 0.0 };
+    #[inline(always)]
+    fn set(&mut self, i: usize, j: usize, x: f64) {
+        self.data[i * self.n + j] = x;
+    }
+}
+
+/// The cyclic Jacobi method on `a` (`n x n`, symmetric, both triangles), eigenvectors into
+/// `v` (`n x n`, same `n`; set to the identity first). Returns the sweeps made.
+#[inline(always)]
+fn cyclic_jacobi<S: Square>(a: &mut S, v: &mut S) -> usize {
+    let n = a.dim();
+    for i in 0..n {
+        for j in 0..n {
+            v.set(i, j, if i == j { 1.0 } else { 0.0 });
+        }
     }
     let mut sweeps = 0;
     while sweeps < JACOBI_MAX_SWEEPS {
         let mut off = 0.0;
         let mut diag = 0.0;
         for i in 0..n {
-            diag += a[i * n + i] * a[i * n + i];
+            diag += a.at(i, i) * a.at(i, i);
             for j in (i + 1)..n {
-                off += a[i * n + j] * a[i * n + j];
+                off += a.at(i, j) * a.at(i, j);
             }
         }
         if !(off > JACOBI_STOP * diag) {
@@ -84,22 +110,23 @@ pub fn jacobi_eigen_in_place(
         sweeps += 1;
         for p in 0..n {
             for q in (p + 1)..n {
-                rotate(n, a, v, p, q);
+                rotate(a, v, p, q);
             }
         }
     }
-    Ok(sweeps)
+    sweeps
 }
 
 /// One Jacobi rotation in the `(p, q)` plane, zeroing `a_pq` (Golub & Van Loan, Algorithm
 /// 8.5.1): `A <- J^T A J` (columns, then rows), `V <- V J`.
-#[inline]
-fn rotate(n: usize, a: &mut [f64], v: &mut [f64], p: usize, q: usize) {
-    let apq = a[p * n + q];
+#[inline(always)]
+fn rotate<S: Square>(a: &mut S, v: &mut S, p: usize, q: usize) {
+    let n = a.dim();
+    let apq = a.at(p, q);
     if apq == 0.0 {
         return;
     }
-    let tau = (a[q * n + q] - a[p * n + p]) / (2.0 * apq);
+    let tau = (a.at(q, q) - a.at(p, p)) / (2.0 * apq);
     let t = if tau >= 0.0 {
         1.0 / (tau + libm::sqrt(1.0 + tau * tau))
     } else {
@@ -108,34 +135,65 @@ fn rotate(n: usize, a: &mut [f64], v: &mut [f64], p: usize, q: usize) {
     let c = 1.0 / libm::sqrt(1.0 + t * t);
     let s = t * c;
     for k in 0..n {
-        let akp = a[k * n + p];
-        let akq = a[k * n + q];
-        a[k * n + p] = c * akp - s * akq;
-        a[k * n + q] = s * akp + c * akq;
+        let akp = a.at(k, p);
+        let akq = a.at(k, q);
+        a.set(k, p, c * akp - s * akq);
+        a.set(k, q, s * akp + c * akq);
     }
     for k in 0..n {
-        let apk = a[p * n + k];
-        let aqk = a[q * n + k];
-        a[p * n + k] = c * apk - s * aqk;
-        a[q * n + k] = s * apk + c * aqk;
+        let apk = a.at(p, k);
+        let aqk = a.at(q, k);
+        a.set(p, k, c * apk - s * aqk);
+        a.set(q, k, s * apk + c * aqk);
     }
-    for row in v.chunks_exact_mut(n) {
-        let vkp = row[p];
-        let vkq = row[q];
-        row[p] = c * vkp - s * vkq;
-        row[q] = s * vkp + c * vkq;
+    for k in 0..n {
+        let vkp = v.at(k, p);
+        let vkq = v.at(k, q);
+        v.set(k, p, c * vkp - s * vkq);
+        v.set(k, q, s * vkp + c * vkq);
     }
 }
 
+/// Cyclic Jacobi on a symmetric `n x n` matrix held row-major in `a` (`n * n` entries, both
+/// triangles, kept symmetric by the sweeps), with the eigenvectors written to `v` (`n * n`,
+/// row-major; its previous content is overwritten with the identity first): the same
+/// algorithm and stopping rule as [`jacobi_eigen`], for sizes known only at run time.
+///
+/// On return the diagonal of `a` holds the eigenvalues (`lambda_k = a[k * n + k]`, unsorted)
+/// and column `k` of `v` the matching unit eigenvector: `A v_k = lambda_k v_k`. Returns the
+/// sweeps made. Allocation-free and panic-free (`no_std`). A NaN entry stops the sweeps at
+/// once (the stopping test fails on NaN).
+///
+/// # Errors
+/// [`ShapeMismatch`] unless `a` and `v` both hold exactly `n * n` entries (nothing is changed).
+pub fn jacobi_eigen_in_place(
+    n: usize,
+    a: &mut [f64],
+    v: &mut [f64],
+) -> Result<usize, ShapeMismatch> {
+    match n.checked_mul(n) {
+        Some(nn) if nn == a.len() && nn == v.len() => {}
+        _ => {
+            return Err(ShapeMismatch {
+                n,
+                a_len: a.len(),
+                v_len: v.len(),
+            });
+        }
+    }
+    let mut a = RowMajor { n, data: a };
+    let mut v = RowMajor { n, data: v };
+    Ok(cyclic_jacobi(&mut a, &mut v))
+}
+
 /// Eigenvalues and eigenvectors of a symmetric `K x K` matrix (both triangles read) by the
-/// cyclic Jacobi method ([`jacobi_eigen_in_place`] on a copy). Returns `(lambda, v)`: `lambda`
-/// (`K`, unsorted) and `v` (`K x K`) with `A v_k = lambda_k v_k` where `v_k` is COLUMN `k`
-/// of `v`.
+/// cyclic Jacobi method (the algorithm of [`jacobi_eigen_in_place`], on a copy). Returns
+/// `(lambda, v)`: `lambda` (`K`, unsorted) and `v` (`K x K`) with `A v_k = lambda_k v_k`
+/// where `v_k` is COLUMN `k` of `v`.
 pub fn jacobi_eigen<const K: usize>(a: &[[f64; K]; K]) -> ([f64; K], [[f64; K]; K]) {
     let mut a = *a;
     let mut v = [[0.0; K]; K];
-    // The shapes are K x K by construction: the core cannot refuse them.
-    let _ = jacobi_eigen_in_place(K, a.as_flattened_mut(), v.as_flattened_mut());
+    cyclic_jacobi(&mut a, &mut v);
     let mut lambda = [0.0; K];
     for (i, l) in lambda.iter_mut().enumerate() {
         *l = a[i][i];
