@@ -5,7 +5,7 @@
 //! facade and the `vjoint` command-line program; the pieces live in their own crates:
 //!
 //! - [`model`] (vjoint-model): the TOML robot spec and the validated [`model::Model`];
-//! - [`reference`] (vjoint-reference): the generic faer reference of every quantity.
+//! - [`reference`](mod@reference) (vjoint-reference): the generic faer reference of every quantity.
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Small dense linear algebra (Jacobi sweeps, elimination) reads best with explicit indices.
