@@ -2,11 +2,11 @@
 //! faer reference as the plant), 1 kHz control on a 1 ms RK4 plant, with everything a reader
 //! needs recorded per step and summarised.
 
-use vjoint_runtime::sim::{Plant, ReferencePlant, SensorNoise, Simulator};
 use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
+use vjoint_sim::{Plant, ReferencePlant, SensorNoise, Simulator};
 
 use super::scenarios::Scenario;
 
@@ -161,6 +161,18 @@ pub struct Run {
     pub outcome: Outcome,
 }
 
+impl Run {
+    /// `<scenario>-<controller>[-noisy]`, the stem of the run's files (CSV and plots).
+    pub fn stem(&self) -> String {
+        format!(
+            "{}-{}{}",
+            self.scenario,
+            self.controller,
+            if self.realistic { "-noisy" } else { "" }
+        )
+    }
+}
+
 fn determinant(a: &[Vec<f64>]) -> f64 {
     let n = a.len();
     let mut m = a.to_vec();
@@ -193,15 +205,8 @@ fn determinant(a: &[Vec<f64>]) -> f64 {
 /// |e_other|)`.
 pub fn split_error(j_real: &[Vec<f64>], e: &[f64]) -> (f64, f64, f64) {
     let m = j_real.len();
-    let jjt: Vec<Vec<f64>> = (0..m)
-        .map(|a| {
-            (0..m)
-                .map(|b| j_real[a].iter().zip(&j_real[b]).map(|(x, y)| x * y).sum())
-                .collect()
-        })
-        .collect();
-    let (values, vectors) = crate::coverage::symmetric_eigen(&jjt);
-    let sigma_min = values[0].max(0.0).sqrt();
+    let (values, vectors) = crate::coverage::symmetric_eigen(&crate::coverage::gram(j_real));
+    let sigma_min = values.first().copied().unwrap_or(0.0).max(0.0).sqrt();
     let mut lost = vec![0.0; m];
     for (k, &v) in values.iter().enumerate() {
         if k > 0 && v.max(0.0).sqrt() >= LOST_DIRECTION_SIGMA {
