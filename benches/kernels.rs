@@ -291,7 +291,7 @@ fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) 
     let refr = ReferenceRobot::<6, 10, 6>::new(model).expect("dimensions");
     let p = "puma560";
     let osc = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 100.0, 20.0, DT).unwrap(),
+        config: VirtualOscConfig::new(&robot, 100.0, 20.0, DT),
     };
     controller(
         c,
@@ -302,7 +302,7 @@ fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) 
         inp,
     );
     let rrc = VirtualRrc {
-        config: VirtualRrcConfig::new(&robot, 10.0, DT).unwrap(),
+        config: VirtualRrcConfig::new(&robot, 10.0, DT),
     };
     controller(
         c,
@@ -340,7 +340,7 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
     let refr = ReferenceRobot::<6, 6, 6>::new(model).expect("dimensions");
     let p = "puma560_plain";
     let osc = PlainOsc {
-        config: PlainOscConfig::new(&robot, 100.0, 20.0).unwrap(),
+        config: PlainOscConfig::new(&robot, 100.0, 20.0),
     };
     controller(c, &format!("{p}/step_plain_osc"), &osc, &robot, &refr, inp);
     let dls = Dls {
@@ -351,12 +351,11 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
                 lambda_max: 0.1,
                 epsilon: 0.05,
             },
-        )
-        .unwrap(),
+        ),
     };
     controller(c, &format!("{p}/step_dls"), &dls, &robot, &refr, inp);
     let sdr = SingularDirectionRemoval {
-        config: SdrConfig::new(&robot, 10.0, 0.05).unwrap(),
+        config: SdrConfig::new(&robot, 10.0, 0.05),
     };
     controller(c, &format!("{p}/step_sdr"), &sdr, &robot, &refr, inp);
     let grav = GravityCompensation::new(&robot);

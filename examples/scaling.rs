@@ -258,15 +258,21 @@ fn main() {
 "#
 }
 
-/// Compile the generated source as a standalone crate (release, libm only); returns the wall
-/// time of `cargo build` of that crate (libm already built) and the kernels' run times.
+/// Compile the generated source as a user's crate would (release, `vjoint-kernel` and `libm`
+/// only); returns the wall time of `cargo build` of that crate (its dependencies already built)
+/// and the kernels' run times.
 fn compile_and_run(work: &Path, source: &str) -> Result<(f64, Vec<f64>), String> {
     let krate = work.join("crate");
     std::fs::create_dir_all(krate.join("src")).map_err(|e| e.to_string())?;
+    let kernel = Path::new(env!("CARGO_MANIFEST_DIR")).join("kernel");
     std::fs::write(
         krate.join("Cargo.toml"),
-        "[package]\nname = \"scaling-kernels\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\
-         [dependencies]\nlibm = \"0.2\"\n[profile.release]\ndebug = false\n[workspace]\n",
+        format!(
+            "[package]\nname = \"scaling-kernels\"\nversion = \"0.0.0\"\nedition = \"2021\"\n\
+             [dependencies]\nlibm = \"0.2\"\nvjoint-kernel = {{ path = {:?} }}\n\
+             [profile.release]\ndebug = false\n[workspace]\n",
+            kernel.display().to_string()
+        ),
     )
     .map_err(|e| e.to_string())?;
     std::fs::write(krate.join("src/main.rs"), main_rs()).map_err(|e| e.to_string())?;
@@ -446,9 +452,9 @@ fn trig_study(spec: &Path, work: &Path) {
     let model = vjoint_model::load(spec).expect("spec").model;
     let opts = GenerateOptions {
         spec_name: spec.display().to_string(),
-        runtime_path: None,
+        ..GenerateOptions::default()
     };
-    let source = generate_with(&model, &opts).source;
+    let source = generate_with(&model, &opts).expect("generation").source;
     let variants = [
         ("libm (as generated)", source.clone()),
         (
@@ -555,10 +561,10 @@ fn main() {
                 drop(kernels);
                 let opts = GenerateOptions {
                     spec_name: format!("scaling chain n={n} v={v} seed={seed}"),
-                    runtime_path: None,
+                    ..GenerateOptions::default()
                 };
                 let t = Instant::now();
-                let generated = generate_with(&model, &opts);
+                let generated = generate_with(&model, &opts).expect("generation");
                 let generate_s = t.elapsed().as_secs_f64();
                 samples.push(Sample {
                     ops,

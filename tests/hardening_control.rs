@@ -200,16 +200,16 @@ fn controllers(safe_zero: bool) -> Vec<Case> {
     } else {
         SafeOutput::GravityCompensation
     };
-    let mut vosc = VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap();
+    let mut vosc = VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3);
     vosc.safe = torque_safe;
-    let vrrc = VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap();
+    let vrrc = VirtualRrcConfig::new(&robot, 20.0, 1e-3);
     let mut vrrc_diag = vrrc;
     vrrc_diag.weighting =
         Weighting::Diagonal([50.0, 50.0, 50.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
-    let mut posc = PlainOscConfig::new(&robot, 400.0, 40.0).unwrap();
+    let mut posc = PlainOscConfig::new(&robot, 400.0, 40.0);
     posc.safe = torque_safe;
-    let dls = DlsConfig::new(&robot, 20.0, Damping::Fixed(0.04)).unwrap();
-    let pinv = DlsConfig::new(&robot, 20.0, Damping::Fixed(0.0)).unwrap();
+    let dls = DlsConfig::new(&robot, 20.0, Damping::Fixed(0.04));
+    let pinv = DlsConfig::new(&robot, 20.0, Damping::Fixed(0.0));
     let adls = DlsConfig::new(
         &robot,
         20.0,
@@ -217,9 +217,8 @@ fn controllers(safe_zero: bool) -> Vec<Case> {
             lambda_max: 0.08,
             epsilon: 0.08,
         },
-    )
-    .unwrap();
-    let sdr = SdrConfig::new(&robot, 20.0, 0.04).unwrap();
+    );
+    let sdr = SdrConfig::new(&robot, 20.0, 0.04);
     let inner = JointVelocityLoop::new(&robot, 40.0, 1e-3);
     let virt_osc = |ws: &vjoint_runtime::VirtualOscWorkspace<10, 6>| {
         let v = &ws.virtual_state;
@@ -507,7 +506,7 @@ fn recovers_after_hostile_input() {
     let clean = ArmState::at_rest(q);
     let target = TaskTarget::hold(&robot.pose(&q));
     let vosc = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap(),
+        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3),
     };
     let mut ws = vosc.workspace();
     let mut bad = clean;
@@ -527,7 +526,7 @@ fn recovers_after_hostile_input() {
     // The plain kernels (D = N) behave the same.
     let plain = Puma560Plain;
     let posc = PlainOsc {
-        config: PlainOscConfig::new(&plain, 400.0, 40.0).unwrap(),
+        config: PlainOscConfig::new(&plain, 400.0, 40.0),
     };
     let mut pws = Controller::<6, 6, 6>::workspace(&posc);
     bad.qd[3] = NAN;

@@ -280,7 +280,7 @@ fn a_million_steps_through_and_near_singularities() {
     // The experiments' configuration (`src/experiments/controllers.rs`): 2 N m s/rad of joint
     // damping on the wrist's null-space self-motion. Without it, q4 turning against q6 near
     // q5 = 0 is undamped and the soak sees q6 pass its 5 rad/s limit (about 13 s in).
-    let mut config = VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap();
+    let mut config = VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3);
     if std::env::var_os("VJOINT_SOAK_UNDAMPED").is_none() {
         for k in 3..6 {
             config.real_null.kd_posture[k] = 2.0;
@@ -293,7 +293,7 @@ fn a_million_steps_through_and_near_singularities() {
     let t_osc = t.elapsed();
     let rrc = VelocityToTorque {
         outer: VirtualRrc {
-            config: VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap(),
+            config: VirtualRrcConfig::new(&robot, 20.0, 1e-3),
         },
         inner: JointVelocityLoop::new(&robot, 40.0, 1e-3),
     };

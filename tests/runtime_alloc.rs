@@ -87,19 +87,19 @@ fn step_allocates_nothing() {
     cases.push(bad_target);
 
     let vosc = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap(),
+        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3),
     };
     let vrrc = VirtualRrc {
-        config: VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap(),
+        config: VirtualRrcConfig::new(&robot, 20.0, 1e-3),
     };
     let mut diag = vrrc.config;
     diag.weighting = Weighting::Diagonal([50.0, 50.0, 50.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0, 1.0]);
     let vrrc_diag = VirtualRrc { config: diag };
     let posc = PlainOsc {
-        config: PlainOscConfig::new(&robot, 400.0, 40.0).unwrap(),
+        config: PlainOscConfig::new(&robot, 400.0, 40.0),
     };
     let dls = Dls {
-        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.05)).unwrap(),
+        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.05)),
     };
     let adls = Dls {
         config: DlsConfig::new(
@@ -109,11 +109,10 @@ fn step_allocates_nothing() {
                 lambda_max: 0.1,
                 epsilon: 0.05,
             },
-        )
-        .unwrap(),
+        ),
     };
     let sdr = SingularDirectionRemoval {
-        config: SdrConfig::new(&robot, 20.0, 0.02).unwrap(),
+        config: SdrConfig::new(&robot, 20.0, 0.02),
     };
     let gc = GravityCompensation::new(&robot);
     let inner = JointVelocityLoop::new(&robot, 30.0, 1e-3);
@@ -136,7 +135,7 @@ fn step_allocates_nothing() {
     // The plain kernels too (D = N).
     let plain = Puma560Plain;
     let posc_plain = PlainOsc {
-        config: PlainOscConfig::new(&plain, 400.0, 40.0).unwrap(),
+        config: PlainOscConfig::new(&plain, 400.0, 40.0),
     };
     let plain_result = count(&plain, &posc_plain, &cases);
 

@@ -46,7 +46,7 @@ fn resolved_rate_with_six_equal_virtual_joints_is_dls() {
     let robot = ReferenceRobot::<6, 12, 6>::new(&model).unwrap();
     assert!(ReferenceRobot::<6, 10, 6>::new(&model).is_err());
     let w = 100.0;
-    let mut rrc = VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap();
+    let mut rrc = VirtualRrcConfig::new(&robot, 20.0, 1e-3);
     let mut weights = [1.0; 12];
     for (k, x) in weights.iter_mut().enumerate() {
         if robot.info().is_virtual[k] {
@@ -59,7 +59,7 @@ fn resolved_rate_with_six_equal_virtual_joints_is_dls() {
     rrc.virtual_gain = [0.0; 12];
     let rrc = VirtualRrc { config: rrc };
     let dls = Dls {
-        config: DlsConfig::new(&robot, 20.0, Damping::Fixed((1.0 / w).sqrt())).unwrap(),
+        config: DlsConfig::new(&robot, 20.0, Damping::Fixed((1.0 / w).sqrt())),
     };
     let mut configs: Vec<[f64; 6]> = singular_configurations().iter().map(|s| s.q).collect();
     configs.push(Q_GENERIC);
@@ -95,7 +95,7 @@ fn the_equivalence_needs_equal_weights() {
     // Sanity: the test above can fail. Unequal virtual weights break the identity.
     let model = six_virtual_joints_at_the_control_point();
     let robot = ReferenceRobot::<6, 12, 6>::new(&model).unwrap();
-    let mut rrc = VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap();
+    let mut rrc = VirtualRrcConfig::new(&robot, 20.0, 1e-3);
     let mut weights = [1.0; 12];
     let mut k_v = 0;
     for (k, x) in weights.iter_mut().enumerate() {
@@ -107,7 +107,7 @@ fn the_equivalence_needs_equal_weights() {
     rrc.weighting = Weighting::Diagonal(weights);
     let rrc = VirtualRrc { config: rrc };
     let dls = Dls {
-        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.1)).unwrap(),
+        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.1)),
     };
     let q = singular_configurations()[1].q;
     let state = ArmState::at_rest(q);

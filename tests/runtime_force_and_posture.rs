@@ -21,7 +21,7 @@ const Q: [f64; 6] = [0.2, -0.5, 0.9, 0.4, 0.8, -0.3];
 fn force_rows_command_the_desired_wrench() {
     let robot = Puma560;
     let model = load("puma560");
-    let mut config = VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap();
+    let mut config = VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3);
     config.gains.motion[2] = false; // z is force controlled
     config.gains.kf[2] = 0.5;
     let c = VirtualOsc { config };
@@ -65,7 +65,7 @@ fn posture_term_moves_only_the_task_null_space() {
         .unwrap()
         .model;
     let robot = ReferenceRobot::<6, 6, 3>::new(&model).unwrap();
-    let mut config = PlainOscConfig::new(&robot, 400.0, 40.0).unwrap();
+    let mut config = PlainOscConfig::new(&robot, 400.0, 40.0);
     let rest = [0.0, 0.0, 0.0, 0.0, 0.3, 0.0];
     config.real_null.q_rest = rest;
     for k in 3..6 {
@@ -96,7 +96,7 @@ fn posture_term_moves_only_the_task_null_space() {
     assert!(max_drift < 1e-3, "the wrist centre drifted {max_drift} m");
     // Without the posture term the wrist does not move.
     let c0 = PlainOsc {
-        config: PlainOscConfig::new(&robot, 400.0, 40.0).unwrap(),
+        config: PlainOscConfig::new(&robot, 400.0, 40.0),
     };
     let mut sim0 = Simulator::new(ReferencePlant::new(&model).unwrap(), Q);
     let mut ws0 = Controller::<6, 6, 3>::workspace(&c0);
@@ -119,7 +119,7 @@ fn rate_guard_brakes_above_the_onset_only() {
 
     let robot = Puma560;
     let c = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap(),
+        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3),
     };
     let target = TaskTarget::hold(&robot.pose(&Q));
     let mut state = ArmState::at_rest(Q);

@@ -116,10 +116,10 @@ fn singular_configurations_are_singular() {
 fn virtual_joint_torques_bounded_plain_osc_blows_up() {
     let robot = Puma560;
     let vj = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).unwrap(),
+        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3),
     };
     let plain = PlainOsc {
-        config: PlainOscConfig::new(&robot, 400.0, 40.0).unwrap(),
+        config: PlainOscConfig::new(&robot, 400.0, 40.0),
     };
     println!("peak |raw torque - g| (N m) at delta = {DELTAS:?}");
     for s in singular_configurations() {
@@ -136,13 +136,13 @@ fn virtual_joint_torques_bounded_plain_osc_blows_up() {
 fn virtual_joint_rates_bounded_plain_rates_blow_up() {
     let robot = Puma560;
     let vj = VirtualRrc {
-        config: VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap(),
+        config: VirtualRrcConfig::new(&robot, 20.0, 1e-3),
     };
     let plain = Dls {
-        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.0)).unwrap(),
+        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.0)),
     };
     let dls = Dls {
-        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.05)).unwrap(),
+        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.05)),
     };
     let adaptive = Dls {
         config: DlsConfig::new(
@@ -152,11 +152,10 @@ fn virtual_joint_rates_bounded_plain_rates_blow_up() {
                 lambda_max: 0.1,
                 epsilon: 0.05,
             },
-        )
-        .unwrap(),
+        ),
     };
     let sdr = SingularDirectionRemoval {
-        config: SdrConfig::new(&robot, 20.0, 0.02).unwrap(),
+        config: SdrConfig::new(&robot, 20.0, 0.02),
     };
     println!("peak |raw joint rate| (rad/s) at delta = {DELTAS:?}");
     for s in singular_configurations() {

@@ -78,7 +78,7 @@ fn run<C: Controller<6, 10, 6>>(
 
 fn spec_osc() -> VirtualOsc<6, 10, 6> {
     VirtualOsc {
-        config: VirtualOscConfig::new(&Puma560, 400.0, 40.0, 1e-3).unwrap(),
+        config: VirtualOscConfig::new(&Puma560, 400.0, 40.0, 1e-3),
     }
 }
 
@@ -97,7 +97,7 @@ fn virtual_osc_tracks_like_plain_osc() {
     );
     let vj = spec_osc();
     let plain = PlainOsc {
-        config: PlainOscConfig::new(&robot, 400.0, 40.0).unwrap(),
+        config: PlainOscConfig::new(&robot, 400.0, 40.0),
     };
     let mut max_qv: f64 = 0.0;
     let mut ws = vj.workspace();
@@ -129,7 +129,7 @@ fn virtual_osc_tracks_like_plain_osc() {
 fn virtual_rrc_tracks_like_plain_rrc() {
     let robot = Puma560;
     let inner = JointVelocityLoop::new(&robot, 40.0, 1e-3);
-    let mut config = VirtualRrcConfig::new(&robot, 20.0, 1e-3).unwrap();
+    let mut config = VirtualRrcConfig::new(&robot, 20.0, 1e-3);
     let spec = VelocityToTorque {
         outer: VirtualRrc { config },
         inner,
@@ -150,7 +150,7 @@ fn virtual_rrc_tracks_like_plain_rrc() {
     };
     let plain = VelocityToTorque {
         outer: Dls {
-            config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.0)).unwrap(),
+            config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.0)),
         },
         inner,
     };

@@ -3,7 +3,7 @@
 //! `INSTA_UPDATE=no`, so an unreviewed change fails.
 //!
 //! The source is generated exactly as `generated/build.rs` does (same spec path in the header,
-//! same runtime path), so the snapshot is the file the build compiles.
+//! same kernel path), so the snapshot is the file the build compiles.
 
 use vjoint_codegen::{GenerateOptions, generate_with};
 
@@ -15,7 +15,7 @@ fn snapshot(robot: &str) -> String {
         spec_name: rel,
         ..GenerateOptions::default()
     };
-    generate_with(&model, &opts).source
+    generate_with(&model, &opts).unwrap().source
 }
 
 #[test]

@@ -9,14 +9,30 @@
 //! }
 //! ```
 //! and in the crate: `include!(concat!(env!("OUT_DIR"), "/myarm.rs"));`.
+//!
+//! The crate that includes the generated code adds two dependencies: `vjoint-kernel` (the
+//! `Robot` trait its unit type implements, `RobotInfo`, `TwistRow`, `KernelError`) and `libm`
+//! (the trigonometry), with `vjoint-codegen` as the build dependency:
+//!
+//! ```toml
+//! [dependencies]
+//! vjoint-kernel = "0.1"
+//! libm = "0.2"
+//!
+//! [build-dependencies]
+//! vjoint-codegen = "0.1"
+//! ```
+//!
+//! Only a crate that runs one of vjoint's controllers on the kernels also adds
+//! `vjoint-runtime` (it re-exports the same `Robot` trait, so either path names it).
 
 use std::fmt;
 use std::path::{Path, PathBuf};
 
-use crate::generate::{GenerateOptions, generate_with};
+use crate::generate::{DEFAULT_KERNEL_PATH, GenerateOptions, generate_with};
 
 /// A failed build step: the spec's diagnostics (one line per problem, as `vjoint check` prints
-/// them) or an I/O problem. `Debug` prints the same text, so `fn main() -> Result<(), BuildError>`
+/// them), a generation error ([`crate::generate::GenerateError`], one line), or an I/O problem. `Debug` prints the same text, so `fn main() -> Result<(), BuildError>`
 /// in a build script shows the message, not a backtrace.
 pub struct BuildError {
     message: String,
@@ -75,18 +91,18 @@ pub struct Builder {
     out_dir: Option<PathBuf>,
     emit_rerun_if_changed: bool,
     print_warnings: bool,
-    runtime_path: Option<String>,
+    kernel_path: String,
     index_file: Option<String>,
 }
 
 /// A builder with the defaults: `OUT_DIR` from the environment, `cargo:rerun-if-changed` lines
-/// on, spec warnings printed as `cargo:warning`, kernels implementing `::vjoint_runtime::Robot`.
+/// on, spec warnings printed as `cargo:warning`, kernels implementing `::vjoint_kernel::Robot`.
 pub fn configure() -> Builder {
     Builder {
         out_dir: None,
         emit_rerun_if_changed: true,
         print_warnings: true,
-        runtime_path: Some("::vjoint_runtime".into()),
+        kernel_path: DEFAULT_KERNEL_PATH.into(),
         index_file: None,
     }
 }
@@ -131,10 +147,11 @@ impl Builder {
         self
     }
 
-    /// Path of the runtime crate the generated code implements `Robot` for (default
-    /// `::vjoint_runtime`); `None` for standalone kernels with a local error type.
-    pub fn runtime_path(mut self, path: Option<&str>) -> Self {
-        self.runtime_path = path.map(str::to_string);
+    /// Path of the `vjoint-kernel` crate in the generated code (default `::vjoint_kernel`):
+    /// set it when the including crate reaches the contract through a re-export
+    /// (`crate::kernel`, say). A path that is not a Rust path is a build error.
+    pub fn kernel_path(mut self, path: &str) -> Self {
+        self.kernel_path = path.to_string();
         self
     }
 
@@ -178,10 +195,16 @@ impl Builder {
                     }
                     let opts = GenerateOptions {
                         spec_name: spec.display().to_string(),
-                        runtime_path: self.runtime_path.clone(),
+                        kernel_path: self.kernel_path.clone(),
                     };
-                    let g = generate_with(&checked.model, &opts);
-                    generated.push((checked.model.name.clone(), spec.to_path_buf(), g.source));
+                    match generate_with(&checked.model, &opts) {
+                        Ok(g) => generated.push((
+                            checked.model.name.clone(),
+                            spec.to_path_buf(),
+                            g.source,
+                        )),
+                        Err(e) => errors.push(e.to_string()),
+                    }
                 }
             }
         }

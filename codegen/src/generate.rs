@@ -9,16 +9,11 @@ use proc_macro2::{Ident, Literal, Span, TokenStream};
 use quote::{format_ident, quote};
 use vjoint_model::{ChainJoint, Model};
 
-use crate::expr::{Emitter, ExprId, Graph, OpCount, format_source};
+use crate::expr::{Emitter, ExprId, Graph, OpCount, float_literal as lit, format_source};
 use crate::sym::{Kernel, Kernels};
 
 /// The version of the generator, written into every generated file's header.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
-
-/// Relative pivot tolerance of the generated Lambda kernel: a pivot `d_i` of `J M^-1 J^T` at or
-/// below this fraction of its largest diagonal entry means the task Jacobian lost rank (the same
-/// test as the reference's Cholesky).
-pub const RELATIVE_PIVOT_TOLERANCE: f64 = 1e-10;
 
 /// A 64-bit fingerprint of a validated model (FNV-1a over its full `Debug` form): the
 /// generated module records it as `SPEC_FINGERPRINT`, so a tool that loads a spec can tell
@@ -38,19 +33,67 @@ pub fn fingerprint(model: &Model) -> u64 {
 pub struct GenerateOptions {
     /// How the header names the spec (e.g. `robots/puma560.toml`).
     pub spec_name: String,
-    /// Path of the runtime crate in the generated code (its `Robot` trait and `KernelError`).
-    /// `None`: emit no trait impl and a local error type (standalone kernels).
-    pub runtime_path: Option<String>,
+    /// Path of the kernel-contract crate `vjoint-kernel` in the generated code (its `Robot`
+    /// trait, `RobotInfo`, `TwistRow`, `KernelError` and pivot tolerance); default
+    /// `::vjoint_kernel`. Another path (`crate::kernel`, say) serves a crate that re-exports it.
+    pub kernel_path: String,
 }
 
 impl Default for GenerateOptions {
     fn default() -> Self {
         GenerateOptions {
             spec_name: "<memory>".into(),
-            runtime_path: Some("::vjoint_runtime".into()),
+            kernel_path: DEFAULT_KERNEL_PATH.into(),
         }
     }
 }
+
+/// The default [`GenerateOptions::kernel_path`]: the `vjoint-kernel` crate, which a crate that
+/// includes generated code lists in its `[dependencies]` (with `libm`).
+pub const DEFAULT_KERNEL_PATH: &str = "::vjoint_kernel";
+
+/// Why generation failed (never for a validated model unless the generator has a bug; reported,
+/// not panicked, so a user's build script prints one line).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum GenerateError {
+    /// [`GenerateOptions::kernel_path`] is not a Rust path.
+    InvalidKernelPath {
+        /// The spec being generated (as [`GenerateOptions::spec_name`]).
+        spec: String,
+        /// The path given.
+        path: String,
+    },
+    /// The emitted code did not parse as Rust (a generator bug, or a name Rust refuses).
+    Unparsable {
+        /// The spec being generated (as [`GenerateOptions::spec_name`]).
+        spec: String,
+        /// The robot's name.
+        robot: String,
+        /// The parser's message.
+        message: String,
+    },
+}
+
+impl std::fmt::Display for GenerateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GenerateError::InvalidKernelPath { spec, path } => write!(
+                f,
+                "{spec}: error: kernel path {path:?} is not a Rust path (e.g. `::vjoint_kernel`)"
+            ),
+            GenerateError::Unparsable {
+                spec,
+                robot,
+                message,
+            } => write!(
+                f,
+                "{spec}: error: the code generated for robot {robot:?} does not parse as Rust ({message}); please report it as a vjoint-codegen bug"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for GenerateError {}
 
 /// The result of generation: the source and what it costs.
 #[derive(Clone, Debug)]
@@ -62,29 +105,11 @@ pub struct Generated {
 }
 
 /// Generate the kernels module for `model` with default options.
-pub fn generate(model: &Model) -> Generated {
+///
+/// # Errors
+/// See [`generate_with`].
+pub fn generate(model: &Model) -> Result<Generated, GenerateError> {
     generate_with(model, &GenerateOptions::default())
-}
-
-/// A float literal in its shortest round-trip form (`0.4318`, `1e-10`); infinities as
-/// `f64::INFINITY` (limits that the spec leaves open).
-fn lit(x: f64) -> TokenStream {
-    if x == f64::INFINITY {
-        quote!(f64::INFINITY)
-    } else if x == f64::NEG_INFINITY {
-        quote!(f64::NEG_INFINITY)
-    } else {
-        let text = format!("{x:?}");
-        let text = if x < 0.0 {
-            format!("-{}", &text[1..])
-        } else {
-            text
-        };
-        text.parse().unwrap_or_else(|_| {
-            let l = Literal::f64_unsuffixed(x);
-            quote!(#l)
-        })
-    }
 }
 
 /// An unsuffixed integer literal (`3`, not `3usize`).
@@ -157,7 +182,18 @@ fn vector_targets(name: &str, v: &[ExprId], g: &Graph) -> Vec<(ExprId, TokenStre
 }
 
 /// Generate the kernels module for `model`.
-pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
+///
+/// # Errors
+/// [`GenerateError`]: a kernel path that is not a Rust path, or emitted code that does not
+/// parse (a generator bug: never a panic, so a build script reports it).
+pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated, GenerateError> {
+    let kp: TokenStream = syn::parse_str::<syn::Path>(&opts.kernel_path)
+        .ok()
+        .and_then(|_| opts.kernel_path.parse().ok())
+        .ok_or_else(|| GenerateError::InvalidKernelPath {
+            spec: opts.spec_name.clone(),
+            path: opts.kernel_path.clone(),
+        })?;
     let k = Kernels::build(model);
     let g = &k.graph;
     let op_counts: Vec<(Kernel, OpCount)> =
@@ -175,22 +211,10 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
     let real_index = model.real_chain_indices();
     let virtual_index = model.virtual_chain_indices();
     let real_index_lit: Vec<Literal> = real_index.iter().map(|&i| int(i)).collect();
-    let virtual_index_lit: Vec<Literal> = virtual_index.iter().map(|&i| int(i)).collect();
-    let task_rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
-    let stiffness: Vec<TokenStream> = model
-        .virtual_joints
+    let task_rows: Vec<TokenStream> = model
+        .task_rows
         .iter()
-        .map(|v| lit(v.stiffness))
-        .collect();
-    let damping: Vec<TokenStream> = model
-        .virtual_joints
-        .iter()
-        .map(|v| lit(v.damping))
-        .collect();
-    let own_inertia: Vec<TokenStream> = model
-        .virtual_joints
-        .iter()
-        .map(|v| lit(v.inertia))
+        .map(|r| twist_row(&kp, r.twist_index()))
         .collect();
     let vel_limit: Vec<TokenStream> = model
         .joints
@@ -373,13 +397,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
     };
 
     // ---- Lambda
-    let (err_ty, err_path) = match &opts.runtime_path {
-        Some(p) => {
-            let path: TokenStream = p.parse().expect("runtime path is Rust tokens");
-            (quote!(#path::KernelError), quote!(#path::KernelError))
-        }
-        None => (quote!(KernelError), quote!(KernelError)),
-    };
+    let err_path = quote!(#kp::KernelError);
     let lambda_fn = {
         let mut e = Emitter::new();
         e.declare_outputs(g, &k.outputs(Kernel::OperationalSpaceInertia));
@@ -413,7 +431,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
             /// diagonal entry (the task Jacobian lost rank: a plain arm at a singularity).
             pub fn operational_space_inertia(
                 q: &[f64; N_REAL],
-            ) -> Result<[[f64; TASK_DIM]; TASK_DIM], #err_ty> {
+            ) -> Result<[[f64; TASK_DIM]; TASK_DIM], #err_path> {
                 if !q.iter().all(|x| x.is_finite()) {
                     return Err(#err_path::NonFiniteInput);
                 }
@@ -525,35 +543,13 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         }
     };
 
-    let local_error = if opts.runtime_path.is_none() {
-        quote! {
-            /// Why a kernel could not produce a result.
-            #[derive(Clone, Copy, Debug, PartialEq, Eq)]
-            pub enum KernelError {
-                /// An input was NaN or infinite.
-                NonFiniteInput,
-                /// Pivot `index` of the mass matrix was not positive.
-                NotPositiveDefinite {
-                    /// Pivot index (chain order).
-                    index: usize,
-                },
-                /// `J M^-1 J^T` lost rank at pivot `row`.
-                RankDeficient {
-                    /// Pivot index (task-row order).
-                    row: usize,
-                },
-            }
-        }
-    } else {
-        TokenStream::new()
-    };
-
     let type_name = format_ident!("{}", upper_camel(robot_name));
-    let trait_impl = match &opts.runtime_path {
-        Some(p) => {
-            let path: TokenStream = p.parse().expect("runtime path is Rust tokens");
+    let trait_impl = {
+        let path = &kp;
+        let p = &opts.kernel_path;
+        {
             let doc = format!(
-                "The generated kernels of `{robot_name}` behind the runtime's [`Robot`]({p}::Robot) trait."
+                "The generated kernels of `{robot_name}` behind the [`Robot`]({p}::Robot) trait of `vjoint-kernel`."
             );
             quote! {
                 #[doc = #doc]
@@ -632,7 +628,6 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
                 };
             }
         }
-        None => TokenStream::new(),
     };
 
     // Per-chain stiffness/damping (0 on real joints), handy for the null-space potential.
@@ -643,7 +638,6 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         damp_chain[virtual_index[i]] = lit(v.damping);
     }
 
-    let tolerance = lit(RELATIVE_PIVOT_TOLERANCE);
     let fingerprint = Literal::u64_unsuffixed(fingerprint(model));
     let file = quote! {
         /// Robot name, as in the spec.
@@ -665,18 +659,10 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         pub const IS_VIRTUAL: [bool; DOF] = [#(#is_virtual),*];
         /// Chain index of each real joint.
         pub const REAL_INDEX: [usize; N_REAL] = [#(#real_index_lit),*];
-        /// Chain index of each virtual joint.
-        pub const VIRTUAL_INDEX: [usize; N_VIRTUAL] = [#(#virtual_index_lit),*];
         /// The controlled rows of the twist `[vx vy vz wx wy wz]`, in task order.
-        pub const TASK_ROWS: [&str; TASK_DIM] = [#(#task_rows),*];
+        pub const TASK_ROWS: [#kp::TwistRow; TASK_DIM] = [#(#task_rows),*];
         /// Gravity in the base frame (m/s^2).
         pub const GRAVITY: [f64; 3] = [#(#gravity_vec),*];
-        /// Stiffness `k_i` of each virtual joint's null-space potential, spec order.
-        pub const VIRTUAL_STIFFNESS: [f64; N_VIRTUAL] = [#(#stiffness),*];
-        /// Damping of each virtual joint's state, spec order.
-        pub const VIRTUAL_DAMPING: [f64; N_VIRTUAL] = [#(#damping),*];
-        /// Own inertia of each virtual joint, spec order.
-        pub const VIRTUAL_INERTIA: [f64; N_VIRTUAL] = [#(#own_inertia),*];
         /// Virtual stiffness by chain index (0 for real joints).
         pub const VIRTUAL_STIFFNESS_BY_CHAIN: [f64; DOF] = [#(#stiff_chain),*];
         /// Virtual damping by chain index (0 for real joints).
@@ -689,10 +675,9 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         pub const POSITION_LOWER: [f64; N_REAL] = [#(#pos_lo),*];
         /// Upper position limit of each real joint (+infinity where none).
         pub const POSITION_UPPER: [f64; N_REAL] = [#(#pos_hi),*];
-        /// Relative pivot tolerance of [`operational_space_inertia`].
-        pub const RELATIVE_PIVOT_TOLERANCE: f64 = #tolerance;
-
-        #local_error
+        /// Relative pivot tolerance of [`operational_space_inertia`] (the project's one
+        /// tolerance, from `vjoint-kernel`).
+        pub const RELATIVE_PIVOT_TOLERANCE: f64 = #kp::RELATIVE_PIVOT_TOLERANCE;
 
         /// Copy the upper triangle of a square matrix into its lower triangle.
         #[allow(clippy::needless_range_loop)]
@@ -714,9 +699,20 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Generated {
         #fused_fn
         #trait_impl
     };
-    let body = space_items(&format_source(file));
-    let source = header(model, opts, &op_counts) + &body;
-    Generated { source, op_counts }
+    let formatted = format_source(file).map_err(|e| GenerateError::Unparsable {
+        spec: opts.spec_name.clone(),
+        robot: model.name.clone(),
+        message: e.to_string(),
+    })?;
+    let source = header(model, opts, &op_counts) + &space_items(&formatted);
+    Ok(Generated { source, op_counts })
+}
+
+/// `::vjoint_kernel::TwistRow::Rx` for twist index 3 (variant names from `vjoint-kernel`).
+fn twist_row(kp: &TokenStream, index: usize) -> TokenStream {
+    let row = vjoint_kernel::TwistRow::from_index(index).unwrap_or(vjoint_kernel::TwistRow::X);
+    let variant = format_ident!("{row:?}");
+    quote!(#kp::TwistRow::#variant)
 }
 
 fn header(model: &Model, opts: &GenerateOptions, counts: &[(Kernel, OpCount)]) -> String {
@@ -747,12 +743,13 @@ fn header(model: &Model, opts: &GenerateOptions, counts: &[(Kernel, OpCount)]) -
     h
 }
 
-/// A blank line before each top-level item (prettyplease packs them).
+/// A blank line before each top-level item (prettyplease packs them). A line that opens with a
+/// closing delimiter (`}`, `)`, `]`) ends an item that spans lines; it never starts one.
 fn space_items(src: &str) -> String {
     let mut out = String::with_capacity(src.len() + 1024);
     let mut previous = "";
     for line in src.lines() {
-        let starts_item = !line.starts_with(' ') && !line.starts_with('}') && !line.is_empty();
+        let starts_item = !line.is_empty() && !line.starts_with([' ', '}', ')', ']']);
         let previous_is_head =
             previous.starts_with("///") || previous.starts_with("#[") || previous.is_empty();
         if starts_item && !previous_is_head {

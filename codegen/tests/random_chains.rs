@@ -20,8 +20,8 @@ use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt::Write as _;
 
 use common::*;
-use vjoint_codegen::generate::RELATIVE_PIVOT_TOLERANCE;
 use vjoint_codegen::sym::Kernels;
+use vjoint_kernel::RELATIVE_PIVOT_TOLERANCE;
 use vjoint_model::Model;
 use vjoint_reference as reference;
 

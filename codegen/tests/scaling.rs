@@ -60,7 +60,7 @@ fn measure(n: usize, v: usize) -> Row {
         }
         sc.push(s);
         let t = Instant::now();
-        let g = vjoint_codegen::generate(&model);
+        let g = vjoint_codegen::generate(&model).unwrap();
         generate.push(t.elapsed());
         source.push(g.source.len());
     }

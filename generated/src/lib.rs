@@ -3,7 +3,8 @@
 //! The kernels of the robots vjoint ships, generated at build time from `robots/*.toml` by
 //! `vjoint-codegen` (see `build.rs`): one module per spec, each with `pose`, `jacobian`,
 //! `mass_matrix`, `gravity`, `bias`, `jdot_qdot` and `operational_space_inertia`, the dimensions
-//! as constants, and a unit type implementing [`vjoint_runtime::Robot`].
+//! as constants, and a unit type implementing [`vjoint_kernel::Robot`] (the trait the
+//! controllers of `vjoint-runtime` drive).
 //!
 //! - [`puma560`]: the PUMA 560 with the paper's virtual joints (10-joint mechanism);
 //! - [`puma560_plain`]: the same arm without virtual joints;

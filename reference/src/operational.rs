@@ -20,8 +20,9 @@ use crate::crba::mass_matrix;
 use crate::jacobian::task_jacobian;
 
 /// A pivot `L_ii^2` of the Cholesky factor at most this fraction of the largest diagonal entry
-/// counts as zero.
-pub const RELATIVE_PIVOT_TOLERANCE: f64 = 1e-10;
+/// counts as zero: the project's one tolerance, shared with the generated kernels and the
+/// runtime's solves (defined in `vjoint-kernel`).
+pub use vjoint_kernel::RELATIVE_PIVOT_TOLERANCE;
 
 /// Failure of an inverse, in the style of faer's `LltError`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

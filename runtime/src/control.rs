@@ -3,10 +3,7 @@
 //! null-space terms, and the helpers that pick the real joints out of an augmented model.
 
 use crate::linalg::{self, Ldlt};
-use crate::robot::{KernelError, Robot, RobotInfo};
-
-/// Default relative pivot tolerance of the `L D L^T` solves (as the reference's Cholesky).
-pub const DEFAULT_PIVOT_TOLERANCE: f64 = 1e-10;
+use crate::{KernelError, Robot, RobotInfo};
 
 /// Measured state of the REAL arm (`N` joints), as the sensors report it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -162,7 +159,7 @@ pub trait Controller<const N: usize, const D: usize, const M: usize> {
 /// Per-task-row gains and the motion/force selection of unified control (Khatib 1987).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskGains<const M: usize> {
-    /// Index in the 6-D twist of each task row (from `RobotInfo::task_rows`).
+    /// Index in the 6-D twist of each task row (`RobotInfo::task_rows`, [`crate::TwistRow::index`]).
     pub twist_index: [usize; M],
     /// Proportional gain per row (1/s^2 for torque control, 1/s for velocity control).
     pub kp: [f64; M],
@@ -174,46 +171,20 @@ pub struct TaskGains<const M: usize> {
     pub kf: [f64; M],
 }
 
-/// A task row name not in `x y z rx ry rz`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct UnknownTaskRow {
-    /// Task-row index.
-    pub row: usize,
-}
-
 impl<const M: usize> TaskGains<M> {
     /// Gains `kp`, `kv` on every row, all rows motion-controlled, `kf = 0`.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name of the robot is not a twist row.
     pub fn uniform<const N: usize, const D: usize>(
         info: &RobotInfo<N, D, M>,
         kp: f64,
         kv: f64,
-    ) -> Result<Self, UnknownTaskRow> {
-        let mut twist_index = [0; M];
-        for (row, (t, name)) in twist_index
-            .iter_mut()
-            .zip(info.task_rows.iter())
-            .enumerate()
-        {
-            *t = match *name {
-                "x" => 0,
-                "y" => 1,
-                "z" => 2,
-                "rx" => 3,
-                "ry" => 4,
-                "rz" => 5,
-                _ => return Err(UnknownTaskRow { row }),
-            };
-        }
-        Ok(TaskGains {
-            twist_index,
+    ) -> Self {
+        TaskGains {
+            twist_index: info.task_rows.map(|r| r.index()),
             kp: [kp; M],
             kv: [kv; M],
             motion: [true; M],
             kf: [0.0; M],
-        })
+        }
     }
 
     /// The task rows of a 6-D vector.

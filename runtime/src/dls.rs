@@ -14,11 +14,11 @@
 //! everywhere (fixed) or inside the `epsilon` region (adaptive).
 
 use crate::control::{
-    self, ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
-    SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+    self, ArmState, CommandKind, ControlOutput, Controller, Fault, SafeOutput, TaskGains,
+    TaskTarget,
 };
 use crate::linalg::{self, Ldlt};
-use crate::robot::{KernelError, Robot};
+use crate::{KernelError, RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// The damping schedule.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -73,23 +73,16 @@ pub struct DlsConfig<const N: usize, const M: usize> {
 
 impl<const N: usize, const M: usize> DlsConfig<N, M> {
     /// Rate gain `k` (1/s), the given damping, limits from the spec.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name is not a twist row.
-    pub fn new<const D: usize, R: Robot<N, D, M>>(
-        robot: &R,
-        k: f64,
-        damping: Damping,
-    ) -> Result<Self, UnknownTaskRow> {
+    pub fn new<const D: usize, R: Robot<N, D, M>>(robot: &R, k: f64, damping: Damping) -> Self {
         let info = robot.info();
-        Ok(DlsConfig {
-            gains: TaskGains::uniform(info, k, 0.0)?,
+        DlsConfig {
+            gains: TaskGains::uniform(info, k, 0.0),
             damping,
             velocity_limit: info.velocity_limit,
             safe: SafeOutput::Zero,
-            pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
+            pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
-        })
+        }
     }
 }
 

@@ -2,8 +2,8 @@
 //! which holds a correctly modelled arm still wherever it is. The reference point of the
 //! simulator tests, and a safe fallback.
 
+use crate::Robot;
 use crate::control::{self, ArmState, CommandKind, ControlOutput, Controller, Fault, TaskTarget};
-use crate::robot::Robot;
 
 /// Gravity compensation; its workspace is empty. The effort limits are `effort_limit`.
 #[derive(Clone, Copy, Debug, PartialEq)]

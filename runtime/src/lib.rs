@@ -1,7 +1,9 @@
 //! # vjoint-runtime
 //!
 //! The controllers of vjoint, generic over any robot whose kernels the generator emitted (and
-//! over the faer reference, [`ReferenceRobot`], feature `std`), through the [`Robot`] trait.
+//! over the faer reference, [`ReferenceRobot`], feature `std`), through the [`Robot`] trait of
+//! `vjoint-kernel` (re-exported here with [`RobotInfo`], [`DynamicsTerms`], [`KernelError`],
+//! [`TwistRow`] and [`RELATIVE_PIVOT_TOLERANCE`]).
 //!
 //! Every controller is an immutable configuration run against a caller-owned workspace through
 //! the [`Controller`] trait, so one loop runs any of them:
@@ -44,7 +46,6 @@ mod gravity;
 pub mod linalg;
 pub mod osc;
 mod plain_osc;
-mod robot;
 mod sdr;
 mod velocity_loop;
 mod virtual_osc;
@@ -56,17 +57,22 @@ mod reference_robot;
 pub mod sim;
 
 pub use control::{
-    ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault, RateGuard,
-    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+    ArmState, CommandKind, ControlOutput, Controller, Fault, RateGuard, RealNullSpace, SafeOutput,
+    TaskGains, TaskTarget,
 };
 pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};
 pub use gravity::GravityCompensation;
 pub use plain_osc::{PlainOsc, PlainOscConfig, PlainOscWorkspace};
-pub use robot::{DynamicsTerms, KernelError, Robot, RobotInfo};
 pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
 pub use velocity_loop::{JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace};
 pub use virtual_osc::{VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState};
 pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighting};
+
+/// The kernel contract, from `vjoint-kernel` (re-exported so `vjoint_runtime::Robot` and
+/// friends name the same items).
+pub use vjoint_kernel::{
+    DynamicsTerms, KernelError, RELATIVE_PIVOT_TOLERANCE, Robot, RobotInfo, TwistRow,
+};
 
 #[cfg(feature = "std")]
 pub use reference_robot::{DimensionMismatch, ReferenceRobot};

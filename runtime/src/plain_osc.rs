@@ -13,12 +13,12 @@
 //! Optional real-joint null-space terms (redundant arms only; `N = M` has no null space).
 
 use crate::control::{
-    self, ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
-    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+    self, ArmState, CommandKind, ControlOutput, Controller, Fault, RealNullSpace, SafeOutput,
+    TaskGains, TaskTarget,
 };
 use crate::linalg;
 use crate::osc::{OscTerms, osc_torque};
-use crate::robot::Robot;
+use crate::{RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// Immutable configuration of [`PlainOsc`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -44,25 +44,18 @@ pub struct PlainOscConfig<const N: usize, const M: usize> {
 
 impl<const N: usize, const M: usize> PlainOscConfig<N, M> {
     /// Uniform gains `kp` (1/s^2), `kv` (1/s); limits from the spec.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name is not a twist row.
-    pub fn new<const D: usize, R: Robot<N, D, M>>(
-        robot: &R,
-        kp: f64,
-        kv: f64,
-    ) -> Result<Self, UnknownTaskRow> {
+    pub fn new<const D: usize, R: Robot<N, D, M>>(robot: &R, kp: f64, kv: f64) -> Self {
         let info = robot.info();
-        Ok(PlainOscConfig {
-            gains: TaskGains::uniform(info, kp, kv)?,
+        PlainOscConfig {
+            gains: TaskGains::uniform(info, kp, kv),
             real_null: RealNullSpace::off(info),
             effort_limit: info.effort_limit,
             rate_guard: control::RateGuard::from_limits(info.velocity_limit),
             full_compensation: true,
             safe: SafeOutput::GravityCompensation,
-            pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
+            pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
-        })
+        }
     }
 }
 

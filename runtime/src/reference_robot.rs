@@ -12,7 +12,7 @@ use std::string::String;
 use vjoint_model::{ChainJoint, Model};
 use vjoint_reference as reference;
 
-use crate::robot::{KernelError, Robot, RobotInfo};
+use crate::{KernelError, Robot, RobotInfo, TwistRow};
 
 /// The const dimensions asked for do not match the model.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,9 +89,9 @@ impl<const N: usize, const D: usize, const M: usize> ReferenceRobot<N, D, M> {
                 }
             }
         }
-        let mut task_rows = [""; M];
+        let mut task_rows = [TwistRow::X; M];
         for (t, r) in task_rows.iter_mut().zip(&model.task_rows) {
-            *t = r.as_str();
+            *t = TwistRow::ALL[r.twist_index()];
         }
         let mut velocity_limit = [f64::INFINITY; N];
         let mut effort_limit = [f64::INFINITY; N];

@@ -11,12 +11,12 @@
 //! `|u^T xd*| / sigma_switch` when a singular value crosses `sigma_switch`: the discontinuity
 //! of region-switching schemes. The workspace counts the switches.
 
+use crate::Robot;
 use crate::control::{
     self, ArmState, CommandKind, ControlOutput, Controller, Fault, SafeOutput, TaskGains,
-    TaskTarget, UnknownTaskRow,
+    TaskTarget,
 };
 use crate::linalg;
-use crate::robot::Robot;
 
 /// Immutable configuration of [`SingularDirectionRemoval`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -35,22 +35,15 @@ pub struct SdrConfig<const N: usize, const M: usize> {
 
 impl<const N: usize, const M: usize> SdrConfig<N, M> {
     /// Rate gain `k` (1/s), threshold `sigma_switch`, limits from the spec.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name is not a twist row.
-    pub fn new<const D: usize, R: Robot<N, D, M>>(
-        robot: &R,
-        k: f64,
-        sigma_switch: f64,
-    ) -> Result<Self, UnknownTaskRow> {
+    pub fn new<const D: usize, R: Robot<N, D, M>>(robot: &R, k: f64, sigma_switch: f64) -> Self {
         let info = robot.info();
-        Ok(SdrConfig {
-            gains: TaskGains::uniform(info, k, 0.0)?,
+        SdrConfig {
+            gains: TaskGains::uniform(info, k, 0.0),
             sigma_switch,
             velocity_limit: info.velocity_limit,
             safe: SafeOutput::Zero,
             real_index: info.real_index,
-        })
+        }
     }
 }
 

@@ -19,9 +19,9 @@ use std::fmt;
 use vjoint_model::Model;
 use vjoint_reference as reference;
 
+use crate::Robot;
 use crate::control::{self, ArmState, ControlOutput, Controller, TaskTarget};
 use crate::linalg::{self, Ldlt};
-use crate::robot::Robot;
 
 /// The dynamics of a real arm with `N` joints.
 pub trait Plant<const N: usize> {

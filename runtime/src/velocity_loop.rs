@@ -8,9 +8,9 @@
 //! first step), so that the loop does not drift. No command-acceleration feed-forward: a
 //! switching controller's jumps would turn into torque spikes.
 
+use crate::Robot;
 use crate::control::{self, ArmState, CommandKind, ControlOutput, Controller, Fault, TaskTarget};
 use crate::linalg;
-use crate::robot::Robot;
 
 /// Gains of the inner loop.
 #[derive(Clone, Copy, Debug, PartialEq)]

@@ -20,12 +20,12 @@
 //! (dynamically consistent inverse `Jbar = M^-1 J^T Lambda`); Oetomo, Ang & Lim (virtual joints).
 
 use crate::control::{
-    self, ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
-    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+    self, ArmState, CommandKind, ControlOutput, Controller, Fault, RealNullSpace, SafeOutput,
+    TaskGains, TaskTarget,
 };
 use crate::linalg;
 use crate::osc::{OscTerms, osc_torque};
-use crate::robot::Robot;
+use crate::{RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// Position and velocity of the virtual joints, by chain index (real entries stay 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -86,18 +86,10 @@ pub struct VirtualOscConfig<const N: usize, const D: usize, const M: usize> {
 
 impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
     /// Uniform gains `kp` (1/s^2), `kv` (1/s) on all rows; everything else from the spec.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name is not a twist row.
-    pub fn new<R: Robot<N, D, M>>(
-        robot: &R,
-        kp: f64,
-        kv: f64,
-        dt: f64,
-    ) -> Result<Self, UnknownTaskRow> {
+    pub fn new<R: Robot<N, D, M>>(robot: &R, kp: f64, kv: f64, dt: f64) -> Self {
         let info = robot.info();
-        Ok(VirtualOscConfig {
-            gains: TaskGains::uniform(info, kp, kv)?,
+        VirtualOscConfig {
+            gains: TaskGains::uniform(info, kp, kv),
             dt,
             virtual_stiffness: info.virtual_stiffness,
             virtual_damping: info.virtual_damping,
@@ -107,10 +99,10 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
             rate_guard: control::RateGuard::from_limits(info.velocity_limit),
             full_compensation: true,
             safe: SafeOutput::GravityCompensation,
-            pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
+            pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
             is_virtual: info.is_virtual,
-        })
+        }
     }
 }
 

@@ -18,12 +18,12 @@
 //! limits.
 
 use crate::control::{
-    self, ArmState, CommandKind, ControlOutput, Controller, DEFAULT_PIVOT_TOLERANCE, Fault,
-    RealNullSpace, SafeOutput, TaskGains, TaskTarget, UnknownTaskRow,
+    self, ArmState, CommandKind, ControlOutput, Controller, Fault, RealNullSpace, SafeOutput,
+    TaskGains, TaskTarget,
 };
 use crate::linalg::{self, Ldlt};
-use crate::robot::{KernelError, Robot};
 use crate::virtual_osc::VirtualState;
+use crate::{KernelError, RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// The weighting of the right inverse.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -64,10 +64,7 @@ pub struct VirtualRrcConfig<const N: usize, const D: usize, const M: usize> {
 impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
     /// Rate gain `k` (1/s) on all rows, inertia weighting, `virtual_gain = k_i / c_i` from the
     /// spec (0 where `c_i = 0`), limits from the spec.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name is not a twist row.
-    pub fn new<R: Robot<N, D, M>>(robot: &R, k: f64, dt: f64) -> Result<Self, UnknownTaskRow> {
+    pub fn new<R: Robot<N, D, M>>(robot: &R, k: f64, dt: f64) -> Self {
         let info = robot.info();
         let mut virtual_gain = [0.0; D];
         for (k, vg) in virtual_gain.iter_mut().enumerate() {
@@ -76,8 +73,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
                 *vg = info.virtual_stiffness[k] / c;
             }
         }
-        Ok(VirtualRrcConfig {
-            gains: TaskGains::uniform(info, k, 0.0)?,
+        VirtualRrcConfig {
+            gains: TaskGains::uniform(info, k, 0.0),
             weighting: Weighting::Inertia,
             dt,
             virtual_gain,
@@ -85,10 +82,10 @@ impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
             real_null: RealNullSpace::off(info),
             velocity_limit: info.velocity_limit,
             safe: SafeOutput::Zero,
-            pivot_tolerance: DEFAULT_PIVOT_TOLERANCE,
+            pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
             is_virtual: info.is_virtual,
-        })
+        }
     }
 }
 

@@ -3,7 +3,7 @@
 use std::path::PathBuf;
 
 use clap::Args;
-use vjoint_codegen::generate::{GenerateOptions, generate_with};
+use vjoint_codegen::generate::{GenerateError, GenerateOptions, generate_with};
 
 use super::{CliError, load_model};
 
@@ -15,9 +15,10 @@ pub struct GenerateArgs {
     /// Write the source here instead of standard output.
     #[arg(short = 'o', long = "output")]
     pub output: Option<PathBuf>,
-    /// Emit standalone kernels (a local error type, no `vjoint_runtime::Robot` impl).
-    #[arg(long)]
-    pub standalone: bool,
+    /// Path of the `vjoint-kernel` crate in the emitted code (the crate that includes the
+    /// file depends on `vjoint-kernel` and `libm`).
+    #[arg(long = "kernel-path", value_name = "PATH", default_value = vjoint_codegen::generate::DEFAULT_KERNEL_PATH)]
+    pub kernel_path: String,
 }
 
 /// Run `vjoint generate`: the source to stdout or the file, op counts to stderr.
@@ -25,9 +26,12 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
     let model = load_model(&args.spec, true)?;
     let opts = GenerateOptions {
         spec_name: args.spec.display().to_string(),
-        runtime_path: (!args.standalone).then(|| "::vjoint_runtime".to_string()),
+        kernel_path: args.kernel_path.clone(),
     };
-    let generated = generate_with(&model, &opts);
+    let generated = generate_with(&model, &opts).map_err(|e| match e {
+        GenerateError::InvalidKernelPath { .. } => CliError::bad_input(e.to_string()),
+        GenerateError::Unparsable { .. } => CliError::failure(e.to_string()),
+    })?;
     match &args.output {
         Some(path) => std::fs::write(path, &generated.source)
             .map_err(|e| CliError::failure(format!("{}: cannot write: {e}", path.display())))?,

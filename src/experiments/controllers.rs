@@ -65,7 +65,7 @@ where
     let inner = JointVelocityLoop::new(robot, VELOCITY_LOOP, DT);
     let run = match name {
         "virtual-osc" => {
-            let mut config = VirtualOscConfig::new(robot, KP, KV, DT).ok()?;
+            let mut config = VirtualOscConfig::new(robot, KP, KV, DT);
             // Damp the wrist's self-motion in the null space: near q5 = 0, q4 turning against
             // q6 moves nothing, so nothing else damps it and it rings after the pass. Only on a
             // six-joint arm's wrist (the last three joints).
@@ -78,7 +78,7 @@ where
             simulate(robot, model, name, &c, scenario, options)
         }
         "virtual-rrc" => {
-            let mut config = VirtualRrcConfig::new(robot, K_RATE, DT).ok()?;
+            let mut config = VirtualRrcConfig::new(robot, K_RATE, DT);
             for (g, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
                     *g = RRC_VIRTUAL_RETURN;
@@ -92,7 +92,7 @@ where
         }
         "plain-osc" => {
             let c = PlainOsc {
-                config: PlainOscConfig::new(robot, KP, KV).ok()?,
+                config: PlainOscConfig::new(robot, KP, KV),
             };
             simulate(robot, model, name, &c, scenario, options)
         }
@@ -107,7 +107,7 @@ where
             };
             let c = VelocityToTorque {
                 outer: Dls {
-                    config: DlsConfig::new(robot, K_RATE, damping).ok()?,
+                    config: DlsConfig::new(robot, K_RATE, damping),
                 },
                 inner,
             };
@@ -116,7 +116,7 @@ where
         "sdr" => {
             let c = VelocityToTorque {
                 outer: SingularDirectionRemoval {
-                    config: SdrConfig::new(robot, K_RATE, 0.04).ok()?,
+                    config: SdrConfig::new(robot, K_RATE, 0.04),
                 },
                 inner,
             };

@@ -254,7 +254,7 @@ where
     }
     sim.delay_steps = options.delay_steps;
     sim.friction = [options.friction; N];
-    let gains = TaskGains::uniform(info, 1.0, 1.0).expect("task rows of a generated robot");
+    let gains = TaskGains::uniform(info, 1.0, 1.0);
     let mut ws = controller.workspace();
     let steps = (scenario.duration() / sim.dt).round() as usize;
     let mut records = Vec::with_capacity(steps);

@@ -412,16 +412,31 @@ fn paren(ts: TokenStream) -> TokenStream {
     TokenTree::Group(Group::new(Delimiter::Parenthesis, ts)).into()
 }
 
-/// A float literal that parses back to exactly `c` (shortest round-trip form).
+/// A float literal that parses back to exactly `c`, in its shortest round-trip form (`0.4318`,
+/// `1e-10`, `-2.5`); `f64::INFINITY`, `f64::NEG_INFINITY` and `f64::NAN` for the non-finite
+/// values (open limits). The one float formatter of the generator (kernel bodies and module
+/// constants).
+pub fn float_literal(c: f64) -> TokenStream {
+    literal(c).0
+}
+
+/// [`float_literal`] and its binding power (a negative value is a unary minus).
 fn literal(c: f64) -> (TokenStream, Prec) {
     if c.is_nan() {
         return (quote!(f64::NAN), Prec::Atom);
     }
+    if c == f64::NEG_INFINITY {
+        return (quote!(f64::NEG_INFINITY), Prec::Atom);
+    }
     let magnitude = if c.is_infinite() {
         quote!(f64::INFINITY)
     } else {
+        // `{:?}` of a finite f64 is its shortest round-trip form and a float literal (`1.0`,
+        // `1e-10`); `f64_unsuffixed` (Display: `0.0000000001`) is only the never-taken fallback.
         let text = format!("{:?}", c.abs());
-        let lit: Literal = text.parse().expect("f64 Debug output is a float literal");
+        let lit: Literal = text
+            .parse()
+            .unwrap_or_else(|_| Literal::f64_unsuffixed(c.abs()));
         quote!(#lit)
     };
     if c.is_sign_negative() {
@@ -441,18 +456,10 @@ pub fn section_marker(title: &str) -> TokenStream {
 
 /// Pretty-print a whole file with prettyplease and turn section markers into comments.
 ///
-/// # Panics
-/// If `file` does not parse as a Rust file (a bug in the generator); see
-/// [`try_format_source`] for the fallible version.
-pub fn format_source(file: TokenStream) -> String {
-    try_format_source(file).unwrap_or_else(|e| panic!("generated code does not parse: {e}"))
-}
-
-/// [`format_source`], returning the parse error instead of panicking.
-///
 /// # Errors
-/// If `file` does not parse as a Rust file.
-pub fn try_format_source(file: TokenStream) -> Result<String, syn::Error> {
+/// If `file` does not parse as a Rust file (a bug in the generator, or a name Rust refuses);
+/// [`crate::generate::generate_with`] reports it with the spec's name.
+pub fn format_source(file: TokenStream) -> Result<String, syn::Error> {
     let parsed: syn::File = syn::parse2(file)?;
     let text = prettyplease::unparse(&parsed);
     let prefix = format!("{SECTION_MACRO}!(");

@@ -31,7 +31,7 @@
 //! assert_eq!(g.op_count(&[x, minus_y]).to_string(), "2 arithmetic (0 add, 2 mul, 0 div), 2 sin/cos, 0 sqrt, 1 neg");
 //!
 //! let body = Emitter::new().emit_section(&g, "Position", &[(x, quote!(p[0])), (minus_y, quote!(p[1]))]);
-//! let src = format_source(quote! { pub fn position(q: &[f64; 1], p: &mut [f64; 2]) { #body } });
+//! let src = format_source(quote! { pub fn position(q: &[f64; 1], p: &mut [f64; 2]) { #body } })?;
 //! assert_eq!(src, "\
 //! pub fn position(q: &[f64; 1], p: &mut [f64; 2]) {
 //!     // Position
@@ -40,6 +40,7 @@
 //!     p[1] = -(0.4318 * s1);
 //! }
 //! ");
+//! # Ok::<(), syn::Error>(())
 //! ```
 //!
 //! # Canonical forms
@@ -109,9 +110,7 @@ mod tests;
 use std::collections::HashMap;
 
 pub use count::OpCount;
-pub use emit::{
-    EmitOptions, Emitter, SECTION_MACRO, format_source, section_marker, try_format_source,
-};
+pub use emit::{EmitOptions, Emitter, SECTION_MACRO, float_literal, format_source, section_marker};
 
 use hash::FxHashMap;
 

@@ -809,6 +809,7 @@ impl Mini {
                 match text.as_str() {
                     "f64 :: NAN" => f64::NAN,
                     "f64 :: INFINITY" => f64::INFINITY,
+                    "f64 :: NEG_INFINITY" => f64::NEG_INFINITY,
                     _ => *self
                         .env
                         .get(&text)
@@ -983,7 +984,8 @@ fn emitted_code_of_a_small_graph() {
     let body = em.emit_section(&g, "Planar 2R", &pairs(&outs));
     let src = format_source(quote! {
         pub fn fk(q: &[f64; 2], out: &mut [f64; 7]) { #body }
-    });
+    })
+    .unwrap();
     let expected = "\
 pub fn fk(q: &[f64; 2], out: &mut [f64; 7]) {
     // Planar 2R
@@ -1017,7 +1019,7 @@ fn emission_is_deterministic() {
     let emit = || {
         let (g, outs) = planar_2r();
         let body = Emitter::new().emit_assignments(&g, &pairs(&outs));
-        format_source(quote!(fn f() { #body }))
+        format_source(quote!(fn f() { #body })).unwrap()
     };
     assert_eq!(emit(), emit());
 }
@@ -1035,7 +1037,7 @@ fn sections_reuse_earlier_lets() {
         .map(|(&e, i)| (e, targets(i + 1).pop().unwrap()))
         .collect();
     body.extend(em.emit_section(&g, "Jacobian", &second));
-    let src = format_source(quote!(fn f() { #body }));
+    let src = format_source(quote!(fn f() { #body })).unwrap();
     assert!(src.contains("    // Position\n    let (s1, c1)"), "{src}");
     assert!(src.contains(";\n\n    // Jacobian\n"), "{src}");
     // The second section refers to the position's temporaries by name.
@@ -1115,7 +1117,7 @@ fn literals_round_trip_exactly() {
         assert_eq!(mini.out[&k].to_bits(), v.to_bits(), "{code}");
     }
     assert!(code.to_string().contains("0.4318"));
-    let text = format_source(quote!(fn f() { #code }));
+    let text = format_source(quote!(fn f() { #code })).unwrap();
     assert!(text.contains("out[9] = -0.0203;"), "{text}");
 }
 
@@ -1135,7 +1137,7 @@ fn custom_function_paths_and_temp_prefix() {
         temp_prefix: "v".to_owned(),
     };
     let code = Emitter::with_options(opts).emit_assignments(&g, &[(r2, quote!(out[0]))]);
-    let src = format_source(quote!(fn f() { #code }));
+    let src = format_source(quote!(fn f() { #code })).unwrap();
     assert!(src.contains("let sin_q0 = f64::sin(q[0]);"), "{src}");
     assert!(
         src.contains("let cos_q1 = crate::math::cos(q[1]);"),
@@ -1154,7 +1156,7 @@ fn sin_and_cos_of_one_argument_share_a_sincos_call() {
     let sc = g.mul(s, c);
     let e = g.add(sc, d);
     let code = Emitter::new().emit_assignments(&g, &[(e, quote!(out[0]))]);
-    let src = format_source(quote!(fn f() { #code }));
+    let src = format_source(quote!(fn f() { #code })).unwrap();
     assert!(
         src.contains("let (sin_q0, cos_q0) = libm::sincos(q[0]);"),
         "{src}"
@@ -1172,7 +1174,7 @@ fn name_hints_are_used_and_made_unique() {
     g.set_name(b, "w");
     let c = g.div(a, b);
     let code = Emitter::new().emit_assignments(&g, &[(c, quote!(out[0]))]);
-    let src = format_source(quote!(fn f() { #code }));
+    let src = format_source(quote!(fn f() { #code })).unwrap();
     assert!(src.contains("let w = q[0] * q[1];"), "{src}");
     assert!(src.contains("let w_2 = q[0] + q[1];"), "{src}");
     assert!(src.contains("out[0] = w / w_2;"), "{src}");
@@ -1191,7 +1193,7 @@ fn parentheses_follow_the_graph() {
     let n = g.neg(ab); // -(a + b)
     let outs = [s, m, q, n];
     let code = Emitter::new().emit_assignments(&g, &pairs(&outs));
-    let src = format_source(quote!(fn f() { #code }));
+    let src = format_source(quote!(fn f() { #code })).unwrap();
     assert!(src.contains("let t0 = a + b;"), "{src}");
     assert!(src.contains("let t1 = c + d;"), "{src}");
     assert!(src.contains("out[0] = t0 + t1;"), "{src}");
@@ -1217,7 +1219,7 @@ fn parentheses_follow_the_graph() {
     let e6 = h.neg(bd);
     let outs = [e1, e2, e3, e4, e5, e6];
     let code = Emitter::new().emit_assignments(&h, &pairs(&outs));
-    let src = format_source(quote!(fn f() { #code }));
+    let src = format_source(quote!(fn f() { #code })).unwrap();
     let expected = "\
 fn f() {
     out[0] = a + b + (c - d);
@@ -1304,7 +1306,8 @@ fn ten_joint_chain_is_generated_fast() {
         outs.extend(z);
     }
     let body = Emitter::new().emit_section(&g, "Forward kinematics and Jacobian", &pairs(&outs));
-    let src = format_source(quote!(pub fn fk(q: &[f64; 10], out: &mut [f64; 72]) { #body }));
+    let src =
+        format_source(quote!(pub fn fk(q: &[f64; 10], out: &mut [f64; 72]) { #body })).unwrap();
     let elapsed = start.elapsed();
     let count = g.op_count(&outs);
     eprintln!(

@@ -1,6 +1,24 @@
-//! The interface between generated kernels and the controllers.
+//! # vjoint-kernel
+//!
+//! The contract between the kernels `vjoint-codegen` generates for a robot and the code that
+//! uses them (the controllers of `vjoint-runtime`, a user's own loop): the [`Robot`] trait,
+//! the robot's static description [`RobotInfo`], the fused result [`DynamicsTerms`], the one
+//! error type [`KernelError`], the twist rows a task controls ([`TwistRow`]) and the pivot
+//! tolerance every factorisation in the project shares ([`RELATIVE_PIVOT_TOLERANCE`]).
+//!
+//! A generated robot crate depends on this crate and `libm` only; it needs `vjoint-runtime`
+//! only to run one of its controllers. `no_std`, no dependencies, no `unsafe`.
+#![no_std]
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
 
 use core::fmt;
+
+/// Relative pivot tolerance of every `L D L^T` / Cholesky factorisation in vjoint (generated
+/// Lambda kernel, runtime solves, faer reference): a pivot at or below this fraction of the
+/// largest diagonal entry of the factored matrix counts as zero (the matrix is not positive
+/// definite, or the task Jacobian lost rank).
+pub const RELATIVE_PIVOT_TOLERANCE: f64 = 1e-10;
 
 /// Why a kernel could not produce a result.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -37,6 +55,66 @@ impl fmt::Display for KernelError {
     }
 }
 
+impl core::error::Error for KernelError {}
+
+/// One row of the 6-D twist `[v; w]` (base frame): a row a task can control.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum TwistRow {
+    /// Linear velocity along base x.
+    X,
+    /// Linear velocity along base y.
+    Y,
+    /// Linear velocity along base z.
+    Z,
+    /// Angular velocity about base x.
+    Rx,
+    /// Angular velocity about base y.
+    Ry,
+    /// Angular velocity about base z.
+    Rz,
+}
+
+impl TwistRow {
+    /// All six rows in twist order (`ALL[i].index() == i`).
+    pub const ALL: [TwistRow; 6] = [
+        TwistRow::X,
+        TwistRow::Y,
+        TwistRow::Z,
+        TwistRow::Rx,
+        TwistRow::Ry,
+        TwistRow::Rz,
+    ];
+
+    /// Index of this row in the 6-D twist `[v; w]` (0..6).
+    pub const fn index(self) -> usize {
+        self as usize
+    }
+
+    /// The row at twist index `i`, if `i < 6`.
+    pub const fn from_index(i: usize) -> Option<TwistRow> {
+        if i < 6 { Some(TwistRow::ALL[i]) } else { None }
+    }
+
+    /// The spec keyword: `x y z rx ry rz`.
+    pub const fn name(self) -> &'static str {
+        match self {
+            TwistRow::X => "x",
+            TwistRow::Y => "y",
+            TwistRow::Z => "z",
+            TwistRow::Rx => "rx",
+            TwistRow::Ry => "ry",
+            TwistRow::Rz => "rz",
+        }
+    }
+}
+
+impl fmt::Display for TwistRow {
+    /// The spec keyword (`x`, `ry`, ...).
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(self.name())
+    }
+}
+
 /// Static description of a robot: names, roles, null-space gains, limits.
 ///
 /// `N`: real joints, `D`: augmented chain (`N` + virtual), `M`: task rows.
@@ -50,8 +128,8 @@ pub struct RobotInfo<const N: usize, const D: usize, const M: usize> {
     pub is_virtual: [bool; D],
     /// Chain index of each real joint.
     pub real_index: [usize; N],
-    /// Task rows (`x y z rx ry rz` subset), task order.
-    pub task_rows: [&'static str; M],
+    /// The twist row of each task row, task order.
+    pub task_rows: [TwistRow; M],
     /// Gravity in the base frame (m/s^2).
     pub gravity: [f64; 3],
     /// Null-space stiffness `k_i` by chain index (0 for real joints).
@@ -88,6 +166,10 @@ pub trait Robot<const N: usize, const D: usize, const M: usize> {
     /// `Jdot qd` on the task rows (`M`).
     fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M];
     /// `Lambda = (J M^-1 J^T)^-1` (`M x M`).
+    ///
+    /// # Errors
+    /// [`KernelError`]: a non-finite `q`, a mass matrix that is not positive definite, or a
+    /// task Jacobian that lost rank (pivots judged by [`RELATIVE_PIVOT_TOLERANCE`]).
     fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError>;
 
     /// Pose, Jacobian, M, g, b and `Jdot qd` at one state. The default calls the six kernels;
@@ -122,4 +204,20 @@ pub struct DynamicsTerms<const N: usize, const D: usize, const M: usize> {
     pub bias: [f64; D],
     /// `Jdot qd` (`M`).
     pub jdot_qdot: [f64; M],
+}
+
+#[cfg(test)]
+mod tests {
+    use super::TwistRow;
+
+    #[test]
+    fn twist_rows_round_trip_through_their_index() {
+        for (i, r) in TwistRow::ALL.into_iter().enumerate() {
+            assert_eq!(r.index(), i);
+            assert_eq!(TwistRow::from_index(i), Some(r));
+        }
+        assert_eq!(TwistRow::from_index(6), None);
+        let names: [&str; 6] = TwistRow::ALL.map(TwistRow::name);
+        assert_eq!(names, ["x", "y", "z", "rx", "ry", "rz"]);
+    }
 }
