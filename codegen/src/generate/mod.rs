@@ -1,0 +1,234 @@
+//! Model -> Rust source: the pure generation step (no files, no environment).
+//!
+//! The emitted module is `no_std`, allocation-free and panic-free: fixed-size arrays in and
+//! out, `libm` for the trigonometry, pivots checked instead of trusted. It uses
+//! `vjoint-kernel` (the `Robot` trait and its types) and `libm`, nothing else.
+//!
+//! The rooms: `sections` lists what each kernel's body assigns (the one list the kernel's own
+//! function and the fused `dynamics_terms` both emit from), `kernels` holds one emitter per
+//! kernel of [`Kernel::ALL`] and the fused one, `module` the constants, `INFO` and the
+//! `Robot` impl; this file puts them together and formats the result.
+
+use std::fmt::Write as _;
+
+use proc_macro2::TokenStream;
+use quote::quote;
+use vjoint_model::Model;
+
+use crate::expr::{OpCount, format_source};
+use crate::sym::{Kernel, Kernels};
+
+mod kernels;
+mod module;
+mod sections;
+
+/// The version of the generator, written into every generated file's header.
+pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
+
+/// A 64-bit fingerprint of a validated model (FNV-1a over its full `Debug` form): the
+/// generated module records it as `SPEC_FINGERPRINT`, so a tool that loads a spec can tell
+/// whether the kernels it links were generated from the same model.
+pub fn fingerprint(model: &Model) -> u64 {
+    let text = format!("{model:?}");
+    let mut h: u64 = 0xcbf2_9ce4_8422_2325;
+    for b in text.bytes() {
+        h ^= u64::from(b);
+        h = h.wrapping_mul(0x0000_0100_0000_01b3);
+    }
+    h
+}
+
+/// Options of [`generate_with`].
+#[derive(Clone, Debug)]
+pub struct GenerateOptions {
+    /// How the header names the spec (e.g. `robots/puma560.toml`).
+    pub spec_name: String,
+    /// Path of the kernel-contract crate `vjoint-kernel` in the generated code (its `Robot`
+    /// trait, `RobotInfo`, `TwistRow`, `KernelError` and pivot tolerance); default
+    /// `::vjoint_kernel`. Another path (`crate::kernel`, say) serves a crate that re-exports it.
+    pub kernel_path: String,
+}
+
+impl Default for GenerateOptions {
+    fn default() -> Self {
+        GenerateOptions {
+            spec_name: "<memory>".into(),
+            kernel_path: DEFAULT_KERNEL_PATH.into(),
+        }
+    }
+}
+
+/// The default [`GenerateOptions::kernel_path`]: the `vjoint-kernel` crate, which a crate that
+/// includes generated code lists in its `[dependencies]` (with `libm`).
+pub const DEFAULT_KERNEL_PATH: &str = "::vjoint_kernel";
+
+/// Why generation failed (never for a validated model unless the generator has a bug; reported,
+/// not panicked, so a user's build script prints one line).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum GenerateError {
+    /// [`GenerateOptions::kernel_path`] is not a Rust path.
+    InvalidKernelPath {
+        /// The spec being generated (as [`GenerateOptions::spec_name`]).
+        spec: String,
+        /// The path given.
+        path: String,
+    },
+    /// The emitted code did not parse as Rust (a generator bug, or a name Rust refuses).
+    Unparsable {
+        /// The spec being generated (as [`GenerateOptions::spec_name`]).
+        spec: String,
+        /// The robot's name.
+        robot: String,
+        /// The parser's message.
+        message: String,
+    },
+}
+
+impl std::fmt::Display for GenerateError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            GenerateError::InvalidKernelPath { spec, path } => write!(
+                f,
+                "{spec}: error: kernel path {path:?} is not a Rust path (e.g. `::vjoint_kernel`)"
+            ),
+            GenerateError::Unparsable {
+                spec,
+                robot,
+                message,
+            } => write!(
+                f,
+                "{spec}: error: the code generated for robot {robot:?} does not parse as Rust ({message}); please report it as a vjoint-codegen bug"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for GenerateError {}
+
+/// The result of generation: the source and what it costs.
+#[derive(Clone, Debug)]
+pub struct Generated {
+    /// Formatted Rust source of the robot's module.
+    pub source: String,
+    /// Arithmetic per kernel after sharing, in [`Kernel::ALL`] order.
+    pub op_counts: Vec<(Kernel, OpCount)>,
+}
+
+/// Generate the kernels module for `model` with default options.
+///
+/// # Errors
+/// See [`generate_with`].
+pub fn generate(model: &Model) -> Result<Generated, GenerateError> {
+    generate_with(model, &GenerateOptions::default())
+}
+
+/// Generate the kernels module for `model`.
+///
+/// # Errors
+/// [`GenerateError`]: a kernel path that is not a Rust path, or emitted code that does not
+/// parse (a generator bug: never a panic, so a build script reports it).
+pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated, GenerateError> {
+    let kp: TokenStream = syn::parse_str::<syn::Path>(&opts.kernel_path)
+        .ok()
+        .and_then(|_| opts.kernel_path.parse().ok())
+        .ok_or_else(|| GenerateError::InvalidKernelPath {
+            spec: opts.spec_name.clone(),
+            path: opts.kernel_path.clone(),
+        })?;
+    let k = Kernels::build(model);
+    let op_counts: Vec<(Kernel, OpCount)> =
+        Kernel::ALL.iter().map(|&kn| (kn, k.op_count(kn))).collect();
+    let cx = kernels::Context {
+        k: &k,
+        kernel_path: &kp,
+    };
+    let constants = module::constants(model, &k, &kp);
+    let kernel_fns = Kernel::ALL.iter().map(|&kn| kernels::kernel_fn(kn, &cx));
+    let fused_fn = kernels::fused_fn(&cx);
+    let robot_impl = module::robot_impl(model, &kp, &opts.kernel_path);
+    let file = quote! {
+        #constants
+
+        /// Copy the upper triangle of a square matrix into its lower triangle.
+        #[allow(clippy::needless_range_loop)]
+        fn fill_lower<const K: usize>(a: &mut [[f64; K]; K]) {
+            for i in 1..K {
+                for j in 0..i {
+                    a[i][j] = a[j][i];
+                }
+            }
+        }
+
+        #(#kernel_fns)*
+        #fused_fn
+        #robot_impl
+    };
+    let formatted = format_source(file).map_err(|e| GenerateError::Unparsable {
+        spec: opts.spec_name.clone(),
+        robot: model.name.clone(),
+        message: e.to_string(),
+    })?;
+    let source = header(model, opts, &op_counts) + &space_items(&formatted);
+    Ok(Generated { source, op_counts })
+}
+
+fn header(model: &Model, opts: &GenerateOptions, counts: &[(Kernel, OpCount)]) -> String {
+    let mut h = String::new();
+    let _ = writeln!(
+        h,
+        "// Generated by vjoint-codegen {GENERATOR_VERSION} from `{}` (robot `{}`). Do not edit:",
+        opts.spec_name, model.name
+    );
+    let _ = writeln!(h, "// change the spec and regenerate.");
+    let _ = writeln!(h, "//");
+    let chain: Vec<&str> = model.chain.iter().map(|&j| model.joint_name(j)).collect();
+    let _ = writeln!(
+        h,
+        "// Augmented chain ({} real + {} virtual): {}",
+        model.n_real(),
+        model.n_virtual(),
+        chain.join(" ")
+    );
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let _ = writeln!(h, "// Task rows: {}", rows.join(" "));
+    let _ = writeln!(h, "//");
+    let _ = writeln!(h, "// Operations per kernel, after sharing:");
+    for (k, c) in counts {
+        let _ = writeln!(h, "//   {:<26} {c}", k.name());
+    }
+    h.push('\n');
+    h
+}
+
+/// A blank line before each top-level item (prettyplease packs them). A line that opens with a
+/// closing delimiter (`}`, `)`, `]`) ends an item that spans lines; it never starts one.
+fn space_items(src: &str) -> String {
+    let mut out = String::with_capacity(src.len() + 1024);
+    let mut previous = "";
+    for line in src.lines() {
+        let starts_item = !line.is_empty() && !line.starts_with([' ', '}', ')', ']']);
+        let previous_is_head =
+            previous.starts_with("///") || previous.starts_with("#[") || previous.is_empty();
+        if starts_item && !previous_is_head {
+            out.push('\n');
+        }
+        out.push_str(line);
+        out.push('\n');
+        previous = line;
+    }
+    out
+}
+
+/// `puma560_plain` -> `Puma560Plain`.
+pub fn upper_camel(name: &str) -> String {
+    name.split('_')
+        .filter(|p| !p.is_empty())
+        .map(|p| {
+            let mut c = p.chars();
+            match c.next() {
+                Some(f) => f.to_ascii_uppercase().to_string() + c.as_str(),
+                None => String::new(),
+            }
+        })
+        .collect()
+}

@@ -1,0 +1,179 @@
+//! What each kernel's body assigns, section by section: the one list both the kernel's own
+//! function and the fused `dynamics_terms` emit from.
+
+use proc_macro2::{Ident, Literal, Span, TokenStream};
+use quote::quote;
+
+use crate::expr::{Emitter, ExprId, Graph};
+use crate::sym::{Kernel, Kernels};
+
+/// The kernels `dynamics_terms` computes in one pass (everything but Lambda), in its order.
+pub(super) const FUSED: [Kernel; 6] = [
+    Kernel::Pose,
+    Kernel::Jacobian,
+    Kernel::MassMatrix,
+    Kernel::Gravity,
+    Kernel::Bias,
+    Kernel::JdotQdot,
+];
+
+/// The values one section assigns.
+pub(super) enum Values<'k> {
+    /// Every non-zero entry of a matrix.
+    Full(&'k [Vec<ExprId>]),
+    /// The non-zero entries `i <= j` of a symmetric matrix (the rest by `fill_lower`).
+    Upper(&'k [Vec<ExprId>]),
+    /// The non-zero entries of a vector.
+    Vector(&'k [ExprId]),
+}
+
+/// One block of a kernel body.
+pub(super) struct Section<'k> {
+    /// The `// title` comment that opens it; `None` continues the previous section.
+    pub title: Option<&'static str>,
+    /// What it assigns.
+    pub values: Values<'k>,
+    /// The output variable in the kernel's own function (`tau`).
+    pub local: &'static str,
+    /// The output argument in `dynamics_terms` (`gravity`).
+    pub fused: &'static str,
+}
+
+/// The sections of `kernel`, in emission order.
+pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
+    let one = |title, values, local, fused| {
+        vec![Section {
+            title: Some(title),
+            values,
+            local,
+            fused,
+        }]
+    };
+    match kernel {
+        Kernel::Pose => one(
+            "Forward kinematics to the control point",
+            Values::Full(&k.pose),
+            "pose",
+            "pose",
+        ),
+        Kernel::Jacobian => one(
+            "Columns: revolute [a x (p - o); a], prismatic [a; 0]",
+            Values::Full(&k.jacobian),
+            "jacobian",
+            "jacobian",
+        ),
+        Kernel::MassMatrix => one(
+            "Composite-rigid-body algorithm, upper triangle",
+            Values::Upper(&k.mass),
+            "mass",
+            "mass",
+        ),
+        Kernel::Gravity => one(
+            "Newton-Euler, base accelerated against gravity",
+            Values::Vector(&k.gravity),
+            "tau",
+            "gravity",
+        ),
+        Kernel::Bias => one(
+            "Newton-Euler without gravity, qdd = 0",
+            Values::Vector(&k.bias),
+            "tau",
+            "bias",
+        ),
+        Kernel::JdotQdot => one(
+            "Velocities and accelerations out to the control point",
+            Values::Vector(&k.jdot_qdot),
+            "acc",
+            "acc",
+        ),
+        Kernel::OperationalSpaceInertia => {
+            let s = |title, values, name| Section {
+                title,
+                values,
+                local: name,
+                fused: name,
+            };
+            vec![
+                s(
+                    Some("M = L D L^T: the pivots of the mass matrix"),
+                    Values::Vector(&k.mass_pivots),
+                    "mass_pivots",
+                ),
+                s(
+                    Some("J M^-1 J^T = Y^T D^-1 Y, Y = L^-1 J^T; its pivots"),
+                    Values::Vector(&k.task_diagonal),
+                    "task_diagonal",
+                ),
+                s(None, Values::Vector(&k.task_pivots), "task_pivots"),
+                s(
+                    Some("Lambda = L_A^-T D_A^-1 L_A^-1, upper triangle"),
+                    Values::Upper(&k.lambda),
+                    "lambda",
+                ),
+            ]
+        }
+    }
+}
+
+/// Emit `sections` with `e`, writing to their local names, or to their `dynamics_terms`
+/// arguments if `fused`.
+pub(super) fn emit(
+    e: &mut Emitter,
+    g: &Graph,
+    sections: &[Section<'_>],
+    fused: bool,
+) -> TokenStream {
+    let mut body = TokenStream::new();
+    for s in sections {
+        let name = if fused { s.fused } else { s.local };
+        let targets = match s.values {
+            Values::Full(m) => matrix_targets(name, m, false, g),
+            Values::Upper(m) => matrix_targets(name, m, true, g),
+            Values::Vector(v) => vector_targets(name, v, g),
+        };
+        body.extend(match s.title {
+            Some(title) => e.emit_section(g, title, &targets),
+            None => e.emit_assignments(g, &targets),
+        });
+    }
+    body
+}
+
+/// An unsuffixed integer literal (`3`, not `3usize`).
+pub(super) fn int(i: usize) -> Literal {
+    Literal::usize_unsuffixed(i)
+}
+
+/// Assignments of the non-zero entries of a matrix (`upper`: only `i <= j`).
+fn matrix_targets(
+    name: &str,
+    m: &[Vec<ExprId>],
+    upper: bool,
+    g: &Graph,
+) -> Vec<(ExprId, TokenStream)> {
+    let id = Ident::new(name, Span::call_site());
+    let mut out = Vec::new();
+    for (i, row) in m.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate() {
+            if (upper && j < i) || g.is_zero(e) {
+                continue;
+            }
+            let (i, j) = (int(i), int(j));
+            out.push((e, quote!(#id[#i][#j])));
+        }
+    }
+    out
+}
+
+/// Assignments of the non-zero entries of a vector.
+fn vector_targets(name: &str, v: &[ExprId], g: &Graph) -> Vec<(ExprId, TokenStream)> {
+    let id = Ident::new(name, Span::call_site());
+    v.iter()
+        .enumerate()
+        .filter(|(_, e)| !g.is_zero(**e))
+        .map(|(i, &e)| {
+            let i = int(i);
+            (e, quote!(#id[#i]))
+        })
+        .collect()
+}
