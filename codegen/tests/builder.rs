@@ -137,3 +137,64 @@ fn missing_out_dir_is_an_error_not_a_panic() {
     let err = vjoint_codegen::compile(&spec).unwrap_err();
     assert!(err.to_string().contains("OUT_DIR"));
 }
+
+#[test]
+fn generation_errors_are_reported_with_the_spec_not_panicked() {
+    // A model whose name Rust refuses as a type name (validation may refuse it first; either
+    // way generation must answer with an error naming the spec, never a panic).
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots/planar2.toml");
+    let mut model = vjoint_model::load(&dir).unwrap().model;
+    model.name = "Self".into();
+    let opts = vjoint_codegen::GenerateOptions {
+        spec_name: "robots/self.toml".into(),
+        ..Default::default()
+    };
+    match vjoint_codegen::generate_with(&model, &opts) {
+        Err(e @ vjoint_codegen::GenerateError::Unparsable { .. }) => {
+            let text = e.to_string();
+            assert!(text.starts_with("robots/self.toml: error:"), "{text}");
+            assert!(text.contains("\"Self\""), "{text}");
+            assert_eq!(text.lines().count(), 1, "{text}");
+        }
+        other => panic!("expected Unparsable, got {other:?}"),
+    }
+
+    // A kernel path that is not a Rust path: the builder reports it as the spec's error.
+    let scratch_dir = scratch("kernel-path");
+    let spec = scratch_dir.join("planar2.toml");
+    std::fs::write(&spec, shipped("planar2.toml")).unwrap();
+    let err = configure()
+        .out_dir(scratch_dir.join("out"))
+        .emit_rerun_if_changed(false)
+        .print_warnings(false)
+        .kernel_path("not a path!")
+        .compile(&[&spec])
+        .unwrap_err();
+    assert!(
+        err.message().contains("planar2.toml: error: kernel path"),
+        "{}",
+        err.message()
+    );
+    assert!(
+        !scratch_dir.join("out/planar2.rs").exists(),
+        "nothing written on error"
+    );
+}
+
+#[test]
+fn a_custom_kernel_path_is_used_everywhere() {
+    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots/planar2.toml");
+    let model = vjoint_model::load(&dir).unwrap().model;
+    let opts = vjoint_codegen::GenerateOptions {
+        kernel_path: "crate::kernel".into(),
+        ..Default::default()
+    };
+    let src = vjoint_codegen::generate_with(&model, &opts).unwrap().source;
+    assert!(src.contains("impl crate::kernel::Robot<N_REAL, DOF, TASK_DIM> for Planar2"));
+    assert!(src.contains("crate::kernel::KernelError::RankDeficient"));
+    assert!(!src.contains("vjoint_kernel"), "no default path left");
+    assert!(
+        !src.contains("vjoint_runtime"),
+        "generated code never names the runtime"
+    );
+}

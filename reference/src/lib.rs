@@ -56,9 +56,8 @@ pub use kinematics::{
     forward_kinematics, link_coms, pose, virtual_transform,
 };
 pub use operational::{
-    InverseError, OperationalSpace, RELATIVE_PIVOT_TOLERANCE, lambda, lambda_from,
-    nullspace_projector, operational_space, operational_space_from, spd_inverse, weighted_inverse,
-    weighted_inverse_diag,
+    InverseError, OperationalSpace, lambda, lambda_from, nullspace_projector, operational_space,
+    operational_space_from, spd_inverse, weighted_inverse, weighted_inverse_diag,
 };
 pub use rnea::{bias_torques, gravity_torques, inverse_dynamics, rnea_with_gravity};
 

@@ -6,7 +6,7 @@
 //!
 //! Every inverse goes through faer's Cholesky (`LL^T`) factorisation. A symmetric matrix `A`
 //! counts as singular when a pivot `L_ii^2` is at most
-//! [`RELATIVE_PIVOT_TOLERANCE`]` * max_i A_ii`: a plain arm at an exact singularity gives
+//! `vjoint_kernel::RELATIVE_PIVOT_TOLERANCE * max_i A_ii` (the project's one tolerance): a plain arm at an exact singularity gives
 //! rounding-level pivots, not exact zeros.
 
 use std::fmt;
@@ -19,10 +19,10 @@ use vjoint_model::Model;
 use crate::crba::mass_matrix;
 use crate::jacobian::task_jacobian;
 
-/// A pivot `L_ii^2` of the Cholesky factor at most this fraction of the largest diagonal entry
-/// counts as zero: the project's one tolerance, shared with the generated kernels and the
-/// runtime's solves (defined in `vjoint-kernel`).
-pub use vjoint_kernel::RELATIVE_PIVOT_TOLERANCE;
+// A pivot `L_ii^2` of the Cholesky factor at most this fraction of the largest diagonal entry
+// counts as zero: the project's one tolerance, shared with the generated kernels and the
+// runtime's solves.
+use vjoint_kernel::RELATIVE_PIVOT_TOLERANCE;
 
 /// Failure of an inverse, in the style of faer's `LltError`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

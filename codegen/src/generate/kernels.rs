@@ -120,7 +120,10 @@ fn gravity_fn(cx: &Context<'_>) -> TokenStream {
 }
 
 fn bias_fn(cx: &Context<'_>) -> TokenStream {
-    let (uq, uqd) = (unused(Kernel::Bias, cx, "q"), unused(Kernel::Bias, cx, "qd"));
+    let (uq, uqd) = (
+        unused(Kernel::Bias, cx, "q"),
+        unused(Kernel::Bias, cx, "qd"),
+    );
     let body = body(Kernel::Bias, cx);
     quote! {
         /// Coriolis and centrifugal torques `b(q, qd) = C(q, qd) qd` (`DOF`).

@@ -23,11 +23,7 @@ pub(super) fn constants(model: &Model, k: &Kernels, kp: &TokenStream) -> TokenSt
         .iter()
         .map(|j| matches!(j, ChainJoint::Virtual(_)))
         .collect();
-    let real_index_lit: Vec<Literal> = model
-        .real_chain_indices()
-        .iter()
-        .map(|&i| int(i))
-        .collect();
+    let real_index_lit: Vec<Literal> = model.real_chain_indices().iter().map(|&i| int(i)).collect();
     let task_rows: Vec<TokenStream> = model
         .task_rows
         .iter()
