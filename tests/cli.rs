@@ -222,6 +222,29 @@ fn generate_writes_the_library_output() {
 }
 
 #[test]
+fn generate_names_the_kernel_crate_and_refuses_a_bad_kernel_path() {
+    let o = vjoint(&["generate", &robot("planar2")]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = stdout(&o);
+    assert!(text.contains("impl ::vjoint_kernel::Robot<N_REAL, DOF, TASK_DIM> for Planar2"));
+    assert!(
+        !text.contains("vjoint_runtime"),
+        "generated code never names the runtime"
+    );
+
+    let o = vjoint(&[
+        "generate",
+        &robot("planar2"),
+        "--kernel-path",
+        "not a path!",
+    ]);
+    assert_eq!(o.status.code(), Some(2), "{}", stderr(&o));
+    let err = stderr(&o);
+    assert_eq!(err.lines().count(), 1, "{err}");
+    assert!(err.contains("planar2.toml: error: kernel path"), "{err}");
+}
+
+#[test]
 fn help_documents_each_subcommand_with_an_example() {
     for sub in ["check", "eval", "generate"] {
         let o = vjoint(&[sub, "--help"]);

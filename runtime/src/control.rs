@@ -508,3 +508,37 @@ pub(crate) fn dynamically_consistent<const D: usize, const M: usize>(
     let inv = weighted_inverse_from(j, &minv_jt, tolerance)?;
     Ok((fm, inv))
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::TwistRow;
+
+    #[test]
+    fn uniform_gains_select_the_typed_task_rows() {
+        let info: RobotInfo<1, 1, 2> = RobotInfo {
+            name: "t",
+            joint_names: ["q1"],
+            is_virtual: [false],
+            real_index: [0],
+            task_rows: [TwistRow::Y, TwistRow::Rz],
+            gravity: [0.0; 3],
+            virtual_stiffness: [0.0],
+            virtual_damping: [0.0],
+            velocity_limit: [1.0],
+            effort_limit: [1.0],
+            position_lower: [-1.0],
+            position_upper: [1.0],
+        };
+        let gains = TaskGains::uniform(&info, 4.0, 2.0);
+        assert_eq!(gains.twist_index, [1, 5]);
+        assert_eq!(
+            gains.select(&[10.0, 11.0, 12.0, 13.0, 14.0, 15.0]),
+            [11.0, 15.0]
+        );
+        assert_eq!(
+            (gains.kp, gains.kv, gains.motion),
+            ([4.0; 2], [2.0; 2], [true; 2])
+        );
+    }
+}

@@ -73,3 +73,34 @@ fn virtual_joints_keep_lambda_at_both_singularities() {
         assert!(det.abs() < 1e-12, "q = {q:?}: det J_real = {det}");
     }
 }
+
+#[test]
+fn info_describes_the_spec_through_the_kernel_contract() {
+    use vjoint_kernel::Robot;
+    let model = model();
+    let info = myarm::Myarm.info();
+    let rows: Vec<usize> = info.task_rows.iter().map(|r| r.index()).collect();
+    let spec_rows: Vec<usize> = model.task_rows.iter().map(|r| r.twist_index()).collect();
+    assert_eq!(rows, spec_rows, "typed task rows in the spec's order");
+    let names: Vec<&str> = info.task_rows.iter().map(|r| r.name()).collect();
+    let spec_names: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    assert_eq!(names, spec_names);
+    assert_eq!(info.real_index.to_vec(), model.real_chain_indices());
+    assert_eq!(
+        myarm::RELATIVE_PIVOT_TOLERANCE,
+        vjoint_kernel::RELATIVE_PIVOT_TOLERANCE
+    );
+    // The virtual gains by chain index hold each virtual joint's spec values, 0 elsewhere.
+    for (i, v) in model.virtual_joints.iter().enumerate() {
+        let k = model.virtual_chain_indices()[i];
+        assert_eq!(info.virtual_stiffness[k], v.stiffness);
+        assert_eq!(info.virtual_damping[k], v.damping);
+        assert!(info.is_virtual[k]);
+    }
+    for &k in &model.real_chain_indices() {
+        assert_eq!(
+            (info.virtual_stiffness[k], info.virtual_damping[k]),
+            (0.0, 0.0)
+        );
+    }
+}
