@@ -2,7 +2,7 @@
 //! (issue 11). The rule is `vjoint_model::ident`; here it meets its two independent judges:
 //! `vjoint check` (exit 2, one line naming `name` and why) and rustc (every refused keyword
 //! fails to name a module, every accepted weak keyword and edge-case name generates a crate
-//! that compiles against `vjoint-runtime` and libm).
+//! that compiles against `vjoint-kernel` and libm).
 
 mod compile_support;
 
@@ -133,6 +133,7 @@ fn accepted_edge_names_generate_code_that_compiles() {
         "std",
         "libm",
         "vjoint_runtime",
+        "vjoint_kernel",
         "f64",
         "usize",
         "dof",
@@ -148,7 +149,7 @@ fn accepted_edge_names_generate_code_that_compiles() {
         }
         let checked = vjoint_model::from_toml_str(&src, "edge.toml")
             .unwrap_or_else(|e| panic!("{name} must be accepted: {e}"));
-        let source = vjoint_codegen::generate(&checked.model).source;
+        let source = vjoint_codegen::generate(&checked.model).unwrap().source;
         assert_unit_type_named(&source, name);
         modules.push((name.to_string(), source));
     }
@@ -234,17 +235,16 @@ fn every_capitalised_name_of_the_generated_module_is_reserved() {
         for opts in [
             vjoint_codegen::GenerateOptions::default(),
             vjoint_codegen::GenerateOptions {
-                runtime_path: None,
+                kernel_path: "crate::kernel".into(),
                 ..Default::default()
             },
         ] {
-            let source = vjoint_codegen::generate_with(&checked.model, &opts).source;
+            let source = vjoint_codegen::generate_with(&checked.model, &opts)
+                .unwrap()
+                .source;
             let names = unqualified_capitalised_names(&source);
             // The walker sees the module's own items.
             assert!(names.iter().any(|n| n == "DOF"), "{names:?}");
-            if opts.runtime_path.is_none() {
-                assert!(names.iter().any(|n| n == "KernelError"), "{names:?}");
-            }
             let own = type_name(spec);
             for n in &names {
                 assert!(
@@ -286,14 +286,18 @@ fn refused_type_names_do_break_the_build() {
         m.name = name.to_string();
         m
     };
-    // `Self` is no type name: the generator cannot even format the code.
+    // `Self` is no type name: the generator cannot even format the code, and says so.
     let self_ = renamed("self_");
-    let generated = std::panic::catch_unwind(|| vjoint_codegen::generate(&self_).source);
-    assert!(generated.is_err(), "`pub struct Self;` was generated");
-    // `dof` itself is fine (`Dof`); `dOF` is what validation refuses. (`KernelError` is reserved
-    // because standalone kernels name their error type so, though they emit no unit type.)
+    match vjoint_codegen::generate(&self_) {
+        Err(e @ vjoint_codegen::GenerateError::Unparsable { .. }) => {
+            assert!(e.to_string().contains("\"self_\""), "{e}")
+        }
+        other => panic!("`pub struct Self;` was generated: {other:?}"),
+    }
+    // `dof` itself is fine (`Dof`); `dOF` is what validation refuses. (`KernelError` stays
+    // reserved: generated code once defined its own, and the contract's error has that name.)
     for name in ["result", "ok", "dOF"] {
-        let source = vjoint_codegen::generate(&renamed(name)).source;
+        let source = vjoint_codegen::generate(&renamed(name)).unwrap().source;
         let ty = type_name(name);
         let crate_name = format!("vjoint_clash_{}", name.to_ascii_lowercase());
         match compile_support::compile_generated(&crate_name, &[("m".into(), source)]) {
@@ -304,7 +308,7 @@ fn refused_type_names_do_break_the_build() {
     // A joint name with a text-direction codepoint lands in the file's header comment.
     let mut bidi = base.clone();
     bidi.joints[0].name = "q\u{202E}1".into();
-    let source = vjoint_codegen::generate(&bidi).source;
+    let source = vjoint_codegen::generate(&bidi).unwrap().source;
     let e = compile_support::compile_generated("vjoint_clash_bidi", &[("m".into(), source)])
         .expect_err("a text-direction codepoint in a comment compiled");
     assert!(e.contains("changing visible direction of text"), "{e}");

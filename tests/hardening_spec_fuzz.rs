@@ -5,11 +5,11 @@
 //!
 //! The generator never panics on a spec that passed (issue 11): the seeded mutations that are
 //! accepted all generate source that parses (`syn::parse_file`), and a few of them compile in a
-//! crate against `vjoint-runtime` and libm.
+//! crate against `vjoint-kernel` and libm.
 //!
 //! Runs (release): proptest 3 x 1500 cases + 4 hand-made hostile inputs, a second or two; the
 //! generator property a few seconds; the compiled sample one `cargo build` of a throw-away
-//! crate (the runtime and libm are built once per target directory). The long seeded mutation
+//! crate (the kernel crate and libm are built once per target directory). The long seeded mutation
 //! fuzzer is `#[ignore]`d:
 //!     VJOINT_FUZZ_ITERS=300000 cargo test --release --test hardening_spec_fuzz -- --ignored --nocapture
 
@@ -385,10 +385,12 @@ fn accepted_mutations(seed: u64, tries: usize, count: usize) -> Vec<(String, vjo
     out
 }
 
-/// The generated source of `model`, or the panic's message with the spec that caused it.
+/// The generated source of `model`, or the generator's error or panic message with the spec
+/// that caused it.
 fn generate_or_report(src: &str, model: &vjoint_model::Model) -> String {
-    match std::panic::catch_unwind(|| vjoint_codegen::generate(model).source) {
-        Ok(source) => source,
+    match std::panic::catch_unwind(|| vjoint_codegen::generate(model)) {
+        Ok(Ok(generated)) => generated.source,
+        Ok(Err(e)) => panic!("the generator failed on an accepted spec: {e}\n--- spec ---\n{src}"),
         Err(e) => {
             let why = e
                 .downcast_ref::<String>()

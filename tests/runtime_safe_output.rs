@@ -115,14 +115,14 @@ fn torque_safe_output_is_clipped_to_the_effort_limits() {
     let state = nan_velocity();
 
     let vosc = VirtualOsc {
-        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3).expect("task rows"),
+        config: VirtualOscConfig::new(&robot, 400.0, 40.0, 1e-3),
     };
     let out = step(&robot, &vosc, &state, &target);
     assert_eq!(out.fault, Some(Fault::NonFiniteInput));
     assert_clipped_gravity(&out, &Q, &limit, "virtual-osc");
 
     let posc = PlainOsc {
-        config: PlainOscConfig::new(&robot, 400.0, 40.0).expect("task rows"),
+        config: PlainOscConfig::new(&robot, 400.0, 40.0),
     };
     let out = step(&robot, &posc, &state, &target);
     assert_eq!(out.fault, Some(Fault::NonFiniteInput));
@@ -130,7 +130,7 @@ fn torque_safe_output_is_clipped_to_the_effort_limits() {
 
     let wrapped = VelocityToTorque {
         outer: Dls {
-            config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.04)).expect("task rows"),
+            config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.04)),
         },
         inner: JointVelocityLoop::new(&robot, 40.0, 1e-3),
     };
@@ -148,7 +148,7 @@ fn kernel_fault_safe_output_is_clipped_too() {
     let mut q = Q;
     q[4] = 0.0;
     let posc = PlainOsc {
-        config: PlainOscConfig::new(&robot, 400.0, 40.0).expect("task rows"),
+        config: PlainOscConfig::new(&robot, 400.0, 40.0),
     };
     let target = TaskTarget::hold(&robot.pose(&q));
     let out = step(&robot, &posc, &ArmState::at_rest(q), &target);
@@ -165,7 +165,7 @@ fn rate_safe_output_stays_zero_and_unflagged() {
     let model = low_effort_model("puma560");
     let robot = ReferenceRobot::<6, 10, 6>::new(&model).expect("dimensions");
     let dls = Dls {
-        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.04)).expect("task rows"),
+        config: DlsConfig::new(&robot, 20.0, Damping::Fixed(0.04)),
     };
     let target = TaskTarget::hold(&robot.pose(&Q));
     let out = step(&robot, &dls, &nan_velocity(), &target);

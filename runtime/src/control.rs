@@ -3,10 +3,7 @@
 //! null-space terms, and the helpers that pick the real joints out of an augmented model.
 
 use crate::linalg::{self, Ldlt};
-use crate::robot::{KernelError, Robot, RobotInfo};
-
-/// Default relative pivot tolerance of the `L D L^T` solves (as the reference's Cholesky).
-pub const DEFAULT_PIVOT_TOLERANCE: f64 = 1e-10;
+use crate::{KernelError, Robot, RobotInfo};
 
 /// Measured state of the REAL arm (`N` joints), as the sensors report it.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -164,7 +161,7 @@ pub trait Controller<const N: usize, const D: usize, const M: usize> {
 /// Per-task-row gains and the motion/force selection of unified control (Khatib 1987).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct TaskGains<const M: usize> {
-    /// Index in the 6-D twist of each task row (from `RobotInfo::task_rows`).
+    /// Index in the 6-D twist of each task row (`RobotInfo::task_rows`, [`crate::TwistRow::index`]).
     pub twist_index: [usize; M],
     /// Proportional gain per row (1/s^2 for torque control, 1/s for velocity control).
     pub kp: [f64; M],
@@ -176,46 +173,20 @@ pub struct TaskGains<const M: usize> {
     pub kf: [f64; M],
 }
 
-/// A task row name not in `x y z rx ry rz`.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub struct UnknownTaskRow {
-    /// Task-row index.
-    pub row: usize,
-}
-
 impl<const M: usize> TaskGains<M> {
     /// Gains `kp`, `kv` on every row, all rows motion-controlled, `kf = 0`.
-    ///
-    /// # Errors
-    /// [`UnknownTaskRow`] if a task row name of the robot is not a twist row.
     pub fn uniform<const N: usize, const D: usize>(
         info: &RobotInfo<N, D, M>,
         kp: f64,
         kv: f64,
-    ) -> Result<Self, UnknownTaskRow> {
-        let mut twist_index = [0; M];
-        for (row, (t, name)) in twist_index
-            .iter_mut()
-            .zip(info.task_rows.iter())
-            .enumerate()
-        {
-            *t = match *name {
-                "x" => 0,
-                "y" => 1,
-                "z" => 2,
-                "rx" => 3,
-                "ry" => 4,
-                "rz" => 5,
-                _ => return Err(UnknownTaskRow { row }),
-            };
-        }
-        Ok(TaskGains {
-            twist_index,
+    ) -> Self {
+        TaskGains {
+            twist_index: info.task_rows.map(|r| r.index()),
             kp: [kp; M],
             kv: [kv; M],
             motion: [true; M],
             kf: [0.0; M],
-        })
+        }
     }
 
     /// The task rows of a 6-D vector.
@@ -546,4 +517,38 @@ pub(crate) fn dynamically_consistent<const D: usize, const M: usize>(
     let minv_jt = fm.solve_transposed(j);
     let inv = weighted_inverse_from(j, &minv_jt, tolerance)?;
     Ok((fm, inv))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::TwistRow;
+
+    #[test]
+    fn uniform_gains_select_the_typed_task_rows() {
+        let info: RobotInfo<1, 1, 2> = RobotInfo {
+            name: "t",
+            joint_names: ["q1"],
+            is_virtual: [false],
+            real_index: [0],
+            task_rows: [TwistRow::Y, TwistRow::Rz],
+            gravity: [0.0; 3],
+            virtual_stiffness: [0.0],
+            virtual_damping: [0.0],
+            velocity_limit: [1.0],
+            effort_limit: [1.0],
+            position_lower: [-1.0],
+            position_upper: [1.0],
+        };
+        let gains = TaskGains::uniform(&info, 4.0, 2.0);
+        assert_eq!(gains.twist_index, [1, 5]);
+        assert_eq!(
+            gains.select(&[10.0, 11.0, 12.0, 13.0, 14.0, 15.0]),
+            [11.0, 15.0]
+        );
+        assert_eq!(
+            (gains.kp, gains.kv, gains.motion),
+            ([4.0; 2], [2.0; 2], [true; 2])
+        );
+    }
 }

@@ -1,8 +1,8 @@
 //! Compiles generated kernels the way a user's crate does: one throw-away `no_std` crate under
-//! Cargo's per-test scratch directory, depending on the workspace's `vjoint-runtime` (by path)
-//! and `libm`, one module per generated file, built with `cargo build --release --offline`
+//! Cargo's per-test scratch directory, depending on the workspace's `vjoint-kernel` (by path)
+//! and `libm` (what a robot crate needs), one module per generated file, built with `cargo build --release --offline`
 //! against a copy of the workspace's `Cargo.lock`. The test binaries that use it share one
-//! target directory, so the runtime and libm are compiled once.
+//! target directory, so the kernel crate and libm are compiled once.
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -19,8 +19,8 @@ pub fn compile_generated(crate_name: &str, modules: &[(String, String)]) -> Resu
     std::fs::create_dir_all(&src).map_err(|e| format!("{}: {e}", src.display()))?;
     let manifest = format!(
         "[package]\nname = {crate_name:?}\nversion = \"0.0.0\"\nedition = \"2024\"\npublish = false\n\n\
-         [dependencies]\nvjoint-runtime = {{ path = {:?} }}\nlibm = \"0.2\"\n\n[workspace]\n",
-        root.join("runtime").display().to_string()
+         [dependencies]\nvjoint-kernel = {{ path = {:?} }}\nlibm = \"0.2\"\n\n[workspace]\n",
+        root.join("kernel").display().to_string()
     );
     let write = |p: PathBuf, text: &str| {
         std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))
