@@ -356,3 +356,36 @@ fn unphysical_magnitudes_are_errors_that_name_the_units() {
     );
     rejects(&src, &["joints[2].link.inertia", "not physical"]);
 }
+
+/// Found by the spec fuzzer: a virtual origin of `-1e300` m passed validation and made the
+/// reference's M non-finite. Lengths of virtual joints and of the control point are bounded
+/// like the links' lengths, and a virtual inertia like a link's mass or inertia.
+#[test]
+fn virtual_origins_offsets_and_inertias_must_be_physical() {
+    let src = std::fs::read_to_string(robots().join("puma560.toml")).unwrap();
+    let origins: Vec<_> = src.match_indices("origin = [").collect();
+    assert!(
+        !origins.is_empty(),
+        "the shipped virtual spec has virtual origins"
+    );
+    let (at, _) = origins[origins.len() - 1];
+    let end = at + src[at..].find(']').unwrap() + 1;
+    let bad = format!("{}origin = [0.0, 0.0, -1e300]{}", &src[..at], &src[end..]);
+    let lines = rejects(&bad, &["origin[2]", "-1e300 m is not a physical length"]);
+    assert_eq!(lines.len(), 1, "{lines:?}");
+
+    let bad = mutate(
+        &plain_src(),
+        "offset = [0.0, 0.0, 0.0]",
+        "offset = [2e3, 0.0, 0.0]",
+    );
+    rejects(&bad, &["control_point.offset[0]", "not a physical length"]);
+
+    let (at, _) = src
+        .match_indices("inertia = ")
+        .find(|(i, _)| src[..*i].contains("[[virtual_joints]]"))
+        .unwrap();
+    let end = at + src[at..].find('\n').unwrap();
+    let bad = format!("{}inertia = 1e9{}", &src[..at], &src[end..]);
+    rejects(&bad, &["inertia", "1000000000.0 is not a physical inertia"]);
+}

@@ -1,7 +1,7 @@
 //! The diagnostics collector: file name, byte offset -> line, errors and warnings in the order
 //! the checks find them.
 
-use super::{Diagnostic, Severity};
+use super::{Diagnostic, MAX_LENGTH, Severity};
 
 /// Maps byte offsets to 1-based line numbers.
 pub(super) struct Lines {
@@ -81,5 +81,33 @@ impl Collector<'_> {
         };
         self.error(span, field, format!("must be finite, got {what}"));
         false
+    }
+
+    /// Finite and within [`MAX_LENGTH`] (m) component by component: a larger length is a units
+    /// mistake, and its squares overflow in the kernels (a virtual origin of `-1e300` m made M
+    /// non-finite). One line per offending component.
+    pub(super) fn lengths(&mut self, span: Option<usize>, field: &str, values: &[f64]) -> bool {
+        if !self.finite(span, field, values) {
+            return false;
+        }
+        let mut ok = true;
+        for (k, v) in values.iter().enumerate() {
+            if v.abs() > MAX_LENGTH {
+                let name = if values.len() == 1 {
+                    field.to_string()
+                } else {
+                    format!("{field}[{k}]")
+                };
+                self.error(
+                    span,
+                    name,
+                    format!(
+                        "{v:?} m is not a physical length (over {MAX_LENGTH:e} m): check the units"
+                    ),
+                );
+                ok = false;
+            }
+        }
+        ok
     }
 }

@@ -6,7 +6,7 @@ use super::names::JointRefs;
 use crate::model::{Attachment, ControlPoint, TaskRow};
 use crate::spec::RobotSpec;
 
-/// `[control_point]`: its frame names the base or a real joint, its offset is finite.
+/// `[control_point]`: its frame names the base or a real joint, its offset is finite and a physical length.
 pub(super) fn check_control_point(
     spec: &RobotSpec,
     refs: &JointRefs<'_>,
@@ -15,7 +15,7 @@ pub(super) fn check_control_point(
     let cp_span = spec.control_point.span().start;
     let cp = spec.control_point.get_ref();
     let frame = refs.resolve(c, cp_span, "control_point.frame".into(), &cp.frame);
-    c.finite(Some(cp_span), "control_point.offset", &cp.offset);
+    c.lengths(Some(cp_span), "control_point.offset", &cp.offset);
     ControlPoint {
         frame: frame.unwrap_or(Attachment::Base),
         offset: cp.offset,

@@ -139,7 +139,9 @@ fn check_link(
             c.error(
                 Some(span),
                 f(name),
-                format!("{v} m is not a physical length (over {MAX_LENGTH:e} m): check the units"),
+                format!(
+                    "{v:?} m is not a physical length (over {MAX_LENGTH:e} m): check the units"
+                ),
             );
         }
     }

@@ -1,7 +1,15 @@
 //! `[[virtual_joints]]`: name, attachment, axis and the null-space potential's parameters.
 
 use super::names::{JointRefs, Names};
-use super::{Collector, kind};
+use super::{Collector, MAX_INERTIA, MAX_MASS, kind};
+
+/// Largest own inertia of a virtual joint: the larger of a link's mass and inertia bounds (a
+/// prismatic joint's entry is a mass, a revolute joint's an inertia).
+const MAX_VIRTUAL_INERTIA: f64 = if MAX_MASS > MAX_INERTIA {
+    MAX_MASS
+} else {
+    MAX_INERTIA
+};
 use crate::model::{Attachment, VirtualJoint};
 use crate::spec::{RobotSpec, VirtualJointSpec};
 
@@ -47,16 +55,27 @@ fn check_virtual_joint(
             axis = axis.map(|a| a / norm);
         }
     }
-    c.finite(Some(span), &f("origin"), &v.origin);
-    if c.finite(Some(span), &f("inertia"), &[v.inertia]) && v.inertia <= 0.0 {
-        c.error(
-            Some(span),
-            f("inertia"),
-            format!(
-                "must be > 0 (it is the virtual joint's own diagonal entry of M), got {}",
-                v.inertia
-            ),
-        );
+    c.lengths(Some(span), &f("origin"), &v.origin);
+    if c.finite(Some(span), &f("inertia"), &[v.inertia]) {
+        if v.inertia <= 0.0 {
+            c.error(
+                Some(span),
+                f("inertia"),
+                format!(
+                    "must be > 0 (it is the virtual joint's own diagonal entry of M), got {}",
+                    v.inertia
+                ),
+            );
+        } else if v.inertia > MAX_VIRTUAL_INERTIA {
+            c.error(
+                Some(span),
+                f("inertia"),
+                format!(
+                    "{:?} is not a physical inertia (over {MAX_VIRTUAL_INERTIA:e} kg or kg m^2): check the units",
+                    v.inertia
+                ),
+            );
+        }
     }
     if c.finite(Some(span), &f("stiffness"), &[v.stiffness]) && v.stiffness < 0.0 {
         c.error(
