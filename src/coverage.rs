@@ -1,9 +1,8 @@
 //! Rank coverage: do the virtual joints restore the rank the real arm loses?
 //!
-//! The real arm's singularities are found numerically, by minimising the smallest singular
-//! value of the real task Jacobian `J_r(q)` (task rows x real columns) from seeded random
-//! starts with a compass (pattern) search over the joint positions, within the position limits.
-//! At every singular configuration found, the smallest singular value of the augmented task
+//! The real arm's singular families are found, clustered and named by [`crate::singular`]
+//! (a bounded Newton projection onto `sigma_min = 0` from seeded starts within the position
+//! limits). At every singular configuration found, the smallest singular value of the augmented task
 //! Jacobian is reported: if it is still (numerically) zero, the virtual layout does not cover that
 //! singularity, and the lost task direction (the left singular vector of `J_r`) says where a
 //! virtual joint is needed. A virtual joint whose removal changes the augmented smallest
@@ -29,9 +28,24 @@ pub struct SingularPoint {
     pub lost_direction: Vec<f64>,
 }
 
+/// One singular family and whether the virtual layout covers it.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FamilyCoverage {
+    /// The family (name, condition, points).
+    pub family: crate::singular::Family,
+    /// The augmented Jacobian's smallest singular value at each of the family's points.
+    pub augmented_sigma: Vec<f64>,
+    /// Covered: the augmented smallest singular value is above zero at every point.
+    pub covered: bool,
+}
+
 /// What the search found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CoverageReport {
+    /// The singular families, with the verdict of the virtual layout at each.
+    pub families: Vec<FamilyCoverage>,
+    /// What the search did (starts, iterations, Jacobian evaluations, starts given up).
+    pub stats: crate::singular::SearchStats,
     /// Largest singular value seen (the scale of "numerically zero").
     pub scale: f64,
     /// Distinct singular configurations found, most singular first.
@@ -116,10 +130,9 @@ fn task_jacobian(model: &Model, q: &[f64]) -> Vec<Vec<f64>> {
 
 /// Search for the real arm's singularities and check that the virtual joints cover them.
 ///
-/// `starts`: number of seeded random starts of the minimisation (12 is plenty for a 6-joint
-/// arm's known families; more finds more).
+/// `starts`: number of seeded random starts of the search ([`crate::singular::SearchOptions`];
+/// 24 finds the three families of the PUMA and UR5 arms; more finds more).
 pub fn check_rank_coverage(model: &Model, starts: usize) -> CoverageReport {
-    let n = model.n_real();
     let real = model.real_chain_indices();
     let all: Vec<usize> = (0..model.dof()).collect();
     let bounds: Vec<(f64, f64)> = model
@@ -133,17 +146,22 @@ pub fn check_rank_coverage(model: &Model, starts: usize) -> CoverageReport {
                 })
         })
         .collect();
-    let mut rng = Rng(0x5eed_cafe_f00d_u64);
+    let mut rng = Rng(0x5eed_cafe_f00d_u64 ^ 0x9e37_79b9);
     let random_q = |rng: &mut Rng| -> Vec<f64> {
         bounds
             .iter()
             .map(|&(lo, hi)| lo + (hi - lo) * rng.next())
             .collect()
     };
-    let sigma_real = |q: &[f64]| smallest_singular(&columns(&task_jacobian(model, q), &real)).0;
-
-    // Scale: the largest singular value over a few random configurations.
-    let mut scale: f64 = 0.0;
+    let analysis = crate::singular::analyse(
+        model,
+        &crate::singular::SearchOptions {
+            starts,
+            ..crate::singular::SearchOptions::default()
+        },
+    );
+    // Scale: the real arm's, and the augmented Jacobian's over a few random configurations.
+    let mut scale: f64 = analysis.scale;
     let mut samples = Vec::new();
     for _ in 0..16 {
         let q = random_q(&mut rng);
@@ -152,49 +170,27 @@ pub fn check_rank_coverage(model: &Model, starts: usize) -> CoverageReport {
     }
     let zero = RANK_TOLERANCE * scale.max(f64::MIN_POSITIVE);
 
-    // Compass search from each start.
     let mut found: Vec<SingularPoint> = Vec::new();
-    for _ in 0..starts {
-        let mut q = random_q(&mut rng);
-        let mut f = sigma_real(&q);
-        let mut step = 0.5;
-        while step > 1e-9 && f > 1e-3 * zero {
-            let mut improved = false;
-            for i in 0..n {
-                for dir in [1.0, -1.0] {
-                    let mut t = q.clone();
-                    t[i] = (t[i] + dir * step).clamp(bounds[i].0, bounds[i].1);
-                    let ft = sigma_real(&t);
-                    if ft < f {
-                        q = t;
-                        f = ft;
-                        improved = true;
-                    }
-                }
-            }
-            if !improved {
-                step *= 0.5;
-            }
-        }
-        if f < zero
-            && !found.iter().any(|p| {
-                p.q.iter()
-                    .zip(&q)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max)
-                    < 1e-3
-            })
-        {
-            let j = task_jacobian(model, &q);
-            let (real_sigma, lost) = smallest_singular(&columns(&j, &real));
+    let mut families = Vec::new();
+    for family in analysis.families {
+        let mut sigmas = Vec::new();
+        for p in &family.points {
+            let j = task_jacobian(model, &p.q);
             let (augmented_sigma, _) = smallest_singular(&j);
+            sigmas.push(augmented_sigma);
             found.push(SingularPoint {
-                q,
-                real_sigma,
+                q: p.q.clone(),
+                real_sigma: p.sigma,
                 augmented_sigma,
-                lost_direction: lost,
+                lost_direction: p.lost_direction.clone(),
             });
         }
+        let covered = model.n_virtual() > 0 && sigmas.iter().all(|&s| s >= zero);
+        families.push(FamilyCoverage {
+            family,
+            augmented_sigma: sigmas,
+            covered,
+        });
     }
     found.sort_by(|a, b| a.real_sigma.total_cmp(&b.real_sigma));
 
@@ -241,6 +237,8 @@ pub fn check_rank_coverage(model: &Model, starts: usize) -> CoverageReport {
         }
     }
     CoverageReport {
+        families,
+        stats: analysis.stats,
         scale,
         singular: found,
         uncovered,

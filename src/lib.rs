@@ -17,3 +17,4 @@ pub use vjoint_reference as reference;
 pub mod cli;
 pub mod coverage;
 pub mod experiments;
+pub mod singular;

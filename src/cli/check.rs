@@ -30,41 +30,96 @@ fn fmt_q(q: &[f64]) -> String {
     format!("[{}]", parts.join(", "))
 }
 
-/// Search the real arm's singularities and report how the virtual joints cover them; gaps
-/// and useless virtual joints are warnings on stderr (what to change), in the diagnostics'
-/// format.
+/// Search the real arm's singular families and report how the virtual joints cover each;
+/// gaps and useless virtual joints are warnings on stderr (what to change), in the
+/// diagnostics' format.
 fn coverage(model: &Model, spec: &Path) {
-    const STARTS: usize = 12;
+    const STARTS: usize = 24;
     let report = crate::coverage::check_rank_coverage(model, STARTS);
     let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let st = &report.stats;
     println!(
-        "  singularity search ({STARTS} starts): {} singular configuration(s) of the real arm found",
+        "  singularity analysis ({} starts, {} iterations, {} Jacobian evaluations): {} famil{} of the real arm, {} singular configuration(s)",
+        st.starts,
+        st.iterations,
+        st.jacobian_evaluations,
+        report.families.len(),
+        if report.families.len() == 1 { "y" } else { "ies" },
         report.singular.len()
     );
-    const SHOWN: usize = 6;
-    if report.singular.len() > SHOWN {
+    if !st.gave_up.is_empty() {
+        let parts: Vec<String> = st
+            .gave_up
+            .iter()
+            .map(|g| {
+                format!(
+                    "start {} after {} iterations ({}, sigma {:.1e})",
+                    g.start, g.iterations, g.reason, g.sigma
+                )
+            })
+            .collect();
         println!(
-            "    (the {SHOWN} most singular; {} more of the same families)",
-            report.singular.len() - SHOWN
+            "    {} start(s) gave up without reaching a singularity: {}",
+            st.gave_up.len(),
+            parts.join("; ")
         );
     }
-    for p in report.singular.iter().take(SHOWN) {
+    let names: Vec<&str> = model.joints.iter().map(|j| j.name.as_str()).collect();
+    for fc in &report.families {
+        let f = &fc.family;
         let status = if model.n_virtual() == 0 {
-            "no virtual joints"
-        } else if p.augmented_sigma < crate::coverage::RANK_TOLERANCE * report.scale {
-            "NOT covered"
+            "no virtual joints".to_string()
         } else {
-            "covered"
+            let min = fc.augmented_sigma.iter().copied().fold(f64::INFINITY, f64::min);
+            if fc.covered {
+                format!("covered, augmented smallest singular value >= {min:.3e}")
+            } else {
+                format!("NOT covered, augmented smallest singular value {min:.1e}")
+            }
+        };
+        let p = &f.points[0];
+        let lost: Vec<String> = rows
+            .iter()
+            .zip(&p.lost_direction)
+            .filter(|(_, v)| v.abs() > 1e-3)
+            .map(|(r, v)| format!("{v:+.3} {r}"))
+            .collect();
+        let null: Vec<String> = names
+            .iter()
+            .zip(&p.null_motion)
+            .filter(|(_, v)| v.abs() > 1e-3)
+            .map(|(r, v)| format!("{v:+.3} {r}"))
+            .collect();
+        let kind = match f.loss {
+            crate::singular::Loss::Position => "position",
+            crate::singular::Loss::Orientation => "orientation",
         };
         println!(
-            "    q = {}: smallest singular value real {:.1e}, augmented {:.3e} ({status})",
+            "    {}: {} ({} point(s); {status})",
+            f.label,
+            f.condition,
+            f.points.len()
+        );
+        println!(
+            "      at q = {}: loses a {kind} along [{:.3}, {:.3}, {:.3}] (base frame); lost task direction {}; null motion {}",
             fmt_q(&p.q),
-            p.real_sigma,
-            p.augmented_sigma
+            p.lost_axis[0],
+            p.lost_axis[1],
+            p.lost_axis[2],
+            lost.join(" "),
+            null.join(" ")
         );
     }
     let file = spec.display();
-    for p in &report.uncovered {
+    for fc in report.families.iter().filter(|f| !f.covered && model.n_virtual() > 0) {
+        let f = &fc.family;
+        let (k, p) = fc
+            .augmented_sigma
+            .iter()
+            .zip(&f.points)
+            .min_by(|a, b| a.0.total_cmp(b.0))
+            .map(|(s, p)| (*s, p))
+            .unwrap_or((0.0, &f.points[0]));
         let dir: Vec<String> = rows
             .iter()
             .zip(&p.lost_direction)
@@ -72,9 +127,10 @@ fn coverage(model: &Model, spec: &Path) {
             .map(|(r, v)| format!("{v:+.3} {r}"))
             .collect();
         eprintln!(
-            "{file}: warning: virtual_joints: the virtual joints do not restore rank at q = {} (augmented smallest singular value {:.1e}); the lost task direction is {}: add a virtual joint along it",
+            "{file}: warning: virtual_joints: the virtual joints do not restore rank at the {} family ({}) at q = {} (augmented smallest singular value {k:.1e}); the lost task direction is {}: add a virtual joint along it (`vjoint suggest` proposes one)",
+            f.label,
+            f.condition,
             fmt_q(&p.q),
-            p.augmented_sigma,
             dir.join(" ")
         );
     }

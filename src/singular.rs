@@ -1,0 +1,793 @@
+//! Singular families of the real arm: found numerically with bounded work, clustered, named.
+//!
+//! # Method
+//!
+//! The real task Jacobian `J(q)` (task rows x real joints) loses rank where its smallest
+//! singular value `sigma(q)` (the `min(m, n)`-th) is zero. For a square Jacobian `det J` is a
+//! product of one factor per *family* (PUMA: `s5 (d4 c3 - a3 s3) (a2 c2 + d4 s23 + a3 c23)`);
+//! each factor depends on only some of the joints. The analysis recovers that structure
+//! numerically, so it also works for redundant arms and position-only tasks:
+//!
+//! 1. **Search** (bounded): from seeded random starts inside the position limits, a
+//!    Newton projection onto `sigma = 0`: `dq = -sigma g / |g|^2` with the analytic derivative
+//!    of a simple singular value, `g_i = u^T (dJ/dq_i) v` (`u`, `v` the singular vectors;
+//!    `dJ/dq_i` by central differences of the reference Jacobian), a backtracking line search
+//!    and a trust region of 0.5 per step. Each start stops on the *objective*: converged when
+//!    `sigma <= 1e-10 scale`, stalled when `sigma` fell by less than 1 % over the last five
+//!    iterations, or out of iterations ([`SearchOptions::max_iterations`]); a start that gives
+//!    up is recorded with what it did ([`GiveUp`]). The Newton projection goes to the nearest
+//!    zero set, not to the widest basin, so random starts reach every family.
+//! 2. **Cluster** by dependency: at each singular point, joint `i` belongs to the family's
+//!    condition if moving `q_i` alone by two finite amounts (0.37 and -0.61 rad, or 0.11 and
+//!    -0.17 m) leaves the arm non-singular; a factor that does not contain `q_i` stays zero
+//!    whatever `q_i` does. Points with the same set of joints form one family.
+//! 3. **Name**: a family depending on one revolute joint is scanned over a full turn of that
+//!    joint; roots `pi` apart make the condition `sin(q_i - phi) = 0`, printed as `s5 = 0`,
+//!    `c3 = 0`, or with the DH lengths whose ratio gives `phi` (`d4 c3 - a3 s3 = 0`). A family
+//!    depending on several joints whose lost direction is a position is tested against the
+//!    classic head/shoulder condition: the wrist point (the control point, or a frame origin
+//!    past the family's joints) lying in the plane of two intersecting axes (`q1`, `q2`).
+//!
+//! How complete: every family whose zero set the starts reach within the limits (with the
+//! default 24 starts, the three families of the PUMA 560, UR5 and the planar arm every time in
+//! the tests); families that share a dependency set are merged (the same factor's branches, such
+//! as `q3` stretched and folded, are one family by design, but two different factors in the same
+//! joints would be reported as one); points where two families meet are classified by the
+//! joints of both. Conditions are printed symbolically only for single-joint families; a
+//! multi-joint family is described by its joints and the geometric test when it matches.
+
+use vjoint_model::{DhConvention, JointKind, Model};
+use vjoint_reference::kinematics::forward_kinematics;
+
+use crate::coverage::symmetric_eigen;
+
+/// Bounds of the search.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SearchOptions {
+    /// Seeded random starts.
+    pub starts: usize,
+    /// Newton iterations per start.
+    pub max_iterations: usize,
+    /// Seed of the starts.
+    pub seed: u64,
+}
+
+impl Default for SearchOptions {
+    fn default() -> Self {
+        SearchOptions {
+            starts: 24,
+            max_iterations: 40,
+            seed: 0x5eed_cafe_f00d_u64,
+        }
+    }
+}
+
+/// A start that did not reach a singular configuration.
+#[derive(Clone, Debug, PartialEq)]
+pub struct GiveUp {
+    /// Index of the start.
+    pub start: usize,
+    /// Iterations done.
+    pub iterations: usize,
+    /// Smallest singular value reached.
+    pub sigma: f64,
+    /// Why it stopped: `"stalled"` (objective no longer decreasing) or `"iterations"`.
+    pub reason: &'static str,
+}
+
+/// What the search did.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct SearchStats {
+    /// Starts run.
+    pub starts: usize,
+    /// Newton iterations over all starts.
+    pub iterations: usize,
+    /// Evaluations of the real task Jacobian (the unit of work).
+    pub jacobian_evaluations: usize,
+    /// Starts that converged to a singular configuration.
+    pub converged: usize,
+    /// Starts that gave up.
+    pub gave_up: Vec<GiveUp>,
+}
+
+/// One singular configuration of a family.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FamilyPoint {
+    /// Real joint positions.
+    pub q: Vec<f64>,
+    /// Smallest singular value of the real task Jacobian there.
+    pub sigma: f64,
+    /// The lost task direction (unit, task-row order): the left singular vector.
+    pub lost_direction: Vec<f64>,
+    /// The joint motion that does nothing along the lost direction (unit, real joints): the
+    /// right singular vector; for a square Jacobian `J v = 0`.
+    pub null_motion: Vec<f64>,
+    /// The lost direction as a base-frame axis (unit): for a [`Loss::Position`] family the
+    /// linear velocity the control point cannot have (left null vector of the linear rows), for
+    /// a [`Loss::Orientation`] family the rotation axis the arm cannot turn about while the
+    /// control point stands still.
+    pub lost_axis: [f64; 3],
+}
+
+/// What the family loses.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Loss {
+    /// The linear rows of the task Jacobian lose rank: a position is lost.
+    Position,
+    /// The linear rows keep their rank: an orientation is lost.
+    Orientation,
+}
+
+/// One singular family: configurations where the same condition holds.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Family {
+    /// Short label: `wrist`, `elbow`, `shoulder (head)` or `singular`.
+    pub label: String,
+    /// The condition, e.g. `s5 = 0`, `d4 c3 - a3 s3 = 0`, or a description.
+    pub condition: String,
+    /// Real joints (indices) the condition depends on.
+    pub joints: Vec<usize>,
+    /// Position or orientation loss (every point's).
+    pub loss: Loss,
+    /// Distinct configurations found, most singular first.
+    pub points: Vec<FamilyPoint>,
+}
+
+/// The result of [`analyse`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct Analysis {
+    /// Largest singular value seen over random configurations (the scale of "zero").
+    pub scale: f64,
+    /// Singular values below `zero` count as zero (`RANK_TOLERANCE * scale`).
+    pub zero: f64,
+    /// The families found.
+    pub families: Vec<Family>,
+    /// What the search did.
+    pub stats: SearchStats,
+}
+
+struct Rng(u64);
+impl Rng {
+    fn next(&mut self) -> f64 {
+        self.0 ^= self.0 << 13;
+        self.0 ^= self.0 >> 7;
+        self.0 ^= self.0 << 17;
+        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+    }
+}
+
+/// The real arm's task Jacobian with an evaluation counter.
+struct Arm<'a> {
+    plain: &'a Model,
+    evaluations: usize,
+}
+
+/// Smallest (the `min(m, n)`-th) singular value with its left and right vectors.
+struct Sv {
+    sigma: f64,
+    u: Vec<f64>,
+    v: Vec<f64>,
+}
+
+fn transpose(j: &[Vec<f64>]) -> Vec<Vec<f64>> {
+    let cols = j.first().map_or(0, |r| r.len());
+    (0..cols)
+        .map(|c| j.iter().map(|r| r[c]).collect())
+        .collect()
+}
+
+fn smallest(j: &[Vec<f64>]) -> Sv {
+    let m = j.len();
+    let n = j.first().map_or(0, |r| r.len());
+    let r = m.min(n);
+    if r == 0 {
+        return Sv {
+            sigma: 0.0,
+            u: vec![0.0; m],
+            v: vec![0.0; n],
+        };
+    }
+    let (lu, vu) = symmetric_eigen(&crate::coverage::gram(j));
+    let (_, vv) = symmetric_eigen(&crate::coverage::gram(&transpose(j)));
+    if lu.len() != m || vv.len() != n {
+        return Sv {
+            sigma: f64::NAN,
+            u: vec![0.0; m],
+            v: vec![0.0; n],
+        };
+    }
+    let iu = m - r;
+    let iv = n - r;
+    Sv {
+        sigma: lu[iu].max(0.0).sqrt(),
+        u: vu.iter().map(|row| row[iu]).collect(),
+        v: vv.iter().map(|row| row[iv]).collect(),
+    }
+}
+
+fn sigma_only(j: &[Vec<f64>]) -> f64 {
+    let m = j.len();
+    let n = j.first().map_or(0, |r| r.len());
+    let r = m.min(n);
+    if r == 0 {
+        return 0.0;
+    }
+    let small = if m <= n {
+        crate::coverage::gram(j)
+    } else {
+        crate::coverage::gram(&transpose(j))
+    };
+    let (l, _) = symmetric_eigen(&small);
+    l.first().copied().unwrap_or(f64::NAN).max(0.0).sqrt()
+}
+
+impl Arm<'_> {
+    fn jacobian(&mut self, q: &[f64]) -> Vec<Vec<f64>> {
+        self.evaluations += 1;
+        vjoint_reference::to_rows(&vjoint_reference::task_jacobian(self.plain, q))
+    }
+    fn sigma(&mut self, q: &[f64]) -> f64 {
+        let j = self.jacobian(q);
+        sigma_only(&j)
+    }
+    /// sigma, its gradient, and the singular vectors.
+    fn sigma_gradient(&mut self, q: &[f64]) -> (Sv, Vec<f64>) {
+        let j = self.jacobian(q);
+        let sv = smallest(&j);
+        let ujv: f64 = (0..j.len())
+            .map(|r| sv.u[r] * j[r].iter().zip(&sv.v).map(|(a, b)| a * b).sum::<f64>())
+            .sum();
+        let sign = if ujv < 0.0 { -1.0 } else { 1.0 };
+        let h = 1e-6;
+        let mut g = vec![0.0; q.len()];
+        for i in 0..q.len() {
+            let mut qp = q.to_vec();
+            qp[i] += h;
+            let mut qm = q.to_vec();
+            qm[i] -= h;
+            let jp = self.jacobian(&qp);
+            let jm = self.jacobian(&qm);
+            let mut d = 0.0;
+            for r in 0..j.len() {
+                for c in 0..q.len() {
+                    d += sv.u[r] * (jp[r][c] - jm[r][c]) / (2.0 * h) * sv.v[c];
+                }
+            }
+            g[i] = sign * d;
+        }
+        (sv, g)
+    }
+}
+
+/// Relative threshold below which a singular value counts as zero (as in
+/// [`crate::coverage::RANK_TOLERANCE`]).
+pub use crate::coverage::RANK_TOLERANCE;
+
+fn bounds(model: &Model) -> Vec<(f64, f64)> {
+    model
+        .joints
+        .iter()
+        .map(|j| match (j.limits.position, j.kind) {
+            (Some(p), _) => (p[0], p[1]),
+            (None, JointKind::Revolute) => (-std::f64::consts::PI, std::f64::consts::PI),
+            (None, JointKind::Prismatic) => (-0.5, 0.5),
+        })
+        .collect()
+}
+
+/// Find, cluster and name the singular families of the real arm of `model` (its virtual joints
+/// are ignored), with bounded work (see the module docs).
+pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
+    let plain = model.without_virtual_joints();
+    let mut arm = Arm {
+        plain: &plain,
+        evaluations: 0,
+    };
+    let n = plain.n_real();
+    let bounds = bounds(&plain);
+    let mut rng = Rng(options.seed | 1);
+    let random_q = |rng: &mut Rng| -> Vec<f64> {
+        bounds
+            .iter()
+            .map(|&(lo, hi)| lo + (hi - lo) * rng.next())
+            .collect()
+    };
+    let mut scale: f64 = 0.0;
+    for _ in 0..16 {
+        let q = random_q(&mut rng);
+        let j = arm.jacobian(&q);
+        let (l, _) = symmetric_eigen(&crate::coverage::gram(&j));
+        scale = scale.max(l.last().copied().unwrap_or(0.0).max(0.0).sqrt());
+    }
+    let scale = scale.max(f64::MIN_POSITIVE);
+    let zero = RANK_TOLERANCE * scale;
+    let converge = 1e-10 * scale;
+
+    let mut stats = SearchStats {
+        starts: options.starts,
+        ..SearchStats::default()
+    };
+    let mut points: Vec<((Vec<usize>, Loss), FamilyPoint)> = Vec::new();
+    for start in 0..options.starts {
+        let mut q = random_q(&mut rng);
+        let mut history: Vec<f64> = Vec::new();
+        let mut outcome: Option<&'static str> = Some("iterations");
+        let mut sigma = f64::INFINITY;
+        let mut iterations = 0;
+        for _ in 0..options.max_iterations {
+            iterations += 1;
+            let (sv, g) = arm.sigma_gradient(&q);
+            sigma = sv.sigma;
+            if !sigma.is_finite() {
+                outcome = Some("stalled");
+                break;
+            }
+            if sigma <= converge {
+                outcome = None;
+                break;
+            }
+            history.push(sigma);
+            if history.len() > 5 && sigma > 0.99 * history[history.len() - 6] {
+                outcome = Some("stalled");
+                break;
+            }
+            let g2: f64 = g.iter().map(|x| x * x).sum();
+            if g2 <= 0.0 || !g2.is_finite() {
+                outcome = Some("stalled");
+                break;
+            }
+            let mut dq: Vec<f64> = g.iter().map(|gi| -sigma * gi / g2).collect();
+            let norm = dq.iter().map(|x| x * x).sum::<f64>().sqrt();
+            if norm > 0.5 {
+                dq.iter_mut().for_each(|x| *x *= 0.5 / norm);
+            }
+            let mut t = 1.0;
+            let mut accepted = false;
+            for _ in 0..8 {
+                let trial: Vec<f64> = q
+                    .iter()
+                    .zip(&dq)
+                    .zip(&bounds)
+                    .map(|((x, d), &(lo, hi))| (x + t * d).clamp(lo, hi))
+                    .collect();
+                let s = arm.sigma(&trial);
+                if s < sigma {
+                    q = trial;
+                    accepted = true;
+                    break;
+                }
+                t *= 0.5;
+            }
+            if !accepted {
+                outcome = Some("stalled");
+                break;
+            }
+        }
+        stats.iterations += iterations;
+        if let Some(reason) = outcome {
+            // A start may still end below the zero threshold without meeting the tighter
+            // convergence test; keep it, it is singular.
+            let s = arm.sigma(&q);
+            if s >= zero {
+                stats.gave_up.push(GiveUp {
+                    start,
+                    iterations,
+                    sigma: s.min(sigma),
+                    reason,
+                });
+                continue;
+            }
+        }
+        stats.converged += 1;
+        let (sv, _) = arm.sigma_gradient(&q);
+        let joints = dependency(&mut arm, &q, zero);
+        let (loss, lost_axis) = lost_axis(&mut arm, &q, zero, &joints);
+        if points.iter().any(|(js, p)| {
+            js.0 == joints
+                && js.1 == loss
+                && p.q
+                    .iter()
+                    .zip(&q)
+                    .map(|(a, b)| (a - b).abs())
+                    .fold(0.0, f64::max)
+                    < 1e-3
+        }) {
+            continue;
+        }
+        points.push((
+            (joints, loss),
+            FamilyPoint {
+                q,
+                sigma: sv.sigma,
+                lost_direction: sv.u,
+                null_motion: sv.v,
+                lost_axis,
+            },
+        ));
+    }
+
+    // Cluster by dependency set and kind of loss.
+    let mut groups: Vec<((Vec<usize>, Loss), Vec<FamilyPoint>)> = Vec::new();
+    for (key, p) in points {
+        match groups.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, ps)) => ps.push(p),
+            None => groups.push((key, vec![p])),
+        }
+    }
+    let mut families: Vec<Family> = groups
+        .into_iter()
+        .filter(|((js, _), _)| !js.is_empty())
+        .map(|((joints, loss), mut pts)| {
+            pts.sort_by(|a, b| a.sigma.total_cmp(&b.sigma));
+            let (label, condition) = name(&mut arm, &plain, &joints, loss, &pts, zero);
+            Family {
+                label,
+                condition,
+                joints,
+                loss,
+                points: pts,
+            }
+        })
+        .collect();
+    // Wrist-most (orientation) first, then by the first joint, descending: wrist, elbow, head.
+    families.sort_by(|a, b| {
+        (a.loss == Loss::Position)
+            .cmp(&(b.loss == Loss::Position))
+            .then(b.joints.cmp(&a.joints))
+    });
+    let _ = n;
+    stats.jacobian_evaluations = arm.evaluations;
+    Analysis {
+        scale,
+        zero,
+        families,
+        stats,
+    }
+}
+
+/// The joints the singular condition at `q` depends on: moving one of them alone by a finite
+/// amount makes the arm non-singular.
+fn dependency(arm: &mut Arm, q: &[f64], zero: f64) -> Vec<usize> {
+    let mut out = Vec::new();
+    for i in 0..q.len() {
+        let steps = match arm.plain.joints[i].kind {
+            JointKind::Revolute => [0.37, -0.61],
+            JointKind::Prismatic => [0.11, -0.17],
+        };
+        let regular = steps.iter().all(|&d| {
+            let mut t = q.to_vec();
+            t[i] += d;
+            arm.sigma(&t) > 10.0 * zero
+        });
+        if regular {
+            out.push(i);
+        }
+    }
+    out
+}
+
+/// Position or orientation loss at a singular `q`, and the lost base-frame axis.
+///
+/// Position when the linear rows lose rank (the control point cannot move along some
+/// direction: the PUMA's elbow and head at its wrist centre). Otherwise orientation when the
+/// condition involves only the last three joints (a wrist, `n >= 4`), and position again when it
+/// involves the arm's joints (the UR5's elbow and shoulder seen at its flange, where the wrist
+/// joints still move the point): then the axis is the linear part of the lost task direction.
+fn lost_axis(arm: &mut Arm, q: &[f64], zero: f64, joints: &[usize]) -> (Loss, [f64; 3]) {
+    let j = arm.jacobian(q);
+    let rows = &arm.plain.task_rows;
+    let lin: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].twist_index() < 3).collect();
+    let ang: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].twist_index() >= 3).collect();
+    let to3 = |idx: &[usize], u: &[f64]| {
+        let mut a = [0.0; 3];
+        for (k, &r) in idx.iter().enumerate() {
+            a[rows[r].twist_index() % 3] = u[k];
+        }
+        let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+        if n > 0.0 {
+            a.iter_mut().for_each(|x| *x /= n);
+        }
+        a
+    };
+    let jl: Vec<Vec<f64>> = lin.iter().map(|&r| j[r].clone()).collect();
+    if !jl.is_empty() {
+        let sv = smallest(&jl);
+        if sv.sigma < zero {
+            return (Loss::Position, to3(&lin, &sv.u));
+        }
+    }
+    let n = q.len();
+    let wrist_only = n >= 4 && joints.iter().all(|&i| i + 3 >= n);
+    if !wrist_only && !lin.is_empty() {
+        let full = smallest(&j);
+        let u: Vec<f64> = lin.iter().map(|&r| full.u[r]).collect();
+        return (Loss::Position, to3(&lin, &u));
+    }
+    // Joint motions that keep the control point still, then the rotation they cannot give.
+    let basis: Vec<Vec<f64>> = if jl.is_empty() {
+        (0..n)
+            .map(|i| (0..n).map(|k| if k == i { 1.0 } else { 0.0 }).collect())
+            .collect()
+    } else {
+        let (l, vecs) = symmetric_eigen(&crate::coverage::gram(&transpose(&jl)));
+        (0..l.len())
+            .filter(|&k| l[k].max(0.0).sqrt() < zero.max(1e-9 * l[l.len() - 1].max(0.0).sqrt()))
+            .map(|k| vecs.iter().map(|row| row[k]).collect())
+            .collect()
+    };
+    if basis.is_empty() || ang.is_empty() {
+        return (Loss::Orientation, [0.0; 3]);
+    }
+    let ja: Vec<Vec<f64>> = ang
+        .iter()
+        .map(|&r| {
+            basis
+                .iter()
+                .map(|b| j[r].iter().zip(b).map(|(x, y)| x * y).sum())
+                .collect()
+        })
+        .collect();
+    let sv = smallest_left(&ja);
+    (Loss::Orientation, to3(&ang, &sv))
+}
+
+/// The left singular vector of the smallest singular value, counting the missing columns
+/// (a 3 x k matrix with k < 3 loses 3 - k directions; the first is returned).
+fn smallest_left(j: &[Vec<f64>]) -> Vec<f64> {
+    let (_, vecs) = symmetric_eigen(&crate::coverage::gram(j));
+    vecs.iter().map(|row| row[0]).collect()
+}
+
+/// `s5`, or `sin(name)` when the joint is not called `q<i>`.
+fn trig(model: &Model, i: usize, f: &str) -> String {
+    let name = &model.joints[i].name;
+    if *name == format!("q{}", i + 1) {
+        format!("{}{}", &f[..1], i + 1)
+    } else {
+        format!("{f}({name})")
+    }
+}
+
+/// The DH lengths of the model with their textbook names (`a2`, `d4`).
+fn dh_lengths(model: &Model) -> Vec<(String, f64)> {
+    let mut out = Vec::new();
+    for (k, j) in model.joints.iter().enumerate() {
+        let ai = match model.dh {
+            DhConvention::Modified => k,
+            DhConvention::Standard => k + 1,
+        };
+        if j.a != 0.0 {
+            out.push((format!("a{ai}"), j.a));
+        }
+        if j.d != 0.0 && j.kind == JointKind::Revolute {
+            out.push((format!("d{}", k + 1), j.d));
+        }
+    }
+    out
+}
+
+fn wrap(x: f64) -> f64 {
+    let tau = std::f64::consts::TAU;
+    (x + std::f64::consts::PI).rem_euclid(tau) - std::f64::consts::PI
+}
+
+/// Label and condition of a family.
+fn name(
+    arm: &mut Arm,
+    model: &Model,
+    joints: &[usize],
+    loss: Loss,
+    pts: &[FamilyPoint],
+    zero: f64,
+) -> (String, String) {
+    let _ = &pts[0].lost_direction;
+    let label = match (loss, joints.len()) {
+        (Loss::Orientation, _) => "wrist",
+        (Loss::Position, 1) => "elbow",
+        (Loss::Position, _) => "shoulder (head)",
+    }
+    .to_string();
+    if let [i] = *joints {
+        return (label, single_joint_condition(arm, model, i, &pts[0].q, zero));
+    }
+    let names: Vec<&str> = joints
+        .iter()
+        .map(|&i| model.joints[i].name.as_str())
+        .collect();
+    let mut condition = format!("a condition on {}", names.join(", "));
+    if loss == Loss::Position
+        && let Some(plane) = plane_condition(model, joints, pts)
+    {
+        condition = format!("{plane} (a condition on {})", names.join(", "));
+    }
+    (label, condition)
+}
+
+fn single_joint_condition(arm: &mut Arm, model: &Model, i: usize, q: &[f64], zero: f64) -> String {
+    let joint = &model.joints[i];
+    if joint.kind == JointKind::Prismatic {
+        return format!("{} = {:.4} m", joint.name, q[i]);
+    }
+    // Scan a full turn and refine every local minimum that reaches zero.
+    const SAMPLES: usize = 180;
+    let h = std::f64::consts::TAU / SAMPLES as f64;
+    let at = |arm: &mut Arm, x: f64| {
+        let mut t = q.to_vec();
+        t[i] = x;
+        arm.sigma(&t)
+    };
+    let xs: Vec<f64> = (0..SAMPLES)
+        .map(|k| -std::f64::consts::PI + k as f64 * h)
+        .collect();
+    let fs: Vec<f64> = xs.iter().map(|&x| at(arm, x)).collect();
+    let mut roots: Vec<f64> = Vec::new();
+    for k in 0..SAMPLES {
+        let (l, r) = (fs[(k + SAMPLES - 1) % SAMPLES], fs[(k + 1) % SAMPLES]);
+        if fs[k] <= l && fs[k] < r {
+            // Golden-section search on [x - h, x + h].
+            let (mut a, mut b) = (xs[k] - h, xs[k] + h);
+            let g = 0.618_033_988_749_895;
+            for _ in 0..60 {
+                let c = b - g * (b - a);
+                let d = a + g * (b - a);
+                if at(arm, c) < at(arm, d) {
+                    b = d;
+                } else {
+                    a = c;
+                }
+            }
+            let x = 0.5 * (a + b);
+            let mut t = q.to_vec();
+            t[i] = x;
+            // A root of this family, not of another factor the scan crosses.
+            if at(arm, x) < zero && dependency(arm, &t, zero) == [i] {
+                roots.push(wrap(x));
+            }
+        }
+    }
+    let fmt_roots = || {
+        let r: Vec<String> = roots.iter().map(|x| format!("{x:.4}")).collect();
+        format!("{} in {{{}}}", joint.name, r.join(", "))
+    };
+    // sin(q - phi) = 0: roots pi apart.
+    let phi = match roots.first() {
+        Some(&r) => r.rem_euclid(std::f64::consts::PI),
+        None => return format!("{} = {:.4}", joint.name, q[i]),
+    };
+    let pi_apart = roots.len() == 2
+        && (wrap(roots[0] - roots[1]).abs() - std::f64::consts::PI).abs() < 1e-4
+        || roots.len() == 1;
+    if !pi_apart {
+        return fmt_roots();
+    }
+    let (s, c) = (trig(model, i, "sin"), trig(model, i, "cos"));
+    let tol = 1e-5;
+    if phi < tol || std::f64::consts::PI - phi < tol {
+        return format!("{s} = 0");
+    }
+    if (phi - std::f64::consts::FRAC_PI_2).abs() < tol {
+        return format!("{c} = 0");
+    }
+    // -sin(phi) c + cos(phi) s = 0: find DH lengths X, Y with X c + Y s = 0 of that ratio.
+    let want = phi.cos().atan2(-phi.sin()); // the direction of (X, Y), up to sign
+    let lengths = dh_lengths(model);
+    for (xn, xv) in &lengths {
+        for (yn, yv) in &lengths {
+            if xn == yn {
+                continue;
+            }
+            for sign in [1.0, -1.0] {
+                let dir = (sign * yv).atan2(*xv);
+                let diff = wrap(dir - want);
+                if diff.abs() < 1e-6 || (diff.abs() - std::f64::consts::PI).abs() < 1e-6 {
+                    let op = if sign > 0.0 { "+" } else { "-" };
+                    return format!("{xn} {c} {op} {yn} {s} = 0");
+                }
+            }
+        }
+    }
+    format!(
+        "{:.4} {c} {:+.4} {s} = 0",
+        -phi.sin(),
+        phi.cos()
+    )
+}
+
+/// The head/shoulder test: a point carried past the family's joints (the control point, or a
+/// frame origin) lies, at every point of the family, in the plane of two intersecting axes of
+/// the joints before the family's.
+fn plane_condition(model: &Model, joints: &[usize], pts: &[FamilyPoint]) -> Option<String> {
+    let last = *joints.iter().max()?;
+    let kins: Vec<_> = pts
+        .iter()
+        .map(|p| forward_kinematics(model, &p.q))
+        .collect();
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let reach: f64 = model.joints.iter().map(|j| j.a.abs() + j.d.abs()).sum();
+    let tol = 1e-6 * reach.max(1e-3);
+    // Candidate points: the control point, then frame origins past the last family joint.
+    let mut candidates: Vec<(String, Vec<[f64; 3]>)> = vec![(
+        "the control point".to_string(),
+        kins.iter().map(|k| k.control_point).collect(),
+    )];
+    for f in last..model.n_real() {
+        candidates.push((
+            format!("the origin of frame {}", f + 1),
+            kins.iter().map(|k| k.link_frames[f].translation).collect(),
+        ));
+    }
+    for a in 0..model.n_real() {
+        for b in a + 1..model.n_real() {
+            if model.joints[a].kind != JointKind::Revolute
+                || model.joints[b].kind != JointKind::Revolute
+                || b > last
+            {
+                continue;
+            }
+            for (label, xs) in &candidates {
+                let ok = kins.iter().zip(xs).all(|(k, &x)| {
+                    let (pa, za) = (k.axes[a].point, k.axes[a].axis);
+                    let (pb, zb) = (k.axes[b].point, k.axes[b].axis);
+                    let nrm = cross(za, zb);
+                    let len = dot(nrm, nrm).sqrt();
+                    if len < 1e-6 {
+                        return false;
+                    }
+                    let nrm = [nrm[0] / len, nrm[1] / len, nrm[2] / len];
+                    // The axes intersect, and x is in their plane.
+                    dot(nrm, sub(pb, pa)).abs() < tol && dot(nrm, sub(x, pa)).abs() < tol
+                });
+                if ok {
+                    let wrist = is_wrist_centre(model, &kins, xs);
+                    let what = if wrist && label == "the control point" {
+                        "the wrist centre (the control point)".to_string()
+                    } else if wrist {
+                        format!("the wrist centre ({})", label.trim_start_matches("the "))
+                    } else {
+                        label.clone()
+                    };
+                    return Some(format!(
+                        "{what} in the plane of the axes of {} and {}",
+                        model.joints[a].name, model.joints[b].name
+                    ));
+                }
+            }
+        }
+    }
+    None
+}
+
+/// The last three axes are revolute and all pass through `xs`.
+fn is_wrist_centre(
+    model: &Model,
+    kins: &[vjoint_reference::kinematics::Kinematics],
+    xs: &[[f64; 3]],
+) -> bool {
+    let n = model.n_real();
+    if n < 3 {
+        return false;
+    }
+    kins.iter().zip(xs).all(|(k, x)| {
+        (n - 3..n).all(|i| {
+            let ax = &k.axes[i];
+            if ax.kind != JointKind::Revolute {
+                return false;
+            }
+            let d = [x[0] - ax.point[0], x[1] - ax.point[1], x[2] - ax.point[2]];
+            let c = [
+                d[1] * ax.axis[2] - d[2] * ax.axis[1],
+                d[2] * ax.axis[0] - d[0] * ax.axis[2],
+                d[0] * ax.axis[1] - d[1] * ax.axis[0],
+            ];
+            (c[0] * c[0] + c[1] * c[1] + c[2] * c[2]).sqrt() < 1e-9
+        })
+    })
+}
