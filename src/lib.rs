@@ -18,3 +18,4 @@ pub mod cli;
 pub mod coverage;
 pub mod experiments;
 pub mod singular;
+pub mod suggest;

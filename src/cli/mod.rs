@@ -13,6 +13,7 @@ mod eval;
 mod generate;
 mod import;
 mod simulate;
+mod suggest;
 
 /// Exit status for a rejected spec or bad command-line input.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -48,6 +49,11 @@ pub enum Command {
     ///
     /// Example: vjoint import ur5_robot.urdf --tip tool0 -o ur5.toml
     Import(import::ImportArgs),
+    /// Propose the fewest virtual joints restoring full rank at every singular family, and
+    /// write the augmented spec.
+    ///
+    /// Example: vjoint suggest generated/robots/puma560_plain.toml -o puma560_suggested.toml
+    Suggest(suggest::SuggestArgs),
     /// Simulate a scenario with every controller (or the chosen ones): table, CSV, plots.
     ///
     /// Example: vjoint simulate wrist --controller virtual-osc --controller plain-osc --out out
@@ -76,6 +82,7 @@ pub fn main() -> ExitCode {
         Command::Generate(args) => generate::run(&args),
         Command::Import(args) => import::run(&args),
         Command::Simulate(args) => simulate::run(&args),
+        Command::Suggest(args) => suggest::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -1,0 +1,499 @@
+//! A proposed virtual layout (`vjoint suggest`): the fewest virtual joints that restore full
+//! rank at every singular family [`crate::singular::analyse`] finds, with the paper's reasoning.
+//!
+//! # Rules
+//!
+//! - **Kind**: a family that loses a position gets a prismatic joint, one that loses an
+//!   orientation a revolute joint (Oetomo, Ang & Lim, section 4: prismatic joints for the
+//!   elbow and head, a revolute joint on the wrist).
+//! - **Where**: the lost axis (base frame) is expressed in the frame of the base and of every
+//!   link that carries the control point, at every configuration found in the family. Where it
+//!   is the same axis at all of them, one joint along it in that frame covers the whole family
+//!   (the planar arm's stretched family: along link 2, as in the paper's Figure 1). The base is
+//!   preferred, then the link nearest the base. Where no frame holds the axis fixed, prismatic
+//!   joints on the base along the principal directions of the lost axes (up to three, the
+//!   paper's `v1 v2 v3`). A revolute joint's axis passes through the control point.
+//! - **Sharing**: joints of the same kind on the same link along the same axis are one joint.
+//! - **Inertia and stiffness** (the rules documented in `generated/robots/puma560.toml`): a
+//!   prismatic joint twice the arm's link mass (the PUMA: 2 x 23.45 kg -> 50 kg), a revolute
+//!   joint five times the largest reflected rotor inertia of the joints it rides before (the
+//!   PUMA's wrist: 5 x 0.21 -> 1 kg m^2; without rotor inertias, the links past it at a 0.1 m
+//!   radius of gyration), both rounded to one significant figure; stiffness
+//!   `inertia * (100 rad/s)^2`, damping critical (the default).
+//! - **Check**: the augmented spec is parsed and its augmented task Jacobian's smallest
+//!   singular value is computed at every configuration of every family; a family still rank
+//!   deficient gets base prismatic joints (position) or revolute joints on the control point's
+//!   link (orientation) along its principal lost axes, and is checked again.
+
+use vjoint_model::{Attachment, JointKind, Model};
+use vjoint_reference::kinematics::forward_kinematics;
+
+use crate::coverage::{smallest_singular, symmetric_eigen};
+use crate::singular::{Analysis, Family, Loss};
+
+/// One proposed virtual joint.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ProposedJoint {
+    /// Its name (`v1`, ...; not used by a real joint).
+    pub name: String,
+    /// Prismatic (a lost position) or revolute (a lost orientation).
+    pub kind: JointKind,
+    /// The link it rides on.
+    pub after: Attachment,
+    /// Unit axis in that link's frame.
+    pub axis: [f64; 3],
+    /// A point on the axis in that link's frame (revolute: the control point).
+    pub origin: [f64; 3],
+    /// Its diagonal entry of M.
+    pub inertia: f64,
+    /// Stiffness of the null-space potential.
+    pub stiffness: f64,
+    /// Indices into [`Proposal::analysis`]'s families that it covers.
+    pub families: Vec<usize>,
+    /// Why it is there (one sentence).
+    pub reason: String,
+}
+
+/// The proposal and its check.
+#[derive(Clone, Debug)]
+pub struct Proposal {
+    /// The singular families of the real arm.
+    pub analysis: Analysis,
+    /// The proposed virtual joints.
+    pub joints: Vec<ProposedJoint>,
+    /// The augmented spec (the input's text, its virtual joints replaced by the proposal).
+    pub spec: String,
+    /// The augmented model parsed from [`Proposal::spec`].
+    pub model: Model,
+    /// Per family: the smallest augmented singular value over its configurations.
+    pub augmented_sigma: Vec<f64>,
+    /// Per family: covered (augmented smallest singular value above zero everywhere found).
+    pub covered: Vec<bool>,
+}
+
+type M3 = [[f64; 3]; 3];
+
+fn rot_t_mul(r: &M3, v: [f64; 3]) -> [f64; 3] {
+    [
+        r[0][0] * v[0] + r[1][0] * v[1] + r[2][0] * v[2],
+        r[0][1] * v[0] + r[1][1] * v[1] + r[2][1] * v[2],
+        r[0][2] * v[0] + r[1][2] * v[1] + r[2][2] * v[2],
+    ]
+}
+
+fn frame(plain: &Model, a: Attachment, q: &[f64]) -> (M3, [f64; 3], [f64; 3]) {
+    let k = forward_kinematics(plain, q);
+    let (r, t) = match a {
+        Attachment::Base => (
+            [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]],
+            [0.0; 3],
+        ),
+        Attachment::Joint(i) => (k.link_frames[i].rotation, k.link_frames[i].translation),
+    };
+    (r, t, k.control_point)
+}
+
+/// Principal directions of a set of unit vectors (sign-free): eigenvectors of `sum d d^T` with
+/// eigenvalue above `1e-6` of the trace, largest first.
+fn principal(ds: &[[f64; 3]]) -> Vec<[f64; 3]> {
+    let mut s = vec![vec![0.0; 3]; 3];
+    for d in ds {
+        for i in 0..3 {
+            for j in 0..3 {
+                s[i][j] += d[i] * d[j];
+            }
+        }
+    }
+    let trace = s[0][0] + s[1][1] + s[2][2];
+    let (l, v) = symmetric_eigen(&s);
+    (0..l.len())
+        .rev()
+        .filter(|&k| l[k] > 1e-6 * trace)
+        .map(|k| clean([v[0][k], v[1][k], v[2][k]]))
+        .collect()
+}
+
+/// Unit vector with tiny components zeroed and the largest component positive.
+fn clean(mut a: [f64; 3]) -> [f64; 3] {
+    for x in a.iter_mut() {
+        if x.abs() < 1e-9 {
+            *x = 0.0;
+        }
+    }
+    let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+    if n > 0.0 {
+        a.iter_mut().for_each(|x| *x /= n);
+    }
+    let big = a
+        .iter()
+        .copied()
+        .max_by(|x, y| x.abs().total_cmp(&y.abs()))
+        .unwrap_or(1.0);
+    if big < 0.0 {
+        a.iter_mut().for_each(|x| *x = -*x);
+    }
+    for x in a.iter_mut() {
+        if (x.abs() - 1.0).abs() < 1e-12 {
+            *x = x.signum();
+        }
+        if *x == 0.0 {
+            *x = 0.0; // no -0
+        }
+    }
+    a
+}
+
+fn round_sig(x: f64) -> f64 {
+    if x <= 0.0 || !x.is_finite() {
+        return 1.0;
+    }
+    let p = 10f64.powf(x.log10().floor());
+    (x / p).round() * p
+}
+
+fn parallel(a: [f64; 3], b: [f64; 3]) -> bool {
+    let d = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    (d.abs() - 1.0).abs() < 1e-9
+}
+
+/// The links that carry the control point (base first).
+fn attachments(model: &Model) -> Vec<Attachment> {
+    let last = match model.control_point.frame {
+        Attachment::Base => return vec![Attachment::Base],
+        Attachment::Joint(k) => k,
+    };
+    std::iter::once(Attachment::Base)
+        .chain((0..=last).map(Attachment::Joint))
+        .collect()
+}
+
+fn inertia_rule(model: &Model, kind: JointKind, after: Attachment) -> (f64, String) {
+    let first = match after {
+        Attachment::Base => 0,
+        Attachment::Joint(i) => i + 1,
+    };
+    match kind {
+        JointKind::Prismatic => {
+            let m: f64 = model.joints.iter().map(|j| j.link.mass).sum();
+            let v = round_sig(2.0 * m);
+            (
+                v,
+                format!("twice the arm's link mass (2 x {m:.4} kg), to one figure"),
+            )
+        }
+        JointKind::Revolute => {
+            let rotor = model.joints[first.min(model.n_real())..]
+                .iter()
+                .map(|j| j.rotor_inertia)
+                .fold(0.0, f64::max);
+            if rotor > 0.0 {
+                (
+                    round_sig(5.0 * rotor),
+                    format!(
+                        "five times the largest reflected rotor inertia past it (5 x {rotor:.4} kg m^2), to one figure"
+                    ),
+                )
+            } else {
+                let m: f64 = model.joints[first.min(model.n_real())..]
+                    .iter()
+                    .map(|j| j.link.mass)
+                    .sum();
+                (
+                    round_sig(5.0 * m * 0.01).max(1e-3),
+                    format!(
+                        "no rotor inertias in the spec: five times the {m:.4} kg of links past it at a 0.1 m radius of gyration, to one figure"
+                    ),
+                )
+            }
+        }
+    }
+}
+
+fn describe(model: &Model, a: Attachment) -> String {
+    match a {
+        Attachment::Base => "base".to_string(),
+        Attachment::Joint(i) => model.joints[i].name.clone(),
+    }
+}
+
+/// Where a family's lost axis is fixed: `(attachment, axes in its frame, origin)`.
+fn placement(
+    plain: &Model,
+    family: &Family,
+    kind: JointKind,
+) -> (Attachment, Vec<[f64; 3]>, [f64; 3], bool) {
+    let mut best: Option<(Attachment, Vec<[f64; 3]>, [f64; 3])> = None;
+    for a in attachments(plain) {
+        let mut ds = Vec::new();
+        let mut origin = [0.0; 3];
+        for (k, p) in family.points.iter().enumerate() {
+            let (r, t, cp) = frame(plain, a, &p.q);
+            ds.push(rot_t_mul(&r, p.lost_axis));
+            if k == 0 {
+                origin = rot_t_mul(&r, [cp[0] - t[0], cp[1] - t[1], cp[2] - t[2]]);
+            }
+        }
+        let axes = principal(&ds);
+        if axes.len() == 1 {
+            let origin = origin.map(|x| if x.abs() < 1e-12 { 0.0 } else { x });
+            return (a, axes, origin, true);
+        }
+        if best.as_ref().is_none_or(|b| axes.len() < b.1.len())
+            && (kind == JointKind::Revolute || a == Attachment::Base)
+        {
+            best = Some((a, axes, origin));
+        }
+    }
+    let (a, axes, origin) = best.unwrap_or((Attachment::Base, vec![[1.0, 0.0, 0.0]], [0.0; 3]));
+    (a, axes, origin, false)
+}
+
+/// Remove the `[[virtual_joints]]` tables (and the comments right above a following one) and
+/// insert `tables` before `[control_point]` (and its comments).
+pub fn splice(src: &str, tables: &str) -> String {
+    let lines: Vec<&str> = src.lines().collect();
+    let mut out: Vec<&str> = Vec::new();
+    let mut in_virtual = false;
+    let mut pending: Vec<&str> = Vec::new();
+    for &line in &lines {
+        let t = line.trim_start();
+        if t.starts_with('[') {
+            let is_virtual = t.starts_with("[[virtual_joints]]");
+            if in_virtual && !is_virtual {
+                out.append(&mut pending);
+            }
+            pending.clear();
+            in_virtual = is_virtual;
+            if in_virtual {
+                // Drop the comment lines right above a virtual joint table: they describe it.
+                while out.last().is_some_and(|l| l.trim_start().starts_with('#')) {
+                    out.pop();
+                }
+                continue;
+            }
+        } else if in_virtual {
+            if t.starts_with('#') || t.is_empty() {
+                pending.push(line);
+            } else {
+                pending.clear();
+            }
+            continue;
+        }
+        out.push(line);
+    }
+    if !in_virtual {
+        out.append(&mut pending);
+    }
+    let at = out
+        .iter()
+        .position(|l| l.trim_start().starts_with("[control_point]"))
+        .map(|mut k| {
+            while k > 0 && out[k - 1].trim_start().starts_with('#') {
+                k -= 1;
+            }
+            k
+        })
+        .unwrap_or(out.len());
+    let mut s = out[..at].join("\n");
+    if !s.is_empty() && !s.ends_with("\n\n") {
+        s.push_str(if s.ends_with('\n') { "\n" } else { "\n\n" });
+    }
+    s.push_str(tables);
+    s.push('\n');
+    s.push_str(&out[at..].join("\n"));
+    s.push('\n');
+    s
+}
+
+fn fmt(x: f64) -> String {
+    let s = format!("{x:?}");
+    if s.contains('.') || s.contains('e') {
+        s
+    } else {
+        format!("{s}.0")
+    }
+}
+
+fn table(model: &Model, j: &ProposedJoint, families: &[Family]) -> String {
+    let covers: Vec<String> = j
+        .families
+        .iter()
+        .map(|&f| format!("{} ({})", families[f].label, families[f].condition))
+        .collect();
+    let mut s = format!(
+        "# {}: proposed by `vjoint suggest`; covers the {} famil{}: {}.\n# {}\n",
+        j.name,
+        covers.join(", "),
+        if covers.len() == 1 { "y" } else { "ies" },
+        covers.join("; "),
+        j.reason
+    );
+    let _ = model;
+    s.push_str("[[virtual_joints]]\n");
+    s.push_str(&format!("name = \"{}\"\n", j.name));
+    s.push_str(&format!("kind = \"{}\"\n", j.kind.as_str()));
+    s.push_str(&format!("after = \"{}\"\n", describe(model, j.after)));
+    s.push_str(&format!(
+        "axis = [{}, {}, {}]\n",
+        fmt(j.axis[0]),
+        fmt(j.axis[1]),
+        fmt(j.axis[2])
+    ));
+    if j.kind == JointKind::Revolute {
+        s.push_str(&format!(
+            "origin = [{}, {}, {}]\n",
+            fmt(j.origin[0]),
+            fmt(j.origin[1]),
+            fmt(j.origin[2])
+        ));
+    }
+    s.push_str(&format!("inertia = {}\n", fmt(j.inertia)));
+    s.push_str(&format!("stiffness = {}\n", fmt(j.stiffness)));
+    s
+}
+
+fn free_name(model: &Model, taken: &[ProposedJoint]) -> String {
+    (1..)
+        .map(|k| format!("v{k}"))
+        .find(|n| !model.joints.iter().any(|j| j.name == *n) && !taken.iter().any(|t| t.name == *n))
+        .unwrap_or_default()
+}
+
+fn push_joint(
+    plain: &Model,
+    joints: &mut Vec<ProposedJoint>,
+    family: usize,
+    kind: JointKind,
+    after: Attachment,
+    axis: [f64; 3],
+    origin: [f64; 3],
+    reason: String,
+) {
+    if let Some(j) = joints
+        .iter_mut()
+        .find(|j| j.kind == kind && j.after == after && parallel(j.axis, axis))
+    {
+        if !j.families.contains(&family) {
+            j.families.push(family);
+        }
+        return;
+    }
+    let (inertia, why) = inertia_rule(plain, kind, after);
+    joints.push(ProposedJoint {
+        name: free_name(plain, joints),
+        kind,
+        after,
+        axis,
+        origin,
+        inertia,
+        stiffness: inertia * 1.0e4,
+        families: vec![family],
+        reason: format!("{reason}; inertia {why}; stiffness inertia * (100 rad/s)^2"),
+    });
+}
+
+/// Propose a virtual layout for the real arm of `model` (spec text `src`, its file name
+/// `file` for messages) from the families of `analysis`.
+pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Result<Proposal, String> {
+    let plain = model.without_virtual_joints();
+    let mut joints: Vec<ProposedJoint> = Vec::new();
+    for (fi, family) in analysis.families.iter().enumerate() {
+        let kind = match family.loss {
+            Loss::Position => JointKind::Prismatic,
+            Loss::Orientation => JointKind::Revolute,
+        };
+        let (after, axes, origin, fixed) = placement(&plain, family, kind);
+        let what = match kind {
+            JointKind::Prismatic => "position",
+            JointKind::Revolute => "orientation",
+        };
+        for axis in axes {
+            let reason = if fixed {
+                format!(
+                    "the lost {what} axis is fixed in the frame of {} at every configuration found",
+                    describe(&plain, after)
+                )
+            } else {
+                format!(
+                    "the lost {what} axis turns in every frame: a principal direction of it in the frame of {}",
+                    describe(&plain, after)
+                )
+            };
+            push_joint(&plain, &mut joints, fi, kind, after, axis, origin, reason);
+        }
+    }
+    let mut round = 0;
+    loop {
+        let tables: Vec<String> = joints
+            .iter()
+            .map(|j| table(&plain, j, &analysis.families))
+            .collect();
+        let spec = splice(src, &tables.join("\n"));
+        let checked = vjoint_model::from_toml_str(&spec, file).map_err(|e| {
+            let lines: Vec<String> = e.errors.iter().map(|d| d.to_string()).collect();
+            format!(
+                "{file}: error: suggest: the augmented spec does not load:\n{}",
+                lines.join("\n")
+            )
+        })?;
+        let augmented = checked.model;
+        let mut sigmas = Vec::new();
+        let mut covered = Vec::new();
+        for family in &analysis.families {
+            let s = family
+                .points
+                .iter()
+                .map(|p| {
+                    let qa = augmented.augment(&p.q, 0.0);
+                    let j = vjoint_reference::to_rows(&vjoint_reference::task_jacobian(
+                        &augmented, &qa,
+                    ));
+                    smallest_singular(&j).0
+                })
+                .fold(f64::INFINITY, f64::min);
+            covered.push(s >= analysis.zero);
+            sigmas.push(s);
+        }
+        let missing: Vec<usize> = (0..covered.len()).filter(|&k| !covered[k]).collect();
+        if missing.is_empty() || round >= 1 {
+            return Ok(Proposal {
+                analysis,
+                joints,
+                spec,
+                model: augmented,
+                augmented_sigma: sigmas,
+                covered,
+            });
+        }
+        round += 1;
+        for fi in missing {
+            let family = &analysis.families[fi];
+            let (kind, after) = match family.loss {
+                Loss::Position => (JointKind::Prismatic, Attachment::Base),
+                Loss::Orientation => (JointKind::Revolute, plain.control_point.frame),
+            };
+            let mut ds = Vec::new();
+            let mut origin = [0.0; 3];
+            for (k, p) in family.points.iter().enumerate() {
+                let (r, t, cp) = frame(&plain, after, &p.q);
+                ds.push(rot_t_mul(&r, p.lost_axis));
+                if k == 0 {
+                    origin = rot_t_mul(&r, [cp[0] - t[0], cp[1] - t[1], cp[2] - t[2]]);
+                }
+            }
+            for axis in principal(&ds) {
+                push_joint(
+                    &plain,
+                    &mut joints,
+                    fi,
+                    kind,
+                    after,
+                    axis,
+                    origin,
+                    "the first placement left this family rank deficient: a principal lost axis"
+                        .to_string(),
+                );
+            }
+        }
+    }
+}
