@@ -13,7 +13,7 @@
 //!    of a simple singular value, `g_i = u^T (dJ/dq_i) v` (`u`, `v` the singular vectors;
 //!    `dJ/dq_i` by central differences of the reference Jacobian), a backtracking line search
 //!    and a trust region of 0.5 per step. Each start stops on the *objective*: converged when
-//!    `sigma <= 1e-10 scale`, stalled when `sigma` fell by less than 1 % over the last five
+//!    `sigma <= 1e-12 scale`, stalled when `sigma` fell by less than 1 % over the last five
 //!    iterations, or out of iterations ([`SearchOptions::max_iterations`]); a start that gives
 //!    up is recorded with what it did ([`GiveUp`]). The Newton projection goes to the nearest
 //!    zero set, not to the widest basin, so random starts reach every family.
@@ -166,7 +166,10 @@ struct Arm<'a> {
 struct Sv {
     sigma: f64,
     u: Vec<f64>,
+    /// The right singular vector from `J^T J` (the null motion at a singularity).
     v: Vec<f64>,
+    /// The right vector paired with `u` (`J^T u / sigma`), for the derivative.
+    vp: Vec<f64>,
 }
 
 fn transpose(j: &[Vec<f64>]) -> Vec<Vec<f64>> {
@@ -185,6 +188,7 @@ fn smallest(j: &[Vec<f64>]) -> Sv {
             sigma: 0.0,
             u: vec![0.0; m],
             v: vec![0.0; n],
+            vp: vec![0.0; n],
         };
     }
     let (lu, vu) = symmetric_eigen(&crate::coverage::gram(j));
@@ -194,31 +198,42 @@ fn smallest(j: &[Vec<f64>]) -> Sv {
             sigma: f64::NAN,
             u: vec![0.0; m],
             v: vec![0.0; n],
+            vp: vec![0.0; n],
         };
     }
     let iu = m - r;
     let iv = n - r;
-    Sv {
-        sigma: lu[iu].max(0.0).sqrt(),
-        u: vu.iter().map(|row| row[iu]).collect(),
-        v: vv.iter().map(|row| row[iv]).collect(),
+    let mut u: Vec<f64> = vu.iter().map(|row| row[iu]).collect();
+    let v: Vec<f64> = vv.iter().map(|row| row[iv]).collect();
+    let mut vp = v.clone();
+    // The Gram matrix squares the error near zero (a floor of about 1e-8 of the largest
+    // singular value): take the singular vector of the smaller side and the norm of its image,
+    // `|J^T u|` (or `|J v|`), accurate to rounding and never below the true value; the other
+    // vector is that image, normalised, so that `u` and `v` are a pair.
+    let sigma;
+    if m <= n {
+        let jt_u: Vec<f64> = (0..n)
+            .map(|c| (0..m).map(|k| j[k][c] * u[k]).sum())
+            .collect();
+        sigma = jt_u.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if sigma > 0.0 {
+            vp = jt_u.iter().map(|x| x / sigma).collect();
+        }
+    } else {
+        let j_v: Vec<f64> = j
+            .iter()
+            .map(|row| row.iter().zip(&v).map(|(a, b)| a * b).sum())
+            .collect();
+        sigma = j_v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        if sigma > 0.0 {
+            u = j_v.iter().map(|x| x / sigma).collect();
+        }
     }
+    Sv { sigma, u, v, vp }
 }
 
 fn sigma_only(j: &[Vec<f64>]) -> f64 {
-    let m = j.len();
-    let n = j.first().map_or(0, |r| r.len());
-    let r = m.min(n);
-    if r == 0 {
-        return 0.0;
-    }
-    let small = if m <= n {
-        crate::coverage::gram(j)
-    } else {
-        crate::coverage::gram(&transpose(j))
-    };
-    let (l, _) = symmetric_eigen(&small);
-    l.first().copied().unwrap_or(f64::NAN).max(0.0).sqrt()
+    smallest(j).sigma
 }
 
 impl Arm<'_> {
@@ -235,7 +250,7 @@ impl Arm<'_> {
         let j = self.jacobian(q);
         let sv = smallest(&j);
         let ujv: f64 = (0..j.len())
-            .map(|r| sv.u[r] * j[r].iter().zip(&sv.v).map(|(a, b)| a * b).sum::<f64>())
+            .map(|r| sv.u[r] * j[r].iter().zip(&sv.vp).map(|(a, b)| a * b).sum::<f64>())
             .sum();
         let sign = if ujv < 0.0 { -1.0 } else { 1.0 };
         let h = 1e-6;
@@ -250,7 +265,7 @@ impl Arm<'_> {
             let mut d = 0.0;
             for r in 0..j.len() {
                 for c in 0..q.len() {
-                    d += sv.u[r] * (jp[r][c] - jm[r][c]) / (2.0 * h) * sv.v[c];
+                    d += sv.u[r] * (jp[r][c] - jm[r][c]) / (2.0 * h) * sv.vp[c];
                 }
             }
             g[i] = sign * d;
@@ -301,7 +316,7 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
     }
     let scale = scale.max(f64::MIN_POSITIVE);
     let zero = RANK_TOLERANCE * scale;
-    let converge = 1e-10 * scale;
+    let converge = 1e-12 * scale;
 
     let mut stats = SearchStats {
         starts: options.starts,

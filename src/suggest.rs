@@ -25,7 +25,7 @@
 //!   deficient gets base prismatic joints (position) or revolute joints on the control point's
 //!   link (orientation) along its principal lost axes, and is checked again.
 
-use vjoint_model::{Attachment, JointKind, Model};
+use vjoint_model::{Attachment, ChainJoint, JointKind, Model, VirtualJoint};
 use vjoint_reference::kinematics::forward_kinematics;
 
 use crate::coverage::{smallest_singular, symmetric_eigen};
@@ -116,7 +116,7 @@ fn principal(ds: &[[f64; 3]]) -> Vec<[f64; 3]> {
 /// Unit vector with tiny components zeroed and the largest component positive.
 fn clean(mut a: [f64; 3]) -> [f64; 3] {
     for x in a.iter_mut() {
-        if x.abs() < 1e-9 {
+        if x.abs() < 1e-6 {
             *x = 0.0;
         }
     }
@@ -216,36 +216,114 @@ fn describe(model: &Model, a: Attachment) -> String {
     }
 }
 
-/// Where a family's lost axis is fixed: `(attachment, axes in its frame, origin)`.
+/// The plain arm with `extra` virtual joints (chain: base ones first, then each real joint
+/// followed by the ones on its link).
+fn with_virtual(plain: &Model, extra: &[VirtualJoint]) -> Model {
+    let mut chain: Vec<ChainJoint> = Vec::new();
+    let on = |a: Attachment, chain: &mut Vec<ChainJoint>| {
+        for (k, v) in extra.iter().enumerate() {
+            if v.after == a {
+                chain.push(ChainJoint::Virtual(k));
+            }
+        }
+    };
+    on(Attachment::Base, &mut chain);
+    for i in 0..plain.n_real() {
+        chain.push(ChainJoint::Real(i));
+        on(Attachment::Joint(i), &mut chain);
+    }
+    Model {
+        virtual_joints: extra.to_vec(),
+        chain,
+        ..plain.clone()
+    }
+}
+
+fn candidate(kind: JointKind, after: Attachment, axis: [f64; 3], origin: [f64; 3]) -> VirtualJoint {
+    VirtualJoint {
+        name: "candidate".to_string(),
+        kind,
+        after,
+        axis,
+        origin,
+        inertia: 1.0,
+        stiffness: 0.0,
+        damping: 0.0,
+    }
+}
+
+/// The smallest augmented singular value over the family's configurations with `extra` added.
+fn score(plain: &Model, family: &Family, extra: &[VirtualJoint]) -> f64 {
+    let m = with_virtual(plain, extra);
+    family
+        .points
+        .iter()
+        .map(|p| {
+            let qa = m.augment(&p.q, 0.0);
+            smallest_singular(&vjoint_reference::to_rows(&vjoint_reference::task_jacobian(
+                &m, &qa,
+            )))
+            .0
+        })
+        .fold(f64::INFINITY, f64::min)
+}
+
+/// One joint for a family: `(attachment, axis, origin, fixed axis?)`, or `None` when no single
+/// joint covers every configuration found.
 fn placement(
     plain: &Model,
     family: &Family,
     kind: JointKind,
-) -> (Attachment, Vec<[f64; 3]>, [f64; 3], bool) {
-    let mut best: Option<(Attachment, Vec<[f64; 3]>, [f64; 3])> = None;
+    margin: f64,
+) -> Option<(Attachment, [f64; 3], [f64; 3], bool)> {
+    let mut best: Option<(f64, Attachment, [f64; 3], [f64; 3], bool)> = None;
+    let lin: Vec<usize> = (0..plain.task_rows.len())
+        .filter(|&r| plain.task_rows[r].twist_index() < 3)
+        .collect();
+    let ang: Vec<usize> = (0..plain.task_rows.len())
+        .filter(|&r| plain.task_rows[r].twist_index() >= 3)
+        .collect();
+    let part = |u: &[f64], rows: &[usize]| {
+        let mut a = [0.0; 3];
+        for &r in rows {
+            a[plain.task_rows[r].twist_index() % 3] = u[r];
+        }
+        a
+    };
     for a in attachments(plain) {
-        let mut ds = Vec::new();
+        let mut axes_ds = Vec::new();
+        let mut task_ds = Vec::new();
         let mut origin = [0.0; 3];
         for (k, p) in family.points.iter().enumerate() {
             let (r, t, cp) = frame(plain, a, &p.q);
-            ds.push(rot_t_mul(&r, p.lost_axis));
+            axes_ds.push(rot_t_mul(&r, p.lost_axis));
+            let rows = if kind == JointKind::Prismatic { &lin } else { &ang };
+            task_ds.push(rot_t_mul(&r, part(&p.lost_direction, rows)));
             if k == 0 {
                 origin = rot_t_mul(&r, [cp[0] - t[0], cp[1] - t[1], cp[2] - t[2]]);
             }
         }
-        let axes = principal(&ds);
-        if axes.len() == 1 {
-            let origin = origin.map(|x| if x.abs() < 1e-12 { 0.0 } else { x });
-            return (a, axes, origin, true);
+        let origin = origin.map(|x| if x.abs() < 1e-9 { 0.0 } else { x });
+        let fixed = principal(&axes_ds);
+        let mut tries: Vec<([f64; 3], bool)> = Vec::new();
+        if let Some(&ax) = fixed.first() {
+            tries.push((ax, fixed.len() == 1));
         }
-        if best.as_ref().is_none_or(|b| axes.len() < b.1.len())
-            && (kind == JointKind::Revolute || a == Attachment::Base)
-        {
-            best = Some((a, axes, origin));
+        if let Some(&ax) = principal(&task_ds).first() {
+            tries.push((ax, false));
+        }
+        for (axis, is_fixed) in tries {
+            let sc = score(plain, family, &[candidate(kind, a, axis, origin)]);
+            // A fixed axis on the base-most link wins outright.
+            if is_fixed && sc >= margin {
+                return Some((a, axis, origin, true));
+            }
+            if sc >= margin && best.as_ref().is_none_or(|b| sc > b.0) {
+                best = Some((sc, a, axis, origin, false));
+            }
         }
     }
-    let (a, axes, origin) = best.unwrap_or((Attachment::Base, vec![[1.0, 0.0, 0.0]], [0.0; 3]));
-    (a, axes, origin, false)
+    best.map(|(_, a, axis, origin, fixed)| (a, axis, origin, fixed))
 }
 
 /// Remove the `[[virtual_joints]]` tables (and the comments right above a following one) and
@@ -321,11 +399,10 @@ fn table(model: &Model, j: &ProposedJoint, families: &[Family]) -> String {
         .map(|&f| format!("{} ({})", families[f].label, families[f].condition))
         .collect();
     let mut s = format!(
-        "# {}: proposed by `vjoint suggest`; covers the {} famil{}: {}.\n# {}\n",
+        "# {}: proposed by `vjoint suggest`; covers the {} famil{}.\n# {}.\n",
         j.name,
         covers.join(", "),
         if covers.len() == 1 { "y" } else { "ies" },
-        covers.join("; "),
         j.reason
     );
     let _ = model;
@@ -384,9 +461,9 @@ fn push_joint(
         kind,
         after,
         axis,
-        origin,
+        origin: origin.map(|x| (x * 1e12).round() / 1e12),
         inertia,
-        stiffness: inertia * 1.0e4,
+        stiffness: round_sig(inertia * 1.0e4),
         families: vec![family],
         reason: format!("{reason}; inertia {why}; stiffness inertia * (100 rad/s)^2"),
     });
@@ -402,24 +479,42 @@ pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Resu
             Loss::Position => JointKind::Prismatic,
             Loss::Orientation => JointKind::Revolute,
         };
-        let (after, axes, origin, fixed) = placement(&plain, family, kind);
         let what = match kind {
             JointKind::Prismatic => "position",
             JointKind::Revolute => "orientation",
         };
-        for axis in axes {
-            let reason = if fixed {
-                format!(
-                    "the lost {what} axis is fixed in the frame of {} at every configuration found",
-                    describe(&plain, after)
-                )
-            } else {
-                format!(
-                    "the lost {what} axis turns in every frame: a principal direction of it in the frame of {}",
-                    describe(&plain, after)
-                )
-            };
-            push_joint(&plain, &mut joints, fi, kind, after, axis, origin, reason);
+        let margin = 1e-3 * analysis.scale;
+        match placement(&plain, family, kind, margin) {
+            Some((after, axis, origin, fixed)) => {
+                let reason = if fixed {
+                    format!(
+                        "the lost {what} axis is fixed in the frame of {} at every configuration found",
+                        describe(&plain, after)
+                    )
+                } else {
+                    format!(
+                        "no frame holds the lost {what} axis fixed; along this axis of {} it restores rank at every configuration found",
+                        describe(&plain, after)
+                    )
+                };
+                push_joint(&plain, &mut joints, fi, kind, after, axis, origin, reason);
+            }
+            None => {
+                // The paper's fallback: base prismatic joints along the principal directions.
+                let ds: Vec<[f64; 3]> = family.points.iter().map(|p| p.lost_axis).collect();
+                for axis in principal(&ds) {
+                    push_joint(
+                        &plain,
+                        &mut joints,
+                        fi,
+                        JointKind::Prismatic,
+                        Attachment::Base,
+                        axis,
+                        [0.0; 3],
+                        format!("no single joint covers this family: a principal direction of its lost {what} axes"),
+                    );
+                }
+            }
         }
     }
     let mut round = 0;

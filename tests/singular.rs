@@ -1,0 +1,316 @@
+//! Singular families (`vjoint::singular`), their coverage (`vjoint check`) and the proposed
+//! layout (`vjoint suggest`). Every verdict is checked against the faer reference's singular
+//! values (an SVD, not the analysis' own Jacobi eigen-solver).
+
+use std::path::Path;
+use std::process::Command;
+
+use vjoint::singular::{Analysis, Loss, SearchOptions, analyse};
+use vjoint_model::Model;
+
+fn path(rel: &str) -> std::path::PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join(rel)
+}
+
+fn load(rel: &str) -> Model {
+    vjoint_model::load(path(rel)).unwrap().model
+}
+
+/// Singular values (descending) of the task Jacobian of `model` at real `q`, by faer's SVD.
+fn reference_sigmas(model: &Model, q: &[f64]) -> Vec<f64> {
+    let qa = model.augment(q, 0.0);
+    vjoint_reference::task_jacobian(model, &qa)
+        .singular_values()
+        .unwrap()
+}
+
+fn reference_min(model: &Model, q: &[f64]) -> f64 {
+    *reference_sigmas(model, q).last().unwrap()
+}
+
+/// Every point of every family is singular by the reference, and its lost direction and null
+/// motion are what they say: `u^T J = 0`, `J v = 0` (square arms).
+fn check_points(model: &Model, a: &Analysis, tol: f64) {
+    let plain = model.without_virtual_joints();
+    for f in &a.families {
+        for p in &f.points {
+            let s = reference_min(&plain, &p.q);
+            assert!(s < tol * a.scale, "{}: sigma {s:e} at {:?}", f.condition, p.q);
+            let j = vjoint_reference::to_rows(&vjoint_reference::task_jacobian(&plain, &p.q));
+            for c in 0..plain.n_real() {
+                let ut_j: f64 = (0..j.len()).map(|r| p.lost_direction[r] * j[r][c]).sum();
+                assert!(ut_j.abs() < tol * a.scale, "{}: u^T J = {ut_j:e}", f.condition);
+            }
+            if j.len() == plain.n_real() {
+                for row in &j {
+                    let jv: f64 = row.iter().zip(&p.null_motion).map(|(x, y)| x * y).sum();
+                    assert!(jv.abs() < tol * a.scale, "{}: J v = {jv:e}", f.condition);
+                }
+            }
+        }
+    }
+}
+
+fn family<'a>(a: &'a Analysis, condition: &str) -> &'a vjoint::singular::Family {
+    a.families
+        .iter()
+        .find(|f| f.condition.contains(condition))
+        .unwrap_or_else(|| {
+            let names: Vec<&str> = a.families.iter().map(|f| f.condition.as_str()).collect();
+            panic!("no family with {condition:?}; found {names:?}")
+        })
+}
+
+#[test]
+fn puma560_has_its_three_families_named() {
+    let m = load("generated/robots/puma560_plain.toml");
+    let a = analyse(&m, &SearchOptions::default());
+    assert_eq!(a.families.len(), 3, "{:?}", a.families);
+    check_points(&m, &a, 1e-10);
+    let wrist = family(&a, "s5 = 0");
+    assert_eq!(wrist.joints, [4]);
+    assert_eq!(wrist.loss, Loss::Orientation);
+    assert_eq!(wrist.label, "wrist");
+    let elbow = family(&a, "d4 c3 - a3 s3 = 0");
+    assert_eq!(elbow.joints, [2]);
+    assert_eq!(elbow.loss, Loss::Position);
+    let head = family(&a, "the wrist centre (the control point) in the plane of the axes of q1 and q2");
+    assert_eq!(head.joints, [1, 2]);
+    assert_eq!(head.loss, Loss::Position);
+    // The published conditions hold at every point (an independent check of the names):
+    // elbow d4 c3 - a3 s3 = 0 and head a2 c2 + d4 s23 + a3 c23 = 0 (modified DH, AKB numbers).
+    let (a2, a3, d4) = (0.4318, -0.0203, 0.4331);
+    for p in &elbow.points {
+        assert!((d4 * p.q[2].cos() - a3 * p.q[2].sin()).abs() < 1e-10, "{:?}", p.q);
+    }
+    for p in &head.points {
+        let (q2, q3) = (p.q[1], p.q[2]);
+        let r = a2 * q2.cos() + d4 * (q2 + q3).sin() + a3 * (q2 + q3).cos();
+        assert!(r.abs() < 1e-10, "{r:e} at {:?}", p.q);
+    }
+    for p in &wrist.points {
+        assert!(p.q[4].sin().abs() < 1e-9);
+        // The lost rotation is about x4, and q4 against q6 does nothing.
+        assert!((p.null_motion[3] + p.null_motion[5]).abs() < 1e-6, "{:?}", p.null_motion);
+    }
+}
+
+#[test]
+fn ur5_has_its_three_families_named() {
+    let m = load("tests/data/ur5.toml");
+    let a = analyse(&m, &SearchOptions::default());
+    assert_eq!(a.families.len(), 3, "{:?}", a.families);
+    check_points(&m, &a, 1e-10);
+    assert_eq!(family(&a, "s5 = 0").label, "wrist");
+    assert_eq!(family(&a, "s3 = 0").joints, [2]);
+    let shoulder = family(&a, "in the plane of the axes of q1 and q2");
+    assert_eq!(shoulder.joints, [1, 2, 3]);
+    // Published: a2 c2 + a3 c23 + d5 s234 = 0 (standard DH, UR5 numbers).
+    let (a2, a3, d5) = (-0.425, -0.39225, 0.09465);
+    for p in &shoulder.points {
+        let (q2, q3, q4) = (p.q[1], p.q[2], p.q[3]);
+        let r = a2 * q2.cos() + a3 * (q2 + q3).cos() + d5 * (q2 + q3 + q4).sin();
+        assert!(r.abs() < 1e-10, "{r:e} at {:?}", p.q);
+    }
+}
+
+#[test]
+fn planar_arm_has_its_stretched_family() {
+    let m = load("generated/robots/planar2.toml");
+    let a = analyse(&m, &SearchOptions::default());
+    assert_eq!(a.families.len(), 1, "{:?}", a.families);
+    check_points(&m, &a, 1e-10);
+    let f = family(&a, "s2 = 0");
+    assert_eq!(f.joints, [1]);
+    assert_eq!(f.loss, Loss::Position);
+    // The tip cannot move along the arm: the lost direction is along link 1 (= link 2).
+    for p in &f.points {
+        let along = [p.q[0].cos(), p.q[0].sin()];
+        let d = along[0] * p.lost_direction[0] + along[1] * p.lost_direction[1];
+        assert!((d.abs() - 1.0).abs() < 1e-9, "{:?}", p.lost_direction);
+    }
+}
+
+#[test]
+fn coverage_verdicts_hold_by_the_reference_at_every_family() {
+    // The paper's layout: covered everywhere; the wrist joint alone: only the wrist.
+    let full = load("generated/robots/puma560.toml");
+    let r = vjoint::coverage::check_rank_coverage(&full, 24);
+    assert_eq!(r.families.len(), 3);
+    for fc in &r.families {
+        assert!(fc.covered, "{}", fc.family.condition);
+        for p in &fc.family.points {
+            assert!(reference_min(&full, &p.q) > 0.1, "{}", fc.family.condition);
+        }
+    }
+    let src = std::fs::read_to_string(path("generated/robots/puma560.toml")).unwrap();
+    let wrist_only = vjoint::suggest::splice(
+        &src,
+        "[[virtual_joints]]\nname = \"v4\"\nkind = \"revolute\"\nafter = \"q4\"\naxis = [1.0, 0.0, 0.0]\ninertia = 1.0\nstiffness = 10000.0\n",
+    );
+    let m = vjoint_model::from_toml_str(&wrist_only, "wrist_only.toml")
+        .unwrap()
+        .model;
+    assert_eq!(m.n_virtual(), 1);
+    let r = vjoint::coverage::check_rank_coverage(&m, 24);
+    for fc in &r.families {
+        let want = fc.family.label == "wrist";
+        assert_eq!(fc.covered, want, "{}", fc.family.condition);
+        for p in &fc.family.points {
+            let s = reference_min(&m, &p.q);
+            assert_eq!(s > 1e-6 * r.scale, want, "{}: {s:e}", fc.family.condition);
+        }
+    }
+}
+
+/// A random standard-DH chain as TOML: `n` joints (`prismatic` of them prismatic, spread),
+/// `nv` base prismatic / wrist revolute virtual joints, full task.
+fn random_chain(seed: u64, n: usize, prismatic: usize, nv: usize) -> String {
+    let mut x = seed | 1;
+    let mut next = move || {
+        x ^= x << 13;
+        x ^= x >> 7;
+        x ^= x << 17;
+        (x >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let mut s = format!("name = \"chain{n}\"\ndh = \"standard\"\n");
+    for i in 0..n {
+        let kind = if i % (n / prismatic.max(1)).max(1) == 1 && i / (n / prismatic.max(1)).max(1) < prismatic {
+            "prismatic"
+        } else {
+            "revolute"
+        };
+        let alpha = [0.0, 1.5707963267948966, -1.5707963267948966][(next() * 3.0) as usize % 3];
+        s.push_str(&format!(
+            "[[joints]]\nname = \"j{i}\"\nkind = \"{kind}\"\na = {:.3}\nalpha = {alpha}\nd = {:.3}\n[joints.link]\nmass = 1.0\ncom = [0.0, 0.0, 0.0]\ninertia = {{ xx = 0.01, yy = 0.01, zz = 0.01 }}\n\n",
+            0.4 * next() - 0.1,
+            0.3 * next()
+        ));
+    }
+    for k in 0..nv {
+        let (kind, after) = if k < 3 {
+            ("prismatic", "base".to_string())
+        } else {
+            ("revolute", format!("j{}", n - 1 - (k - 3) % n))
+        };
+        let axis = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]][k % 3];
+        s.push_str(&format!(
+            "[[virtual_joints]]\nname = \"v{k}\"\nkind = \"{kind}\"\nafter = \"{after}\"\naxis = [{:.1}, {:.1}, {:.1}]\ninertia = 10.0\nstiffness = 1000.0\n\n",
+            axis[0], axis[1], axis[2]
+        ));
+    }
+    s.push_str(&format!("[control_point]\nframe = \"j{}\"\noffset = [0.0, 0.0, 0.1]\n", n - 1));
+    s
+}
+
+#[test]
+fn the_search_is_bounded_on_long_chains() {
+    for (n, prismatic, nv) in [(7, 2, 4), (12, 2, 6)] {
+        for seed in [1u64, 2, 3] {
+            let src = random_chain(seed * 7919 + n as u64, n, prismatic, nv);
+            let m = vjoint_model::from_toml_str(&src, "chain.toml")
+                .unwrap_or_else(|e| panic!("{e:?}\n{src}"))
+                .model;
+            let opts = SearchOptions::default();
+            let r = vjoint::coverage::check_rank_coverage(&m, opts.starts);
+            let st = &r.stats;
+            assert_eq!(st.starts, opts.starts);
+            assert!(st.iterations <= opts.starts * opts.max_iterations, "{st:?}");
+            assert_eq!(st.converged + st.gave_up.len(), opts.starts, "{st:?}");
+            for g in &st.gave_up {
+                assert!(g.iterations <= opts.max_iterations && g.sigma.is_finite(), "{g:?}");
+            }
+            // Work: per iteration one gradient (2n + 1 Jacobians) and at most 8 line-search
+            // steps; per converged start its vectors and the dependency test (4n); plus the
+            // naming scans (180 samples + 60 golden steps per minimum, each with a
+            // dependency test) of each family.
+            let per_start = opts.max_iterations * (2 * n + 1 + 8) + 2 * n + 2 + 4 * n + 2;
+            let naming = r.families.len() * (180 + 20 * (120 + 4 * n + 1));
+            let bound = 16 + opts.starts * per_start + naming;
+            assert!(st.jacobian_evaluations <= bound, "{} > {bound}", st.jacobian_evaluations);
+            // Points that stalled below zero count as singular: the threshold is 1e-6 scale.
+            check_points(&m, &vjoint::singular::Analysis {
+                scale: r.scale,
+                zero: 1e-6 * r.scale,
+                families: r.families.iter().map(|f| f.family.clone()).collect(),
+                stats: st.clone(),
+            }, 1e-6);
+        }
+    }
+}
+
+fn suggest_and_verify(rel: &str, max_joints: usize) {
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("suggest");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out = dir.join(Path::new(rel).file_name().unwrap());
+    let o = Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .args(["suggest", path(rel).to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(stdout.contains("covers family"), "{stdout}");
+    let m = load(out.to_str().unwrap());
+    assert!(m.n_virtual() >= 1 && m.n_virtual() <= max_joints, "{}", m.n_virtual());
+    // Full rank, by faer's SVD, at every configuration of every family of the real arm.
+    let a = analyse(&load(rel), &SearchOptions::default());
+    assert!(!a.families.is_empty());
+    for f in &a.families {
+        for p in &f.points {
+            let s = reference_min(&m, &p.q);
+            assert!(s > 1e-3 * a.scale, "{rel}: {}: {s:e} at {:?}", f.condition, p.q);
+        }
+        // And at configurations of the family away from the ones found: slide the joints the
+        // condition does not involve (the family's zero set is a cylinder along them).
+        let base = &f.points[0].q;
+        for k in 0..4 {
+            let mut q = base.clone();
+            for i in 0..q.len() {
+                if !f.joints.contains(&i) {
+                    q[i] += 0.7 * (k as f64 + 1.0) * (1.0 + i as f64 * 0.3);
+                }
+            }
+            assert!(reference_min(&m.without_virtual_joints(), &q) < 1e-8 * a.scale);
+            let s = reference_min(&m, &q);
+            assert!(s > 1e-3 * a.scale, "{rel}: {}: {s:e} at {q:?}", f.condition);
+        }
+    }
+    // `vjoint check` on the proposal says covered at every family.
+    let o = Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .args(["check", out.to_str().unwrap()])
+        .output()
+        .unwrap();
+    let stdout = String::from_utf8_lossy(&o.stdout);
+    let stderr = String::from_utf8_lossy(&o.stderr);
+    assert!(o.status.success(), "{stderr}");
+    assert!(!stdout.contains("NOT covered"), "{stdout}");
+    assert!(!stderr.contains("do not restore rank"), "{stderr}");
+    assert_eq!(stdout.matches("; covered").count(), a.families.len(), "{stdout}");
+}
+
+#[test]
+fn suggest_covers_the_puma_with_at_most_the_papers_four() {
+    suggest_and_verify("generated/robots/puma560_plain.toml", 4);
+}
+
+#[test]
+fn suggest_covers_the_ur5_with_at_most_four() {
+    suggest_and_verify("tests/data/ur5.toml", 4);
+}
+
+#[test]
+fn suggest_covers_the_planar_arm_with_one() {
+    suggest_and_verify("generated/robots/planar2.toml", 1);
+}
+
+#[test]
+fn suggest_keeps_the_input_comments_and_replaces_old_virtual_joints() {
+    let src = std::fs::read_to_string(path("generated/robots/puma560.toml")).unwrap();
+    let out = vjoint::suggest::splice(&src, "# new\n");
+    assert!(!out.contains("[[virtual_joints]]"), "{out}");
+    assert!(out.contains("# PUMA 560, Armstrong, Khatib & Burdick"));
+    assert!(out.contains("# The wrist centre: frames 4, 5 and 6 share their origin.\n[control_point]"));
+    assert!(!out.contains("# v4: revolute about x of frame 4"));
+    let at_new = out.find("# new").unwrap();
+    assert!(at_new < out.find("[control_point]").unwrap());
+}
