@@ -121,7 +121,9 @@ pub enum Loss {
 /// One singular family: configurations where the same condition holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Family {
-    /// Short label: `wrist`, `elbow`, `shoulder (head)` or `singular`.
+    /// Short label: `wrist` (an orientation lost), `elbow` (a position lost, one joint in the
+    /// condition), `shoulder (head)` (a position lost, the head/shoulder plane test matched) or
+    /// `position` (a position lost, several joints, no test matched).
     pub label: String,
     /// The condition, e.g. `s5 = 0`, `d4 c3 - a3 s3 = 0`, or a description.
     pub condition: String,
@@ -290,6 +292,9 @@ fn bounds(model: &Model) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// A family's key: the joints of its condition and the kind of loss.
+type Key = (Vec<usize>, Loss);
+
 /// Find, cluster and name the singular families of the real arm of `model` (its virtual joints
 /// are ignored), with bounded work (see the module docs).
 pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
@@ -322,7 +327,7 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
         starts: options.starts,
         ..SearchStats::default()
     };
-    let mut points: Vec<((Vec<usize>, Loss), FamilyPoint)> = Vec::new();
+    let mut points: Vec<(Key, FamilyPoint)> = Vec::new();
     for start in 0..options.starts {
         let mut q = random_q(&mut rng);
         let mut history: Vec<f64> = Vec::new();
@@ -422,7 +427,7 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
     }
 
     // Cluster by dependency set and kind of loss.
-    let mut groups: Vec<((Vec<usize>, Loss), Vec<FamilyPoint>)> = Vec::new();
+    let mut groups: Vec<(Key, Vec<FamilyPoint>)> = Vec::new();
     for (key, p) in points {
         match groups.iter_mut().find(|(k, _)| *k == key) {
             Some((_, ps)) => ps.push(p),
@@ -491,8 +496,12 @@ fn dependency(arm: &mut Arm, q: &[f64], zero: f64) -> Vec<usize> {
 fn lost_axis(arm: &mut Arm, q: &[f64], zero: f64, joints: &[usize]) -> (Loss, [f64; 3]) {
     let j = arm.jacobian(q);
     let rows = &arm.plain.task_rows;
-    let lin: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].twist_index() < 3).collect();
-    let ang: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].twist_index() >= 3).collect();
+    let lin: Vec<usize> = (0..rows.len())
+        .filter(|&r| rows[r].twist_index() < 3)
+        .collect();
+    let ang: Vec<usize> = (0..rows.len())
+        .filter(|&r| rows[r].twist_index() >= 3)
+        .collect();
     let to3 = |idx: &[usize], u: &[f64]| {
         let mut a = [0.0; 3];
         for (k, &r) in idx.iter().enumerate() {
@@ -603,17 +612,22 @@ fn name(
     }
     .to_string();
     if let [i] = *joints {
-        return (label, single_joint_condition(arm, model, i, &pts[0].q, zero));
+        return (
+            label,
+            single_joint_condition(arm, model, i, &pts[0].q, zero),
+        );
     }
     let names: Vec<&str> = joints
         .iter()
         .map(|&i| model.joints[i].name.as_str())
         .collect();
     let mut condition = format!("a condition on {}", names.join(", "));
-    if loss == Loss::Position
-        && let Some(plane) = plane_condition(model, joints, pts)
-    {
-        condition = format!("{plane} (a condition on {})", names.join(", "));
+    let mut label = label;
+    if loss == Loss::Position {
+        match plane_condition(model, joints, pts) {
+            Some(plane) => condition = format!("{plane} (a condition on {})", names.join(", ")),
+            None => label = "position".to_string(),
+        }
     }
     (label, condition)
 }
@@ -701,11 +715,7 @@ fn single_joint_condition(arm: &mut Arm, model: &Model, i: usize, q: &[f64], zer
             }
         }
     }
-    format!(
-        "{:.4} {c} {:+.4} {s} = 0",
-        -phi.sin(),
-        phi.cos()
-    )
+    format!("{:.4} {c} {:+.4} {s} = 0", -phi.sin(), phi.cos())
 }
 
 /// The head/shoulder test: a point carried past the family's joints (the control point, or a

@@ -260,23 +260,32 @@ fn score(plain: &Model, family: &Family, extra: &[VirtualJoint]) -> f64 {
         .iter()
         .map(|p| {
             let qa = m.augment(&p.q, 0.0);
-            smallest_singular(&vjoint_reference::to_rows(&vjoint_reference::task_jacobian(
-                &m, &qa,
-            )))
+            smallest_singular(&vjoint_reference::to_rows(
+                &vjoint_reference::task_jacobian(&m, &qa),
+            ))
             .0
         })
         .fold(f64::INFINITY, f64::min)
 }
 
-/// One joint for a family: `(attachment, axis, origin, fixed axis?)`, or `None` when no single
-/// joint covers every configuration found.
+/// Where and how a virtual joint sits.
+#[derive(Clone, Copy, Debug)]
+struct Place {
+    kind: JointKind,
+    after: Attachment,
+    axis: [f64; 3],
+    origin: [f64; 3],
+}
+
+/// One joint for a family and whether its axis is fixed in that frame, or `None` when no
+/// single joint covers every configuration found.
 fn placement(
     plain: &Model,
     family: &Family,
     kind: JointKind,
     margin: f64,
-) -> Option<(Attachment, [f64; 3], [f64; 3], bool)> {
-    let mut best: Option<(f64, Attachment, [f64; 3], [f64; 3], bool)> = None;
+) -> Option<(Place, bool)> {
+    let mut best: Option<(f64, Place)> = None;
     let lin: Vec<usize> = (0..plain.task_rows.len())
         .filter(|&r| plain.task_rows[r].twist_index() < 3)
         .collect();
@@ -297,7 +306,11 @@ fn placement(
         for (k, p) in family.points.iter().enumerate() {
             let (r, t, cp) = frame(plain, a, &p.q);
             axes_ds.push(rot_t_mul(&r, p.lost_axis));
-            let rows = if kind == JointKind::Prismatic { &lin } else { &ang };
+            let rows = if kind == JointKind::Prismatic {
+                &lin
+            } else {
+                &ang
+            };
             task_ds.push(rot_t_mul(&r, part(&p.lost_direction, rows)));
             if k == 0 {
                 origin = rot_t_mul(&r, [cp[0] - t[0], cp[1] - t[1], cp[2] - t[2]]);
@@ -315,15 +328,21 @@ fn placement(
         for (axis, is_fixed) in tries {
             let sc = score(plain, family, &[candidate(kind, a, axis, origin)]);
             // A fixed axis on the base-most link wins outright.
+            let place = Place {
+                kind,
+                after: a,
+                axis,
+                origin,
+            };
             if is_fixed && sc >= margin {
-                return Some((a, axis, origin, true));
+                return Some((place, true));
             }
             if sc >= margin && best.as_ref().is_none_or(|b| sc > b.0) {
-                best = Some((sc, a, axis, origin, false));
+                best = Some((sc, place));
             }
         }
     }
-    best.map(|(_, a, axis, origin, fixed)| (a, axis, origin, fixed))
+    best.map(|(_, place)| (place, false))
 }
 
 /// Remove the `[[virtual_joints]]` tables (and the comments right above a following one) and
@@ -440,12 +459,15 @@ fn push_joint(
     plain: &Model,
     joints: &mut Vec<ProposedJoint>,
     family: usize,
-    kind: JointKind,
-    after: Attachment,
-    axis: [f64; 3],
-    origin: [f64; 3],
+    place: Place,
     reason: String,
 ) {
+    let Place {
+        kind,
+        after,
+        axis,
+        origin,
+    } = place;
     if let Some(j) = joints
         .iter_mut()
         .find(|j| j.kind == kind && j.after == after && parallel(j.axis, axis))
@@ -471,7 +493,12 @@ fn push_joint(
 
 /// Propose a virtual layout for the real arm of `model` (spec text `src`, its file name
 /// `file` for messages) from the families of `analysis`.
-pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Result<Proposal, String> {
+pub fn suggest(
+    model: &Model,
+    src: &str,
+    file: &str,
+    analysis: Analysis,
+) -> Result<Proposal, String> {
     let plain = model.without_virtual_joints();
     let mut joints: Vec<ProposedJoint> = Vec::new();
     for (fi, family) in analysis.families.iter().enumerate() {
@@ -485,7 +512,8 @@ pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Resu
         };
         let margin = 1e-3 * analysis.scale;
         match placement(&plain, family, kind, margin) {
-            Some((after, axis, origin, fixed)) => {
+            Some((place, fixed)) => {
+                let after = place.after;
                 let reason = if fixed {
                     format!(
                         "the lost {what} axis is fixed in the frame of {} at every configuration found",
@@ -497,7 +525,7 @@ pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Resu
                         describe(&plain, after)
                     )
                 };
-                push_joint(&plain, &mut joints, fi, kind, after, axis, origin, reason);
+                push_joint(&plain, &mut joints, fi, place, reason);
             }
             None => {
                 // The paper's fallback: base prismatic joints along the principal directions.
@@ -507,11 +535,15 @@ pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Resu
                         &plain,
                         &mut joints,
                         fi,
-                        JointKind::Prismatic,
-                        Attachment::Base,
-                        axis,
-                        [0.0; 3],
-                        format!("no single joint covers this family: a principal direction of its lost {what} axes"),
+                        Place {
+                            kind: JointKind::Prismatic,
+                            after: Attachment::Base,
+                            axis,
+                            origin: [0.0; 3],
+                        },
+                        format!(
+                            "no single joint covers this family: a principal direction of its lost {what} axes"
+                        ),
                     );
                 }
             }
@@ -581,10 +613,12 @@ pub fn suggest(model: &Model, src: &str, file: &str, analysis: Analysis) -> Resu
                     &plain,
                     &mut joints,
                     fi,
-                    kind,
-                    after,
-                    axis,
-                    origin,
+                    Place {
+                        kind,
+                        after,
+                        axis,
+                        origin,
+                    },
                     "the first placement left this family rank deficient: a principal lost axis"
                         .to_string(),
                 );

@@ -35,11 +35,20 @@ fn check_points(model: &Model, a: &Analysis, tol: f64) {
     for f in &a.families {
         for p in &f.points {
             let s = reference_min(&plain, &p.q);
-            assert!(s < tol * a.scale, "{}: sigma {s:e} at {:?}", f.condition, p.q);
+            assert!(
+                s < tol * a.scale,
+                "{}: sigma {s:e} at {:?}",
+                f.condition,
+                p.q
+            );
             let j = vjoint_reference::to_rows(&vjoint_reference::task_jacobian(&plain, &p.q));
             for c in 0..plain.n_real() {
                 let ut_j: f64 = (0..j.len()).map(|r| p.lost_direction[r] * j[r][c]).sum();
-                assert!(ut_j.abs() < tol * a.scale, "{}: u^T J = {ut_j:e}", f.condition);
+                assert!(
+                    ut_j.abs() < tol * a.scale,
+                    "{}: u^T J = {ut_j:e}",
+                    f.condition
+                );
             }
             if j.len() == plain.n_real() {
                 for row in &j {
@@ -74,14 +83,21 @@ fn puma560_has_its_three_families_named() {
     let elbow = family(&a, "d4 c3 - a3 s3 = 0");
     assert_eq!(elbow.joints, [2]);
     assert_eq!(elbow.loss, Loss::Position);
-    let head = family(&a, "the wrist centre (the control point) in the plane of the axes of q1 and q2");
+    let head = family(
+        &a,
+        "the wrist centre (the control point) in the plane of the axes of q1 and q2",
+    );
     assert_eq!(head.joints, [1, 2]);
     assert_eq!(head.loss, Loss::Position);
     // The published conditions hold at every point (an independent check of the names):
     // elbow d4 c3 - a3 s3 = 0 and head a2 c2 + d4 s23 + a3 c23 = 0 (modified DH, AKB numbers).
     let (a2, a3, d4) = (0.4318, -0.0203, 0.4331);
     for p in &elbow.points {
-        assert!((d4 * p.q[2].cos() - a3 * p.q[2].sin()).abs() < 1e-10, "{:?}", p.q);
+        assert!(
+            (d4 * p.q[2].cos() - a3 * p.q[2].sin()).abs() < 1e-10,
+            "{:?}",
+            p.q
+        );
     }
     for p in &head.points {
         let (q2, q3) = (p.q[1], p.q[2]);
@@ -91,7 +107,11 @@ fn puma560_has_its_three_families_named() {
     for p in &wrist.points {
         assert!(p.q[4].sin().abs() < 1e-9);
         // The lost rotation is about x4, and q4 against q6 does nothing.
-        assert!((p.null_motion[3] + p.null_motion[5]).abs() < 1e-6, "{:?}", p.null_motion);
+        assert!(
+            (p.null_motion[3] + p.null_motion[5]).abs() < 1e-6,
+            "{:?}",
+            p.null_motion
+        );
     }
 }
 
@@ -175,12 +195,18 @@ fn random_chain(seed: u64, n: usize, prismatic: usize, nv: usize) -> String {
     };
     let mut s = format!("name = \"chain{n}\"\ndh = \"standard\"\n");
     for i in 0..n {
-        let kind = if i % (n / prismatic.max(1)).max(1) == 1 && i / (n / prismatic.max(1)).max(1) < prismatic {
+        let kind = if i % (n / prismatic.max(1)).max(1) == 1
+            && i / (n / prismatic.max(1)).max(1) < prismatic
+        {
             "prismatic"
         } else {
             "revolute"
         };
-        let alpha = [0.0, 1.5707963267948966, -1.5707963267948966][(next() * 3.0) as usize % 3];
+        let alpha = [
+            0.0,
+            std::f64::consts::FRAC_PI_2,
+            -std::f64::consts::FRAC_PI_2,
+        ][(next() * 3.0) as usize % 3];
         s.push_str(&format!(
             "[[joints]]\nname = \"j{i}\"\nkind = \"{kind}\"\na = {:.3}\nalpha = {alpha}\nd = {:.3}\n[joints.link]\nmass = 1.0\ncom = [0.0, 0.0, 0.0]\ninertia = {{ xx = 0.01, yy = 0.01, zz = 0.01 }}\n\n",
             0.4 * next() - 0.1,
@@ -199,7 +225,10 @@ fn random_chain(seed: u64, n: usize, prismatic: usize, nv: usize) -> String {
             axis[0], axis[1], axis[2]
         ));
     }
-    s.push_str(&format!("[control_point]\nframe = \"j{}\"\noffset = [0.0, 0.0, 0.1]\n", n - 1));
+    s.push_str(&format!(
+        "[control_point]\nframe = \"j{}\"\noffset = [0.0, 0.0, 0.1]\n",
+        n - 1
+    ));
     s
 }
 
@@ -218,7 +247,10 @@ fn the_search_is_bounded_on_long_chains() {
             assert!(st.iterations <= opts.starts * opts.max_iterations, "{st:?}");
             assert_eq!(st.converged + st.gave_up.len(), opts.starts, "{st:?}");
             for g in &st.gave_up {
-                assert!(g.iterations <= opts.max_iterations && g.sigma.is_finite(), "{g:?}");
+                assert!(
+                    g.iterations <= opts.max_iterations && g.sigma.is_finite(),
+                    "{g:?}"
+                );
             }
             // Work: per iteration one gradient (2n + 1 Jacobians) and at most 8 line-search
             // steps; per converged start its vectors and the dependency test (4n); plus the
@@ -227,14 +259,22 @@ fn the_search_is_bounded_on_long_chains() {
             let per_start = opts.max_iterations * (2 * n + 1 + 8) + 2 * n + 2 + 4 * n + 2;
             let naming = r.families.len() * (180 + 20 * (120 + 4 * n + 1));
             let bound = 16 + opts.starts * per_start + naming;
-            assert!(st.jacobian_evaluations <= bound, "{} > {bound}", st.jacobian_evaluations);
+            assert!(
+                st.jacobian_evaluations <= bound,
+                "{} > {bound}",
+                st.jacobian_evaluations
+            );
             // Points that stalled below zero count as singular: the threshold is 1e-6 scale.
-            check_points(&m, &vjoint::singular::Analysis {
-                scale: r.scale,
-                zero: 1e-6 * r.scale,
-                families: r.families.iter().map(|f| f.family.clone()).collect(),
-                stats: st.clone(),
-            }, 1e-6);
+            check_points(
+                &m,
+                &vjoint::singular::Analysis {
+                    scale: r.scale,
+                    zero: 1e-6 * r.scale,
+                    families: r.families.iter().map(|f| f.family.clone()).collect(),
+                    stats: st.clone(),
+                },
+                1e-6,
+            );
         }
     }
 }
@@ -244,30 +284,48 @@ fn suggest_and_verify(rel: &str, max_joints: usize) {
     std::fs::create_dir_all(&dir).unwrap();
     let out = dir.join(Path::new(rel).file_name().unwrap());
     let o = Command::new(env!("CARGO_BIN_EXE_vjoint"))
-        .args(["suggest", path(rel).to_str().unwrap(), "-o", out.to_str().unwrap()])
+        .args([
+            "suggest",
+            path(rel).to_str().unwrap(),
+            "-o",
+            out.to_str().unwrap(),
+        ])
         .output()
         .unwrap();
     let stdout = String::from_utf8_lossy(&o.stdout);
-    assert!(o.status.success(), "{stdout}\n{}", String::from_utf8_lossy(&o.stderr));
+    assert!(
+        o.status.success(),
+        "{stdout}\n{}",
+        String::from_utf8_lossy(&o.stderr)
+    );
     assert!(stdout.contains("covers family"), "{stdout}");
     let m = load(out.to_str().unwrap());
-    assert!(m.n_virtual() >= 1 && m.n_virtual() <= max_joints, "{}", m.n_virtual());
+    assert!(
+        m.n_virtual() >= 1 && m.n_virtual() <= max_joints,
+        "{}",
+        m.n_virtual()
+    );
     // Full rank, by faer's SVD, at every configuration of every family of the real arm.
     let a = analyse(&load(rel), &SearchOptions::default());
     assert!(!a.families.is_empty());
     for f in &a.families {
         for p in &f.points {
             let s = reference_min(&m, &p.q);
-            assert!(s > 1e-3 * a.scale, "{rel}: {}: {s:e} at {:?}", f.condition, p.q);
+            assert!(
+                s > 1e-3 * a.scale,
+                "{rel}: {}: {s:e} at {:?}",
+                f.condition,
+                p.q
+            );
         }
         // And at configurations of the family away from the ones found: slide the joints the
         // condition does not involve (the family's zero set is a cylinder along them).
         let base = &f.points[0].q;
         for k in 0..4 {
             let mut q = base.clone();
-            for i in 0..q.len() {
+            for (i, x) in q.iter_mut().enumerate() {
                 if !f.joints.contains(&i) {
-                    q[i] += 0.7 * (k as f64 + 1.0) * (1.0 + i as f64 * 0.3);
+                    *x += 0.7 * (k as f64 + 1.0) * (1.0 + i as f64 * 0.3);
                 }
             }
             assert!(reference_min(&m.without_virtual_joints(), &q) < 1e-8 * a.scale);
@@ -285,7 +343,11 @@ fn suggest_and_verify(rel: &str, max_joints: usize) {
     assert!(o.status.success(), "{stderr}");
     assert!(!stdout.contains("NOT covered"), "{stdout}");
     assert!(!stderr.contains("do not restore rank"), "{stderr}");
-    assert_eq!(stdout.matches("; covered").count(), a.families.len(), "{stdout}");
+    assert_eq!(
+        stdout.matches("; covered").count(),
+        a.families.len(),
+        "{stdout}"
+    );
 }
 
 #[test]
@@ -309,7 +371,9 @@ fn suggest_keeps_the_input_comments_and_replaces_old_virtual_joints() {
     let out = vjoint::suggest::splice(&src, "# new\n");
     assert!(!out.contains("[[virtual_joints]]"), "{out}");
     assert!(out.contains("# PUMA 560, Armstrong, Khatib & Burdick"));
-    assert!(out.contains("# The wrist centre: frames 4, 5 and 6 share their origin.\n[control_point]"));
+    assert!(
+        out.contains("# The wrist centre: frames 4, 5 and 6 share their origin.\n[control_point]")
+    );
     assert!(!out.contains("# v4: revolute about x of frame 4"));
     let at_new = out.find("# new").unwrap();
     assert!(at_new < out.find("[control_point]").unwrap());

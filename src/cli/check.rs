@@ -44,7 +44,11 @@ fn coverage(model: &Model, spec: &Path) {
         st.iterations,
         st.jacobian_evaluations,
         report.families.len(),
-        if report.families.len() == 1 { "y" } else { "ies" },
+        if report.families.len() == 1 {
+            "y"
+        } else {
+            "ies"
+        },
         report.singular.len()
     );
     if !st.gave_up.is_empty() {
@@ -70,7 +74,11 @@ fn coverage(model: &Model, spec: &Path) {
         let status = if model.n_virtual() == 0 {
             "no virtual joints".to_string()
         } else {
-            let min = fc.augmented_sigma.iter().copied().fold(f64::INFINITY, f64::min);
+            let min = fc
+                .augmented_sigma
+                .iter()
+                .copied()
+                .fold(f64::INFINITY, f64::min);
             if fc.covered {
                 format!("covered, augmented smallest singular value >= {min:.3e}")
             } else {
@@ -91,8 +99,8 @@ fn coverage(model: &Model, spec: &Path) {
             .map(|(r, v)| format!("{v:+.3} {r}"))
             .collect();
         let kind = match f.loss {
-            crate::singular::Loss::Position => "position",
-            crate::singular::Loss::Orientation => "orientation",
+            crate::singular::Loss::Position => "a position",
+            crate::singular::Loss::Orientation => "an orientation",
         };
         println!(
             "    {}: {} ({} point(s); {status})",
@@ -101,7 +109,7 @@ fn coverage(model: &Model, spec: &Path) {
             f.points.len()
         );
         println!(
-            "      at q = {}: loses a {kind} along [{:.3}, {:.3}, {:.3}] (base frame); lost task direction {}; null motion {}",
+            "      at q = {}: loses {kind} along [{:.3}, {:.3}, {:.3}] (base frame); lost task direction {}; null motion {}",
             fmt_q(&p.q),
             p.lost_axis[0],
             p.lost_axis[1],
@@ -111,7 +119,11 @@ fn coverage(model: &Model, spec: &Path) {
         );
     }
     let file = spec.display();
-    for fc in report.families.iter().filter(|f| !f.covered && model.n_virtual() > 0) {
+    for fc in report
+        .families
+        .iter()
+        .filter(|f| !f.covered && model.n_virtual() > 0)
+    {
         let f = &fc.family;
         let (k, p) = fc
             .augmented_sigma

@@ -27,8 +27,7 @@ pub fn run(args: &SuggestArgs) -> Result<(), CliError> {
     let model = load_model(&args.spec, true)?;
     let src = std::fs::read_to_string(&args.spec)
         .map_err(|e| CliError::failure(format!("{}: cannot read: {e}", args.spec.display())))?;
-    let analysis =
-        crate::singular::analyse(&model, &crate::singular::SearchOptions::default());
+    let analysis = crate::singular::analyse(&model, &crate::singular::SearchOptions::default());
     let file = args.spec.display().to_string();
     let st = &analysis.stats;
     println!(
@@ -39,10 +38,14 @@ pub fn run(args: &SuggestArgs) -> Result<(), CliError> {
         st.jacobian_evaluations,
         st.gave_up.len(),
         analysis.families.len(),
-        if analysis.families.len() == 1 { "y" } else { "ies" }
+        if analysis.families.len() == 1 {
+            "y"
+        } else {
+            "ies"
+        }
     );
-    let proposal = crate::suggest::suggest(&model, &src, &file, analysis)
-        .map_err(CliError::failure)?;
+    let proposal =
+        crate::suggest::suggest(&model, &src, &file, analysis).map_err(CliError::failure)?;
     for (k, f) in proposal.analysis.families.iter().enumerate() {
         println!(
             "  family {}: {}: {} ({} configuration(s), loses {} along {} at the first)",
@@ -99,7 +102,11 @@ pub fn run(args: &SuggestArgs) -> Result<(), CliError> {
             f.label,
             proposal.augmented_sigma[k],
             f.points.len(),
-            if proposal.covered[k] { "covered" } else { "NOT covered" }
+            if proposal.covered[k] {
+                "covered"
+            } else {
+                "NOT covered"
+            }
         );
     }
     match &args.output {
