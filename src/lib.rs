@@ -6,6 +6,10 @@
 //!
 //! - [`model`] (vjoint-model): the TOML robot spec and the validated [`model::Model`];
 //! - [`reference`](mod@reference) (vjoint-reference): the generic faer reference of every quantity.
+//!
+//! Analysis here: [`singular`] finds and names the real arm's singular families, [`coverage`]
+//! checks a virtual layout against them (`vjoint check`), [`suggest`] proposes one
+//! (`vjoint suggest`).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Small dense linear algebra (Jacobi sweeps, elimination) reads best with explicit indices.

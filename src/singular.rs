@@ -303,7 +303,6 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
         plain: &plain,
         evaluations: 0,
     };
-    let n = plain.n_real();
     let bounds = bounds(&plain);
     let mut rng = Rng(options.seed | 1);
     let random_q = |rng: &mut Rng| -> Vec<f64> {
@@ -455,7 +454,6 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
             .cmp(&(b.loss == Loss::Position))
             .then(b.joints.cmp(&a.joints))
     });
-    let _ = n;
     stats.jacobian_evaluations = arm.evaluations;
     Analysis {
         scale,
@@ -604,7 +602,6 @@ fn name(
     pts: &[FamilyPoint],
     zero: f64,
 ) -> (String, String) {
-    let _ = &pts[0].lost_direction;
     let label = match (loss, joints.len()) {
         (Loss::Orientation, _) => "wrist",
         (Loss::Position, 1) => "elbow",

@@ -411,6 +411,13 @@ fn fmt(x: f64) -> String {
     }
 }
 
+fn capitalised(s: &str) -> String {
+    let mut c = s.chars();
+    c.next()
+        .map(|f| f.to_uppercase().chain(c).collect())
+        .unwrap_or_default()
+}
+
 fn table(model: &Model, j: &ProposedJoint, families: &[Family]) -> String {
     let covers: Vec<String> = j
         .families
@@ -422,9 +429,8 @@ fn table(model: &Model, j: &ProposedJoint, families: &[Family]) -> String {
         j.name,
         covers.join(", "),
         if covers.len() == 1 { "y" } else { "ies" },
-        j.reason
+        capitalised(&j.reason)
     );
-    let _ = model;
     s.push_str("[[virtual_joints]]\n");
     s.push_str(&format!("name = \"{}\"\n", j.name));
     s.push_str(&format!("kind = \"{}\"\n", j.kind.as_str()));

@@ -378,3 +378,34 @@ fn suggest_keeps_the_input_comments_and_replaces_old_virtual_joints() {
     let at_new = out.find("# new").unwrap();
     assert!(at_new < out.find("[control_point]").unwrap());
 }
+
+#[test]
+fn suggest_prints_the_spec_without_output_and_refuses_a_bad_spec() {
+    let o = Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .args([
+            "suggest",
+            path("generated/robots/planar2.toml").to_str().unwrap(),
+        ])
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let out = String::from_utf8_lossy(&o.stdout);
+    let spec = out
+        .split("--- augmented spec ---\n")
+        .nth(1)
+        .expect("the spec follows");
+    let m = vjoint_model::from_toml_str(spec, "printed.toml")
+        .unwrap()
+        .model;
+    assert_eq!(m.n_virtual(), 1);
+    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("suggest");
+    std::fs::create_dir_all(&dir).unwrap();
+    let bad = dir.join("bad.toml");
+    std::fs::write(&bad, "name = \"x\"\ndh = \"sideways\"\n").unwrap();
+    let o = Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .args(["suggest", bad.to_str().unwrap()])
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("bad.toml"));
+}
