@@ -6,6 +6,10 @@
 //!
 //! - [`model`] (vjoint-model): the TOML robot spec and the validated [`model::Model`];
 //! - [`reference`](mod@reference) (vjoint-reference): the generic faer reference of every quantity.
+//!
+//! Analysis here: [`singular`] finds and names the real arm's singular families, [`coverage`]
+//! checks a virtual layout against them (`vjoint check`), [`suggest`] proposes one
+//! (`vjoint suggest`).
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 // Small dense linear algebra (Jacobi sweeps, elimination) reads best with explicit indices.
@@ -17,3 +21,5 @@ pub use vjoint_reference as reference;
 pub mod cli;
 pub mod coverage;
 pub mod experiments;
+pub mod singular;
+pub mod suggest;
