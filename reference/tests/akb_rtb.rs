@@ -1,5 +1,5 @@
 //! The plain PUMA 560 against the Robotics Toolbox / Pinocchio values in
-//! `shared/reference/puma560_akb_rtb.json`.
+//! `tests/data/puma560_akb_rtb.json` (provenance in `tests/data/README.md`).
 mod common;
 
 use common::*;
@@ -8,7 +8,7 @@ use vjoint_reference::{bias_torques, from_rows, gravity_torques, jacobian, mass_
 
 const PATH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
-    "/../../shared/reference/puma560_akb_rtb.json"
+    "/tests/data/puma560_akb_rtb.json"
 );
 
 fn vector(v: &Value) -> Vec<f64> {
@@ -32,7 +32,7 @@ fn matrix(v: &Value) -> faer::Mat<f64> {
 #[test]
 fn plain_puma_matches_robotics_toolbox() {
     let text = std::fs::read_to_string(PATH).unwrap_or_else(|e| {
-        panic!("the reference data {PATH} is missing ({e}): shared/ must sit beside the checkout")
+        panic!("the reference data {PATH} is missing ({e})")
     });
     let data: Value = serde_json::from_str(&text).expect("valid JSON");
     let plain = spec("puma560_plain");
