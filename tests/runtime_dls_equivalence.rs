@@ -1,4 +1,4 @@
-//! design.md section 1: with six virtual joints at the control point (prismatic along and
+//! `docs/design.md`, section 1: with six virtual joints at the control point (prismatic along and
 //! revolute about three orthogonal axes) of equal weight `w`, unit weights on the real joints,
 //! the virtual-joint resolved-rate controller (diagonal weighting) equals damped least
 //! squares with `lambda^2 = 1/w`, to 1e-12. The PUMA with such a layout has no generated

@@ -6,7 +6,7 @@
 //! sizes (faer). It is written the plain textbook way, independently of the symbolic
 //! generator, so that the generated kernels can be checked against a different route.
 //!
-//! Conventions (see `design.md`):
+//! Conventions (see `docs/design.md` in the repository, section 2):
 //! - Every function takes AUGMENTED vectors in chain order ([`vjoint_model::Model::chain`]),
 //!   length `n + v`; build them with [`vjoint_model::Model::augment`]. Virtual joints normally
 //!   sit at 0, but kinematics accept any value.

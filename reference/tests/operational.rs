@@ -1,5 +1,5 @@
 //! Lambda, Jbar, N and the weighted inverse: identities, error cases, and the damped
-//! least-squares equivalence of design.md section 1.
+//! least-squares equivalence of `docs/design.md`, section 1.
 mod common;
 
 use common::*;

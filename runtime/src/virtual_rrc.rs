@@ -6,7 +6,7 @@
 //! - [`Weighting::Diagonal`]: a constant diagonal `W`. With six virtual joints at the control
 //!   point (prismatic along, revolute about, three orthogonal axes) of weight `w` and unit
 //!   weights on the real joints, the real rows of `Jbar` are the damped least-squares inverse
-//!   `J_r^T (J_r J_r^T + (1/w) I)^-1` (design.md section 1; tested).
+//!   `J_r^T (J_r J_r^T + (1/w) I)^-1` (`docs/design.md`, section 1; tested).
 //!
 //! The task error is `e = [p_d - p; log(R_d R^T)] - J q_v` (the virtual displacement counts as
 //! task motion, `virtual_feedback`; see [`crate::VirtualOsc`]). The null-space rate is

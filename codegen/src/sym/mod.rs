@@ -5,7 +5,7 @@
 //!
 //! Nothing is expanded into closed form: every intermediate of the recursions is a graph node,
 //! and hash-consing plus constant folding remove what the robot's zeros and right angles make
-//! trivial (design.md, sections 4 and 5).
+//! trivial (`docs/design.md`, sections 4 and 5).
 
 // The recursions and factorisations index several arrays by the same joint index; written
 // with explicit indices they read like the textbook formulas they implement.
