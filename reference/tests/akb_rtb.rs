@@ -1,10 +1,9 @@
 //! The plain PUMA 560 against the Robotics Toolbox / Pinocchio values in
 //! `tests/data/puma560_akb_rtb.json` (provenance in `tests/data/README.md`).
-mod common;
 
-use common::*;
 use serde_json::Value;
 use vjoint_reference::{bias_torques, from_rows, gravity_torques, jacobian, mass_matrix, pose};
+use vjoint_test_support::{mat::max_diff, measure::max_diff_vec, shipped::load};
 
 const PATH: &str = concat!(
     env!("CARGO_MANIFEST_DIR"),
@@ -31,11 +30,10 @@ fn matrix(v: &Value) -> faer::Mat<f64> {
 
 #[test]
 fn plain_puma_matches_robotics_toolbox() {
-    let text = std::fs::read_to_string(PATH).unwrap_or_else(|e| {
-        panic!("the reference data {PATH} is missing ({e})")
-    });
+    let text = std::fs::read_to_string(PATH)
+        .unwrap_or_else(|e| panic!("the reference data {PATH} is missing ({e})"));
     let data: Value = serde_json::from_str(&text).expect("valid JSON");
-    let plain = spec("puma560_plain");
+    let plain = load("puma560_plain");
     let mut rigid = plain.clone();
     for j in &mut rigid.joints {
         j.rotor_inertia = 0.0;

@@ -1,16 +1,21 @@
 //! Mass matrix, gravity and Coriolis torques, each against an independent route.
-mod common;
 
-use common::*;
 use faer::{Mat, Side};
 use vjoint_model::{ChainJoint, Model};
 use vjoint_reference::{
     bias_torques, forward_kinematics, gravity_torques, inverse_dynamics, kinetic_energy,
     link_jacobian, mass_matrix, potential_energy, rnea_with_gravity,
 };
+use vjoint_test_support::{
+    Rng,
+    chain::{RandomOptions, along, bump, random_model, random_q, random_vec},
+    mat::{max_abs, max_diff},
+    measure::max_diff_vec,
+    shipped::load,
+};
 
 fn models(rng: &mut Rng, count: usize) -> Vec<Model> {
-    let mut out = vec![spec("puma560"), spec("puma560_plain"), spec("planar2")];
+    let mut out = vec![load("puma560"), load("puma560_plain"), load("planar2")];
     out.extend((0..count).map(|_| random_model(rng, &RandomOptions::default())));
     out
 }
@@ -183,8 +188,8 @@ fn energy_balance_along_a_trajectory() {
 
 #[test]
 fn real_block_of_augmented_puma_equals_plain_puma() {
-    let aug = spec("puma560");
-    let plain = spec("puma560_plain");
+    let aug = load("puma560");
+    let plain = load("puma560_plain");
     let real = aug.real_chain_indices();
     let mut rng = Rng::new(5);
     let mut worst = 0.0_f64;

@@ -1,16 +1,15 @@
 //! `evaluate` returns the same numbers as the individual functions, with the right shapes.
-mod common;
 
-use common::*;
 use vjoint_reference::{
     bias_torques, evaluate, gravity_torques, jdot_qdot, lambda, mass_matrix, pose, task_jacobian,
     to_rows,
 };
+use vjoint_test_support::shipped::load;
 
 #[test]
 fn evaluate_bundles_everything() {
     for name in ["puma560", "puma560_plain", "planar2"] {
-        let model = spec(name);
+        let model = load(name);
         let n = model.n_real();
         let qr: Vec<f64> = (0..n).map(|i| 0.1 * (i as f64 + 1.0)).collect();
         let qdr: Vec<f64> = (0..n).map(|i| 0.3 - 0.1 * i as f64).collect();
@@ -35,6 +34,6 @@ fn evaluate_bundles_everything() {
         }
     }
     // The straight planar arm without its virtual joint has no Lambda.
-    let plain = spec("planar2").without_virtual_joints();
+    let plain = load("planar2").without_virtual_joints();
     assert_eq!(evaluate(&plain, &[0.2, 0.0], &[0.0, 0.0]).lambda, None);
 }

@@ -1,10 +1,14 @@
 //! The geometric Jacobian against central finite differences of forward kinematics.
-mod common;
 
-use common::*;
 use faer::Mat;
 use vjoint_model::Model;
 use vjoint_reference::{forward_kinematics, jacobian, link_jacobian, pose, task_jacobian};
+use vjoint_test_support::{
+    Rng,
+    chain::{RandomOptions, bump, random_model, random_q},
+    mat::max_diff,
+    shipped::load,
+};
 
 const H: f64 = 1e-6;
 
@@ -72,7 +76,7 @@ fn puma_jacobians_match_finite_differences() {
     let mut rng = Rng::new(7);
     let mut worst = 0.0_f64;
     for name in ["puma560", "puma560_plain", "planar2"] {
-        let model = spec(name);
+        let model = load(name);
         for _ in 0..20 {
             // Non-zero virtual positions too: FK must honour them.
             let q = random_q(&mut rng, &model, 0.5);
@@ -120,7 +124,7 @@ fn link_com_jacobians_match_finite_differences() {
 #[test]
 fn virtual_joint_columns_follow_the_paper() {
     // puma560 at zero virtual positions: v1..v3 are [e_i; 0], v4 is [x4 x (p - o4); x4].
-    let model = spec("puma560");
+    let model = load("puma560");
     let q = model.augment(&[0.3, -0.4, 0.5, 0.7, 0.2, -0.6], 0.0);
     let j = jacobian(&model, &q);
     for (c, e) in [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]

@@ -1,15 +1,18 @@
 //! `Jdot qd` against finite differences of the Jacobian along `qd`.
-mod common;
 
-use common::*;
 use vjoint_reference::{jacobian, jdot_qdot, jdot_qdot_full, task_jacobian};
+use vjoint_test_support::{
+    Rng,
+    chain::{RandomOptions, along, random_model, random_q, random_vec},
+    shipped::load,
+};
 
 #[test]
 fn jdot_qdot_matches_finite_differences_of_j() {
     let mut rng = Rng::new(11);
     let h = 1e-6;
     let mut worst = 0.0_f64;
-    let mut models = vec![spec("puma560"), spec("puma560_plain"), spec("planar2")];
+    let mut models = vec![load("puma560"), load("puma560_plain"), load("planar2")];
     models.extend((0..300).map(|_| random_model(&mut rng, &RandomOptions::default())));
     for model in &models {
         let q = random_q(&mut rng, model, 0.5);

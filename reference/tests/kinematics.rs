@@ -1,14 +1,17 @@
 //! Forward kinematics against closed forms: the planar arm (standard DH), the virtual
 //! displacement semantics, and the control point attachment rules.
-mod common;
 
-use common::*;
 use vjoint_model::{Attachment, ControlPoint, DhConvention, JointKind, TaskRow, VirtualJoint};
 use vjoint_reference::{forward_kinematics, jacobian, pose};
+use vjoint_test_support::{
+    Rng,
+    chain::{RandomOptions, build_model, random_model, random_q},
+    shipped::load,
+};
 
 #[test]
 fn planar2_tip_is_the_closed_form() {
-    let model = spec("planar2");
+    let model = load("planar2");
     let mut rng = Rng::new(1);
     for _ in 0..20 {
         let (q1, q2, v) = (

@@ -1,14 +1,18 @@
 //! Lambda, Jbar, N and the weighted inverse: identities, error cases, and the damped
 //! least-squares equivalence of `docs/design.md`, section 1.
-mod common;
 
-use common::*;
 use faer::Mat;
 use faer::linalg::solvers::DenseSolveCore;
 use vjoint_model::{Attachment, JointKind, Model, TaskRow, VirtualJoint};
 use vjoint_reference::{
     InverseError, forward_kinematics, lambda, mass_matrix, operational_space, task_jacobian,
     weighted_inverse, weighted_inverse_diag,
+};
+use vjoint_test_support::{
+    Rng,
+    chain::{RandomOptions, build_model, random_model, random_q, random_vec},
+    mat::{max_abs, max_diff},
+    shipped::load,
 };
 
 fn random_task(rng: &mut Rng) -> Vec<TaskRow> {
@@ -22,7 +26,7 @@ fn random_task(rng: &mut Rng) -> Vec<TaskRow> {
 #[test]
 fn lambda_jbar_and_nullspace_identities() {
     let mut rng = Rng::new(31);
-    let mut models = vec![spec("puma560"), spec("planar2")];
+    let mut models = vec![load("puma560"), load("planar2")];
     for _ in 0..300 {
         let task = random_task(&mut rng);
         models.push(random_model(
@@ -92,12 +96,12 @@ fn lambda_jbar_and_nullspace_identities() {
 #[test]
 fn singular_task_is_an_error() {
     // The straight planar arm without its virtual joint: x along the arm is lost.
-    let plain = spec("planar2").without_virtual_joints();
+    let plain = load("planar2").without_virtual_joints();
     match lambda(&plain, &[0.3, 0.0]) {
         Err(InverseError::RankDeficient { row }) => assert!(row < 2),
         other => panic!("expected RankDeficient, got {other:?}"),
     }
-    assert!(lambda(&spec("planar2"), &[0.3, 0.0, 0.0]).is_ok());
+    assert!(lambda(&load("planar2"), &[0.3, 0.0, 0.0]).is_ok());
     // A non-positive weight.
     let j = task_jacobian(&plain, &[0.3, 0.5]);
     assert_eq!(
@@ -121,7 +125,7 @@ fn singular_task_is_an_error() {
 /// The plain PUMA with six virtual joints at the control point (after q6, origin = the wrist
 /// centre): prismatic along the base axes, then revolute about them, at configuration `q`.
 fn puma_with_six_virtual(q: &[f64]) -> Model {
-    let plain = spec("puma560_plain");
+    let plain = load("puma560_plain");
     let kin = forward_kinematics(&plain, q);
     let r = kin.link_frames[5].rotation;
     // Base axis e_i in frame 6: row i of R (R^T e_i).
@@ -152,7 +156,7 @@ fn puma_with_six_virtual(q: &[f64]) -> Model {
 
 #[test]
 fn six_virtual_joints_at_the_control_point_give_damped_least_squares() {
-    let plain = spec("puma560_plain");
+    let plain = load("puma560_plain");
     let mut rng = Rng::new(41);
     let mut worst = 0.0_f64;
     let mut configs: Vec<Vec<f64>> = (0..10).map(|_| random_vec(&mut rng, 6, 2.5)).collect();

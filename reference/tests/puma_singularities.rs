@@ -1,16 +1,17 @@
 //! The paper's PUMA 560 singularities (section 4): the plain arm's Jacobian loses rank, the
 //! augmented one (puma560.toml) keeps it, and Lambda follows.
-mod common;
 
-use common::*;
 use vjoint_reference::{InverseError, forward_kinematics, lambda, task_jacobian};
-
-const A3: f64 = -0.0203; // `a` of joint q4 (a_3 in the paper)
-const D4: f64 = 0.4331;
+use vjoint_test_support::{
+    chain::bump,
+    mat::min_singular_value,
+    puma::{A3, D4},
+    shipped::load,
+};
 
 /// Wrist centre in frame 1's axes (base rotated by q1): x1 is the reach, y1 the shoulder offset.
 fn wrist_in_frame1(q: &[f64]) -> [f64; 3] {
-    let plain = spec("puma560_plain");
+    let plain = load("puma560_plain");
     let p = forward_kinematics(&plain, q).control_point;
     let (s1, c1) = q[0].sin_cos();
     [c1 * p[0] + s1 * p[1], -s1 * p[0] + c1 * p[1], p[2]]
@@ -34,8 +35,8 @@ fn head_singular(mut q: Vec<f64>) -> Vec<f64> {
 
 #[test]
 fn puma_singularities_plain_vs_augmented() {
-    let plain = spec("puma560_plain");
-    let aug = spec("puma560");
+    let plain = load("puma560_plain");
+    let aug = load("puma560");
     let elbow_q3 = D4.atan2(A3); // d4 c3 - a3 s3 = 0
     let head = head_singular(vec![0.3, -0.5, 0.4, 0.7, 0.6, -0.6]);
     let w = wrist_in_frame1(&head);

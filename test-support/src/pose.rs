@@ -39,7 +39,10 @@ pub fn displace(pose: &[[f64; 4]; 4], dp: [f64; 3], dr: [f64; 3]) -> ([f64; 3], 
 /// random rotation.
 pub fn random_inertia_matrix(rng: &mut crate::Rng, lo: f64, hi: f64) -> [[f64; 3]; 3] {
     let d = [rng.range(lo, hi), rng.range(lo, hi), rng.range(lo, hi)];
-    let r = rotation(rng.unit3(), rng.range(-std::f64::consts::PI, std::f64::consts::PI));
+    let r = rotation(
+        rng.unit3(),
+        rng.range(-std::f64::consts::PI, std::f64::consts::PI),
+    );
     std::array::from_fn(|i| std::array::from_fn(|j| (0..3).map(|k| r[i][k] * d[k] * r[j][k]).sum()))
 }
 
@@ -55,7 +58,10 @@ mod tests {
         let mut rng = crate::Rng::new(5);
         for _ in 0..100 {
             let r = rotation(rng.unit3(), rng.range(-3.0, 3.0));
-            let rrt = mat3_mul(&r, &std::array::from_fn(|i| std::array::from_fn(|j| r[j][i])));
+            let rrt = mat3_mul(
+                &r,
+                &std::array::from_fn(|i| std::array::from_fn(|j| r[j][i])),
+            );
             for (i, row) in rrt.iter().enumerate() {
                 for (j, x) in row.iter().enumerate() {
                     assert!((x - if i == j { 1.0 } else { 0.0 }).abs() < 1e-14);

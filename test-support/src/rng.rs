@@ -77,7 +77,11 @@ impl Rng {
 
     /// A length in [-s, s) that is exactly zero with probability `p_zero`.
     pub fn length(&mut self, p_zero: f64, s: f64) -> f64 {
-        if self.coin(p_zero) { 0.0 } else { self.range(-s, s) }
+        if self.coin(p_zero) {
+            0.0
+        } else {
+            self.range(-s, s)
+        }
     }
 
     /// An angle: with probability `p_special` exactly one of 0, +-pi/2, +-pi, otherwise

@@ -296,4 +296,3 @@ pub fn random_spec(rng: &mut Rng, name: &str, n: usize, nv: usize) -> SpecDesc {
         },
     }
 }
-
