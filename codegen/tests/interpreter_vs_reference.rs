@@ -4,26 +4,7 @@
 use vjoint_codegen::sym::{Kernel, Kernels};
 use vjoint_model::Model;
 use vjoint_reference as reference;
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
-
-fn load(name: &str) -> Model {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../generated/robots")
-        .join(name);
-    vjoint_model::load(p).unwrap().model
-}
+use vjoint_test_support::{Rng, shipped::load};
 
 fn close(what: &str, got: &[f64], want: &[f64], tol: f64) {
     assert_eq!(got.len(), want.len(), "{what}: length");
@@ -98,8 +79,8 @@ fn check_model(model: &Model, rng: &mut Rng, samples: usize) {
 
 #[test]
 fn shipped_robots_match_the_reference() {
-    let mut rng = Rng(0x9e3779b97f4a7c15);
-    for name in ["puma560.toml", "puma560_plain.toml", "planar2.toml"] {
+    let mut rng = Rng::new(0x9e3779b97f4a7c15);
+    for name in ["puma560", "puma560_plain", "planar2"] {
         check_model(&load(name), &mut rng, 200);
     }
 }
@@ -148,7 +129,7 @@ offset = [0.1, 0.0, 0.0]
         let model = vjoint_model::from_toml_str(&src, "merge.toml")
             .unwrap()
             .model;
-        let mut rng = Rng(7);
+        let mut rng = Rng::new(7);
         check_model(&model, &mut rng, 50);
     }
 }

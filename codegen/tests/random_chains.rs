@@ -14,16 +14,16 @@
 //! configuration above, the pivot test of the emitted Lambda kernel (mirrored here on the
 //! interpreted pivots) must agree with the reference's `Ok`/`Err`.
 
-mod common;
-
 use std::f64::consts::{FRAC_PI_2, PI};
 use std::fmt::Write as _;
 
-use common::*;
 use vjoint_codegen::generate::RELATIVE_PIVOT_TOLERANCE;
 use vjoint_codegen::sym::Kernels;
 use vjoint_model::Model;
 use vjoint_reference as reference;
+use vjoint_test_support::Rng;
+use vjoint_test_support::measure::rel_err;
+use vjoint_test_support::spec::{JointDesc, SpecDesc, random_joint, random_spec, random_virtual};
 
 /// Relative error bound of every kernel (scale: largest reference entry).
 const TOL: f64 = 1e-10;
@@ -132,7 +132,7 @@ fn random_q(rng: &mut Rng, model: &Model) -> Vec<f64> {
         .map(|j| match j.kind {
             vjoint_model::JointKind::Revolute => {
                 if rng.coin(0.15) {
-                    rng.pick(&[0.0, FRAC_PI_2, -FRAC_PI_2, PI])
+                    *rng.pick(&[0.0, FRAC_PI_2, -FRAC_PI_2, PI])
                 } else {
                     rng.range(-PI, PI)
                 }
@@ -289,9 +289,9 @@ fn planar_stretched(rng: &mut Rng) -> (SpecDesc, Vec<f64>) {
     let joints: Vec<JointDesc> = (0..n)
         .map(|_| {
             let mut j = random_joint(rng, 0.8);
-            j.alpha = rng.pick(&[0.0, PI, -PI]);
-            j.theta = rng.pick(&[0.0, PI]);
-            j.a = rng.range(0.1, 0.5) * rng.pick(&[1.0, -1.0]);
+            j.alpha = *rng.pick(&[0.0, PI, -PI]);
+            j.theta = *rng.pick(&[0.0, PI]);
+            j.a = rng.range(0.1, 0.5) * *rng.pick(&[1.0, -1.0]);
             j
         })
         .collect();
@@ -299,7 +299,7 @@ fn planar_stretched(rng: &mut Rng) -> (SpecDesc, Vec<f64>) {
         .iter()
         .map(|j| {
             if j.revolute {
-                rng.pick(&[0.0, PI, -PI])
+                *rng.pick(&[0.0, PI, -PI])
             } else {
                 rng.range(-0.5, 0.5)
             }
@@ -310,7 +310,7 @@ fn planar_stretched(rng: &mut Rng) -> (SpecDesc, Vec<f64>) {
     } else {
         Vec::new()
     };
-    let task = rng.pick(&[
+    let task = *rng.pick(&[
         &["x", "y"][..],
         &["y", "x"],
         &["x", "y", "rz"],
@@ -338,7 +338,7 @@ fn wrist_singular(rng: &mut Rng) -> (SpecDesc, Vec<f64>) {
     for j in &mut joints[3..] {
         j.revolute = true;
     }
-    let s = rng.pick(&[FRAC_PI_2, -FRAC_PI_2]);
+    let s = *rng.pick(&[FRAC_PI_2, -FRAC_PI_2]);
     if modified {
         // alpha_4, a_4 on joint 5; alpha_5, a_5 on joint 6.
         joints[4].alpha = s;

@@ -1,17 +1,17 @@
-//! Growth of the generated kernels with the chain length: op counts after sharing, generation
-//! time and source size for seeded random chains with n = 2..12 real joints and 0, 3, 6 virtual
+//! Growth of the generated kernels with the chain length: op counts after sharing, graph size
+//! and source size for seeded random chains with n = 2..12 real joints and 0, 3, 6 virtual
 //! joints. The recursive algorithms are O(n) (pose, g, b, Jdot qd), O(n^2) (Jacobian, CRBA) and
 //! O((n+v)^3) (the LDL^T of Lambda); expression swell would show as exponential growth.
 //!
+//! Sizes only, no clock: a test timed on a loaded machine fails for the wrong reason. Times
+//! (build and generation per chain) are in `cargo run --release --example scaling`.
+//!
 //! `cargo test --release -p vjoint-codegen --test scaling -- --nocapture` prints the table.
 
-mod common;
-
 use std::fmt::Write as _;
-use std::time::{Duration, Instant};
 
-use common::*;
 use vjoint_codegen::sym::{Kernel, Kernels};
+use vjoint_test_support::{Rng, spec::random_spec};
 
 const NS: std::ops::RangeInclusive<usize> = 2..=12;
 const VS: [usize; 3] = [0, 3, 6];
@@ -24,8 +24,9 @@ struct Row {
     /// Arithmetic op count per kernel, in `Kernel::ALL` order.
     ops: [usize; 7],
     sin_cos: usize,
-    build: Duration,
-    generate: Duration,
+    /// Nodes of the expression graph (every kernel of the robot).
+    nodes: usize,
+    /// Bytes of generated source.
     source: usize,
 }
 
@@ -46,12 +47,11 @@ fn chain(n: usize, v: usize, seed: u64) -> vjoint_model::Model {
 
 fn measure(n: usize, v: usize) -> Row {
     let mut ops = vec![Vec::new(); 7];
-    let (mut sc, mut build, mut generate, mut source) = (vec![], vec![], vec![], vec![]);
+    let (mut sc, mut nodes, mut source) = (vec![], vec![], vec![]);
     for seed in 0..SEEDS {
         let model = chain(n, v, seed);
-        let t = Instant::now();
         let k = Kernels::build(&model);
-        build.push(t.elapsed());
+        nodes.push(k.graph.len());
         let mut s = 0;
         for (i, kernel) in Kernel::ALL.into_iter().enumerate() {
             let c = k.op_count(kernel);
@@ -59,9 +59,7 @@ fn measure(n: usize, v: usize) -> Row {
             s += c.sin_cos;
         }
         sc.push(s);
-        let t = Instant::now();
         let g = vjoint_codegen::generate(&model);
-        generate.push(t.elapsed());
         source.push(g.source.len());
     }
     Row {
@@ -69,8 +67,7 @@ fn measure(n: usize, v: usize) -> Row {
         v,
         ops: std::array::from_fn(|i| median(ops[i].clone())),
         sin_cos: median(sc),
-        build: median(build),
-        generate: median(generate),
+        nodes: median(nodes),
         source: median(source),
     }
 }
@@ -90,7 +87,7 @@ fn kernels_grow_polynomially() {
     }
 
     let mut t = String::from(
-        "\n| n | v | pose | jacobian | mass_matrix | gravity | bias | jdot_qdot | lambda | sin/cos (sum) | build (ms) | generate (ms) | source (KiB) |\n|---|---|---|---|---|---|---|---|---|---|---|---|---|\n",
+        "\n| n | v | pose | jacobian | mass_matrix | gravity | bias | jdot_qdot | lambda | sin/cos (sum) | graph nodes | source (KiB) |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n",
     );
     for r in &rows {
         let _ = write!(t, "| {} | {} |", r.n, r.v);
@@ -99,10 +96,9 @@ fn kernels_grow_polynomially() {
         }
         let _ = writeln!(
             t,
-            " {} | {:.1} | {:.1} | {:.1} |",
+            " {} | {} | {:.1} |",
             r.sin_cos,
-            r.build.as_secs_f64() * 1e3,
-            r.generate.as_secs_f64() * 1e3,
+            r.nodes,
             r.source as f64 / 1024.0
         );
     }
@@ -156,13 +152,26 @@ fn kernels_grow_polynomially() {
             failures.push(format!("mass_matrix (v = {v}): {got} > 2 c 12^3"));
         }
     }
+    // The whole graph and the emitted source grow no faster than quadratically (seen: slopes
+    // 1.3-1.7; the largest kernel, Lambda, is bounded by 3.5 above, but its cubic factorisation
+    // is of the fixed 6 x 6 task): what generation costs in time and the compiler in work
+    // follows these sizes, which no load on the machine changes.
+    for v in VS {
+        let (a, b) = (at(6, v), at(12, v));
+        for (what, y0, y1) in [
+            ("graph nodes", a.nodes, b.nodes),
+            ("source bytes", a.source, b.source),
+        ] {
+            let s = slope(y0, y1, 6, 12);
+            let _ = writeln!(
+                t,
+                "\n{what}, v = {v}: {y0} -> {y1} from n = 6 to 12, slope {s:.2} (bound 3.5)"
+            );
+            if s.is_nan() || s >= 2.5 {
+                failures.push(format!("{what} (v = {v}): slope {s:.2} >= 2.5"));
+            }
+        }
+    }
     eprintln!("{t}");
-
-    let big = at(12, 6);
-    assert!(
-        big.generate < Duration::from_secs(2),
-        "generation for n = 12, v = 6 took {:?}",
-        big.generate
-    );
     assert!(failures.is_empty(), "{failures:#?}");
 }

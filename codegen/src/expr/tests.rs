@@ -8,6 +8,8 @@ use std::rc::Rc;
 use proc_macro2::TokenStream;
 use quote::quote;
 
+use vjoint_test_support::Rng;
+
 use super::*;
 
 // ---- helpers ---------------------------------------------------------------------------------
@@ -17,27 +19,6 @@ fn xy() -> (Graph, ExprId, ExprId) {
     let x = g.input("q[0]");
     let y = g.input("q[1]");
     (g, x, y)
-}
-
-/// xorshift64* generator: deterministic, no dependency.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: u64) -> u64 {
-        self.next() % n
-    }
-    fn unit(&mut self) -> f64 {
-        (self.next() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
 }
 
 // ---- constant folding and elementary rules ---------------------------------------------------
@@ -591,12 +572,10 @@ impl TreeGen {
     fn leaf(&mut self) -> Rc<Tree> {
         const CONSTS: [f64; 9] = [0.0, 1.0, -1.0, 2.0, -2.0, 0.5, -3.25, 0.4318, 1.5];
         match self.rng.below(10) {
-            0..=3 => Rc::new(Tree::Input(self.rng.below(4) as usize)),
-            4..=6 => Rc::new(Tree::Const(CONSTS[self.rng.below(9) as usize])),
+            0..=3 => Rc::new(Tree::Input(self.rng.below(4))),
+            4..=6 => Rc::new(Tree::Const(CONSTS[self.rng.below(9)])),
             7 => Rc::new(Tree::Const(self.rng.range(-2.0, 2.0))),
-            _ if !self.pool.is_empty() => {
-                self.pool[self.rng.below(self.pool.len() as u64) as usize].clone()
-            }
+            _ if !self.pool.is_empty() => self.pool[self.rng.below(self.pool.len())].clone(),
             _ => Rc::new(Tree::Input(0)),
         }
     }
@@ -619,9 +598,7 @@ impl TreeGen {
                         Rc::new(Tree::Mul(b.clone(), b)),
                     ))
                 } else {
-                    Rc::new(Tree::Const(
-                        [2.0, -4.0, 3.0, 0.25][self.rng.below(4) as usize],
-                    ))
+                    Rc::new(Tree::Const([2.0, -4.0, 3.0, 0.25][self.rng.below(4)]))
                 };
                 Tree::Div(self.tree(d), den)
             }
@@ -677,7 +654,7 @@ impl TreeGen {
 #[test]
 fn random_trees_match_recursive_evaluation() {
     let mut tg = TreeGen {
-        rng: Rng(0x9e37_79b9_7f4a_7c15),
+        rng: Rng::new(0x9e37_79b9_7f4a_7c15),
         pool: Vec::new(),
     };
     let mut checked = 0;
@@ -923,7 +900,7 @@ fn expected_lets(g: &Graph, outs: &[ExprId]) -> usize {
 #[test]
 fn emitted_code_of_random_graphs_runs_bit_identically() {
     let mut tg = TreeGen {
-        rng: Rng(0x2545_f491_4f6c_dd1d),
+        rng: Rng::new(0x2545_f491_4f6c_dd1d),
         pool: Vec::new(),
     };
     for _ in 0..200 {
@@ -1233,12 +1210,10 @@ fn f() {
 
 // ---- scale -----------------------------------------------------------------------------------
 
-/// Forward kinematics and the geometric Jacobian of a 10-joint modified-DH chain, built the
-/// straightforward way (4x4 homogeneous products) and emitted: must take milliseconds.
-#[test]
-fn ten_joint_chain_is_generated_fast() {
-    use std::time::Instant;
-    let start = Instant::now();
+/// Forward kinematics and the geometric Jacobian of an `n`-joint modified-DH chain, built the
+/// straightforward way (4x4 homogeneous products), on a fresh graph: the outputs (the rotation
+/// and position rows of the pose, then one Jacobian column per joint).
+fn naive_fk_jacobian(n: usize) -> (Graph, Vec<ExprId>) {
     let mut g = Graph::new();
     type M = [[ExprId; 4]; 4];
     let zero = g.zero();
@@ -1250,7 +1225,7 @@ fn ten_joint_chain_is_generated_fast() {
     let right = std::f64::consts::FRAC_PI_2;
     let alphas = [0.0, -right, 0.0, right, -right];
     let mut frames = Vec::new();
-    for j in 0..10 {
+    for j in 0..n {
         let (sa, ca) = sin_cos_of_const_angle(alphas[j % 5]);
         let (sa, ca) = (g.constant(sa), g.constant(ca));
         let a = g.constant(0.1 * j as f64);
@@ -1303,17 +1278,48 @@ fn ten_joint_chain_is_generated_fast() {
         outs.extend(jv);
         outs.extend(z);
     }
+    (g, outs)
+}
+
+/// The naive FK + Jacobian grows linearly with the chain: once the first frames' zeros are used
+/// up (n > 4), each further joint adds the same work (a 4x4 product and a Jacobian column,
+/// about 40 operations and 60 graph nodes), so the increments from n to n + 1 stay flat up to
+/// n = 12; quadratic growth would make them grow, expression swell multiply. Sizes, not
+/// times: times are a benchmark's business (`examples/scaling.rs`). And the emitted 10-joint
+/// code computes what the graph computes.
+#[test]
+fn naive_chain_grows_linearly() {
+    let sizes: Vec<(usize, usize)> = (4..=12)
+        .map(|n| {
+            let (g, outs) = naive_fk_jacobian(n);
+            assert_eq!(g.op_count(&outs).sin_cos, 2 * n);
+            (g.op_count(&outs).arithmetic(), g.len())
+        })
+        .collect();
+    eprintln!("naive FK + Jacobian, n = 4..=12, (arithmetic ops, graph nodes): {sizes:?}");
+    // Increment k is from n = 4 + k to 5 + k.
+    let ops_inc: Vec<usize> = sizes.windows(2).map(|w| w[1].0 - w[0].0).collect();
+    let node_inc: Vec<usize> = sizes.windows(2).map(|w| w[1].1 - w[0].1).collect();
+    for (what, inc) in [("arithmetic ops", &ops_inc), ("graph nodes", &node_inc)] {
+        // The increments of n = 5 -> 6 and 6 -> 7 set the per-joint cost.
+        let base = inc[1].max(inc[2]) as f64;
+        for (k, d) in inc.iter().enumerate().skip(3) {
+            assert!(
+                *d as f64 <= 1.25 * base,
+                "{what}: joint {} adds {d}, the 6th and 7th added at most {base} ({inc:?})",
+                k + 5
+            );
+        }
+    }
+    let (g, outs) = naive_fk_jacobian(10);
     let body = Emitter::new().emit_section(&g, "Forward kinematics and Jacobian", &pairs(&outs));
     let src = format_source(quote!(pub fn fk(q: &[f64; 10], out: &mut [f64; 72]) { #body }));
-    let elapsed = start.elapsed();
-    let count = g.op_count(&outs);
     eprintln!(
-        "10-joint FK + Jacobian: {count}; {} nodes, {} lines, {elapsed:?}",
+        "10 joints: {}; {} nodes, {} lines",
+        g.op_count(&outs),
         g.len(),
         src.lines().count()
     );
-    assert_eq!(count.sin_cos, 20);
-    assert!(elapsed.as_secs_f64() < 2.0, "generation took {elapsed:?}");
     // And the emitted code computes what the graph computes.
     let x: Vec<f64> = (0..10).map(|i| 0.1 * i as f64 - 0.4).collect();
     let mut mini = Mini::new(&g, &x);
