@@ -152,10 +152,10 @@ fn kernels_grow_polynomially() {
             failures.push(format!("mass_matrix (v = {v}): {got} > 2 c 12^3"));
         }
     }
-    // The whole graph and the emitted source grow no faster than quadratically (seen: slopes
-    // 1.3-1.7; the largest kernel, Lambda, is bounded by 3.5 above, but its cubic factorisation
-    // is of the fixed 6 x 6 task): what generation costs in time and the compiler in work
-    // follows these sizes, which no load on the machine changes.
+    // The whole graph and the emitted source grow less than quadratically over this range
+    // (seen: slopes 1.3-1.7 from n = 6 to 12; the cubic terms of Lambda's factorisation are still
+    // small next to the rest): what generation costs in time, and the compiler in work, follows
+    // these sizes, which no load on the machine changes.
     for v in VS {
         let (a, b) = (at(6, v), at(12, v));
         for (what, y0, y1) in [
