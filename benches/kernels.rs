@@ -30,24 +30,10 @@ use vjoint_runtime::{
     PlainOsc, PlainOscConfig, ReferenceRobot, Robot, SdrConfig, SingularDirectionRemoval,
     TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
+use vjoint_test_support::Rng;
 
 /// Configurations per benchmark (a power of two: the index wraps with a mask).
 const NCFG: usize = 1024;
-
-/// SplitMix64.
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-}
 
 fn load(name: &str) -> Model {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -69,7 +55,7 @@ struct Inputs<const N: usize, const D: usize> {
 
 impl<const N: usize, const D: usize> Inputs<N, D> {
     fn new<R: Robot<N, D, M>, const M: usize>(robot: &R, model: &Model, seed: u64) -> Self {
-        let mut rng = Rng(seed);
+        let mut rng = Rng::new(seed);
         let info = robot.info();
         let mut me = Inputs {
             q: Vec::new(),
@@ -373,7 +359,7 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
 /// `tau = M qdd + b + g`: the generated kernels composed, against the reference RNEA (and
 /// dynibo's RNEA with the peers). Plain PUMA only.
 fn inverse_dynamics(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) -> Vec<[f64; 6]> {
-    let mut rng = Rng(99);
+    let mut rng = Rng::new(99);
     let qdd: Vec<[f64; 6]> = (0..NCFG)
         .map(|_| std::array::from_fn(|_| rng.range(-2.0, 2.0)))
         .collect();

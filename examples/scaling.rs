@@ -36,24 +36,7 @@ use std::time::Instant;
 use vjoint_codegen::generate::{GenerateOptions, generate_with};
 use vjoint_codegen::sym::{Kernel, Kernels};
 use vjoint_model::Model;
-
-/// SplitMix64.
-struct Rng(u64);
-impl Rng {
-    fn unit(&mut self) -> f64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        ((z ^ (z >> 31)) >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    fn coin(&mut self, p: f64) -> bool {
-        self.unit() < p
-    }
-}
+use vjoint_test_support::Rng;
 
 /// 3x3 rotation from a random unit quaternion.
 fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
@@ -90,7 +73,7 @@ fn random_rotation(rng: &mut Rng) -> [[f64; 3]; 3] {
 
 /// A random spec (TOML text) of `n` real and `v` virtual joints.
 fn random_spec(n: usize, v: usize, seed: u64) -> String {
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut s = String::new();
     writeln!(s, "name = \"chain_n{n}_v{v}\"\ndh = \"modified\"\n").unwrap();
     let length = |rng: &mut Rng| {

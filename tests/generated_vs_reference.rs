@@ -1,30 +1,27 @@
 //! The generated kernels (compiled Rust from `vjoint-generated`) against the independent faer
 //! reference, every kernel, 1000 seeded random configurations per shipped robot plus exactly
-//! singular PUMA configurations. Tolerance: 1e-10 relative to the largest reference entry.
+//! singular PUMA configurations.
+//!
+//! Tolerances, relative to the largest reference entry (at least 1): 1e-10 for the pose, the
+//! Jacobian, M, g, b and `Jdot qd`. Lambda inverts `A = J M^-1 J^T`, whose entries near a
+//! singularity of the plain arm are determined only to about `cond(A) eps` by any
+//! implementation: its bound is `10 cond(A) eps` (cond from the reference's 1-norms), at least
+//! 1e-10 and at most [`LAMBDA_TOL_CAP`], so no sample passes on a meaningless bound. Where the
+//! bound widens is asserted per robot (never for the augmented arms). Where one side reports
+//! Lambda singular, the other must report the same error at the same pivot.
 
 use vjoint_model::Model;
 use vjoint_reference as reference;
-use vjoint_runtime::Robot;
+use vjoint_runtime::{DynamicsTerms, KernelError, Robot, RobotInfo};
+use vjoint_test_support::{Rng, shipped::load};
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+/// Lambda's bound per unit of `cond(A) eps` (seen: errors at most 0.06 cond eps on the plain
+/// PUMA's sweep).
+const LAMBDA_COND_FACTOR: f64 = 10.0;
 
-fn load(name: &str) -> Model {
-    let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("generated/robots")
-        .join(format!("{name}.toml"));
-    vjoint_model::load(p).unwrap().model
-}
+/// The widest bound the Lambda comparison accepts, however ill-conditioned the sample (seen:
+/// at most 1.4e-8, at cond 1.6e10 on the plain PUMA's sweep).
+const LAMBDA_TOL_CAP: f64 = 1e-7;
 
 /// Worst relative error per kernel, for the report.
 #[derive(Default, Debug)]
@@ -32,6 +29,14 @@ struct Worst {
     entries: Vec<(&'static str, f64)>,
     /// Configurations where cond(J M^-1 J^T) widened the Lambda bound beyond 1e-10.
     ill_conditioned: usize,
+    /// Configurations where the widened bound met the cap.
+    capped: usize,
+    /// The widest Lambda bound used.
+    widest_lambda_tol: f64,
+    /// Configurations where both sides reported Lambda singular (at the same pivot).
+    both_singular: usize,
+    /// Configurations compared.
+    samples: usize,
 }
 
 impl Worst {
@@ -71,6 +76,7 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     worst: &mut Worst,
 ) {
     let ctx = format!("{} q = {q:?}", model.name);
+    worst.samples += 1;
     let qa = model.augment(&q, 0.0);
     let mut qd = [0.0; D];
     for (k, &c) in robot.info().real_index.iter().enumerate() {
@@ -106,8 +112,7 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     ) {
         (Ok(l), Ok(r)) => {
             // Lambda inverts A = J M^-1 J^T: near a singularity of the plain arm its entries
-            // are only determined to about cond(A) * eps by ANY implementation, so the bound is
-            // 1e-10 or 100 cond(A) eps, whichever is larger (cond from the reference's norms).
+            // are only determined to about cond(A) eps by ANY implementation (module doc).
             let jr = reference::task_jacobian(model, &qa);
             let minv =
                 reference::spd_inverse(&reference::mass_matrix(model, &qa)).expect("M is SPD");
@@ -118,10 +123,15 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
                     .fold(0.0, f64::max)
             };
             let cond = norm(&a) * norm(&r);
-            let tol = 1e-10f64.max(100.0 * cond * f64::EPSILON);
-            if tol > 1e-10 {
+            let widened = LAMBDA_COND_FACTOR * cond * f64::EPSILON;
+            let tol = widened.clamp(1e-10, LAMBDA_TOL_CAP);
+            if widened > 1e-10 {
                 worst.ill_conditioned += 1;
             }
+            if widened > LAMBDA_TOL_CAP {
+                worst.capped += 1;
+            }
+            worst.widest_lambda_tol = worst.widest_lambda_tol.max(tol);
             worst.check_within(
                 "operational_space_inertia",
                 &flat(&l),
@@ -130,7 +140,23 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
                 tol,
             )
         }
-        (Err(_), Err(_)) => {}
+        (Err(g), Err(r)) => {
+            // The same failure at the same pivot: M not positive definite at `index` (chain
+            // order), or J M^-1 J^T rank deficient at task row `row`.
+            let same = match (g, &r) {
+                (
+                    KernelError::NotPositiveDefinite { index: a },
+                    reference::InverseError::NotPositiveDefinite { index: b },
+                ) => a == *b,
+                (
+                    KernelError::RankDeficient { row: a },
+                    reference::InverseError::RankDeficient { row: b },
+                ) => a == *b,
+                _ => false,
+            };
+            assert!(same, "Lambda: generated {g:?} but reference {r:?} at {ctx}");
+            worst.both_singular += 1;
+        }
         (g, r) => panic!("Lambda: generated {g:?} but reference {r:?} at {ctx}"),
     }
 }
@@ -141,7 +167,7 @@ fn random_sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usiz
     seed: u64,
 ) -> Worst {
     let model = load(name);
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     assert_eq!(
         model.dof(),
         D,
@@ -159,21 +185,34 @@ fn random_sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usiz
 
 #[test]
 fn puma560_generated_matches_reference() {
-    random_sweep(&vjoint_generated::puma560::Puma560, "puma560", 1);
+    let w = random_sweep(&vjoint_generated::puma560::Puma560, "puma560", 1);
+    // The virtual joints keep J M^-1 J^T well conditioned everywhere: never singular, and the
+    // Lambda bound never widens.
+    assert_eq!((w.samples, w.both_singular), (1000, 0), "{w:?}");
+    assert_eq!(w.ill_conditioned, 0, "{w:?}");
 }
 
 #[test]
 fn puma560_plain_generated_matches_reference() {
-    random_sweep(
+    let w = random_sweep(
         &vjoint_generated::puma560_plain::Puma560Plain,
         "puma560_plain",
         2,
     );
+    // Random samples come near the plain arm's singularities: the sweep exercises the widened
+    // bound and its cap (seen: 186 widened, 20 capped, every one within 1e-7), and the rare
+    // sample within the pivot tolerance of a singularity (seen: 1) is reported singular by
+    // both sides at the same pivot.
+    assert_eq!(w.samples, 1000);
+    assert!(w.ill_conditioned > 0 && w.capped > 0, "{w:?}");
+    assert!(w.both_singular < 10, "{w:?}");
 }
 
 #[test]
 fn planar2_generated_matches_reference() {
-    random_sweep(&vjoint_generated::planar2::Planar2, "planar2", 3);
+    let w = random_sweep(&vjoint_generated::planar2::Planar2, "planar2", 3);
+    assert_eq!((w.samples, w.both_singular), (1000, 0), "{w:?}");
+    assert_eq!(w.ill_conditioned, 0, "{w:?}");
 }
 
 /// q2 that puts the wrist centre on the axis of joint 1 (x = 0 in frame 1 at q1 = 0), by
@@ -242,6 +281,11 @@ fn exactly_singular_puma_configurations() {
         );
     }
     eprintln!("singular configurations: worst relative error per kernel: {worst:?}");
+    // Each plain configuration was reported singular by both sides at the same pivot; each
+    // augmented one was compared at the 1e-10 bound.
+    assert_eq!(worst.samples, 2 * configs.len());
+    assert_eq!(worst.both_singular, configs.len(), "{worst:?}");
+    assert_eq!(worst.ill_conditioned, 0, "{worst:?}");
 }
 
 #[test]
@@ -253,15 +297,46 @@ fn non_finite_input_is_reported() {
     );
 }
 
+/// The generated PUMA through the trait's default `dynamics_terms` (the six single kernels),
+/// as a robot crate that does not override it would be.
+struct Singles(vjoint_generated::puma560::Puma560);
+
+impl Robot<6, 10, 6> for Singles {
+    fn info(&self) -> &RobotInfo<6, 10, 6> {
+        self.0.info()
+    }
+    fn pose(&self, q: &[f64; 6]) -> [[f64; 4]; 4] {
+        self.0.pose(q)
+    }
+    fn jacobian(&self, q: &[f64; 6]) -> [[f64; 10]; 6] {
+        self.0.jacobian(q)
+    }
+    fn mass_matrix(&self, q: &[f64; 6]) -> [[f64; 10]; 10] {
+        self.0.mass_matrix(q)
+    }
+    fn gravity(&self, q: &[f64; 6]) -> [f64; 10] {
+        self.0.gravity(q)
+    }
+    fn bias(&self, q: &[f64; 6], qd: &[f64; 10]) -> [f64; 10] {
+        self.0.bias(q, qd)
+    }
+    fn jdot_qdot(&self, q: &[f64; 6], qd: &[f64; 10]) -> [f64; 6] {
+        self.0.jdot_qdot(q, qd)
+    }
+    fn operational_space_inertia(&self, q: &[f64; 6]) -> Result<[[f64; 6]; 6], KernelError> {
+        self.0.operational_space_inertia(q)
+    }
+}
+
 /// The fused kernel is the six single kernels, bit for bit (the same graph nodes, evaluated in
-/// the same order), at random states; the defaults of the trait agree too.
+/// the same order), at random states, and equals the trait's default `dynamics_terms`.
 #[test]
 fn fused_dynamics_terms_equal_the_single_kernels() {
-    let mut rng = Rng(99);
+    let mut rng = Rng::new(99);
+    let r = vjoint_generated::puma560::Puma560;
     for _ in 0..200 {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
         let qd: [f64; 10] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
-        let r = vjoint_generated::puma560::Puma560;
         let t = r.dynamics_terms(&q, &qd);
         assert_eq!(t.pose, r.pose(&q));
         assert_eq!(t.jacobian, r.jacobian(&q));
@@ -269,5 +344,7 @@ fn fused_dynamics_terms_equal_the_single_kernels() {
         assert_eq!(t.gravity, r.gravity(&q));
         assert_eq!(t.bias, r.bias(&q, &qd));
         assert_eq!(t.jdot_qdot, r.jdot_qdot(&q, &qd));
+        let default: DynamicsTerms<6, 10, 6> = Singles(r).dynamics_terms(&q, &qd);
+        assert_eq!(default, t);
     }
 }

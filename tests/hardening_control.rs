@@ -354,7 +354,7 @@ fn sometimes_hostile(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 
 /// The PUMA's singular configurations (wrist, elbow, straight up) and generic ones.
 fn configuration() -> impl Strategy<Value = [f64; 6]> {
-    let q3e = (0.4331f64 / -0.0203).atan();
+    let q3e = vjoint_test_support::puma::elbow_q3();
     prop_oneof![
         proptest::array::uniform6(-3.0f64..3.0),
         (proptest::array::uniform6(-3.0f64..3.0), -1e-6f64..1e-6).prop_map(|(mut q, e)| {

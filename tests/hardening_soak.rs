@@ -36,9 +36,6 @@
 // Joint loops index several arrays at once.
 #![allow(clippy::needless_range_loop)]
 
-mod runtime_common;
-
-use runtime_common::{A3, D4, head_q2};
 use vjoint_generated::puma560::Puma560;
 use vjoint_generated::puma560_plain::Puma560Plain;
 use vjoint_runtime::sim::{RobotPlant, Simulator, position_error};
@@ -46,22 +43,12 @@ use vjoint_runtime::{
     ArmState, Controller, JointVelocityLoop, Robot, TaskTarget, VelocityToTorque, VirtualOsc,
     VirtualOscConfig, VirtualRrc, VirtualRrcConfig, control, linalg,
 };
+use vjoint_test_support::Rng;
+use vjoint_test_support::puma::head_q2;
 
 /// The elbow singularity inside the joint limits (`tan q3 = d4 / a3`, the root near +pi/2).
 fn elbow_q3() -> f64 {
-    (D4 / A3).atan() + std::f64::consts::PI
-}
-
-struct Rng(u64);
-
-impl Rng {
-    fn uniform(&mut self, lo: f64, hi: f64) -> f64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        let u = (self.0.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64;
-        lo + (hi - lo) * u
-    }
+    vjoint_test_support::puma::elbow_q3() + std::f64::consts::PI
 }
 
 /// Where random segment ends are drawn (inside the joint limits, with margin).
@@ -73,29 +60,29 @@ const BOX_HI: [f64; 6] = [1.5, 0.2, 3.2, 2.2, 1.2, 2.0];
 fn next_end(qa: &[f64; 6], kind: usize, rng: &mut Rng) -> [f64; 6] {
     let mut qb = [0.0; 6];
     for i in 0..6 {
-        qb[i] = (qa[i] + rng.uniform(-0.5, 0.5)).clamp(BOX_LO[i], BOX_HI[i]);
+        qb[i] = (qa[i] + rng.range(-0.5, 0.5)).clamp(BOX_LO[i], BOX_HI[i]);
     }
     let side = |x: f64| if x > 0.0 { -1.0 } else { 1.0 };
     match kind % 5 {
-        0 => qb[4] = side(qa[4]) * rng.uniform(0.0, 0.6),
-        1 => qb[2] = elbow_q3() + side(qa[2] - elbow_q3()) * rng.uniform(0.0, 0.6),
+        0 => qb[4] = side(qa[4]) * rng.range(0.0, 0.6),
+        1 => qb[2] = elbow_q3() + side(qa[2] - elbow_q3()) * rng.range(0.0, 0.6),
         2 => {
             let h = head_q2(qb[2]);
-            qb[1] = h + side(qa[1] - head_q2(qa[2])) * rng.uniform(0.0, 0.3);
+            qb[1] = h + side(qa[1] - head_q2(qa[2])) * rng.range(0.0, 0.3);
         }
         3 => {
             // Near the arm straight up (wrist, elbow and head singular at once).
             let q3 = elbow_q3();
             let star = [0.3, head_q2(q3), q3, qa[3], 0.0, qa[5]];
             for i in 0..6 {
-                qb[i] = star[i] + rng.uniform(-0.03, 0.03);
+                qb[i] = star[i] + rng.range(-0.03, 0.03);
             }
         }
         _ => {}
     }
     if !matches!(kind % 5, 0 | 3) {
         // Only the wrist segments cross q5 = 0.
-        qb[4] = if qa[4] >= 0.0 { 1.0 } else { -1.0 } * rng.uniform(0.3, 1.2);
+        qb[4] = if qa[4] >= 0.0 { 1.0 } else { -1.0 } * rng.range(0.3, 1.2);
     }
     if qa[4].abs() < 0.3 || qb[4].abs() < 0.3 {
         // Near q5 = 0, q4 against q6 is self-motion the task cannot see: a path that makes much
@@ -103,7 +90,7 @@ fn next_end(qa: &[f64; 6], kind: usize, rng: &mut Rng) -> [f64; 6] {
         // the wrist's 5 rad/s limit (seen: q4 at 5.05 rad/s for |dq4| = |dq6| = 1.27 across
         // the pass). Keep the wrist's roll moves small across the pass, as in the paper's runs.
         for i in [3, 5] {
-            qb[i] = (qa[i] + rng.uniform(-0.3, 0.3)).clamp(BOX_LO[i], BOX_HI[i]);
+            qb[i] = (qa[i] + rng.range(-0.3, 0.3)).clamp(BOX_LO[i], BOX_HI[i]);
         }
     }
     qb
@@ -198,7 +185,7 @@ fn soak<C: Controller<6, 10, 6>>(
 ) -> Peaks {
     let robot = Puma560;
     let limits = robot.info().velocity_limit;
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let q0 = [0.2, -0.8, 1.2, 0.3, 0.5, 0.1];
     let mut sim = Simulator::new(RobotPlant::<_, 6, 6>(Puma560Plain), q0);
     let mut ws = c.workspace();

@@ -10,6 +10,7 @@
 include!("../fuzz/spec_check.rs");
 
 use proptest::prelude::*;
+use vjoint_test_support::Rng;
 
 fn shipped() -> Vec<String> {
     let root = env!("CARGO_MANIFEST_DIR");
@@ -21,24 +22,6 @@ fn shipped() -> Vec<String> {
     .iter()
     .map(|p| std::fs::read_to_string(format!("{root}/{p}")).expect("shipped spec"))
     .collect()
-}
-
-/// xorshift64*: the mutation fuzzer's deterministic generator.
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> u64 {
-        self.0 ^= self.0 >> 12;
-        self.0 ^= self.0 << 25;
-        self.0 ^= self.0 >> 27;
-        self.0.wrapping_mul(0x2545_f491_4f6c_dd1d)
-    }
-    fn below(&mut self, n: usize) -> usize {
-        (self.next() % n.max(1) as u64) as usize
-    }
-    fn pick<'a, T>(&mut self, xs: &'a [T]) -> &'a T {
-        &xs[self.below(xs.len())]
-    }
 }
 
 /// Values that break naive code: non-finite, huge, tiny, negative, wrong types.
@@ -209,7 +192,7 @@ fn mutate(src: &str, rng: &mut Rng) -> String {
 
 /// `n` random edits of one shipped spec.
 fn mutated(seed: u64, n: usize, specs: &[String]) -> String {
-    let mut rng = Rng(seed | 1);
+    let mut rng = Rng::new(seed);
     let mut s = rng.pick(specs).clone();
     for _ in 0..n {
         s = mutate(&s, &mut rng);
@@ -298,9 +281,9 @@ fn mutation_fuzzer_long_run() {
     let specs = shipped();
     let (mut accepted, mut rejected) = (0u64, 0u64);
     let t = std::time::Instant::now();
-    let mut rng = Rng(0x9e37_79b9_7f4a_7c15);
+    let mut rng = Rng::new(0x9e37_79b9_7f4a_7c15);
     for _ in 0..iters {
-        let seed = rng.next();
+        let seed = rng.next_u64();
         let n = 1 + rng.below(8);
         match check_spec_str(&mutated(seed, n, &specs)) {
             SpecOutcome::Accepted(_) => accepted += 1,

@@ -2,19 +2,32 @@
 //! with the generated PUMA kernels: at a generic configuration, at the singularities, and on
 //! a faulting (NaN) input.
 
-mod runtime_common;
-
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 
-use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
 use vjoint_generated::puma560_plain::Puma560Plain;
 use vjoint_runtime::{
     ArmState, Controller, Damping, Dls, DlsConfig, GravityCompensation, JointVelocityLoop,
-    PlainOsc, PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, VelocityToTorque,
-    VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig, Weighting,
+    PlainOsc, PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, TaskTarget,
+    VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig, Weighting,
 };
+use vjoint_test_support::{
+    pose::displace,
+    puma::{Q_GENERIC, singular_configurations},
+};
+
+/// A target at `pose` displaced by `dp` (m) and turned by the rotation vector `dr` (rad), moving
+/// with twist `v`.
+fn displaced(pose: &[[f64; 4]; 4], dp: [f64; 3], dr: [f64; 3], v: [f64; 6]) -> TaskTarget {
+    let (position, rotation) = displace(pose, dp, dr);
+    TaskTarget {
+        position,
+        rotation,
+        velocity: v,
+        ..TaskTarget::hold(pose)
+    }
+}
 
 struct Counting;
 

@@ -4,13 +4,26 @@
 //! squares with `lambda^2 = 1/w`, to 1e-12. The PUMA with such a layout has no generated
 //! kernels: both controllers run on the faer reference ([`ReferenceRobot`]).
 
-mod runtime_common;
-
-use runtime_common::*;
 use vjoint_runtime::{
-    ArmState, Controller, Damping, Dls, DlsConfig, ReferenceRobot, Robot, VirtualRrc,
+    ArmState, Controller, Damping, Dls, DlsConfig, ReferenceRobot, Robot, TaskTarget, VirtualRrc,
     VirtualRrcConfig, Weighting, linalg,
 };
+use vjoint_test_support::{
+    pose::displace,
+    puma::{Q_GENERIC, singular_configurations},
+};
+
+/// A target at `pose` displaced by `dp` (m) and turned by the rotation vector `dr` (rad), moving
+/// with twist `v`.
+fn displaced(pose: &[[f64; 4]; 4], dp: [f64; 3], dr: [f64; 3], v: [f64; 6]) -> TaskTarget {
+    let (position, rotation) = displace(pose, dp, dr);
+    TaskTarget {
+        position,
+        rotation,
+        velocity: v,
+        ..TaskTarget::hold(pose)
+    }
+}
 
 fn six_virtual_joints_at_the_control_point() -> vjoint_model::Model {
     let base = std::fs::read_to_string(format!(

@@ -2,15 +2,13 @@
 //! independent routes: the commanded statics against `J_r^T F` from the faer reference, and
 //! a posture term that moves only what the task leaves free, in closed-loop simulation.
 
-mod runtime_common;
-
-use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
 use vjoint_runtime::sim::{ReferencePlant, Simulator};
 use vjoint_runtime::{
     ArmState, Controller, PlainOsc, PlainOscConfig, ReferenceRobot, Robot, TaskTarget, VirtualOsc,
     VirtualOscConfig,
 };
+use vjoint_test_support::shipped::load;
 
 const Q: [f64; 6] = [0.2, -0.5, 0.9, 0.4, 0.8, -0.3];
 

@@ -2,12 +2,10 @@
 //! holding the arm still, and the options (friction, noise, delay) doing what they say.
 //! Plant: faer reference; controller: generated kernels.
 
-mod runtime_common;
-
-use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
 use vjoint_runtime::sim::{Integrator, ReferencePlant, RobotPlant, SensorNoise, Simulator};
 use vjoint_runtime::{Controller, GravityCompensation, Robot, TaskTarget, linalg};
+use vjoint_test_support::{puma::Q_GENERIC, shipped::load};
 
 fn plant() -> ReferencePlant<6> {
     ReferencePlant::new(&load("puma560")).unwrap()

@@ -7,15 +7,34 @@
 //! 5 cm/s and 0.05 rad/s in every direction, so the command has a component along whatever
 //! direction is lost. Run with `--nocapture` for the table.
 
-mod runtime_common;
-
-use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
 use vjoint_runtime::{
     ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, PlainOsc,
-    PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, VirtualOsc, VirtualOscConfig,
-    VirtualRrc, VirtualRrcConfig, control, linalg,
+    PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, TaskTarget, VirtualOsc,
+    VirtualOscConfig, VirtualRrc, VirtualRrcConfig, control, linalg,
 };
+use vjoint_test_support::{
+    pose::displace,
+    puma::{Singular, along, singular_configurations},
+};
+
+/// A target at `pose` displaced by `dp` (m) and turned by the rotation vector `dr` (rad), moving
+/// with twist `v`.
+fn displaced(pose: &[[f64; 4]; 4], dp: [f64; 3], dr: [f64; 3], v: [f64; 6]) -> TaskTarget {
+    let (position, rotation) = displace(pose, dp, dr);
+    TaskTarget {
+        position,
+        rotation,
+        velocity: v,
+        ..TaskTarget::hold(pose)
+    }
+}
+
+/// Smallest singular value of the real PUMA Jacobian.
+fn sigma_min(q: &[f64; 6]) -> f64 {
+    let j = control::real_columns(&Puma560.info().real_index, &Puma560.jacobian(q));
+    linalg::smallest_singular_value(&j)
+}
 
 const DELTAS: [f64; 5] = [1e-1, 1e-2, 1e-3, 1e-4, 0.0];
 

@@ -13,11 +13,8 @@
 //! carry a share of this 0.5 Hz motion that the potential returns too slowly, and the real arm
 //! lags by that share (about 1.7 cm; printed, not asserted).
 
-mod runtime_common;
-
 use std::f64::consts::PI;
 
-use runtime_common::*;
 use vjoint_generated::puma560::Puma560;
 use vjoint_runtime::sim::{ReferencePlant, Simulator, position_error};
 use vjoint_runtime::{
@@ -25,6 +22,7 @@ use vjoint_runtime::{
     TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
     linalg,
 };
+use vjoint_test_support::{puma::Q_GENERIC, shipped::load};
 
 fn trajectory(t: f64) -> TaskTarget {
     let p0 = Puma560.pose(&Q_GENERIC);

@@ -33,7 +33,123 @@ fn planar2_source() {
     insta::assert_snapshot!("planar2", snapshot("planar2"));
 }
 
+/// Generation does not depend on the process: `vjoint generate`, run as a separate process
+/// (its own hash seeds, allocation addresses and thread), writes byte for byte the source this
+/// process generates. An iteration over a randomly seeded hash map, or anything keyed by an
+/// address, would show up here; two generations in one process could not differ.
 #[test]
-fn generation_is_deterministic() {
-    assert_eq!(snapshot("puma560"), snapshot("puma560"));
+fn another_process_generates_the_same_source() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated");
+    for robot in ["puma560", "puma560_plain", "planar2"] {
+        let out = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
+            .current_dir(&dir)
+            .args(["generate", &format!("robots/{robot}.toml")])
+            .output()
+            .expect("vjoint runs");
+        assert!(
+            out.status.success(),
+            "vjoint generate {robot}: {}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let theirs = String::from_utf8(out.stdout).expect("UTF-8 source");
+        assert!(
+            theirs == snapshot(robot),
+            "{robot}: `vjoint generate` in another process wrote a different source"
+        );
+    }
+}
+
+/// The spec's text order carries no meaning beyond the order of the joints and of the virtual
+/// joints: with the keys of every table shuffled, the optional tables moved to the front and
+/// the virtual joints listed before the real ones, the generated source is the same.
+#[test]
+fn spec_text_order_does_not_change_the_source() {
+    let mut rng = vjoint_test_support::Rng::new(11);
+    for robot in ["puma560", "puma560_plain", "planar2"] {
+        let rel = format!("robots/{robot}.toml");
+        let path = vjoint_test_support::shipped::path(robot);
+        let text = std::fs::read_to_string(&path).expect("shipped spec");
+        for round in 0..4 {
+            let shuffled = reorder(&text, &mut rng);
+            assert_ne!(shuffled, text, "{robot}: the reordering changed nothing");
+            let model = vjoint_model::from_toml_str(&shuffled, &rel)
+                .unwrap_or_else(|e| panic!("{robot} round {round}: {e}\n{shuffled}"))
+                .model;
+            let opts = GenerateOptions {
+                spec_name: rel.clone(),
+                ..GenerateOptions::default()
+            };
+            assert!(
+                generate_with(&model, &opts).source == snapshot(robot),
+                "{robot} round {round}: the reordered spec generates a different source:\n{shuffled}"
+            );
+        }
+    }
+}
+
+/// A spec's text with the same meaning: the top-level keys and the keys of every table in a
+/// random order, `[control_point]` and `[task]` first, then the `[[virtual_joints]]`, then the
+/// `[[joints]]` (each with its `[joints.link]`). Comment lines are dropped.
+fn reorder(text: &str, rng: &mut vjoint_test_support::Rng) -> String {
+    // Blocks: the top-level keys, then one block per table header (sub-tables join the block
+    // of their array entry).
+    let mut blocks: Vec<(String, Vec<String>)> = vec![(String::new(), Vec::new())];
+    for line in text.lines() {
+        let t = line.trim();
+        if t.is_empty() || t.starts_with('#') {
+            continue;
+        }
+        if t.starts_with('[') && !t.starts_with("[joints.") {
+            blocks.push((t.to_string(), Vec::new()));
+        } else if t.starts_with("[joints.") {
+            // A sub-table: a header of its own inside the current block.
+            blocks.last_mut().unwrap().1.push(format!("\u{0}{t}"));
+        } else {
+            blocks.last_mut().unwrap().1.push(t.to_string());
+        }
+    }
+    let shuffle = |rng: &mut vjoint_test_support::Rng, xs: &mut [String]| {
+        for i in (1..xs.len()).rev() {
+            xs.swap(i, rng.int(0, i));
+        }
+    };
+    let mut out = String::new();
+    let emit =
+        |rng: &mut vjoint_test_support::Rng, out: &mut String, block: &(String, Vec<String>)| {
+            if !block.0.is_empty() {
+                out.push_str(&block.0);
+                out.push('\n');
+            }
+            // Keys before and after a sub-table header are shuffled separately.
+            let mut parts: Vec<Vec<String>> = vec![Vec::new()];
+            for l in &block.1 {
+                if let Some(h) = l.strip_prefix('\u{0}') {
+                    parts.push(vec![h.to_string()]);
+                } else {
+                    parts.last_mut().unwrap().push(l.clone());
+                }
+            }
+            for (k, mut part) in parts.into_iter().enumerate() {
+                let first = usize::from(k > 0);
+                shuffle(rng, &mut part[first..]);
+                for l in part {
+                    out.push_str(&l);
+                    out.push('\n');
+                }
+            }
+        };
+    emit(rng, &mut out, &blocks[0]);
+    for kind in [
+        "[control_point]",
+        "[task]",
+        "[[virtual_joints]]",
+        "[[joints]]",
+    ] {
+        for b in blocks[1..].iter().filter(|b| b.0 == kind) {
+            emit(rng, &mut out, b);
+        }
+    }
+    let kept: usize = blocks.iter().map(|b| b.1.len() + 1).sum();
+    assert_eq!(out.lines().count() + 1, kept, "every line kept");
+    out
 }

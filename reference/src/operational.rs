@@ -62,16 +62,28 @@ fn checked_llt(a: &Mat<f64>, on_fail: fn(usize) -> InverseError) -> Result<Llt<f
     let n = a.nrows();
     let sym = Mat::from_fn(n, n, |i, j| 0.5 * (a[(i, j)] + a[(j, i)]));
     let max_diag = (0..n).map(|i| sym[(i, i)]).fold(0.0_f64, f64::max);
-    let llt = sym.llt(Side::Lower).map_err(|e| match e {
-        faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index } => on_fail(index),
-    })?;
-    let l = llt.L();
-    for i in 0..n {
-        if l[(i, i)] * l[(i, i)] <= RELATIVE_PIVOT_TOLERANCE * max_diag {
-            return Err(on_fail(i));
+    // The first pivot at or below the tolerance among the leading `k` of a factor.
+    let first_small = |llt: &Llt<f64>, k: usize| {
+        let l = llt.L();
+        (0..k).find(|&i| l[(i, i)] * l[(i, i)] <= RELATIVE_PIVOT_TOLERANCE * max_diag)
+    };
+    match sym.llt(Side::Lower) {
+        Ok(llt) => match first_small(&llt, n) {
+            Some(i) => Err(on_fail(i)),
+            None => Ok(llt),
+        },
+        Err(faer::linalg::cholesky::llt::factor::LltError::NonPositivePivot { index }) => {
+            // Pivots before `index` were positive, but one of them may already be below the
+            // tolerance: report the first such pivot (its leading block factors), as the
+            // error's doc promises.
+            let lead = sym.as_ref().submatrix(0, 0, index, index).to_owned();
+            let earlier = lead
+                .llt(Side::Lower)
+                .ok()
+                .and_then(|l| first_small(&l, index));
+            Err(on_fail(earlier.unwrap_or(index)))
         }
     }
-    Ok(llt)
 }
 
 /// Inverse of a symmetric positive definite matrix by Cholesky, with the relative pivot test;

@@ -195,3 +195,25 @@ fn six_virtual_joints_at_the_control_point_give_damped_least_squares() {
     }
     println!("worst rel. |real rows of Jbar_W - DLS|: {worst:e}");
 }
+
+/// The error names the FIRST pivot at or below the tolerance, also when a later pivot is
+/// negative and faer's factorisation stops there (at the PUMA's triple singularity the
+/// generated kernel and the reference disagreed on the pivot before this was so).
+#[test]
+fn rank_deficiency_reports_the_first_small_pivot() {
+    let a = Mat::from_fn(3, 3, |i, j| match (i, j) {
+        (0, 0) => 1.0,
+        (1, 1) => 1e-14,
+        (2, 2) => -1.0,
+        _ => 0.0,
+    });
+    assert_eq!(
+        vjoint_reference::spd_inverse(&a).unwrap_err(),
+        InverseError::RankDeficient { row: 1 }
+    );
+    let b = Mat::from_fn(3, 3, |i, j| if i == j { [1.0, 0.5, -1.0][i] } else { 0.0 });
+    assert_eq!(
+        vjoint_reference::spd_inverse(&b).unwrap_err(),
+        InverseError::RankDeficient { row: 2 }
+    );
+}
