@@ -353,7 +353,7 @@ fn sometimes_hostile(lo: f64, hi: f64) -> impl Strategy<Value = f64> {
 
 /// The PUMA's singular configurations (wrist, elbow, straight up) and generic ones.
 fn configuration() -> impl Strategy<Value = [f64; 6]> {
-    let q3e = (0.4331f64 / -0.0203).atan();
+    let q3e = vjoint_test_support::puma::elbow_q3();
     prop_oneof![
         proptest::array::uniform6(-3.0f64..3.0),
         (proptest::array::uniform6(-3.0f64..3.0), -1e-6f64..1e-6).prop_map(|(mut q, e)| {
@@ -455,7 +455,7 @@ fn check_all(steps: &[(ArmState<6>, TaskTarget)], safe_zero: bool) -> Result<(),
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: CASES, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: CASES, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(vjoint_test_support::property_seed()), ..ProptestConfig::default() })]
 
     /// Plausible states near singularities with hostile entries sprinkled in.
     #[test]
@@ -482,7 +482,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: CASES / 4, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: CASES / 4, failure_persistence: None, rng_seed: proptest::test_runner::RngSeed::Fixed(vjoint_test_support::property_seed()), ..ProptestConfig::default() })]
 
     /// Sequences on one workspace: hostile steps between plausible ones must not poison the
     /// virtual state or later steps.

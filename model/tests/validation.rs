@@ -389,3 +389,27 @@ fn virtual_origins_offsets_and_inertias_must_be_physical() {
     let bad = format!("{}inertia = 1e9{}", &src[..at], &src[end..]);
     rejects(&bad, &["inertia", "1000000000.0 is not a physical inertia"]);
 }
+
+/// Found by the spec fuzzer: a virtual axis `[1e300, 1e300, 1e300]` has an infinite plain
+/// norm, and dividing by it gave the zero vector (and a non-finite pose). It is a fine direction:
+/// it normalises to `[1, 1, 1] / sqrt(3)`.
+#[test]
+fn huge_virtual_axes_normalise_without_overflow() {
+    let src = std::fs::read_to_string(robots().join("puma560.toml")).unwrap();
+    let at = src.rfind("axis = [1.0, 0.0, 0.0]").unwrap();
+    let bad = format!(
+        "{}axis = [1e300, 1e300, 1e300]{}",
+        &src[..at],
+        &src[at + "axis = [1.0, 0.0, 0.0]".len()..]
+    );
+    let model = from_toml_str(&bad, "huge.toml")
+        .expect("a huge axis is a direction")
+        .model;
+    let v = model.virtual_joints.last().unwrap();
+    let want = 1.0 / 3f64.sqrt();
+    for a in v.axis {
+        assert!((a - want).abs() < 1e-15, "{:?}", v.axis);
+    }
+    let tiny = bad.replace("axis = [1e300, 1e300, 1e300]", "axis = [1e-300, 0.0, 0.0]");
+    rejects(&tiny, &["axis", "zero axis"]);
+}

@@ -108,6 +108,23 @@ pub const MAX_INERTIA: f64 = 1e6;
 /// Largest gravity component accepted (m/s^2, a hundred times the Earth's).
 pub const MAX_GRAVITY: f64 = 1e3;
 
+/// `v / |v|` for a finite direction, computed without overflow or underflow (scaled by its
+/// largest component first: `[1e300, 1e300, 1e300]` is a fine direction, and its plain norm is
+/// infinite); `None` for a zero or near-zero vector (`|v| < 1e-9`), which names no direction.
+pub(crate) fn unit_vector(v: [f64; 3]) -> Option<[f64; 3]> {
+    let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    if !big.is_finite() || big == 0.0 {
+        return None;
+    }
+    let w = v.map(|x| x / big);
+    let norm = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() * big;
+    if norm < 1e-9 {
+        return None;
+    }
+    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    Some(w.map(|x| x / n))
+}
+
 /// Parse and validate a spec given as text. `file` names it in the messages.
 pub fn from_toml_str(src: &str, file: &str) -> Result<Checked, SpecError> {
     let mut c = Collector {

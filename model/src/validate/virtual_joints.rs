@@ -1,7 +1,7 @@
 //! `[[virtual_joints]]`: name, attachment, axis and the null-space potential's parameters.
 
 use super::names::{JointRefs, Names};
-use super::{Collector, MAX_INERTIA, MAX_MASS, kind};
+use super::{Collector, MAX_INERTIA, MAX_MASS, kind, unit_vector};
 
 /// Largest own inertia of a virtual joint: the larger of a link's mass and inertia bounds (a
 /// prismatic joint's entry is a mass, a revolute joint's an inertia).
@@ -41,8 +41,8 @@ fn check_virtual_joint(
     let after = refs.resolve(c, span, f("after"), &v.after);
     let mut axis = v.axis;
     if c.finite(Some(span), &f("axis"), &v.axis) {
-        let norm = (axis[0] * axis[0] + axis[1] * axis[1] + axis[2] * axis[2]).sqrt();
-        if norm < 1e-9 {
+        let unit = unit_vector(v.axis);
+        if unit.is_none() {
             c.error(
                 Some(span),
                 f("axis"),
@@ -51,8 +51,8 @@ fn check_virtual_joint(
                     v.axis
                 ),
             );
-        } else {
-            axis = axis.map(|a| a / norm);
+        } else if let Some(u) = unit {
+            axis = u;
         }
     }
     c.lengths(Some(span), &f("origin"), &v.origin);

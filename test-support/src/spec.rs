@@ -1,91 +1,34 @@
-//! Shared helpers of the random-chain tests: a seeded RNG, random robot specs written as TOML
-//! text (so that every model goes through the spec parser and the validator), and error
-//! measures.
-#![allow(dead_code)]
+//! Random robot specs written as TOML text, so that every model goes through the spec parser
+//! and the validator.
+//!
+//! For random models built directly, see [`crate::chain`].
 
-use std::f64::consts::{FRAC_PI_2, PI};
+use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use vjoint_model::Model;
 
-/// SplitMix64: small, seeded, deterministic.
-pub struct Rng(u64);
-
-impl Rng {
-    pub fn new(seed: u64) -> Rng {
-        Rng(seed)
-    }
-    pub fn next_u64(&mut self) -> u64 {
-        self.0 = self.0.wrapping_add(0x9E37_79B9_7F4A_7C15);
-        let mut z = self.0;
-        z = (z ^ (z >> 30)).wrapping_mul(0xBF58_476D_1CE4_E5B9);
-        z = (z ^ (z >> 27)).wrapping_mul(0x94D0_49BB_1331_11EB);
-        z ^ (z >> 31)
-    }
-    /// Uniform in [0, 1).
-    pub fn unit(&mut self) -> f64 {
-        (self.next_u64() >> 11) as f64 / (1u64 << 53) as f64
-    }
-    /// Uniform in [lo, hi).
-    pub fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.unit()
-    }
-    /// Uniform integer in [lo, hi] (inclusive).
-    pub fn int(&mut self, lo: usize, hi: usize) -> usize {
-        lo + (self.next_u64() % (hi - lo + 1) as u64) as usize
-    }
-    pub fn coin(&mut self, p: f64) -> bool {
-        self.unit() < p
-    }
-    pub fn pick<T: Copy>(&mut self, xs: &[T]) -> T {
-        xs[self.int(0, xs.len() - 1)]
-    }
-    pub fn vec3(&mut self, s: f64) -> [f64; 3] {
-        [self.range(-s, s), self.range(-s, s), self.range(-s, s)]
-    }
-    /// A random direction (not normalised: length in (0.2, 1]).
-    pub fn direction(&mut self) -> [f64; 3] {
-        loop {
-            let v = self.vec3(1.0);
-            let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-            if n > 0.2 && n <= 1.0 {
-                return v;
-            }
-        }
-    }
-    pub fn unit3(&mut self) -> [f64; 3] {
-        let v = self.direction();
-        let n = (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt();
-        v.map(|x| x / n)
-    }
-    /// A length that is exactly zero with probability `p_zero`.
-    pub fn length(&mut self, p_zero: f64, s: f64) -> f64 {
-        if self.coin(p_zero) {
-            0.0
-        } else {
-            self.range(-s, s)
-        }
-    }
-    /// An angle: exact right angles and 0/pi often, generic otherwise.
-    pub fn angle(&mut self, p_special: f64) -> f64 {
-        if self.coin(p_special) {
-            self.pick(&[0.0, FRAC_PI_2, -FRAC_PI_2, PI, -PI])
-        } else {
-            self.range(-PI, PI)
-        }
-    }
-}
+use crate::Rng;
+use crate::pose::rotation;
 
 /// One `[[joints]]` table.
 #[derive(Clone, Debug)]
 pub struct JointDesc {
+    /// Revolute (else prismatic).
     pub revolute: bool,
+    /// DH `a` (m).
     pub a: f64,
+    /// DH `alpha` (rad).
     pub alpha: f64,
+    /// DH `d` (m).
     pub d: f64,
+    /// DH `theta` offset (rad).
     pub theta: f64,
+    /// Reflected rotor inertia.
     pub rotor: f64,
+    /// Link mass (kg).
     pub mass: f64,
+    /// Link centre of mass in its frame (m).
     pub com: [f64; 3],
     /// `xx yy zz xy xz yz`.
     pub inertia: [f64; 6],
@@ -94,41 +37,53 @@ pub struct JointDesc {
 /// One `[[virtual_joints]]` table.
 #[derive(Clone, Debug)]
 pub struct VirtualDesc {
+    /// Revolute (else prismatic).
     pub revolute: bool,
     /// `None`: the base; `Some(i)`: real joint `i`.
     pub after: Option<usize>,
+    /// Axis in the carrying link's frame (not normalised).
     pub axis: [f64; 3],
+    /// A point on the axis.
     pub origin: [f64; 3],
+    /// Its own diagonal entry of M.
     pub inertia: f64,
+    /// Stiffness of the null-space potential.
     pub stiffness: f64,
 }
 
 /// A whole spec, rendered to TOML by [`SpecDesc::to_toml`].
 #[derive(Clone, Debug)]
 pub struct SpecDesc {
+    /// The robot's name.
     pub name: String,
+    /// Modified (Craig) DH, else standard.
     pub modified: bool,
     /// `None`: the default gravity (key omitted).
     pub gravity: Option<[f64; 3]>,
+    /// The real joints.
     pub joints: Vec<JointDesc>,
+    /// The virtual joints.
     pub virtuals: Vec<VirtualDesc>,
     /// `None`: the base.
     pub cp_frame: Option<usize>,
+    /// Control-point offset in its frame (m).
     pub cp_offset: [f64; 3],
     /// `None`: all six rows (no `[task]` table).
     pub task: Option<Vec<&'static str>>,
 }
 
 /// Shortest round-trip float literal that TOML accepts.
-fn f(x: f64) -> String {
+pub fn f(x: f64) -> String {
     format!("{x:?}")
 }
 
-fn v3(v: [f64; 3]) -> String {
+/// A 3-vector as a TOML array.
+pub fn v3(v: [f64; 3]) -> String {
     format!("[{}, {}, {}]", f(v[0]), f(v[1]), f(v[2]))
 }
 
 impl SpecDesc {
+    /// The spec as TOML text.
     pub fn to_toml(&self) -> String {
         let mut s = String::new();
         let _ = writeln!(s, "name = {:?}", self.name);
@@ -225,18 +180,6 @@ impl SpecDesc {
     }
 }
 
-/// Rotation matrix (row-major) about a unit axis (Rodrigues).
-fn rotation(axis: [f64; 3], angle: f64) -> [[f64; 3]; 3] {
-    let (s, c) = angle.sin_cos();
-    let [x, y, z] = axis;
-    let t = 1.0 - c;
-    [
-        [c + x * x * t, x * y * t - z * s, x * z * t + y * s],
-        [y * x * t + z * s, c + y * y * t, y * z * t - x * s],
-        [z * x * t - y * s, z * y * t + x * s, c + z * z * t],
-    ]
-}
-
 /// A random positive definite inertia `R diag(d) R^T` as `xx yy zz xy xz yz`; diagonal
 /// (principal axes along the link frame) with probability `p_diag`.
 pub fn random_inertia(rng: &mut Rng, p_diag: f64) -> [f64; 6] {
@@ -254,6 +197,7 @@ pub fn random_inertia(rng: &mut Rng, p_diag: f64) -> [f64; 6] {
     [e(0, 0), e(1, 1), e(2, 2), e(0, 1), e(0, 2), e(1, 2)]
 }
 
+/// The six task rows, in twist order.
 pub const ROWS: [&str; 6] = ["x", "y", "z", "rx", "ry", "rz"];
 
 /// A random joint: revolute with probability `p_rev`.
@@ -351,23 +295,4 @@ pub fn random_spec(rng: &mut Rng, name: &str, n: usize, nv: usize) -> SpecDesc {
             Some(random_task(rng))
         },
     }
-}
-
-/// Largest absolute entry.
-pub fn max_abs(v: &[f64]) -> f64 {
-    v.iter().fold(0.0f64, |m, x| m.max(x.abs()))
-}
-
-/// `max |got - want| / max(max |want|, floor)`; NaN in `got` counts as infinite error.
-pub fn rel_err(got: &[f64], want: &[f64], floor: f64) -> f64 {
-    assert_eq!(got.len(), want.len(), "length mismatch");
-    let scale = max_abs(want).max(floor);
-    got.iter()
-        .zip(want)
-        .map(|(g, w)| {
-            let e = (g - w).abs();
-            if e.is_nan() { f64::INFINITY } else { e }
-        })
-        .fold(0.0, f64::max)
-        / scale
 }
