@@ -200,7 +200,8 @@ fn head_q2(model: &Model, q3: f64) -> f64 {
 fn exactly_singular_puma_configurations() {
     let plain = load("puma560_plain");
     let aug = load("puma560");
-    let (a3, d4) = (plain.joints[3].a, plain.joints[3].d);
+    let row = plain.joints[3].placement.dh().copied().unwrap_or_default();
+    let (a3, d4) = (row.a, row.d);
     let elbow = d4.atan2(a3); // d4 c3 - a3 s3 = 0
     let up = head_q2(&plain, elbow);
     let configs: Vec<(&str, [f64; 6])> = vec![

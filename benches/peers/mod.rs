@@ -26,12 +26,13 @@ fn k_chain(model: &Model) -> (k::SerialChain<f64>, Vec<k::Node<f64>>) {
     let mut nodes: Vec<k::Node<f64>> = Vec::new();
     for (i, j) in model.joints.iter().enumerate() {
         assert_eq!(j.kind, JointKind::Revolute, "PUMA joints are revolute");
-        let (sa, ca) = j.alpha.sin_cos();
-        let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), j.alpha)
-            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), j.theta);
+        let r = j.placement.dh().copied().expect("the PUMA spec is a DH table");
+        let (sa, ca) = r.alpha.sin_cos();
+        let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), r.alpha)
+            * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), r.theta);
         let node = k::NodeBuilder::new()
             .name(&format!("j{}", i + 1))
-            .translation(Translation3::new(j.a, -sa * j.d, ca * j.d))
+            .translation(Translation3::new(r.a, -sa * r.d, ca * r.d))
             .rotation(rot)
             .joint_type(k::JointType::Rotational {
                 axis: Vector3::z_axis(),
@@ -51,8 +52,9 @@ fn urdf(model: &Model) -> String {
         "<?xml version=\"1.0\"?>\n<robot name=\"puma560\">\n  <link name=\"link0\"/>\n",
     );
     for (i, j) in model.joints.iter().enumerate() {
-        assert_eq!(j.theta, 0.0, "URDF rpy below assumes theta = 0");
-        let (sa, ca) = j.alpha.sin_cos();
+        let r = j.placement.dh().copied().expect("the PUMA spec is a DH table");
+        assert_eq!(r.theta, 0.0, "URDF rpy below assumes theta = 0");
+        let (sa, ca) = r.alpha.sin_cos();
         let l = &j.link;
         let t = &l.inertia;
         s += &format!(
@@ -71,10 +73,10 @@ fn urdf(model: &Model) -> String {
         );
         s += &format!(
             "  <joint name=\"j{n}\" type=\"revolute\">\n    <parent link=\"link{p}\"/>\n    <child link=\"link{n}\"/>\n    <origin xyz=\"{} {} {}\" rpy=\"{} 0 0\"/>\n    <axis xyz=\"0 0 1\"/>\n    <limit lower=\"-10\" upper=\"10\" effort=\"1000\" velocity=\"100\"/>\n  </joint>\n",
-            j.a,
-            -sa * j.d,
-            ca * j.d,
-            j.alpha,
+            r.a,
+            -sa * r.d,
+            ca * r.d,
+            r.alpha,
             n = i + 1,
             p = i
         );

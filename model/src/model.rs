@@ -12,6 +12,83 @@ pub enum DhConvention {
     Standard,
 }
 
+/// How the real joints of a model are placed: one form for the whole chain.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Placement {
+    /// A DH row per joint ([`JointPlacement::Dh`]) in this convention (`dh = "..."`).
+    Dh(DhConvention),
+    /// URDF-style origin and axis per joint ([`JointPlacement::Urdf`], `placement = "urdf"`).
+    Urdf,
+}
+
+/// One DH row (the meaning of `a` and `alpha` depends on the [`DhConvention`]).
+#[derive(Debug, Clone, Copy, Default, PartialEq)]
+pub struct DhRow {
+    /// `a` (m): `a_{i-1}` for modified, `a_i` for standard.
+    pub a: f64,
+    /// `alpha` (rad): `alpha_{i-1}` for modified, `alpha_i` for standard.
+    pub alpha: f64,
+    /// `d` (m); added to the joint variable if prismatic.
+    pub d: f64,
+    /// `theta` (rad); added to the joint variable if revolute.
+    pub theta: f64,
+}
+
+/// A URDF-style placement: `frame_i = frame_{i-1} * Trans(xyz) * Rpy(rpy) * Motion(axis, q)`,
+/// with `Motion` a rotation by `q` about `axis` (revolute) or a translation by `q axis`
+/// (prismatic). `frame_{i-1}` is the previous real joint's frame (after the virtual joints on
+/// it), the base frame for the first joint.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct UrdfPlacement {
+    /// Origin of this joint's frame in the parent frame (m).
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad) of this joint's frame in the parent frame:
+    /// `R = Rz(yaw) Ry(pitch) Rx(roll)` (see [`rpy_matrix`]).
+    pub rpy: [f64; 3],
+    /// Unit joint axis in this joint's frame.
+    pub axis: [f64; 3],
+}
+
+/// The placement of one real joint; its variant always matches the model's [`Placement`].
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum JointPlacement {
+    /// A DH row, in the convention of [`Model::placement`].
+    Dh(DhRow),
+    /// A URDF-style origin and axis.
+    Urdf(UrdfPlacement),
+}
+
+impl JointPlacement {
+    /// The DH row, if this is a DH placement.
+    pub fn dh(&self) -> Option<&DhRow> {
+        match self {
+            JointPlacement::Dh(r) => Some(r),
+            JointPlacement::Urdf(_) => None,
+        }
+    }
+
+    /// The URDF-style placement, if this is one.
+    pub fn urdf(&self) -> Option<&UrdfPlacement> {
+        match self {
+            JointPlacement::Dh(_) => None,
+            JointPlacement::Urdf(u) => Some(u),
+        }
+    }
+}
+
+/// The rotation `Rz(yaw) Ry(pitch) Rx(roll)` of `rpy = [roll, pitch, yaw]` (URDF's
+/// convention), row-major, with plain `sin`/`cos` (no snapping of right angles).
+pub fn rpy_matrix(rpy: [f64; 3]) -> [[f64; 3]; 3] {
+    let (sr, cr) = rpy[0].sin_cos();
+    let (sp, cp) = rpy[1].sin_cos();
+    let (sy, cy) = rpy[2].sin_cos();
+    [
+        [cy * cp, cy * sp * sr - sy * cr, cy * sp * cr + sy * sr],
+        [sy * cp, sy * sp * sr + cy * cr, sy * sp * cr - cy * sr],
+        [-sp, cp * sr, cp * cr],
+    ]
+}
+
 /// Kind of a joint, real or virtual.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum JointKind {
@@ -48,7 +125,8 @@ pub struct Limits {
     pub effort: Option<f64>,
 }
 
-/// Inertial parameters of one rigid link, in its own DH frame.
+/// Inertial parameters of one rigid link, in its joint's frame (DH frame `i`, or the URDF
+/// joint frame `i`).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Link {
     /// Mass (kg), >= 0.
@@ -66,14 +144,8 @@ pub struct Joint {
     pub name: String,
     /// Revolute or prismatic.
     pub kind: JointKind,
-    /// DH `a` (m): `a_{i-1}` for modified, `a_i` for standard.
-    pub a: f64,
-    /// DH `alpha` (rad): `alpha_{i-1}` for modified, `alpha_i` for standard.
-    pub alpha: f64,
-    /// DH `d` (m); added to the joint variable if prismatic.
-    pub d: f64,
-    /// DH `theta` (rad); added to the joint variable if revolute.
-    pub theta: f64,
+    /// Where the joint sits: a DH row or a URDF-style origin and axis.
+    pub placement: JointPlacement,
     /// Reflected rotor inertia `Jm G^2`, added to this joint's diagonal entry of M.
     pub rotor_inertia: f64,
     /// Joint limits (all optional).
@@ -130,6 +202,9 @@ pub struct ControlPoint {
     pub frame: Attachment,
     /// Offset in that frame (m).
     pub offset: [f64; 3],
+    /// Orientation of the control frame in that frame, roll-pitch-yaw (rad), as
+    /// [`rpy_matrix`]; zero: the frame's own axes.
+    pub rpy: [f64; 3],
 }
 
 /// A row of the 6-D twist `[vx vy vz wx wy wz]` (base frame).
@@ -182,8 +257,8 @@ impl TaskRow {
 pub struct Model {
     /// Robot name (a Rust identifier).
     pub name: String,
-    /// DH convention of [`Model::joints`].
-    pub dh: DhConvention,
+    /// How [`Model::joints`] are placed: DH rows (in a convention) or URDF-style origins.
+    pub placement: Placement,
     /// Gravity in the base frame (m/s^2).
     pub gravity: [f64; 3],
     /// The real joints, base to tip.
@@ -200,6 +275,14 @@ pub struct Model {
 }
 
 impl Model {
+    /// The DH convention, for a DH model; `None` for URDF-style placements.
+    pub fn dh(&self) -> Option<DhConvention> {
+        match self.placement {
+            Placement::Dh(c) => Some(c),
+            Placement::Urdf => None,
+        }
+    }
+
     /// Number of real joints `n`.
     pub fn n_real(&self) -> usize {
         self.joints.len()

@@ -13,8 +13,14 @@ use toml::Spanned;
 pub struct RobotSpec {
     /// Robot name; becomes the generated module's name, so it must be a Rust identifier.
     pub name: String,
-    /// DH convention: `"modified"` (Craig) or `"standard"`.
-    pub dh: DhSpec,
+    /// DH convention: `"modified"` (Craig) or `"standard"`. Exactly one of `dh` and
+    /// `placement` is given.
+    #[serde(default)]
+    pub dh: Option<DhSpec>,
+    /// `placement = "urdf"`: every joint is placed by an `origin` and an `axis` (URDF's
+    /// convention) instead of a DH row. Exactly one of `dh` and `placement` is given.
+    #[serde(default)]
+    pub placement: Option<PlacementSpec>,
     /// Gravity in the base frame (m/s^2); default `[0, 0, -9.81]`.
     #[serde(default = "default_gravity")]
     pub gravity: [f64; 3],
@@ -45,6 +51,27 @@ pub enum DhSpec {
     Standard,
 }
 
+/// `placement` keyword: the joint placement form other than DH.
+#[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum PlacementSpec {
+    /// URDF-style: `origin = { xyz, rpy }` from the parent frame, then motion about `axis`.
+    Urdf,
+}
+
+/// `origin = { xyz = [..], rpy = [..] }` of a URDF-style joint: the fixed transform from the
+/// parent joint's frame (the base for the first joint) to this joint's frame.
+#[derive(Debug, Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct OriginSpec {
+    /// Translation in the parent frame (m); default 0.
+    #[serde(default)]
+    pub xyz: [f64; 3],
+    /// Roll, pitch, yaw (rad), `R = Rz(yaw) Ry(pitch) Rx(roll)`; default 0.
+    #[serde(default)]
+    pub rpy: [f64; 3],
+}
+
 /// Joint kind keyword.
 #[derive(Debug, Clone, Copy, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
@@ -63,25 +90,32 @@ pub struct JointSpec {
     pub name: String,
     /// `"revolute"` or `"prismatic"`.
     pub kind: KindSpec,
-    /// Modified DH: `a_{i-1}`; standard: `a_i` (m).
+    /// Modified DH: `a_{i-1}`; standard: `a_i` (m). DH placements only.
     #[serde(default)]
-    pub a: f64,
-    /// Modified DH: `alpha_{i-1}`; standard: `alpha_i` (rad).
+    pub a: Option<f64>,
+    /// Modified DH: `alpha_{i-1}`; standard: `alpha_i` (rad). DH placements only.
     #[serde(default)]
-    pub alpha: f64,
-    /// Link offset (m); the offset of the joint variable if prismatic.
+    pub alpha: Option<f64>,
+    /// Link offset (m); the offset of the joint variable if prismatic. DH placements only.
     #[serde(default)]
-    pub d: f64,
-    /// Joint angle offset (rad); the offset of the joint variable if revolute.
+    pub d: Option<f64>,
+    /// Joint angle offset (rad); the offset of the joint variable if revolute. DH placements
+    /// only.
     #[serde(default)]
-    pub theta: f64,
+    pub theta: Option<f64>,
+    /// URDF placements: the fixed transform from the parent frame to this joint's frame.
+    #[serde(default)]
+    pub origin: Option<OriginSpec>,
+    /// URDF placements: the joint axis in this joint's frame (normalised on load).
+    #[serde(default)]
+    pub axis: Option<[f64; 3]>,
     /// Rotor inertia reflected to the joint side, `Jm G^2` (kg m^2 or kg); default 0.
     #[serde(default)]
     pub rotor_inertia: f64,
     /// Optional joint limits.
     #[serde(default)]
     pub limits: Option<LimitsSpec>,
-    /// The link this joint moves, in its DH frame.
+    /// The link this joint moves, in its joint frame (DH frame or URDF joint frame).
     pub link: LinkSpec,
 }
 
@@ -170,6 +204,10 @@ pub struct ControlPointSpec {
     /// Offset in that frame (m); default 0.
     #[serde(default)]
     pub offset: [f64; 3],
+    /// Orientation of the control frame in that frame: roll, pitch, yaw (rad),
+    /// `R = Rz(yaw) Ry(pitch) Rx(roll)`; default 0.
+    #[serde(default)]
+    pub rpy: [f64; 3],
 }
 
 /// `[task]`.

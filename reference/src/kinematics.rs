@@ -1,18 +1,22 @@
-//! Forward kinematics of the augmented chain: DH transforms of the real joints, the virtual
-//! displacements inserted after them, every frame in the base frame, the joint axes, and the
-//! control point.
+//! Forward kinematics of the augmented chain: the placement transforms of the real joints (DH
+//! rows or URDF-style origins and axes), the virtual displacements inserted after them, every
+//! frame in the base frame, the joint axes, and the control point.
 //!
 //! The chain is walked base to tip (Craig 2005, ch. 3; Spong, Hutchinson, Vidyasagar 2006,
 //! ch. 3). A running transform `T` starts at the identity (the base frame 0) and, for each entry
 //! of [`Model::chain`]:
-//! - real joint `i`: `T <- T * A_i(q_i)` with the DH transform [`dh_transform`]; the result is
+//! - real joint `i`: `T <- T * A_i(q_i)` with [`joint_transform`] (the DH transform
+//!   [`dh_transform`], or [`urdf_transform`]: origin then motion about the axis); the result is
 //!   link frame `i`, to which link `i` is rigidly attached;
 //! - virtual joint: `T <- T * V(q_v)` with [`virtual_transform`], expressed in the frame it rides
 //!   on, so everything downstream (the next DH transform, later links, the control point) is
 //!   composed after it.
 
 use faer::Mat;
-use vjoint_model::{Attachment, ChainJoint, DhConvention, Joint, JointKind, Model, VirtualJoint};
+use vjoint_model::{
+    Attachment, ChainJoint, DhConvention, DhRow, Joint, JointKind, JointPlacement, Model,
+    Placement, UrdfPlacement, VirtualJoint, rpy_matrix,
+};
 
 use crate::math::{IDENTITY3, M3, V3, add, axis_angle, mat_mul, mat_vec, scale};
 
@@ -108,18 +112,46 @@ impl Transform {
 ///   `RotX(alpha) TransX(a) RotZ(theta) TransZ(d + q)` (prismatic);
 /// - standard: `RotZ(theta + q) TransZ(d) TransX(a) RotX(alpha)` (revolute),
 ///   `RotZ(theta) TransZ(d + q) TransX(a) RotX(alpha)` (prismatic).
-pub fn dh_transform(dh: DhConvention, joint: &Joint, q: f64) -> Transform {
-    let (theta, d) = match joint.kind {
-        JointKind::Revolute => (joint.theta + q, joint.d),
-        JointKind::Prismatic => (joint.theta, joint.d + q),
+pub fn dh_transform(dh: DhConvention, kind: JointKind, row: &DhRow, q: f64) -> Transform {
+    let (theta, d) = match kind {
+        JointKind::Revolute => (row.theta + q, row.d),
+        JointKind::Prismatic => (row.theta, row.d + q),
     };
-    let rx = Transform::rot_x(joint.alpha);
-    let tx = Transform::translation([joint.a, 0.0, 0.0]);
+    let rx = Transform::rot_x(row.alpha);
+    let tx = Transform::translation([row.a, 0.0, 0.0]);
     let rz = Transform::rot_z(theta);
     let tz = Transform::translation([0.0, 0.0, d]);
     match dh {
         DhConvention::Modified => rx.compose(&tx).compose(&rz).compose(&tz),
         DhConvention::Standard => rz.compose(&tz).compose(&tx).compose(&rx),
+    }
+}
+
+/// URDF-style transform of a joint at value `q`, from the parent frame to this joint's frame:
+/// `Trans(xyz) Rpy(rpy) Rot(axis, q)` (revolute) or `Trans(xyz) Rpy(rpy) Trans(q axis)`
+/// (prismatic), with `Rpy = Rz(yaw) Ry(pitch) Rx(roll)` ([`rpy_matrix`]).
+pub fn urdf_transform(kind: JointKind, p: &UrdfPlacement, q: f64) -> Transform {
+    let origin = Transform {
+        rotation: rpy_matrix(p.rpy),
+        translation: p.xyz,
+    };
+    let motion = match kind {
+        JointKind::Revolute => Transform::rotation_about(p.axis, q),
+        JointKind::Prismatic => Transform::translation(scale(q, p.axis)),
+    };
+    origin.compose(&motion)
+}
+
+/// The transform of real joint `joint` at value `q` from its parent frame, in the model's
+/// placement form.
+///
+/// # Panics
+/// If the joint's placement does not match `placement` (a validated model never mixes them).
+pub fn joint_transform(placement: Placement, joint: &Joint, q: f64) -> Transform {
+    match (placement, &joint.placement) {
+        (Placement::Dh(dh), JointPlacement::Dh(row)) => dh_transform(dh, joint.kind, row, q),
+        (Placement::Urdf, JointPlacement::Urdf(p)) => urdf_transform(joint.kind, p, q),
+        _ => panic!("joint placement does not match the model's placement form"),
     }
 }
 
@@ -161,10 +193,12 @@ pub struct Kinematics {
     pub link_frames: Vec<Transform>,
     /// Axis of each chain joint in the base frame. Length `n + v`. Modified DH: z of the
     /// joint's own frame `i`; standard DH: z of the frame the joint's transform starts from;
+    /// URDF-style: `axis` mapped by the joint's own frame `i`, through its origin;
     /// virtual: `axis` and `origin` mapped by the frame it rides on.
     pub axes: Vec<JointAxis>,
     /// The frame that carries the control point (its attachment frame after the virtual
-    /// joints inserted right after it); the control point's orientation is its rotation.
+    /// joints inserted right after it), turned by the control point's `rpy`: the control
+    /// point's orientation is its rotation.
     pub control_frame: Transform,
     /// The control point in the base frame (m).
     pub control_point: [f64; 3],
@@ -225,14 +259,17 @@ pub fn forward_kinematics(model: &Model, q: &[f64]) -> Kinematics {
         match *entry {
             ChainJoint::Real(i) => {
                 let joint = &model.joints[i];
-                current = before.compose(&dh_transform(model.dh, joint, q[k]));
-                let axis_frame = match model.dh {
-                    DhConvention::Modified => &current,
-                    DhConvention::Standard => &before,
+                current = before.compose(&joint_transform(model.placement, joint, q[k]));
+                // The axis: z of the DH frame it turns about, or the URDF axis in the joint's
+                // own frame (which the motion leaves fixed), through that frame's origin.
+                let (axis_frame, local_axis) = match (model.placement, &joint.placement) {
+                    (Placement::Dh(DhConvention::Standard), _) => (&before, [0.0, 0.0, 1.0]),
+                    (_, JointPlacement::Urdf(p)) => (&current, p.axis),
+                    _ => (&current, [0.0, 0.0, 1.0]),
                 };
                 axes.push(JointAxis {
                     kind: joint.kind,
-                    axis: axis_frame.transform_vector([0.0, 0.0, 1.0]),
+                    axis: axis_frame.transform_vector(local_axis),
                     point: axis_frame.translation,
                 });
                 link_frames[i] = current;
@@ -250,12 +287,16 @@ pub fn forward_kinematics(model: &Model, q: &[f64]) -> Kinematics {
         chain_frames.push(current);
     }
     let len = control_chain_len(model);
-    let control_frame = if len == 0 {
+    let carrier = if len == 0 {
         Transform::IDENTITY
     } else {
         chain_frames[len - 1]
     };
-    let control_point = control_frame.transform_point(model.control_point.offset);
+    let control_frame = Transform {
+        rotation: mat_mul(&carrier.rotation, &rpy_matrix(model.control_point.rpy)),
+        translation: carrier.translation,
+    };
+    let control_point = carrier.transform_point(model.control_point.offset);
     Kinematics {
         chain_frames,
         link_frames,

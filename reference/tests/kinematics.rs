@@ -3,7 +3,9 @@
 mod common;
 
 use common::*;
-use vjoint_model::{Attachment, ControlPoint, DhConvention, JointKind, TaskRow, VirtualJoint};
+use vjoint_model::{
+    Attachment, ControlPoint, DhConvention, JointKind, Placement, TaskRow, VirtualJoint,
+};
 use vjoint_reference::{forward_kinematics, jacobian, pose};
 
 #[test]
@@ -60,7 +62,14 @@ fn virtual_revolute_rotates_about_its_origin_and_moves_only_downstream() {
         stiffness: 0.0,
         damping: 0.0,
     };
-    for dh in [DhConvention::Modified, DhConvention::Standard] {
+    let forms = match m.placement {
+        Placement::Urdf => vec![Placement::Urdf],
+        Placement::Dh(_) => vec![
+            Placement::Dh(DhConvention::Modified),
+            Placement::Dh(DhConvention::Standard),
+        ],
+    };
+    for dh in forms {
         let model = build_model(
             "rv",
             dh,
@@ -69,6 +78,7 @@ fn virtual_revolute_rotates_about_its_origin_and_moves_only_downstream() {
             ControlPoint {
                 frame: Attachment::Joint(0),
                 offset: [0.3, 0.0, 0.0],
+                rpy: [0.0; 3],
             },
             TaskRow::ALL.to_vec(),
         );

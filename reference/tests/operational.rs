@@ -142,7 +142,7 @@ fn puma_with_six_virtual(q: &[f64]) -> Model {
     }
     build_model(
         "puma_dls",
-        plain.dh,
+        plain.placement,
         plain.joints.clone(),
         virtual_joints,
         plain.control_point,

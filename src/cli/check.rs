@@ -3,7 +3,7 @@
 use std::fmt::Write as _;
 use std::path::Path;
 
-use vjoint_model::{Attachment, ChainJoint, DhConvention, Model};
+use vjoint_model::{Attachment, ChainJoint, DhConvention, JointPlacement, Model, Placement};
 
 use super::{CliError, load_model};
 
@@ -101,9 +101,10 @@ fn attachment(model: &Model, a: Attachment) -> &str {
 /// A human-readable summary of the model.
 pub fn summary(model: &Model, spec: &Path) -> String {
     let mut s = String::new();
-    let dh = match model.dh {
-        DhConvention::Modified => "modified (Craig) DH",
-        DhConvention::Standard => "standard DH",
+    let dh = match model.placement {
+        Placement::Dh(DhConvention::Modified) => "modified (Craig) DH",
+        Placement::Dh(DhConvention::Standard) => "standard DH",
+        Placement::Urdf => "URDF-style placements",
     };
     let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
     let _ = writeln!(s, "{} ({}): ok", model.name, spec.display());
@@ -132,9 +133,26 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         let details = match j {
             ChainJoint::Real(i) => {
                 let jt = &model.joints[i];
+                let place = match &jt.placement {
+                    JointPlacement::Dh(r) => {
+                        format!("a {} alpha {} d {} theta {}", r.a, r.alpha, r.d, r.theta)
+                    }
+                    JointPlacement::Urdf(p) => format!(
+                        "xyz [{}, {}, {}] rpy [{}, {}, {}] axis [{}, {}, {}]",
+                        p.xyz[0],
+                        p.xyz[1],
+                        p.xyz[2],
+                        p.rpy[0],
+                        p.rpy[1],
+                        p.rpy[2],
+                        p.axis[0],
+                        p.axis[1],
+                        p.axis[2]
+                    ),
+                };
                 format!(
-                    "a {} alpha {} d {} theta {}; link mass {} kg; rotor {} ",
-                    jt.a, jt.alpha, jt.d, jt.theta, jt.link.mass, jt.rotor_inertia
+                    "{place}; link mass {} kg; rotor {} ",
+                    jt.link.mass, jt.rotor_inertia
                 )
             }
             ChainJoint::Virtual(i) => {
@@ -162,7 +180,7 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         );
     }
     let cp = &model.control_point;
-    let _ = writeln!(
+    let _ = write!(
         s,
         "  control point: frame {} + [{}, {}, {}]",
         attachment(model, cp.frame),
@@ -170,5 +188,9 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         cp.offset[1],
         cp.offset[2]
     );
+    if cp.rpy != [0.0; 3] {
+        let _ = write!(s, ", rpy [{}, {}, {}]", cp.rpy[0], cp.rpy[1], cp.rpy[2]);
+    }
+    s.push('\n');
     s
 }

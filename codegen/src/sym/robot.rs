@@ -10,9 +10,25 @@
 //!   link inertias, virtual axes and the control point, given in DH frame `r`, are mapped into
 //!   the body frame once, numerically, at generation time.
 //!
-//! Right angles give exact 0 and +-1 entries in `K`, so the rotations fold to permutations.
+//! - URDF-style (`frame_r = frame_{r-1} Trans(xyz) Rpy(rpy) Rot(axis, q)`): body frame `r` is
+//!   the joint frame times a constant rotation `B_r` with `B_r e_z = axis` (a signed
+//!   permutation when the axis lies along a frame axis, see [`axis_basis`]), so
+//!   `K_0 = B_{r-1}^T Rpy B_r`, `p_K = B_{r-1}^T xyz`; a rotation about the joint axis inside
+//!   `K_0` is taken out as the angle offset `theta` ([`split_axis_rotation`]), which leaves `K`
+//!   the identity or a signed permutation whenever the axis of joint `r` lies along an axis of
+//!   body `r-1`. Link inertias, virtual axes and the control point, given in joint frame `r`,
+//!   are mapped by `B_r^T` into the body frame at generation time, like the standard DH post
+//!   transform.
+//!
+//! Right angles give exact 0 and +-1 entries in `K` (the angles go through
+//! [`crate::expr::sin_cos_of_const_angle`] and the products of such matrices are exact), so the
+//! rotations fold to permutations; other rotations fold into constants. The control point's
+//! `rpy` is composed the same way into [`SymRobot::cp_rot`].
 
-use vjoint_model::{Attachment, ChainJoint, DhConvention, JointKind, Model, TaskRow};
+use vjoint_model::{
+    Attachment, ChainJoint, DhConvention, DhRow, JointKind, JointPlacement, Model, Placement,
+    TaskRow,
+};
 
 use super::spatial::*;
 use crate::expr::{ExprId, Graph};
@@ -72,7 +88,8 @@ pub struct SymRobot {
     pub cp_body: Option<usize>,
     /// Control point offset in that body frame.
     pub cp_offset: [f64; 3],
-    /// Rotation from that body frame to the control point's (DH) frame.
+    /// Rotation from that body frame to the control frame (the joint's own frame turned by
+    /// the control point's `rpy`): its columns are the control frame's axes in the body frame.
     pub cp_rot: C3,
     /// The last chain index whose joint moves the control point.
     pub cp_last_chain_index: Option<usize>,
@@ -106,6 +123,180 @@ fn inertia_to_body(rot: &C3, pos: [f64; 3], com: [f64; 3], ic: &C3) -> ([f64; 3]
     (com_b, ic_b)
 }
 
+/// `RotY(beta)` with exact entries for multiples of pi/2.
+fn rot_y(beta: f64) -> C3 {
+    let (s, c) = crate::expr::sin_cos_of_const_angle(beta);
+    [[c, 0.0, s], [0.0, 1.0, 0.0], [-s, 0.0, c]]
+}
+
+/// `Rz(yaw) Ry(pitch) Rx(roll)` of `rpy = [roll, pitch, yaw]`, exact for multiples of pi/2.
+pub fn rpy_exact(rpy: [f64; 3]) -> C3 {
+    cmatmul(&cmatmul(&rot_z(rpy[2]), &rot_y(rpy[1])), &rot_x(rpy[0]))
+}
+
+/// A rotation `B` (columns: the body axes in the joint frame) with `B e_z = axis` for a unit
+/// `axis`: a signed permutation (right-handed) when the axis is along a frame axis, otherwise
+/// `z = axis`, `x` the frame axis least aligned with it made orthogonal, `y = z x x`.
+pub fn axis_basis(axis: [f64; 3]) -> C3 {
+    let cols: Option<[[f64; 3]; 3]> = match axis {
+        [0.0, 0.0, 1.0] => Some([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]]),
+        [0.0, 0.0, -1.0] => Some([[1.0, 0.0, 0.0], [0.0, -1.0, 0.0], [0.0, 0.0, -1.0]]),
+        [1.0, 0.0, 0.0] => Some([[0.0, 1.0, 0.0], [0.0, 0.0, 1.0], [1.0, 0.0, 0.0]]),
+        [-1.0, 0.0, 0.0] => Some([[0.0, 0.0, 1.0], [0.0, 1.0, 0.0], [-1.0, 0.0, 0.0]]),
+        [0.0, 1.0, 0.0] => Some([[0.0, 0.0, 1.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]),
+        [0.0, -1.0, 0.0] => Some([[1.0, 0.0, 0.0], [0.0, 0.0, 1.0], [0.0, -1.0, 0.0]]),
+        _ => None,
+    };
+    let [x, y, z] = cols.unwrap_or_else(|| {
+        let z = axis;
+        let k = (0..3)
+            .min_by(|&i, &j| z[i].abs().total_cmp(&z[j].abs()))
+            .unwrap_or(0);
+        let mut e = [0.0; 3];
+        e[k] = 1.0;
+        let ez = z[k];
+        let x = [e[0] - ez * z[0], e[1] - ez * z[1], e[2] - ez * z[2]];
+        let n = (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+        let x = x.map(|v| v / n);
+        let y = [
+            z[1] * x[2] - z[2] * x[1],
+            z[2] * x[0] - z[0] * x[2],
+            z[0] * x[1] - z[1] * x[0],
+        ];
+        [x, y, z]
+    });
+    [[x[0], y[0], z[0]], [x[1], y[1], z[1]], [x[2], y[2], z[2]]]
+}
+
+/// Whether `v` is exactly `+-e_i` for some `i`.
+fn signed_unit(v: [f64; 3]) -> bool {
+    v.iter().filter(|x| **x == 0.0).count() == 2 && v.iter().any(|x| x.abs() == 1.0)
+}
+
+/// Split a constant rotation `K_0 = K Rz(theta)`: where the joint axis `K_0 e_z` is exactly a
+/// body axis of the parent, `K` is the identity (axis `+z`, so parallel axes still merge into
+/// `s23`-style sums) or the signed permutation closest to `K_0`, and `theta` the rest (exactly
+/// 0 when `K_0` is itself such a matrix); otherwise `(K_0, 0)`.
+pub fn split_axis_rotation(k0: &C3) -> (C3, f64) {
+    let col = |m: &C3, j: usize| [m[0][j], m[1][j], m[2][j]];
+    let (c0, c2) = (col(k0, 0), col(k0, 2));
+    if !signed_unit(c2) {
+        return (*k0, 0.0);
+    }
+    let px = if c2 == [0.0, 0.0, 1.0] {
+        [1.0, 0.0, 0.0]
+    } else {
+        // the frame axis orthogonal to c2 closest to c0, with its sign
+        let mut best = [0.0; 3];
+        let mut m = -1.0;
+        for i in 0..3 {
+            if c2[i] == 0.0 && c0[i].abs() > m {
+                m = c0[i].abs();
+                best = [0.0; 3];
+                best[i] = if c0[i] < 0.0 { -1.0 } else { 1.0 };
+            }
+        }
+        best
+    };
+    let py = [
+        c2[1] * px[2] - c2[2] * px[1],
+        c2[2] * px[0] - c2[0] * px[2],
+        c2[0] * px[1] - c2[1] * px[0],
+    ];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let theta = dot(c0, py).atan2(dot(c0, px));
+    let k = [
+        [px[0], py[0], c2[0]],
+        [px[1], py[1], c2[1]],
+        [px[2], py[2], c2[2]],
+    ];
+    (k, theta)
+}
+
+/// One real joint's placement as the body-frame step: `(K, p_K, theta, d)` and the post
+/// transform `(rot, pos)` that maps coordinates in the joint's own frame (DH frame or URDF
+/// joint frame) to its body frame: `x_body = rot x_joint + pos`.
+struct Step {
+    k: C3,
+    p_k: [f64; 3],
+    theta: f64,
+    d: f64,
+    post_rot: C3,
+    post_pos: [f64; 3],
+}
+
+fn dh_row(model: &Model, r: usize) -> DhRow {
+    match model.joints[r].placement {
+        JointPlacement::Dh(row) => row,
+        JointPlacement::Urdf(_) => DhRow::default(),
+    }
+}
+
+/// The body-frame steps of every real joint, base to tip.
+fn steps(model: &Model) -> Vec<Step> {
+    let n = model.n_real();
+    match model.placement {
+        Placement::Dh(dh) => (0..n)
+            .map(|r| {
+                let row = dh_row(model, r);
+                let (k, p_k) = match dh {
+                    DhConvention::Modified => (rot_x(row.alpha), [row.a, 0.0, 0.0]),
+                    DhConvention::Standard if r == 0 => (IDENTITY, [0.0; 3]),
+                    DhConvention::Standard => {
+                        let prev = dh_row(model, r - 1);
+                        (rot_x(prev.alpha), [prev.a, 0.0, 0.0])
+                    }
+                };
+                let (post_rot, post_pos) = match dh {
+                    DhConvention::Modified => (IDENTITY, [0.0; 3]),
+                    DhConvention::Standard => (rot_x(row.alpha), [row.a, 0.0, 0.0]),
+                };
+                Step {
+                    k,
+                    p_k,
+                    theta: row.theta,
+                    d: row.d,
+                    post_rot,
+                    post_pos,
+                }
+            })
+            .collect(),
+        Placement::Urdf => {
+            let mut out: Vec<Step> = Vec::with_capacity(n);
+            let mut parent_b = IDENTITY;
+            for j in &model.joints {
+                let p = match j.placement {
+                    JointPlacement::Urdf(p) => p,
+                    JointPlacement::Dh(_) => unreachable_placement(),
+                };
+                let b = axis_basis(p.axis);
+                let bpt = transpose(&parent_b);
+                let k0 = cmatmul(&cmatmul(&bpt, &rpy_exact(p.rpy)), &b);
+                let (k, theta) = split_axis_rotation(&k0);
+                out.push(Step {
+                    k,
+                    p_k: cmatvec(&bpt, p.xyz),
+                    theta,
+                    d: 0.0,
+                    post_rot: transpose(&b),
+                    post_pos: [0.0; 3],
+                });
+                parent_b = b;
+            }
+            out
+        }
+    }
+}
+
+/// A validated model never mixes placement forms; a hand-built one that does gets DH zeros.
+fn unreachable_placement() -> vjoint_model::UrdfPlacement {
+    vjoint_model::UrdfPlacement {
+        xyz: [0.0; 3],
+        rpy: [0.0; 3],
+        axis: [0.0, 0.0, 1.0],
+    }
+}
+
 impl SymRobot {
     /// Build the symbolic robot, creating the inputs `q[i]` and `qd[k]` and the sin/cos leaves.
     pub fn new(g: &mut Graph, model: &Model) -> SymRobot {
@@ -117,44 +308,30 @@ impl SymRobot {
         let real_index = model.real_chain_indices();
         let virtual_index = model.virtual_chain_indices();
 
-        // Post transforms (standard DH only): DH frame r = post_r applied in body frame r.
-        let post = |r: usize| -> (C3, [f64; 3]) {
-            match model.dh {
-                DhConvention::Modified => (IDENTITY, [0.0; 3]),
-                DhConvention::Standard => {
-                    let j = &model.joints[r];
-                    (rot_x(j.alpha), [j.a, 0.0, 0.0])
-                }
-            }
-        };
+        // The body-frame step of every joint and its post transform (joint frame -> body).
+        let steps = steps(model);
+        let post = |r: usize| -> (C3, [f64; 3]) { (steps[r].post_rot, steps[r].post_pos) };
 
         let mut joints = Vec::with_capacity(n);
         for (r, j) in model.joints.iter().enumerate() {
-            let (k, p_k) = match model.dh {
-                DhConvention::Modified => (rot_x(j.alpha), [j.a, 0.0, 0.0]),
-                DhConvention::Standard => {
-                    if r == 0 {
-                        (IDENTITY, [0.0; 3])
-                    } else {
-                        post(r - 1)
-                    }
-                }
-            };
+            let Step {
+                k, p_k, theta, d, ..
+            } = steps[r];
             let (angle, rz, dz) = match j.kind {
                 JointKind::Revolute => {
-                    let theta = g.constant(j.theta);
+                    let theta = g.constant(theta);
                     let angle = g.add(q[r], theta);
                     let s = g.sin(angle);
                     let c = g.cos(angle);
                     g.set_name(s, &trig_name("s", &[r]));
                     g.set_name(c, &trig_name("c", &[r]));
-                    (angle, RotZ { s, c }, g.constant(j.d))
+                    (angle, RotZ { s, c }, g.constant(d))
                 }
                 JointKind::Prismatic => {
-                    let (s, c) = crate::expr::sin_cos_of_const_angle(j.theta);
-                    let d = g.constant(j.d);
+                    let (s, c) = crate::expr::sin_cos_of_const_angle(theta);
+                    let d = g.constant(d);
                     let dz = g.add(q[r], d);
-                    let angle = g.constant(j.theta);
+                    let angle = g.constant(theta);
                     (
                         angle,
                         RotZ {
@@ -211,12 +388,17 @@ impl SymRobot {
             })
             .collect();
 
+        let cp_turn = rpy_exact(model.control_point.rpy);
         let (cp_body, cp_offset, cp_rot) = match model.control_point.frame {
-            Attachment::Base => (None, model.control_point.offset, IDENTITY),
+            Attachment::Base => (None, model.control_point.offset, cp_turn),
             Attachment::Joint(k) => {
                 let (rot, pos) = post(k);
                 let o = cmatvec(&rot, model.control_point.offset);
-                (Some(k), [o[0] + pos[0], o[1] + pos[1], o[2] + pos[2]], rot)
+                (
+                    Some(k),
+                    [o[0] + pos[0], o[1] + pos[1], o[2] + pos[2]],
+                    cmatmul(&rot, &cp_turn),
+                )
             }
         };
         // Joints up to the control point's body, and the virtual joints riding on it, move it.

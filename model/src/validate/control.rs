@@ -6,7 +6,7 @@ use super::names::JointRefs;
 use crate::model::{Attachment, ControlPoint, TaskRow};
 use crate::spec::RobotSpec;
 
-/// `[control_point]`: its frame names the base or a real joint, its offset is finite.
+/// `[control_point]`: its frame names the base or a real joint, its offset and rpy are finite.
 pub(super) fn check_control_point(
     spec: &RobotSpec,
     refs: &JointRefs<'_>,
@@ -16,9 +16,11 @@ pub(super) fn check_control_point(
     let cp = spec.control_point.get_ref();
     let frame = refs.resolve(c, cp_span, "control_point.frame".into(), &cp.frame);
     c.finite(Some(cp_span), "control_point.offset", &cp.offset);
+    c.finite(Some(cp_span), "control_point.rpy", &cp.rpy);
     ControlPoint {
         frame: frame.unwrap_or(Attachment::Base),
         offset: cp.offset,
+        rpy: cp.rpy,
     }
 }
 

@@ -1,23 +1,24 @@
 //! `[[joints]]`: each real joint's placement (the DH fields), rotor inertia, limits and link.
 //!
-//! The placement is one function ([`check_dh_placement`]) so that another way to place joints
-//! (URDF-style origins and axes) adds a sibling check, not a branch through the whole table.
+//! The placement is one function per form: [`check_dh_placement`] (DH rows) and its sibling
+//! [`check_urdf_placement`] (URDF-style origins and axes); each refuses the other form's fields.
 
 use super::names::Names;
 use super::{Collector, MAX_INERTIA, MAX_LENGTH, MAX_MASS, kind, symmetric_eigenvalues};
-use crate::model::{Joint, Limits, Link};
+use crate::model::{DhRow, Joint, JointPlacement, Limits, Link, Placement, UrdfPlacement};
 use crate::spec::{JointSpec, LimitsSpec, LinkSpec, RobotSpec};
 
 /// Every `[[joints]]` table, in file order.
 pub(super) fn check_joints(
     spec: &RobotSpec,
+    placement: Option<Placement>,
     names: &mut Names,
     c: &mut Collector<'_>,
 ) -> Vec<Joint> {
     spec.joints
         .iter()
         .enumerate()
-        .map(|(i, sj)| check_joint(i, sj.span().start, sj.get_ref(), names, c))
+        .map(|(i, sj)| check_joint(i, sj.span().start, sj.get_ref(), placement, names, c))
         .collect()
 }
 
@@ -26,12 +27,18 @@ fn check_joint(
     i: usize,
     span: usize,
     j: &JointSpec,
+    placement: Option<Placement>,
     names: &mut Names,
     c: &mut Collector<'_>,
 ) -> Joint {
     let f = |s: &str| format!("joints[{i}].{s}");
     names.check(c, span, f("name"), &j.name);
-    let lengths = check_dh_placement(span, &f, j, c);
+    let (placement, lengths) = match placement {
+        Some(Placement::Urdf) => check_urdf_placement(span, &f, j, c),
+        // Dh, or an unknown form (already reported): read the DH fields, report nothing more.
+        Some(Placement::Dh(_)) => check_dh_placement(span, &f, j, c),
+        None => (JointPlacement::Dh(DhRow::default()), Vec::new()),
+    };
     if c.finite(Some(span), &f("rotor_inertia"), &[j.rotor_inertia]) && j.rotor_inertia < 0.0 {
         c.error(
             Some(span),
@@ -48,29 +55,114 @@ fn check_joint(
     Joint {
         name: j.name.clone(),
         kind: kind(j.kind),
-        a: j.a,
-        alpha: j.alpha,
-        d: j.d,
-        theta: j.theta,
+        placement,
         rotor_inertia: j.rotor_inertia,
         limits,
         link,
     }
 }
 
-/// The DH fields are finite; returns the placement's lengths (field, metres), which
-/// [`check_link`] bounds together with the centre of mass.
+/// Placement lengths (field, metres) that [`check_link`] bounds with the centre of mass.
+type Lengths = Vec<(&'static str, f64)>;
+
+/// The DH fields are finite and no URDF field is given; returns the row and its lengths.
 fn check_dh_placement(
     span: usize,
     f: &dyn Fn(&str) -> String,
     j: &JointSpec,
     c: &mut Collector<'_>,
-) -> [(&'static str, f64); 2] {
-    c.finite(Some(span), &f("a"), &[j.a]);
-    c.finite(Some(span), &f("alpha"), &[j.alpha]);
-    c.finite(Some(span), &f("d"), &[j.d]);
-    c.finite(Some(span), &f("theta"), &[j.theta]);
-    [("a", j.a), ("d", j.d)]
+) -> (JointPlacement, Lengths) {
+    for (name, given) in [("origin", j.origin.is_some()), ("axis", j.axis.is_some())] {
+        if given {
+            c.error(
+                Some(span),
+                f(name),
+                "only for placement = \"urdf\": a DH joint is placed by a, alpha, d, theta",
+            );
+        }
+    }
+    let row = DhRow {
+        a: j.a.unwrap_or(0.0),
+        alpha: j.alpha.unwrap_or(0.0),
+        d: j.d.unwrap_or(0.0),
+        theta: j.theta.unwrap_or(0.0),
+    };
+    c.finite(Some(span), &f("a"), &[row.a]);
+    c.finite(Some(span), &f("alpha"), &[row.alpha]);
+    c.finite(Some(span), &f("d"), &[row.d]);
+    c.finite(Some(span), &f("theta"), &[row.theta]);
+    (
+        JointPlacement::Dh(row),
+        vec![("a", row.a), ("d", row.d)],
+    )
+}
+
+/// The URDF-style fields: `origin` and `axis` given, finite, the axis not zero (normalised
+/// here), and no DH field; returns the placement and the origin's lengths.
+fn check_urdf_placement(
+    span: usize,
+    f: &dyn Fn(&str) -> String,
+    j: &JointSpec,
+    c: &mut Collector<'_>,
+) -> (JointPlacement, Lengths) {
+    for (name, given) in [
+        ("a", j.a.is_some()),
+        ("alpha", j.alpha.is_some()),
+        ("d", j.d.is_some()),
+        ("theta", j.theta.is_some()),
+    ] {
+        if given {
+            c.error(
+                Some(span),
+                f(name),
+                "a DH field, not allowed with placement = \"urdf\": place the joint with origin = { xyz, rpy } and axis",
+            );
+        }
+    }
+    let origin = match j.origin {
+        Some(o) => o,
+        None => {
+            c.error(
+                Some(span),
+                f("origin"),
+                "missing field: placement = \"urdf\" needs origin = { xyz = [x, y, z], rpy = [roll, pitch, yaw] }",
+            );
+            Default::default()
+        }
+    };
+    c.finite(Some(span), &f("origin.xyz"), &origin.xyz);
+    c.finite(Some(span), &f("origin.rpy"), &origin.rpy);
+    let mut axis = [0.0, 0.0, 1.0];
+    match j.axis {
+        None => c.error(
+            Some(span),
+            f("axis"),
+            "missing field: placement = \"urdf\" needs the joint axis in the joint's frame, e.g. axis = [0.0, 0.0, 1.0]",
+        ),
+        Some(a) => {
+            if c.finite(Some(span), &f("axis"), &a) {
+                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
+                if norm < 1e-9 {
+                    c.error(
+                        Some(span),
+                        f("axis"),
+                        format!("zero axis {a:?}: give the direction the joint turns about or slides along"),
+                    );
+                } else {
+                    axis = a.map(|x| x / norm);
+                }
+            }
+        }
+    }
+    let [x, y, z] = origin.xyz;
+    (
+        JointPlacement::Urdf(UrdfPlacement {
+            xyz: origin.xyz,
+            rpy: origin.rpy,
+            axis,
+        }),
+        vec![("origin.xyz", x), ("origin.xyz", y), ("origin.xyz", z)],
+    )
 }
 
 /// `limits = { position, velocity, effort }`.

@@ -2,7 +2,7 @@
 //! problem with the file, the line (where TOML gives one) and the field.
 
 //!
-//! One check per table of the spec, each in its own file: [`top`] (name, DH convention,
+//! One check per table of the spec, each in its own file: [`top`] (name, placement form,
 //! gravity), [`joints`] (`[[joints]]`: placement, limits, link), [`virtual_joints`],
 //! [`control`] (`[control_point]` and `[task]`), then [`chain`] (the augmented chain and its
 //! structural warnings). [`names`] holds what the tables share: one namespace of joint names
@@ -177,9 +177,9 @@ pub fn symmetric_eigenvalues(m: &[[f64; 3]; 3]) -> [f64; 3] {
 /// The model of a parsed spec, each table checked in file order; the model is only used if `c`
 /// holds no error afterwards.
 fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Model {
-    let dh = top::check_top_level(spec, c);
+    let placement = top::check_top_level(spec, c);
     let mut names = names::Names::default();
-    let joints = joints::check_joints(spec, &mut names, c);
+    let joints = joints::check_joints(spec, placement, &mut names, c);
     let refs = names::JointRefs::new(spec);
     let virtual_joints = virtual_joints::check_virtual_joints(spec, &mut names, &refs, c);
     let control_point = control::check_control_point(spec, &refs, c);
@@ -188,7 +188,7 @@ fn build(spec: &RobotSpec, c: &mut Collector<'_>) -> Model {
     chain::warn_unmoved_joints(spec, &joints, &virtual_joints, &control_point, c);
     Model {
         name: spec.name.clone(),
-        dh,
+        placement: placement.unwrap_or(Placement::Dh(DhConvention::Modified)),
         gravity: spec.gravity,
         joints,
         virtual_joints,

@@ -1,15 +1,35 @@
-//! The top-level keys: `name`, `dh`, `gravity`, and that the chain has a joint at all.
+//! The top-level keys: `name`, `dh` or `placement`, `gravity`, and that the chain has a joint
+//! at all.
 
 use super::{Collector, MAX_GRAVITY};
-use crate::model::DhConvention;
-use crate::spec::{DhSpec, RobotSpec};
+use crate::model::{DhConvention, Placement};
+use crate::spec::{DhSpec, PlacementSpec, RobotSpec};
 
-/// Checks `name`, `gravity` and that `[[joints]]` is not empty; returns the DH convention.
-pub(super) fn check_top_level(spec: &RobotSpec, c: &mut Collector<'_>) -> DhConvention {
+/// Checks `name`, `gravity`, that exactly one of `dh` and `placement` is given and that
+/// `[[joints]]` is not empty; returns the placement form (`None` if `dh`/`placement` is wrong,
+/// which is then reported here once and the joints' placement fields go unchecked).
+pub(super) fn check_top_level(spec: &RobotSpec, c: &mut Collector<'_>) -> Option<Placement> {
     check_robot_name(&spec.name, c);
-    let dh = match spec.dh {
-        DhSpec::Modified => DhConvention::Modified,
-        DhSpec::Standard => DhConvention::Standard,
+    let dh = match (spec.dh, spec.placement) {
+        (Some(DhSpec::Modified), None) => Some(Placement::Dh(DhConvention::Modified)),
+        (Some(DhSpec::Standard), None) => Some(Placement::Dh(DhConvention::Standard)),
+        (None, Some(PlacementSpec::Urdf)) => Some(Placement::Urdf),
+        (None, None) => {
+            c.error(
+                None,
+                "dh",
+                "missing field: give dh = \"modified\" or \"standard\" (DH rows), or placement = \"urdf\" (origins and axes)",
+            );
+            None
+        }
+        (Some(_), Some(_)) => {
+            c.error(
+                None,
+                "placement",
+                "dh and placement are both given: keep one (dh for DH rows, placement = \"urdf\" for origins and axes)",
+            );
+            None
+        }
     };
     if c.finite(None, "gravity", &spec.gravity)
         && spec.gravity.iter().any(|g| g.abs() > MAX_GRAVITY)

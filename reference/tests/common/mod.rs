@@ -4,8 +4,8 @@
 
 use faer::Mat;
 use vjoint_model::{
-    Attachment, ChainJoint, ControlPoint, DhConvention, Joint, JointKind, Limits, Link, Model,
-    TaskRow, VirtualJoint,
+    Attachment, ChainJoint, ControlPoint, DhConvention, DhRow, Joint, JointKind, JointPlacement,
+    Limits, Link, Model, Placement, TaskRow, UrdfPlacement, VirtualJoint,
 };
 
 /// A shipped spec from `generated/robots/`.
@@ -102,14 +102,40 @@ impl Default for RandomOptions {
     }
 }
 
-/// A random chain: 2..8 real joints (mixed revolute/prismatic), either DH convention, random
-/// virtual joints at random attachments (including the base), random control point.
+/// A random URDF-style placement: origin anywhere within 0.5 m, its rpy a mix of right angles
+/// (multiples of pi/2, as written by hand) and general angles, the axis along a signed frame
+/// axis or in a general direction.
+pub fn random_urdf_placement(rng: &mut Rng) -> UrdfPlacement {
+    let angle = |rng: &mut Rng| {
+        if rng.coin(0.5) {
+            rng.int(0, 7) as f64 * std::f64::consts::FRAC_PI_2 - 2.0 * std::f64::consts::PI
+        } else {
+            rng.range(-3.0, 3.0)
+        }
+    };
+    let axis = if rng.coin(0.6) {
+        let mut a = [0.0; 3];
+        a[rng.int(0, 2)] = if rng.coin(0.5) { 1.0 } else { -1.0 };
+        a
+    } else {
+        rng.unit3()
+    };
+    UrdfPlacement {
+        xyz: rng.vec3(0.5),
+        rpy: [angle(rng), angle(rng), angle(rng)],
+        axis,
+    }
+}
+
+/// A random chain: 2..8 real joints (mixed revolute/prismatic), placed by either DH convention
+/// or URDF-style origins and axes (a third each), random virtual joints at random attachments
+/// (including the base), random control point (with a random orientation).
 pub fn random_model(rng: &mut Rng, opts: &RandomOptions) -> Model {
     let n = rng.int(2, 8);
-    let dh = if rng.coin(0.5) {
-        DhConvention::Modified
-    } else {
-        DhConvention::Standard
+    let dh = match rng.int(0, 2) {
+        0 => Placement::Dh(DhConvention::Modified),
+        1 => Placement::Dh(DhConvention::Standard),
+        _ => Placement::Urdf,
     };
     let joints: Vec<Joint> = (0..n)
         .map(|i| Joint {
@@ -119,10 +145,15 @@ pub fn random_model(rng: &mut Rng, opts: &RandomOptions) -> Model {
             } else {
                 JointKind::Prismatic
             },
-            a: rng.range(-0.5, 0.5),
-            alpha: rng.range(-3.0, 3.0),
-            d: rng.range(-0.5, 0.5),
-            theta: rng.range(-3.0, 3.0),
+            placement: match dh {
+                Placement::Dh(_) => JointPlacement::Dh(DhRow {
+                    a: rng.range(-0.5, 0.5),
+                    alpha: rng.range(-3.0, 3.0),
+                    d: rng.range(-0.5, 0.5),
+                    theta: rng.range(-3.0, 3.0),
+                }),
+                Placement::Urdf => JointPlacement::Urdf(random_urdf_placement(rng)),
+            },
             rotor_inertia: if rng.coin(0.5) {
                 rng.range(0.0, 0.5)
             } else {
@@ -166,6 +197,11 @@ pub fn random_model(rng: &mut Rng, opts: &RandomOptions) -> Model {
             Attachment::Joint(rng.int(0, n - 1))
         },
         offset: rng.vec3(0.3),
+        rpy: if rng.coin(0.5) {
+            [0.0; 3]
+        } else {
+            [rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0)]
+        },
     };
     let task_rows = opts
         .task_rows
@@ -185,7 +221,7 @@ pub fn random_model(rng: &mut Rng, opts: &RandomOptions) -> Model {
 /// joint followed by the virtual joints on its link (in listing order).
 pub fn build_model(
     name: &str,
-    dh: DhConvention,
+    placement: Placement,
     joints: Vec<Joint>,
     virtual_joints: Vec<VirtualJoint>,
     control_point: ControlPoint,
@@ -206,7 +242,7 @@ pub fn build_model(
     }
     Model {
         name: name.to_string(),
-        dh,
+        placement,
         gravity: [0.0, 0.0, -9.81],
         joints,
         virtual_joints,
