@@ -16,9 +16,10 @@
 //!   `K_0 = B_{r-1}^T Rpy B_r`, `p_K = B_{r-1}^T xyz`; a rotation about the joint axis inside
 //!   `K_0` is taken out as the angle offset `theta` ([`split_axis_rotation`]), which leaves `K`
 //!   the identity or a signed permutation whenever the axis of joint `r` lies along an axis of
-//!   body `r-1`. Link inertias, virtual axes and the control point, given in joint frame `r`,
-//!   are mapped by `B_r^T` into the body frame at generation time, like the standard DH post
-//!   transform.
+//!   body `r-1`. Body origins then slide along their axes where that merges offsets (DH's `d`
+//!   freedom, [`slide_origins`]). Link inertias, virtual axes and the control point, given in
+//!   joint frame `r`, are mapped into the body frame at generation time (`B_r^T` and the
+//!   slide), like the standard DH post transform.
 //!
 //! Right angles give exact 0 and +-1 entries in `K` (the angles go through
 //! [`crate::expr::sin_cos_of_const_angle`] and the products of such matrices are exact), so the
@@ -216,6 +217,7 @@ pub fn split_axis_rotation(k0: &C3) -> (C3, f64) {
 /// One real joint's placement as the body-frame step: `(K, p_K, theta, d)` and the post
 /// transform `(rot, pos)` that maps coordinates in the joint's own frame (DH frame or URDF
 /// joint frame) to its body frame: `x_body = rot x_joint + pos`.
+#[derive(Clone, Copy)]
 struct Step {
     k: C3,
     p_k: [f64; 3],
@@ -283,12 +285,66 @@ fn steps(model: &Model) -> Vec<Step> {
                 });
                 parent_b = b;
             }
+            let coms: Vec<[f64; 3]> = model.joints.iter().map(|j| j.link.com).collect();
+            slide_origins(&mut out, &coms);
             out
         }
     }
 }
 
-/// A validated model never mixes placement forms; a hand-built one that does gets DH zeros.
+/// Number of non-zero entries.
+fn nnz(v: [f64; 3]) -> usize {
+    v.iter().filter(|x| **x != 0.0).count()
+}
+
+/// The constant origin of body `r` in its parent for a revolute joint: `K (0, 0, d) + p_K`.
+fn step_offset(st: &Step) -> [f64; 3] {
+    let kz = [st.k[0][2] * st.d, st.k[1][2] * st.d, st.k[2][2] * st.d];
+    [kz[0] + st.p_k[0], kz[1] + st.p_k[1], kz[2] + st.p_k[2]]
+}
+
+/// DH's `d` freedom for URDF placements: slide body `r`'s origin along its own axis by the
+/// next joint's constant offset along that axis (the z entry of `K (0, 0, d) + p_K` of joint
+/// `r + 1`, in body `r`'s coordinates), wherever that does not add non-zero offset entries.
+/// Walked tip to base, so offsets along a run of parallel axes collect into one (the UR5's
+/// 0.13585 - 0.1197 + 0.093 along its shoulder, elbow and wrist axes: DH's `d4`). Everything
+/// given in joint frame `r` follows through its post transform.
+fn slide_origins(steps: &mut [Step], coms: &[[f64; 3]]) {
+    // the link's centre of mass in body coordinates: a non-zero entry costs in M and g
+    let com = |st: &Step, r: usize| {
+        let c = cmatvec(&st.post_rot, coms[r]);
+        [c[0] + st.post_pos[0], c[1] + st.post_pos[1], c[2] + st.post_pos[2]]
+    };
+    for r in (0..steps.len().saturating_sub(1)).rev() {
+        let s = step_offset(&steps[r + 1])[2];
+        if s == 0.0 {
+            continue;
+        }
+        let before = nnz(step_offset(&steps[r]))
+            + nnz(step_offset(&steps[r + 1]))
+            + nnz(com(&steps[r], r));
+        let mut moved = Step {
+            d: steps[r].d + s,
+            ..steps[r]
+        };
+        moved.post_pos[2] -= s;
+        let mut next = steps[r + 1];
+        next.p_k[2] -= s;
+        // exactly zero: the z entry of K (0, 0, d) + p_K minus itself
+        let mut off = step_offset(&next);
+        if off[2] != 0.0 {
+            next.p_k[2] -= off[2];
+            off = step_offset(&next);
+        }
+        if off[2] == 0.0 && nnz(step_offset(&moved)) + nnz(off) + nnz(com(&moved, r)) <= before {
+            steps[r] = moved;
+            steps[r + 1] = next;
+        }
+    }
+}
+
+/// A validated model never mixes placement forms; a hand-built one that does gets the
+/// identity placement for its DH rows.
 fn unreachable_placement() -> vjoint_model::UrdfPlacement {
     vjoint_model::UrdfPlacement {
         xyz: [0.0; 3],
