@@ -139,3 +139,89 @@ fn import_rejects_bad_input_with_exit_2_and_one_line() {
     assert_eq!(o.status.code(), Some(2));
     assert!(stderr(&o).contains("no/such/file.urdf: error: cannot read"));
 }
+
+/// 4x4 homogeneous product.
+fn mul4(a: &[[f64; 4]; 4], b: &[[f64; 4]; 4]) -> [[f64; 4]; 4] {
+    std::array::from_fn(|i| std::array::from_fn(|j| (0..4).map(|k| a[i][k] * b[k][j]).sum()))
+}
+
+/// URDF's `<origin xyz rpy>` then a turn by `q` about a frame axis (`axis` 0, 1, 2 = x, y, z).
+fn urdf_step(xyz: [f64; 3], rpy: [f64; 3], axis: Option<usize>, q: f64) -> [[f64; 4]; 4] {
+    let rot = |k: usize, t: f64| -> [[f64; 4]; 4] {
+        let (s, c) = t.sin_cos();
+        let mut m = [[0.0; 4]; 4];
+        m[3][3] = 1.0;
+        m[k][k] = 1.0;
+        let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+        m[i][i] = c;
+        m[j][j] = c;
+        m[i][j] = -s;
+        m[j][i] = s;
+        m
+    };
+    let mut t = mul4(&mul4(&rot(2, rpy[2]), &rot(1, rpy[1])), &rot(0, rpy[0]));
+    for (k, x) in xyz.iter().enumerate() {
+        t[k][3] = *x;
+    }
+    match axis {
+        Some(k) => mul4(&t, &rot(k, q)),
+        None => t,
+    }
+}
+
+/// The done-when of issue 12 for the CLI: `vjoint import` on the UR5, then `vjoint check`
+/// (placements printed) and `vjoint eval` (tool0's pose) give the URDF's own numbers: the pose
+/// against the product of the URDF's joint origins written out here from the file.
+#[test]
+fn imported_ur5_checks_and_evaluates_to_the_urdfs_numbers() {
+    let spec = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ur5_for_eval.toml");
+    let o = vjoint(&[
+        "import",
+        UR5,
+        "--tip",
+        "tool0",
+        "-o",
+        spec.to_str().unwrap(),
+    ]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = vjoint(&["check", spec.to_str().unwrap()]);
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(o.status.success(), "{}", stderr(&o));
+    assert!(out.contains("URDF-style placements"), "{out}");
+    assert!(
+        out.contains("xyz [0, 0.13585, 0] rpy [0, 1.57079632679, 0] axis [0, 1, 0]"),
+        "{out}"
+    );
+    assert!(out.contains("rpy [-1.57079632679, 0, 0]"), "{out}");
+    let q = [0.3, -1.1, 0.7, 2.0, -0.4, 1.3];
+    let qs = q.map(|x| x.to_string()).join(",");
+    let o = vjoint(&["eval", spec.to_str().unwrap(), "--q", &qs, "--json"]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let v: serde_json::Value = serde_json::from_slice(&o.stdout).unwrap();
+    let pose: Vec<f64> = v["pose"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .flat_map(|r| r.as_array().unwrap().iter().map(|x| x.as_f64().unwrap()))
+        .collect();
+    // The file's pi/2, truncated to 11 decimals: the test uses the URDF's own number.
+    #[allow(clippy::approx_constant)]
+    let half_pi = 1.57079632679;
+    let steps = [
+        urdf_step([0.0, 0.0, 0.089159], [0.0; 3], Some(2), q[0]),
+        urdf_step([0.0, 0.13585, 0.0], [0.0, half_pi, 0.0], Some(1), q[1]),
+        urdf_step([0.0, -0.1197, 0.425], [0.0; 3], Some(1), q[2]),
+        urdf_step([0.0, 0.0, 0.39225], [0.0, half_pi, 0.0], Some(1), q[3]),
+        urdf_step([0.0, 0.093, 0.0], [0.0; 3], Some(2), q[4]),
+        urdf_step([0.0, 0.0, 0.09465], [0.0; 3], Some(1), q[5]),
+        urdf_step([0.0, 0.0823, 0.0], [-half_pi, 0.0, 0.0], None, 0.0),
+    ];
+    let mut t = urdf_step([0.0; 3], [0.0; 3], None, 0.0);
+    for s in &steps {
+        t = mul4(&t, s);
+    }
+    let want: Vec<f64> = t.iter().flatten().copied().collect();
+    for (g, w) in pose.iter().zip(&want) {
+        assert!((g - w).abs() <= 1e-12, "pose {pose:?}\n vs URDF {want:?}");
+    }
+}

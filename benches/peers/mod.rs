@@ -26,7 +26,11 @@ fn k_chain(model: &Model) -> (k::SerialChain<f64>, Vec<k::Node<f64>>) {
     let mut nodes: Vec<k::Node<f64>> = Vec::new();
     for (i, j) in model.joints.iter().enumerate() {
         assert_eq!(j.kind, JointKind::Revolute, "PUMA joints are revolute");
-        let r = j.placement.dh().copied().expect("the PUMA spec is a DH table");
+        let r = j
+            .placement
+            .dh()
+            .copied()
+            .expect("the PUMA spec is a DH table");
         let (sa, ca) = r.alpha.sin_cos();
         let rot = UnitQuaternion::from_axis_angle(&Vector3::x_axis(), r.alpha)
             * UnitQuaternion::from_axis_angle(&Vector3::z_axis(), r.theta);
@@ -52,7 +56,11 @@ fn urdf(model: &Model) -> String {
         "<?xml version=\"1.0\"?>\n<robot name=\"puma560\">\n  <link name=\"link0\"/>\n",
     );
     for (i, j) in model.joints.iter().enumerate() {
-        let r = j.placement.dh().copied().expect("the PUMA spec is a DH table");
+        let r = j
+            .placement
+            .dh()
+            .copied()
+            .expect("the PUMA spec is a DH table");
         assert_eq!(r.theta, 0.0, "URDF rpy below assumes theta = 0");
         let (sa, ca) = r.alpha.sin_cos();
         let l = &j.link;

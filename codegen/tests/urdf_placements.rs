@@ -42,7 +42,11 @@ impl Rng {
     /// A signed frame axis, or (if `general`) any direction (not normalised: the loader does).
     fn axis(&mut self, general: bool) -> [f64; 3] {
         if general {
-            return [self.range(0.1, 1.0), self.range(-1.0, 1.0), self.range(-1.0, 1.0)];
+            return [
+                self.range(0.1, 1.0),
+                self.range(-1.0, 1.0),
+                self.range(-1.0, 1.0),
+            ];
         }
         let mut a = [0.0; 3];
         a[self.int(3)] = if self.coin() { 1.0 } else { -1.0 };
@@ -55,20 +59,37 @@ fn random_spec(rng: &mut Rng, right: bool) -> String {
     let n = 2 + rng.int(6);
     let mut s = String::from("name = \"rnd\"\nplacement = \"urdf\"\n\n");
     for i in 0..n {
-        let kind = if rng.next() < 0.75 { "revolute" } else { "prismatic" };
+        let kind = if rng.next() < 0.75 {
+            "revolute"
+        } else {
+            "prismatic"
+        };
         let xyz = rng.v3(0.4);
         let rpy = [rng.angle(right), rng.angle(right), rng.angle(right)];
         let general = !right && rng.coin();
         let axis = rng.axis(general);
         let com = rng.v3(0.2);
-        let (d0, d1, d2) = (rng.range(0.01, 0.2), rng.range(0.01, 0.2), rng.range(0.01, 0.2));
-        let off = [rng.range(-0.01, 0.01), rng.range(-0.01, 0.01), rng.range(-0.01, 0.01)];
+        let (d0, d1, d2) = (
+            rng.range(0.01, 0.2),
+            rng.range(0.01, 0.2),
+            rng.range(0.01, 0.2),
+        );
+        let off = [
+            rng.range(-0.01, 0.01),
+            rng.range(-0.01, 0.01),
+            rng.range(-0.01, 0.01),
+        ];
         let _ = write!(
             s,
             "[[joints]]\nname = \"j{i}\"\nkind = \"{kind}\"\norigin = {{ xyz = {xyz:?}, rpy = {rpy:?} }}\naxis = {axis:?}\n\
              [joints.link]\nmass = {}\ncom = {com:?}\ninertia = {{ xx = {}, yy = {}, zz = {}, xy = {}, xz = {}, yz = {} }}\n\n",
             rng.range(0.2, 3.0),
-            d0 + d1, d1 + d2, d0 + d2, off[0], off[1], off[2]
+            d0 + d1,
+            d1 + d2,
+            d0 + d2,
+            off[0],
+            off[1],
+            off[2]
         );
     }
     for v in 0..rng.int(4) {
@@ -122,17 +143,53 @@ fn check(model: &Model, spec: &str, rng: &mut Rng, samples: usize) {
         let qd: Vec<f64> = (0..model.dof()).map(|_| rng.range(-2.0, 2.0)).collect();
         let qa = model.augment(&q, 0.0);
         let pose = k.eval_matrix(&k.pose, &q, &qd).concat();
-        close("pose", &pose, &rows(&reference::pose(model, &qa))[..12], 1e-12, spec);
+        close(
+            "pose",
+            &pose,
+            &rows(&reference::pose(model, &qa))[..12],
+            1e-12,
+            spec,
+        );
         let j = k.eval_matrix(&k.jacobian, &q, &qd).concat();
-        close("jacobian", &j, &rows(&reference::task_jacobian(model, &qa)), 1e-12, spec);
+        close(
+            "jacobian",
+            &j,
+            &rows(&reference::task_jacobian(model, &qa)),
+            1e-12,
+            spec,
+        );
         let m = k.eval_matrix(&k.mass, &q, &qd).concat();
-        close("mass", &m, &rows(&reference::mass_matrix(model, &qa)), 1e-12, spec);
+        close(
+            "mass",
+            &m,
+            &rows(&reference::mass_matrix(model, &qa)),
+            1e-12,
+            spec,
+        );
         let g = k.eval_vector(&k.gravity, &q, &qd);
-        close("gravity", &g, &reference::gravity_torques(model, &qa), 1e-12, spec);
+        close(
+            "gravity",
+            &g,
+            &reference::gravity_torques(model, &qa),
+            1e-12,
+            spec,
+        );
         let b = k.eval_vector(&k.bias, &q, &qd);
-        close("bias", &b, &reference::bias_torques(model, &qa, &qd), 1e-11, spec);
+        close(
+            "bias",
+            &b,
+            &reference::bias_torques(model, &qa, &qd),
+            1e-11,
+            spec,
+        );
         let a = k.eval_vector(&k.jdot_qdot, &q, &qd);
-        close("jdot_qdot", &a, &reference::jdot_qdot(model, &qa, &qd), 1e-11, spec);
+        close(
+            "jdot_qdot",
+            &a,
+            &reference::jdot_qdot(model, &qa, &qd),
+            1e-11,
+            spec,
+        );
     }
 }
 
@@ -155,9 +212,18 @@ fn right_angles_fold_to_permutations() {
     let mut rng = Rng(0x0f01_d0f0_1d00_0001);
     for _ in 0..20 {
         let spec = random_spec(&mut rng, true);
-        let model = vjoint_model::from_toml_str(&spec, "rnd.toml").unwrap().model;
+        let model = vjoint_model::from_toml_str(&spec, "rnd.toml")
+            .unwrap()
+            .model;
         let src = vjoint_codegen::generate::generate(&model).source;
-        for pat in ["* 0.0", "0.0 *", "* 1.0", "1.0 *", "* -1.0", "6.123233995736766e-17"] {
+        for pat in [
+            "* 0.0",
+            "0.0 *",
+            "* 1.0",
+            "1.0 *",
+            "* -1.0",
+            "6.123233995736766e-17",
+        ] {
             assert!(!src.contains(pat), "emitted {pat:?}\n{spec}\n{src}");
         }
     }
@@ -165,7 +231,9 @@ fn right_angles_fold_to_permutations() {
 
 fn robot(path: &str) -> Model {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join(path);
-    vjoint_model::load(&p).unwrap_or_else(|e| panic!("{e}")).model
+    vjoint_model::load(&p)
+        .unwrap_or_else(|e| panic!("{e}"))
+        .model
 }
 
 /// The PUMA 560 as modified-DH spec and as URDF (imported): the URDF form costs no more per
@@ -175,10 +243,25 @@ fn robot(path: &str) -> Model {
 fn the_same_arm_costs_the_same_both_ways() {
     let dh = Kernels::build(&robot("../generated/robots/puma560_plain.toml"));
     let urdf = Kernels::build(&robot("../examples/ur5/robots/puma560_urdf.toml"));
-    for kernel in [Kernel::Pose, Kernel::Jacobian, Kernel::Gravity, Kernel::Bias, Kernel::JdotQdot] {
+    for kernel in [
+        Kernel::Pose,
+        Kernel::Jacobian,
+        Kernel::Gravity,
+        Kernel::Bias,
+        Kernel::JdotQdot,
+    ] {
         let (d, u) = (dh.op_count(kernel), urdf.op_count(kernel));
         let total = |c: vjoint_codegen::expr::OpCount| c.add + c.mul + c.div;
-        eprintln!("puma560 {}: DH {} URDF {}", kernel.name(), total(d), total(u));
-        assert!(total(u) <= total(d), "{}: URDF {u:?} vs DH {d:?}", kernel.name());
+        eprintln!(
+            "puma560 {}: DH {} URDF {}",
+            kernel.name(),
+            total(d),
+            total(u)
+        );
+        assert!(
+            total(u) <= total(d),
+            "{}: URDF {u:?} vs DH {d:?}",
+            kernel.name()
+        );
     }
 }

@@ -3,13 +3,15 @@
 //! `cargo build` regenerates its kernels.
 
 fn main() -> Result<(), vjoint_codegen::BuildError> {
-    vjoint_codegen::configure().index_file("robots.rs").compile(&[
-        "robots/ur5.toml",
-        "robots/ur5_dh.toml",
-        "robots/puma560_urdf.toml",
-        "robots/scara.toml",
-        "robots/arm_gripper.toml",
-        "robots/skew6.toml",
-    ])?;
+    vjoint_codegen::configure()
+        .index_file("robots.rs")
+        .compile(&[
+            "robots/ur5.toml",
+            "robots/ur5_dh.toml",
+            "robots/puma560_urdf.toml",
+            "robots/scara.toml",
+            "robots/arm_gripper.toml",
+            "robots/skew6.toml",
+        ])?;
     Ok(())
 }

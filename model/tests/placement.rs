@@ -32,7 +32,11 @@ rpy = [0.0, 0.0, 0.5]
 "#;
 
 fn mutate(src: &str, from: &str, to: &str) -> String {
-    assert_eq!(src.matches(from).count(), 1, "pattern {from:?} must occur once");
+    assert_eq!(
+        src.matches(from).count(),
+        1,
+        "pattern {from:?} must occur once"
+    );
     src.replacen(from, to, 1)
 }
 
@@ -41,7 +45,9 @@ fn rejects(src: &str, fragments: &[&str]) {
     let err = from_toml_str(src, "bad.toml").expect_err("spec must be rejected");
     let lines: Vec<String> = err.errors.iter().map(|d| d.to_string()).collect();
     assert!(
-        lines.iter().any(|l| fragments.iter().all(|f| l.contains(f))),
+        lines
+            .iter()
+            .any(|l| fragments.iter().all(|f| l.contains(f))),
         "no error line contains all of {fragments:?}; got:\n{}",
         lines.join("\n")
     );
@@ -60,7 +66,7 @@ fn a_good_urdf_spec_gives_typed_placements() {
         panic!("urdf placement expected")
     };
     assert_eq!(p.xyz, [0.3, 0.0, 0.0]);
-    assert_eq!(p.rpy, [1.5707963267948966, 0.0, 0.2]);
+    assert_eq!(p.rpy, [std::f64::consts::FRAC_PI_2, 0.0, 0.2]);
     assert_eq!(p.axis, [0.0, 1.0, 0.0], "normalised on load");
     assert_eq!(m.control_point.frame, Attachment::Joint(1));
     assert_eq!(m.control_point.rpy, [0.0, 0.0, 0.5]);
@@ -83,7 +89,11 @@ fn rpy_matrix_is_rz_ry_rx() {
 
 #[test]
 fn dh_and_placement_together_are_refused() {
-    let src = mutate(GOOD, "placement = \"urdf\"\n", "placement = \"urdf\"\ndh = \"modified\"\n");
+    let src = mutate(
+        GOOD,
+        "placement = \"urdf\"\n",
+        "placement = \"urdf\"\ndh = \"modified\"\n",
+    );
     rejects(&src, &["placement", "both given"]);
 }
 
@@ -117,7 +127,10 @@ fn urdf_joint_refuses_every_dh_field() {
             "axis = [0.0, 0.0, 1.0]\n",
             &format!("axis = [0.0, 0.0, 1.0]\n{field} = 0.1\n"),
         );
-        rejects(&src, &[&format!("joints[0].{field}:"), "DH field", "origin"]);
+        rejects(
+            &src,
+            &[&format!("joints[0].{field}:"), "DH field", "origin"],
+        );
     }
 }
 
@@ -137,10 +150,20 @@ fn dh_joint_refuses_origin_and_axis() {
             "kind = \"revolute\"\na = 0.4318",
             &format!("kind = \"revolute\"\n{text}\na = 0.4318"),
         );
-        rejects(&src, &[&format!("joints[2].{field}:"), "only for placement = \"urdf\""]);
+        rejects(
+            &src,
+            &[
+                &format!("joints[2].{field}:"),
+                "only for placement = \"urdf\"",
+            ],
+        );
     }
     // control_point.rpy is allowed for DH specs too.
-    let src = mutate(&puma, "[control_point]\n", "[control_point]\nrpy = [0.1, 0.2, 0.3]\n");
+    let src = mutate(
+        &puma,
+        "[control_point]\n",
+        "[control_point]\nrpy = [0.1, 0.2, 0.3]\n",
+    );
     let m = from_toml_str(&src, "ok.toml").unwrap().model;
     assert_eq!(m.placement, Placement::Dh(DhConvention::Modified));
     assert_eq!(m.control_point.rpy, [0.1, 0.2, 0.3]);
@@ -176,6 +199,10 @@ fn control_point_rpy_must_be_finite() {
 
 #[test]
 fn origin_refuses_unknown_keys() {
-    let src = mutate(GOOD, "rpy = [0.0, 0.0, 0.0] }", "rpy = [0.0, 0.0, 0.0], quat = 1 }");
+    let src = mutate(
+        GOOD,
+        "rpy = [0.0, 0.0, 0.0] }",
+        "rpy = [0.0, 0.0, 0.0], quat = 1 }",
+    );
     rejects(&src, &["unknown field", "quat"]);
 }

@@ -52,8 +52,8 @@ pub use evaluate::{Evaluation, evaluate};
 pub use jacobian::{jacobian, link_jacobian, select_task_rows, task_jacobian};
 pub use jdot::{jdot_qdot, jdot_qdot_full};
 pub use kinematics::{
-    JointAxis, Kinematics, Transform, chain_index_of_real, control_chain_len, dh_transform, joint_transform, urdf_transform,
-    forward_kinematics, link_coms, pose, virtual_transform,
+    JointAxis, Kinematics, Transform, chain_index_of_real, control_chain_len, dh_transform,
+    forward_kinematics, joint_transform, link_coms, pose, urdf_transform, virtual_transform,
 };
 pub use operational::{
     InverseError, OperationalSpace, RELATIVE_PIVOT_TOLERANCE, lambda, lambda_from,

@@ -313,16 +313,19 @@ fn slide_origins(steps: &mut [Step], coms: &[[f64; 3]]) {
     // the link's centre of mass in body coordinates: a non-zero entry costs in M and g
     let com = |st: &Step, r: usize| {
         let c = cmatvec(&st.post_rot, coms[r]);
-        [c[0] + st.post_pos[0], c[1] + st.post_pos[1], c[2] + st.post_pos[2]]
+        [
+            c[0] + st.post_pos[0],
+            c[1] + st.post_pos[1],
+            c[2] + st.post_pos[2],
+        ]
     };
     for r in (0..steps.len().saturating_sub(1)).rev() {
         let s = step_offset(&steps[r + 1])[2];
         if s == 0.0 {
             continue;
         }
-        let before = nnz(step_offset(&steps[r]))
-            + nnz(step_offset(&steps[r + 1]))
-            + nnz(com(&steps[r], r));
+        let before =
+            nnz(step_offset(&steps[r])) + nnz(step_offset(&steps[r + 1])) + nnz(com(&steps[r], r));
         let mut moved = Step {
             d: steps[r].d + s,
             ..steps[r]

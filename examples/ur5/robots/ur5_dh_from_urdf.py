@@ -1,3 +1,7 @@
+#!/usr/bin/env python3
+"""The UR5 standard-DH spec with the URDF spec's inertias re-expressed in the DH frames.
+
+usage: ur5_dh_from_urdf.py URDF_SPEC.toml THETA_OFFSETS OUT.toml (see README.md)"""
 import math, tomllib, sys
 def mm(a,b): return [[sum(a[i][k]*b[k][j] for k in range(3)) for j in range(3)] for i in range(3)]
 def mv(a,v): return [sum(a[i][k]*v[k] for k in range(3)) for i in range(3)]

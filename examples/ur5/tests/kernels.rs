@@ -137,8 +137,8 @@ fn sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
         ) {
             (Ok(l), Ok(r)) => {
                 let jr = reference::task_jacobian(model, &qa);
-                let minv = reference::spd_inverse(&reference::mass_matrix(model, &qa))
-                    .expect("M is SPD");
+                let minv =
+                    reference::spd_inverse(&reference::mass_matrix(model, &qa)).expect("M is SPD");
                 let a = &jr * &minv * jr.transpose();
                 let norm = |m: &faer::Mat<f64>| {
                     (0..m.nrows())
@@ -200,7 +200,12 @@ fn committed_specs_are_fresh_imports() {
     let data = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../urdf/tests/data");
     for (urdf, tip, name, spec) in [
         ("ur5_robot.urdf", Some("tool0"), None, "ur5.toml"),
-        ("puma560.urdf", None, Some("puma560_urdf"), "puma560_urdf.toml"),
+        (
+            "puma560.urdf",
+            None,
+            Some("puma560_urdf"),
+            "puma560_urdf.toml",
+        ),
         ("scara.urdf", None, None, "scara.toml"),
         ("arm_gripper.urdf", Some("tcp"), None, "arm_gripper.toml"),
         ("skew6.urdf", None, None, "skew6.toml"),
@@ -241,7 +246,13 @@ fn puma560_as_urdf_and_as_dh_table_give_the_same_kernels() {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.2, 3.2));
         let qd: [f64; 6] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
         let ctx = format!("q = {q:?}");
-        worst.check("pose", &flat(&urdf.pose(&q)), &flat(&dh::Puma560Plain.pose(&q)), TOL, &ctx);
+        worst.check(
+            "pose",
+            &flat(&urdf.pose(&q)),
+            &flat(&dh::Puma560Plain.pose(&q)),
+            TOL,
+            &ctx,
+        );
         worst.check(
             "jacobian",
             &flat(&urdf.jacobian(&q)),
@@ -253,10 +264,28 @@ fn puma560_as_urdf_and_as_dh_table_give_the_same_kernels() {
         for (i, r) in rotor.iter().enumerate() {
             m_dh[i][i] -= r;
         }
-        worst.check("mass_matrix", &flat(&urdf.mass_matrix(&q)), &flat(&m_dh), TOL, &ctx);
-        worst.check("gravity", &urdf.gravity(&q), &dh::Puma560Plain.gravity(&q), TOL, &ctx);
+        worst.check(
+            "mass_matrix",
+            &flat(&urdf.mass_matrix(&q)),
+            &flat(&m_dh),
+            TOL,
+            &ctx,
+        );
+        worst.check(
+            "gravity",
+            &urdf.gravity(&q),
+            &dh::Puma560Plain.gravity(&q),
+            TOL,
+            &ctx,
+        );
         // b has no rotor term (the rotor inertia only multiplies qdd).
-        worst.check("bias", &urdf.bias(&q, &qd), &dh::Puma560Plain.bias(&q, &qd), TOL, &ctx);
+        worst.check(
+            "bias",
+            &urdf.bias(&q, &qd),
+            &dh::Puma560Plain.bias(&q, &qd),
+            TOL,
+            &ctx,
+        );
         worst.check(
             "jdot_qdot",
             &urdf.jdot_qdot(&q, &qd),
@@ -281,7 +310,13 @@ fn ur5_as_urdf_and_as_dh_table_agree() {
         let qd: [f64; 6] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
         let ctx = format!("q = {q:?}");
         worst.check("pose", &flat(&u.pose(&q)), &flat(&d.pose(&q)), 1e-9, &ctx);
-        worst.check("jacobian", &flat(&u.jacobian(&q)), &flat(&d.jacobian(&q)), 1e-9, &ctx);
+        worst.check(
+            "jacobian",
+            &flat(&u.jacobian(&q)),
+            &flat(&d.jacobian(&q)),
+            1e-9,
+            &ctx,
+        );
         worst.check(
             "mass_matrix",
             &flat(&u.mass_matrix(&q)),

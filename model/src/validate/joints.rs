@@ -91,10 +91,7 @@ fn check_dh_placement(
     c.finite(Some(span), &f("alpha"), &[row.alpha]);
     c.finite(Some(span), &f("d"), &[row.d]);
     c.finite(Some(span), &f("theta"), &[row.theta]);
-    (
-        JointPlacement::Dh(row),
-        vec![("a", row.a), ("d", row.d)],
-    )
+    (JointPlacement::Dh(row), vec![("a", row.a), ("d", row.d)])
 }
 
 /// The URDF-style fields: `origin` and `axis` given, finite, the axis not zero (normalised

@@ -200,7 +200,11 @@ pub fn random_model(rng: &mut Rng, opts: &RandomOptions) -> Model {
         rpy: if rng.coin(0.5) {
             [0.0; 3]
         } else {
-            [rng.range(-3.0, 3.0), rng.range(-1.5, 1.5), rng.range(-3.0, 3.0)]
+            [
+                rng.range(-3.0, 3.0),
+                rng.range(-1.5, 1.5),
+                rng.range(-3.0, 3.0),
+            ]
         },
     };
     let task_rows = opts
