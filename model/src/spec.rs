@@ -1,8 +1,8 @@
 //! The robot spec as written by hand in TOML: the serde layer.
 //!
 //! These types mirror the file one to one (`deny_unknown_fields` everywhere) and carry no
-//! meaning yet; [`crate::validate`] turns a [`RobotSpec`] into a [`crate::Model`] or a list of
-//! problems. Keep them plain so that the file format is easy to read off the code.
+//! meaning yet; validation ([`crate::from_toml_str`]) turns a [`RobotSpec`] into a
+//! [`crate::Model`] or a list of problems. Keep them plain so that the file format is easy to read off the code.
 
 use serde::Deserialize;
 use toml::Spanned;

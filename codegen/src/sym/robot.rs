@@ -17,7 +17,7 @@
 //!   `K_0` is taken out as the angle offset `theta` ([`split_axis_rotation`]), which leaves `K`
 //!   the identity or a signed permutation whenever the axis of joint `r` lies along an axis of
 //!   body `r-1`. Body origins then slide along their axes where that merges offsets (DH's `d`
-//!   freedom, [`slide_origins`]). Link inertias, virtual axes and the control point, given in
+//!   freedom, `slide_origins`). Link inertias, virtual axes and the control point, given in
 //!   joint frame `r`, are mapped into the body frame at generation time (`B_r^T` and the
 //!   slide), like the standard DH post transform.
 //!
