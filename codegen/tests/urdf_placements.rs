@@ -265,3 +265,30 @@ fn the_same_arm_costs_the_same_both_ways() {
         );
     }
 }
+
+/// The UR5 imported from URDF against the UR5 written from its published DH table (same
+/// masses and inertias): operations per kernel after sharing. Measured (generator 0.1.0):
+/// J 93 vs 76 (1.22x), M 187 vs 179 (1.04x); the URDF form keeps the file's pi/2 written as
+/// 1.57079632679 exactly (it does not snap at 1e-12), which costs two angle offsets and a
+/// general control-frame rotation in `pose`. Guards: M within the 1.15x, J within 1.25x.
+#[test]
+fn ur5_urdf_form_costs_about_the_dh_form() {
+    let dh = Kernels::build(&robot("../examples/ur5/robots/ur5_dh.toml"));
+    let urdf = Kernels::build(&robot("../examples/ur5/robots/ur5.toml"));
+    let total = |c: vjoint_codegen::expr::OpCount| (c.add + c.mul + c.div) as f64;
+    for kernel in Kernel::ALL {
+        let (d, u) = (total(dh.op_count(kernel)), total(urdf.op_count(kernel)));
+        eprintln!("ur5 {}: DH {d} URDF {u} ({:.3}x)", kernel.name(), u / d);
+    }
+    let ratio = |k: Kernel| total(urdf.op_count(k)) / total(dh.op_count(k));
+    assert!(
+        ratio(Kernel::MassMatrix) <= 1.15,
+        "M: {}",
+        ratio(Kernel::MassMatrix)
+    );
+    assert!(
+        ratio(Kernel::Jacobian) <= 1.25,
+        "J: {}",
+        ratio(Kernel::Jacobian)
+    );
+}
