@@ -36,7 +36,7 @@
 //! joints of both. Conditions are printed symbolically only for single-joint families; a
 //! multi-joint family is described by its joints and the geometric test when it matches.
 
-use vjoint_model::{DhConvention, JointKind, Model};
+use vjoint_model::{DhConvention, JointKind, JointPlacement, Model};
 use vjoint_reference::kinematics::forward_kinematics;
 
 use crate::coverage::symmetric_eigen;
@@ -570,22 +570,43 @@ fn trig(model: &Model, i: usize, f: &str) -> String {
     }
 }
 
-/// The DH lengths of the model with their textbook names (`a2`, `d4`).
+/// The DH lengths of the model with their textbook names (`a2`, `d4`); none for URDF-style
+/// placements, whose lengths have no textbook names (their conditions are then described by
+/// the joints they involve).
 fn dh_lengths(model: &Model) -> Vec<(String, f64)> {
     let mut out = Vec::new();
+    let Some(convention) = model.dh() else {
+        return out;
+    };
     for (k, j) in model.joints.iter().enumerate() {
-        let ai = match model.dh {
+        let Some(row) = j.placement.dh() else {
+            continue;
+        };
+        let ai = match convention {
             DhConvention::Modified => k,
             DhConvention::Standard => k + 1,
         };
-        if j.a != 0.0 {
-            out.push((format!("a{ai}"), j.a));
+        if row.a != 0.0 {
+            out.push((format!("a{ai}"), row.a));
         }
-        if j.d != 0.0 && j.kind == JointKind::Revolute {
-            out.push((format!("d{}", k + 1), j.d));
+        if row.d != 0.0 && j.kind == JointKind::Revolute {
+            out.push((format!("d{}", k + 1), row.d));
         }
     }
     out
+}
+
+/// A length scale of the arm: the sum of its placements' lengths (DH `|a| + |d|`, or the norm
+/// of a URDF origin).
+fn reach(model: &Model) -> f64 {
+    model
+        .joints
+        .iter()
+        .map(|j| match &j.placement {
+            JointPlacement::Dh(r) => r.a.abs() + r.d.abs(),
+            JointPlacement::Urdf(u) => u.xyz.iter().map(|x| x * x).sum::<f64>().sqrt(),
+        })
+        .sum()
 }
 
 fn wrap(x: f64) -> f64 {
@@ -733,7 +754,7 @@ fn plane_condition(model: &Model, joints: &[usize], pts: &[FamilyPoint]) -> Opti
             a[0] * b[1] - a[1] * b[0],
         ]
     };
-    let reach: f64 = model.joints.iter().map(|j| j.a.abs() + j.d.abs()).sum();
+    let reach = reach(model);
     let tol = 1e-6 * reach.max(1e-3);
     // Candidate points: the control point, then frame origins past the last family joint.
     let mut candidates: Vec<(String, Vec<[f64; 3]>)> = vec![(

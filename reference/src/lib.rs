@@ -53,7 +53,7 @@ pub use jacobian::{jacobian, link_jacobian, select_task_rows, task_jacobian};
 pub use jdot::{jdot_qdot, jdot_qdot_full};
 pub use kinematics::{
     JointAxis, Kinematics, Transform, chain_index_of_real, control_chain_len, dh_transform,
-    forward_kinematics, link_coms, pose, virtual_transform,
+    forward_kinematics, joint_transform, link_coms, pose, urdf_transform, virtual_transform,
 };
 pub use operational::{
     InverseError, OperationalSpace, lambda, lambda_from, nullspace_projector, operational_space,

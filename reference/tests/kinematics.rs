@@ -1,7 +1,9 @@
 //! Forward kinematics against closed forms: the planar arm (standard DH), the virtual
 //! displacement semantics, and the control point attachment rules.
 
-use vjoint_model::{Attachment, ControlPoint, DhConvention, JointKind, TaskRow, VirtualJoint};
+use vjoint_model::{
+    Attachment, ControlPoint, DhConvention, JointKind, Placement, TaskRow, VirtualJoint,
+};
 use vjoint_reference::{forward_kinematics, jacobian, pose};
 use vjoint_test_support::{
     Rng,
@@ -63,7 +65,14 @@ fn virtual_revolute_rotates_about_its_origin_and_moves_only_downstream() {
         stiffness: 0.0,
         damping: 0.0,
     };
-    for dh in [DhConvention::Modified, DhConvention::Standard] {
+    let forms = match m.placement {
+        Placement::Urdf => vec![Placement::Urdf],
+        Placement::Dh(_) => vec![
+            Placement::Dh(DhConvention::Modified),
+            Placement::Dh(DhConvention::Standard),
+        ],
+    };
+    for dh in forms {
         let model = build_model(
             "rv",
             dh,
@@ -72,6 +81,7 @@ fn virtual_revolute_rotates_about_its_origin_and_moves_only_downstream() {
             ControlPoint {
                 frame: Attachment::Joint(0),
                 offset: [0.3, 0.0, 0.0],
+                rpy: [0.0; 3],
             },
             TaskRow::ALL.to_vec(),
         );
