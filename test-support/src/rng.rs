@@ -99,6 +99,27 @@ fn norm(v: [f64; 3]) -> f64 {
     (v[0] * v[0] + v[1] * v[1] + v[2] * v[2]).sqrt()
 }
 
+/// The seed of the property tests' own generator (proptest's `RngSeed::Fixed`): fixed in the
+/// gate, so a CI run replays the same cases and a red run is the change's, not the dice's;
+/// `VJOINT_PROPERTY_SEED=<integer>` picks another, `VJOINT_PROPERTY_SEED=random` a fresh one
+/// (printed, so a failure can be replayed). Exploration beyond the gate is the fuzzers' job
+/// (`fuzz/`).
+pub fn property_seed() -> u64 {
+    const GATE_SEED: u64 = 0x5eed_5eed_5eed;
+    let seed = match std::env::var("VJOINT_PROPERTY_SEED").as_deref() {
+        Err(_) => GATE_SEED,
+        Ok("random") => {
+            use std::hash::{BuildHasher, RandomState};
+            RandomState::new().hash_one(std::process::id())
+        }
+        Ok(v) => v.parse().unwrap_or_else(|_| {
+            panic!("VJOINT_PROPERTY_SEED must be unset, \"random\" or an integer, got {v:?}")
+        }),
+    };
+    eprintln!("VJOINT_PROPERTY_SEED={seed}");
+    seed
+}
+
 #[cfg(test)]
 mod tests {
     use super::Rng;
@@ -123,25 +144,4 @@ mod tests {
             assert!(((u[0] * u[0] + u[1] * u[1] + u[2] * u[2]).sqrt() - 1.0).abs() < 1e-15);
         }
     }
-}
-
-/// The seed of the property tests' own generator (proptest's `RngSeed::Fixed`): fixed in the
-/// gate, so a CI run replays the same cases and a red run is the change's, not the dice's;
-/// `VJOINT_PROPERTY_SEED=<integer>` picks another, `VJOINT_PROPERTY_SEED=random` a fresh one
-/// (printed, so a failure can be replayed). Exploration beyond the gate is the fuzzers' job
-/// (`fuzz/`).
-pub fn property_seed() -> u64 {
-    const GATE_SEED: u64 = 0x5eed_0f_ca5e;
-    let seed = match std::env::var("VJOINT_PROPERTY_SEED").as_deref() {
-        Err(_) => GATE_SEED,
-        Ok("random") => {
-            use std::hash::{BuildHasher, RandomState};
-            RandomState::new().hash_one(std::process::id())
-        }
-        Ok(v) => v.parse().unwrap_or_else(|_| {
-            panic!("VJOINT_PROPERTY_SEED must be unset, \"random\" or an integer, got {v:?}")
-        }),
-    };
-    eprintln!("VJOINT_PROPERTY_SEED={seed}");
-    seed
 }
