@@ -104,6 +104,7 @@ mod count;
 mod emit;
 mod eval;
 mod hash;
+mod linear;
 #[cfg(test)]
 mod tests;
 

@@ -166,7 +166,7 @@ impl Kernels {
             })
             .collect();
 
-        Kernels {
+        let mut k = Kernels {
             graph: g,
             n_real: model.n_real(),
             dof,
@@ -183,6 +183,148 @@ impl Kernels {
             mass_pivots: os.mass_pivots,
             task_pivots: os.task_pivots,
             task_diagonal: os.task_diagonal,
+        };
+        k.cancel_sums();
+        k
+    }
+
+    /// Every output node, in one list (see [`Kernels::set_all_outputs`]).
+    fn all_outputs(&self) -> Vec<ExprId> {
+        let mut v = Vec::new();
+        for m in [&self.pose, &self.jacobian, &self.mass, &self.lambda] {
+            v.extend(m.concat());
+        }
+        for x in [
+            &self.gravity,
+            &self.bias,
+            &self.jdot_qdot,
+            &self.mass_pivots,
+            &self.task_pivots,
+            &self.task_diagonal,
+        ] {
+            v.extend(x);
+        }
+        v
+    }
+
+    /// Replace every output node, in the order of [`Kernels::all_outputs`], keeping the old
+    /// node of a kernel whose new nodes cost more operations.
+    fn set_all_outputs(&mut self, new: &[ExprId]) {
+        let mut it = new.iter().copied();
+        let mut next = |m: &mut Vec<ExprId>| {
+            for e in m.iter_mut() {
+                *e = it.next().unwrap_or(*e);
+            }
+        };
+        let mut mats = [
+            std::mem::take(&mut self.pose),
+            std::mem::take(&mut self.jacobian),
+            std::mem::take(&mut self.mass),
+            std::mem::take(&mut self.lambda),
+        ];
+        for m in &mut mats {
+            for row in m.iter_mut() {
+                next(row);
+            }
+        }
+        [self.pose, self.jacobian, self.mass, self.lambda] = mats;
+        next(&mut self.gravity);
+        next(&mut self.bias);
+        next(&mut self.jdot_qdot);
+        next(&mut self.mass_pivots);
+        next(&mut self.task_pivots);
+        next(&mut self.task_diagonal);
+    }
+
+    /// The linear pass ([`Graph::cancel_sums`]) over every output, kernel by kernel kept only
+    /// where it does not cost operations.
+    fn cancel_sums(&mut self) {
+        let before: Vec<OpCount> = Kernel::ALL.iter().map(|&kn| self.op_count(kn)).collect();
+        let old = self.all_outputs();
+        let new = self.graph.cancel_sums(&old);
+        let saved = self.clone_outputs();
+        self.set_all_outputs(&new);
+        let after: Vec<OpCount> = Kernel::ALL.iter().map(|&kn| self.op_count(kn)).collect();
+        for (i, &kn) in Kernel::ALL.iter().enumerate() {
+            if after[i].arithmetic() > before[i].arithmetic() {
+                self.restore(kn, &saved);
+            }
+        }
+        // Common factors, kernel by kernel (a product is used once or not within one kernel).
+        for kn in Kernel::ALL {
+            let outs = self.outputs(kn);
+            let before = self.op_count(kn).arithmetic();
+            let new = self.graph.factor_sums(&outs);
+            let after = self.graph.op_count(&new).arithmetic();
+            if after < before {
+                let map: std::collections::HashMap<ExprId, ExprId> =
+                    outs.iter().copied().zip(new).collect();
+                self.remap(kn, &map);
+            }
+        }
+    }
+
+    /// Replace the output nodes of one kernel through `map`.
+    fn remap(&mut self, kernel: Kernel, map: &std::collections::HashMap<ExprId, ExprId>) {
+        let f = |v: &mut Vec<ExprId>| {
+            for e in v.iter_mut() {
+                if let Some(&n) = map.get(e) {
+                    *e = n;
+                }
+            }
+        };
+        let fm = |m: &mut Vec<Vec<ExprId>>| m.iter_mut().for_each(f);
+        match kernel {
+            Kernel::Pose => fm(&mut self.pose),
+            Kernel::Jacobian => fm(&mut self.jacobian),
+            Kernel::MassMatrix => fm(&mut self.mass),
+            Kernel::Gravity => f(&mut self.gravity),
+            Kernel::Bias => f(&mut self.bias),
+            Kernel::JdotQdot => f(&mut self.jdot_qdot),
+            Kernel::OperationalSpaceInertia => {
+                fm(&mut self.lambda);
+                f(&mut self.mass_pivots);
+                f(&mut self.task_pivots);
+                f(&mut self.task_diagonal);
+            }
+        }
+    }
+
+    fn clone_outputs(&self) -> Kernels {
+        Kernels {
+            graph: Graph::new(),
+            n_real: self.n_real,
+            dof: self.dof,
+            task_dim: self.task_dim,
+            q: Vec::new(),
+            qd: Vec::new(),
+            pose: self.pose.clone(),
+            jacobian: self.jacobian.clone(),
+            mass: self.mass.clone(),
+            gravity: self.gravity.clone(),
+            bias: self.bias.clone(),
+            jdot_qdot: self.jdot_qdot.clone(),
+            lambda: self.lambda.clone(),
+            mass_pivots: self.mass_pivots.clone(),
+            task_pivots: self.task_pivots.clone(),
+            task_diagonal: self.task_diagonal.clone(),
+        }
+    }
+
+    fn restore(&mut self, kernel: Kernel, saved: &Kernels) {
+        match kernel {
+            Kernel::Pose => self.pose = saved.pose.clone(),
+            Kernel::Jacobian => self.jacobian = saved.jacobian.clone(),
+            Kernel::MassMatrix => self.mass = saved.mass.clone(),
+            Kernel::Gravity => self.gravity = saved.gravity.clone(),
+            Kernel::Bias => self.bias = saved.bias.clone(),
+            Kernel::JdotQdot => self.jdot_qdot = saved.jdot_qdot.clone(),
+            Kernel::OperationalSpaceInertia => {
+                self.lambda = saved.lambda.clone();
+                self.mass_pivots = saved.mass_pivots.clone();
+                self.task_pivots = saved.task_pivots.clone();
+                self.task_diagonal = saved.task_diagonal.clone();
+            }
         }
     }
 

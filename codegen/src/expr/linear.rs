@@ -1,0 +1,639 @@
+//! The linear pass: sums that cancel across shared nodes.
+//!
+//! The constructors of [`Graph`] simplify locally, so they cannot see that
+//! `t2 + (t12 - c)` with `t12 = c - t2` is zero: `t12` is a shared node, and the cancellation is
+//! one level further down than any local rule looks. [`Graph::cancel_sums`] rebuilds a set of
+//! outputs with every sum in a *linear normal form*:
+//!
+//! * a sum is flattened into a linear combination `c0 + sum_i c_i x_i` with constant
+//!   coefficients over *atoms* `x_i` (nodes that are not sums, differences, negations or
+//!   constant multiples of a sum), looking through every sum below it, shared or not;
+//! * like terms are collected and constants merged (so `x - x` and `c - c` vanish, also when
+//!   they meet only through shared sums). A coefficient or constant that cancels to rounding
+//!   noise (within `16 eps` of the largest contribution, the spec's constants having reached
+//!   it by different floating-point routes) is zero;
+//! * `k1 s^2 + k2 c^2` over one angle is `k2 + (k1 - k2) s^2` (Pythagoras on the flattened sum);
+//! * the shared sums already built below it are used again where the combination contains one
+//!   of them exactly (times a constant), largest first, so flattening never duplicates the work
+//!   of a shared sum it does not cancel into;
+//! * terms with the same coefficient magnitude `k != 1` share one multiplication:
+//!   `k a - k b = k (a - b)`.
+//!
+//! Products, quotients and the functions are rebuilt through the ordinary constructors (their
+//! constant factors fold there). The pass is exact in real arithmetic; in floating point it
+//! changes the order of additions, which the equivalence tests bound (relative `1e-10`).
+
+use std::collections::BTreeMap;
+
+use super::hash::FxHashMap;
+use super::{ExprId, Graph, Node};
+
+/// A coefficient and the largest magnitude that contributed to it (for the cancellation test).
+#[derive(Clone, Copy, Debug)]
+struct Coef {
+    value: f64,
+    scale: f64,
+}
+
+impl Coef {
+    fn new(value: f64) -> Coef {
+        Coef {
+            value,
+            scale: value.abs(),
+        }
+    }
+
+    fn plus(self, other: Coef) -> Coef {
+        Coef {
+            value: self.value + other.value,
+            scale: self.scale.max(other.scale),
+        }
+    }
+
+    fn times(self, k: f64) -> Coef {
+        Coef {
+            value: self.value * k,
+            scale: self.scale * k.abs(),
+        }
+    }
+
+    /// Zero, or rounding noise of a cancellation.
+    fn vanishes(self) -> bool {
+        self.value.abs() <= 16.0 * f64::EPSILON * self.scale
+    }
+}
+
+/// `constant + sum terms[x] * x`.
+#[derive(Clone, Debug)]
+struct Form {
+    constant: Coef,
+    terms: BTreeMap<ExprId, Coef>,
+}
+
+impl Form {
+    fn constant(c: f64) -> Form {
+        Form {
+            constant: Coef::new(c),
+            terms: BTreeMap::new(),
+        }
+    }
+
+    fn atom(x: ExprId, k: f64) -> Form {
+        let mut terms = BTreeMap::new();
+        terms.insert(x, Coef::new(k));
+        Form {
+            constant: Coef::new(0.0),
+            terms,
+        }
+    }
+
+    /// `self + k * other`.
+    fn add_scaled(&mut self, other: &Form, k: f64) {
+        self.constant = self.constant.plus(other.constant.times(k));
+        for (&x, &c) in &other.terms {
+            let c = c.times(k);
+            self.terms
+                .entry(x)
+                .and_modify(|e| *e = e.plus(c))
+                .or_insert(c);
+        }
+    }
+
+    /// Drop the coefficients (and the constant) that cancelled.
+    fn clean(&mut self) {
+        self.terms.retain(|_, c| !c.vanishes());
+        if self.constant.vanishes() {
+            self.constant = Coef::new(0.0);
+        }
+    }
+}
+
+/// State of one run of the pass.
+struct Pass {
+    /// Old node -> rebuilt node.
+    map: FxHashMap<ExprId, ExprId>,
+    /// Linear form of a (rebuilt) node, memoised.
+    forms: FxHashMap<ExprId, Form>,
+}
+
+impl Graph {
+    /// Rebuild `outputs` with every sum in linear normal form (see the [module](self)):
+    /// cancellations across shared sums removed, like terms and constants collected, common
+    /// constant factors pulled out. Returns the new output ids, in order; names set with
+    /// [`Graph::set_name`] carry over to the rebuilt nodes. The graph is append-only: the old
+    /// nodes stay (unreachable from the new outputs unless shared).
+    pub fn cancel_sums(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
+        let seen = self.reachable(outputs);
+        let mut pass = Pass {
+            map: FxHashMap::default(),
+            forms: FxHashMap::default(),
+        };
+        for i in 0..seen.len() {
+            if !seen[i] {
+                continue;
+            }
+            let old = ExprId(i as u32);
+            let m = |e: ExprId| pass.map[&e];
+            let new = match self.nodes[i] {
+                Node::Const(_) | Node::Input(_) => old,
+                Node::Mul(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    self.mul(a, b)
+                }
+                Node::Div(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    self.div(a, b)
+                }
+                Node::Sqrt(a) => {
+                    let a = m(a);
+                    self.sqrt(a)
+                }
+                Node::Sin(a) => {
+                    let a = m(a);
+                    self.sin(a)
+                }
+                Node::Cos(a) => {
+                    let a = m(a);
+                    self.cos(a)
+                }
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    let k = if matches!(self.nodes[i], Node::Add(..)) {
+                        1.0
+                    } else {
+                        -1.0
+                    };
+                    let mut f = self.form(&mut pass, a);
+                    let fb = self.form(&mut pass, b);
+                    f.add_scaled(&fb, k);
+                    f.clean();
+                    self.build(&mut pass, f, &[a, b])
+                }
+                Node::Neg(a) => {
+                    let a = m(a);
+                    self.neg(a)
+                }
+            };
+            if let Some(name) = self.names.get(&old).cloned()
+                && !self.names.contains_key(&new)
+                && !matches!(self.nodes[new.index()], Node::Const(_) | Node::Input(_))
+            {
+                self.names.insert(new, name);
+            }
+            pass.map.insert(old, new);
+        }
+        outputs.iter().map(|o| pass.map[o]).collect()
+    }
+
+    /// Whether `e` is a sum (its form looks through it).
+    fn is_sum(&self, e: ExprId) -> bool {
+        match self.nodes[e.index()] {
+            Node::Add(..) | Node::Sub(..) | Node::Neg(_) => true,
+            Node::Mul(c, x) => self.as_const(c).is_some() && self.is_sum(x),
+            _ => false,
+        }
+    }
+
+    /// The linear form of a rebuilt node.
+    fn form(&self, pass: &mut Pass, e: ExprId) -> Form {
+        if let Some(f) = pass.forms.get(&e) {
+            return f.clone();
+        }
+        let f = match self.nodes[e.index()] {
+            Node::Const(c) => Form::constant(c),
+            Node::Add(a, b) | Node::Sub(a, b) => {
+                let k = if matches!(self.nodes[e.index()], Node::Add(..)) {
+                    1.0
+                } else {
+                    -1.0
+                };
+                let mut f = self.form(pass, a);
+                let fb = self.form(pass, b);
+                f.add_scaled(&fb, k);
+                f.clean();
+                f
+            }
+            Node::Neg(a) => {
+                let mut f = Form::constant(0.0);
+                let fa = self.form(pass, a);
+                f.add_scaled(&fa, -1.0);
+                f
+            }
+            Node::Mul(c, x) if self.as_const(c).is_some() => {
+                let k = self.as_const(c).unwrap_or(1.0);
+                if self.is_sum(x) {
+                    let mut f = Form::constant(0.0);
+                    let fx = self.form(pass, x);
+                    f.add_scaled(&fx, k);
+                    f
+                } else {
+                    Form::atom(x, k)
+                }
+            }
+            _ => Form::atom(e, 1.0),
+        };
+        pass.forms.insert(e, f.clone());
+        f
+    }
+
+    /// The sums below `roots` through sums only (the candidates for reuse), largest first.
+    fn sums_below(&self, pass: &mut Pass, roots: &[ExprId]) -> Vec<(ExprId, Form)> {
+        let mut stack: Vec<ExprId> = roots.to_vec();
+        let mut found: Vec<ExprId> = Vec::new();
+        let mut visited = std::collections::HashSet::new();
+        while let Some(e) = stack.pop() {
+            if !visited.insert(e) || !self.is_sum(e) {
+                continue;
+            }
+            match self.nodes[e.index()] {
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    found.push(e);
+                    stack.push(a);
+                    stack.push(b);
+                }
+                Node::Neg(a) => stack.push(a),
+                Node::Mul(_, x) => stack.push(x),
+                _ => {}
+            }
+        }
+        let mut out: Vec<(ExprId, Form)> = found
+            .into_iter()
+            .map(|s| (s, self.form(pass, s)))
+            .filter(|(_, f)| !f.terms.is_empty())
+            .collect();
+        out.sort_by(|(a, fa), (b, fb)| fb.terms.len().cmp(&fa.terms.len()).then(b.cmp(a)));
+        out
+    }
+
+    /// Build the node of a linear form, reusing the sums below `roots`.
+    fn build(&mut self, pass: &mut Pass, mut f: Form, roots: &[ExprId]) -> ExprId {
+        // Reuse existing sums contained exactly (up to a constant factor) in the form.
+        for (s, fs) in self.sums_below(pass, roots) {
+            if f.terms.len() < fs.terms.len() {
+                continue;
+            }
+            let mut iter = fs.terms.iter();
+            let Some((&x0, c0)) = iter.next() else {
+                continue;
+            };
+            let Some(d0) = f.terms.get(&x0) else {
+                continue;
+            };
+            let k = d0.value / c0.value;
+            let fits = fs.terms.iter().all(|(x, c)| {
+                f.terms.get(x).is_some_and(|d| {
+                    (d.value - k * c.value).abs() <= 4.0 * f64::EPSILON * d.value.abs()
+                })
+            });
+            if !fits {
+                continue;
+            }
+            let constant_cancels = f.constant.plus(fs.constant.times(-k)).vanishes()
+                && !fs.constant.vanishes();
+            if fs.terms.len() < 2 && !constant_cancels {
+                continue;
+            }
+            // Two constants in one sum (the reused one's and ours) unless they cancel.
+            if !fs.constant.vanishes() && !constant_cancels && !f.constant.vanishes() {
+                continue;
+            }
+            for x in fs.terms.keys() {
+                f.terms.remove(x);
+            }
+            f.constant = f.constant.plus(fs.constant.times(-k));
+            if f.constant.vanishes() {
+                f.constant = Coef::new(0.0);
+            }
+            f.terms.insert(s, Coef::new(k));
+        }
+        self.pythagoras_form(&mut f);
+        self.emit_form(&f)
+    }
+
+    /// `k1 s^2 + k2 c^2 = k2 + (k1 - k2) s^2` on the atoms of a form.
+    fn pythagoras_form(&mut self, f: &mut Form) {
+        let squares: Vec<(ExprId, ExprId, bool)> = f
+            .terms
+            .keys()
+            .filter_map(|&x| {
+                let s = self.trig_square(x)?;
+                let (arg, is_sin) = self.trig(s)?;
+                Some((x, arg, is_sin))
+            })
+            .collect();
+        for &(xs, arg, is_sin) in &squares {
+            if !is_sin {
+                continue;
+            }
+            let Some(&(xc, _, _)) = squares
+                .iter()
+                .find(|&&(_, a, sin)| a == arg && !sin)
+            else {
+                continue;
+            };
+            let (Some(ks), Some(kc)) = (f.terms.get(&xs).copied(), f.terms.get(&xc).copied())
+            else {
+                continue;
+            };
+            f.terms.remove(&xc);
+            f.constant = f.constant.plus(kc);
+            let rest = ks.plus(kc.times(-1.0));
+            if rest.vanishes() {
+                f.terms.remove(&xs);
+            } else {
+                f.terms.insert(xs, rest);
+            }
+            if f.constant.vanishes() {
+                f.constant = Coef::new(0.0);
+            }
+        }
+    }
+
+    /// The graph node of a form: the constant first, then the terms in node order, terms of one
+    /// coefficient magnitude `k != 1` summed first and multiplied once.
+    fn emit_form(&mut self, f: &Form) -> ExprId {
+        // Group by coefficient magnitude (bits), in order of first appearance.
+        let mut groups: Vec<(f64, Vec<(ExprId, bool)>)> = Vec::new();
+        for (&x, c) in &f.terms {
+            let mag = c.value.abs();
+            let negative = c.value < 0.0;
+            match groups.iter_mut().find(|(m, _)| m.to_bits() == mag.to_bits()) {
+                Some((_, v)) => v.push((x, negative)),
+                None => groups.push((mag, vec![(x, negative)])),
+            }
+        }
+        let mut pieces: Vec<(ExprId, ExprId)> = Vec::new(); // (order key, node)
+        for (mag, members) in groups {
+            if mag == 1.0 || members.len() == 1 {
+                for (x, negative) in members {
+                    let k = self.constant(if negative { -mag } else { mag });
+                    let t = self.mul(k, x);
+                    pieces.push((x, t));
+                }
+            } else {
+                // Sign convention: the group's sum starts positive if any member is.
+                let flip = members.iter().all(|&(_, n)| n);
+                let mut acc: Option<ExprId> = None;
+                for &(x, negative) in &members {
+                    let negative = negative != flip;
+                    acc = Some(match acc {
+                        None if negative => self.neg(x),
+                        None => x,
+                        Some(a) if negative => self.sub(a, x),
+                        Some(a) => self.add(a, x),
+                    });
+                }
+                let k = self.constant(if flip { -mag } else { mag });
+                let sum = acc.unwrap_or(members[0].0);
+                let t = self.mul(k, sum);
+                pieces.push((members[0].0, t));
+            }
+        }
+        pieces.sort_by_key(|&(key, _)| key);
+        let mut acc = self.constant(f.constant.value);
+        for (_, t) in pieces {
+            acc = self.add(acc, t);
+        }
+        acc
+    }
+}
+
+/// One term of a sum as the factoring sees it: `coef * factors[0] * factors[1] * ...`, and the
+/// (rebuilt) node that computes it unfactored.
+#[derive(Clone, Debug)]
+struct Term {
+    coef: f64,
+    factors: Vec<ExprId>,
+    node: ExprId,
+}
+
+impl Graph {
+    /// Pull common factors out of sums where it pays: `a b + a c = a (b + c)` when the products
+    /// are used only by that sum (so the multiplications really disappear), the factor shared
+    /// by the most terms first, recursively. Returns the new output ids, in order; names carry
+    /// over.
+    pub fn factor_sums(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
+        let seen = self.reachable(outputs);
+        let mut uses = vec![0u32; seen.len()];
+        for &o in outputs {
+            uses[o.index()] += 2;
+        }
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
+            for op in self.nodes[i].operands() {
+                uses[op.index()] += 1;
+            }
+        }
+        let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
+        for i in 0..seen.len() {
+            if !seen[i] {
+                continue;
+            }
+            let old = ExprId(i as u32);
+            let node = self.nodes[i];
+            let m = |e: ExprId| map[e.index()];
+            let new = match node {
+                Node::Const(_) | Node::Input(_) => old,
+                Node::Mul(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    self.mul(a, b)
+                }
+                Node::Div(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    self.div(a, b)
+                }
+                Node::Sqrt(a) => {
+                    let a = m(a);
+                    self.sqrt(a)
+                }
+                Node::Sin(a) => {
+                    let a = m(a);
+                    self.sin(a)
+                }
+                Node::Cos(a) => {
+                    let a = m(a);
+                    self.cos(a)
+                }
+                Node::Neg(a) => {
+                    let a = m(a);
+                    self.neg(a)
+                }
+                Node::Add(..) | Node::Sub(..) => {
+                    let mut terms = Vec::new();
+                    let mut constant = 0.0;
+                    self.inline_terms(old, 1.0, &uses, &map, true, &mut terms, &mut constant);
+                    let worth = {
+                        let mut counts: FxHashMap<ExprId, u32> = FxHashMap::default();
+                        for t in terms.iter().filter(|t| t.factors.len() >= 2) {
+                            for &f in &dedup(&t.factors) {
+                                *counts.entry(f).or_default() += 1;
+                            }
+                        }
+                        counts.values().any(|&c| c >= 2)
+                    };
+                    if worth {
+                        let body = self.factor_terms(terms);
+                        let k = self.constant(constant);
+                        self.add(k, body)
+                    } else {
+                        let (a, b) = match node {
+                            Node::Add(a, b) | Node::Sub(a, b) => (m(a), m(b)),
+                            _ => unreachable!(),
+                        };
+                        if matches!(node, Node::Add(..)) {
+                            self.add(a, b)
+                        } else {
+                            self.sub(a, b)
+                        }
+                    }
+                }
+            };
+            if let Some(name) = self.names.get(&old).cloned()
+                && !self.names.contains_key(&new)
+                && !matches!(self.nodes[new.index()], Node::Const(_) | Node::Input(_))
+            {
+                self.names.insert(new, name);
+            }
+            map[i] = new;
+        }
+        outputs.iter().map(|o| map[o.index()]).collect()
+    }
+
+    /// The terms of the sum `e` as the emitter writes it inline (through the sums and products
+    /// used once), with their factors (rebuilt ids).
+    #[allow(clippy::too_many_arguments)]
+    fn inline_terms(
+        &self,
+        e: ExprId,
+        k: f64,
+        uses: &[u32],
+        map: &[ExprId],
+        root: bool,
+        terms: &mut Vec<Term>,
+        constant: &mut f64,
+    ) {
+        let inline = root || uses[e.index()] == 1;
+        match self.nodes[e.index()] {
+            Node::Const(c) => *constant += k * c,
+            Node::Add(a, b) if inline => {
+                self.inline_terms(a, k, uses, map, false, terms, constant);
+                self.inline_terms(b, k, uses, map, false, terms, constant);
+            }
+            Node::Sub(a, b) if inline => {
+                self.inline_terms(a, k, uses, map, false, terms, constant);
+                self.inline_terms(b, -k, uses, map, false, terms, constant);
+            }
+            Node::Neg(a) if inline => self.inline_terms(a, -k, uses, map, false, terms, constant),
+            _ => {
+                let mut coef = k;
+                let mut factors = Vec::new();
+                if uses[e.index()] == 1 {
+                    self.product_factors(e, uses, map, true, &mut coef, &mut factors);
+                } else {
+                    factors.push(map[e.index()]);
+                }
+                terms.push(Term {
+                    coef,
+                    factors,
+                    node: map[e.index()],
+                });
+                // `node` computes `k * e`'s `e`; the sign and constant are in `coef`.
+                if let Some(t) = terms.last_mut() {
+                    t.node = map[e.index()];
+                    t.coef = coef;
+                }
+                let _ = k;
+            }
+        }
+    }
+
+    /// The factors of a product used once (through the products used once below it).
+    fn product_factors(
+        &self,
+        e: ExprId,
+        uses: &[u32],
+        map: &[ExprId],
+        root: bool,
+        coef: &mut f64,
+        factors: &mut Vec<ExprId>,
+    ) {
+        match self.nodes[e.index()] {
+            Node::Const(c) => *coef *= c,
+            Node::Mul(a, b) if root || uses[e.index()] == 1 => {
+                self.product_factors(a, uses, map, false, coef, factors);
+                self.product_factors(b, uses, map, false, coef, factors);
+            }
+            _ => factors.push(map[e.index()]),
+        }
+    }
+
+    /// The sum of `terms`, common factors pulled out greedily.
+    fn factor_terms(&mut self, terms: Vec<Term>) -> ExprId {
+        let mut counts: BTreeMap<ExprId, u32> = BTreeMap::new();
+        for t in terms.iter().filter(|t| t.factors.len() >= 2) {
+            for f in dedup(&t.factors) {
+                *counts.entry(f).or_default() += 1;
+            }
+        }
+        let best = counts
+            .iter()
+            .filter(|(_, c)| **c >= 2)
+            .max_by(|(fa, ca), (fb, cb)| ca.cmp(cb).then(fb.cmp(fa)))
+            .map(|(f, _)| *f);
+        let Some(f) = best else {
+            // Nothing to share: the terms as they were, in order.
+            let mut acc = self.zero();
+            for t in terms {
+                let node = if t.factors.len() == 1 && t.factors[0] == t.node {
+                    t.node
+                } else {
+                    self.product(&t.factors)
+                };
+                let piece = self.scaled(t.coef, node);
+                acc = self.add(acc, piece);
+            }
+            return acc;
+        };
+        let (with, without): (Vec<Term>, Vec<Term>) = terms
+            .into_iter()
+            .partition(|t| t.factors.len() >= 2 && t.factors.contains(&f));
+        let inner: Vec<Term> = with
+            .into_iter()
+            .map(|mut t| {
+                let pos = t.factors.iter().position(|&x| x == f).unwrap_or(0);
+                t.factors.remove(pos);
+                t.node = if t.factors.len() == 1 {
+                    t.factors[0]
+                } else {
+                    ExprId(u32::MAX)
+                };
+                t
+            })
+            .collect();
+        let inner_sum = self.factor_terms(inner);
+        let piece = self.mul(f, inner_sum);
+        let rest = self.factor_terms(without);
+        self.add(rest, piece)
+    }
+
+    /// `factors[0] * factors[1] * ...`, left to right.
+    fn product(&mut self, factors: &[ExprId]) -> ExprId {
+        let mut acc = self.one();
+        for &f in factors {
+            acc = self.mul(acc, f);
+        }
+        acc
+    }
+
+    /// `k * x`.
+    fn scaled(&mut self, k: f64, x: ExprId) -> ExprId {
+        let c = self.constant(k);
+        self.mul(c, x)
+    }
+}
+
+fn dedup(v: &[ExprId]) -> Vec<ExprId> {
+    let mut v = v.to_vec();
+    v.sort_unstable();
+    v.dedup();
+    v
+}
