@@ -100,7 +100,7 @@ pub(super) fn robot_impl(model: &Model, kp: &TokenStream, kp_text: &str) -> Toke
     let robot_name = &model.name;
     let type_name = format_ident!("{}", upper_camel(robot_name));
     let doc = format!(
-        "The generated kernels of `{robot_name}` behind the [`Robot`]({kp_text}::Robot) trait of `vjoint-kernel`."
+        " The generated kernels of `{robot_name}` behind the [`Robot`]({kp_text}::Robot) trait of `vjoint-kernel`."
     );
     quote! {
         #[doc = #doc]

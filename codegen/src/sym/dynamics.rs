@@ -92,6 +92,23 @@ impl Composites {
         let mut b = vec![empty; n + 1];
         for r in (0..n).rev() {
             a[r] = robot.joints[r].inertia.add(g, &b[r + 1]);
+            // Composite inertias read as `ic5_xx`, `ic5_m`, `ic5_hx` in the kernels.
+            let stem = format!("ic{}", r + 1);
+            let ar = a[r];
+            name_once(g, ar.m, &format!("{stem}_m"));
+            for (e, c) in ar.h.into_iter().zip(["hx", "hy", "hz"]) {
+                name_once(g, e, &format!("{stem}_{c}"));
+            }
+            for (e, c) in [
+                (ar.i.xx, "xx"),
+                (ar.i.yy, "yy"),
+                (ar.i.zz, "zz"),
+                (ar.i.xy, "xy"),
+                (ar.i.xz, "xz"),
+                (ar.i.yz, "yz"),
+            ] {
+                name_once(g, e, &format!("{stem}_{c}"));
+            }
             b[r] = inertia_to_parent(g, robot, r, &a[r]);
         }
         Composites { a, b }
@@ -186,6 +203,13 @@ pub fn newton_euler(
             let c1 = vadd(g, c1a, c1b);
             acc = (vadd(g, acc.0, c0), vadd(g, acc.1, c1));
         }
+        if let ChainJoint::Real(r) = robot.chain[k]
+            && with_velocity
+        {
+            // Spatial velocities read as `w3_z`, `v3_x` in the kernels.
+            name_v3(g, vel.0, &format!("w{}", r + 1));
+            name_v3(g, vel.1, &format!("v{}", r + 1));
+        }
         if let ChainJoint::Real(r) = robot.chain[k] {
             // f = I a + v x_f (I v)
             let inertia = &robot.joints[r].inertia;
@@ -210,6 +234,9 @@ pub fn newton_euler(
             ChainJoint::Virtual(_) => tau[k] = project(g, ang, lin, &f),
             ChainJoint::Real(r) => {
                 f = (vadd(g, f.0, link_force[r].0), vadd(g, f.1, link_force[r].1));
+                // Spatial forces read as `n5_x` (moment), `f5_x` (force) in the kernels.
+                name_v3(g, f.0, &format!("n{}", r + 1));
+                name_v3(g, f.1, &format!("f{}", r + 1));
                 tau[k] = project(g, ang, lin, &f);
                 f = force_to_parent(g, robot, r, &f);
             }

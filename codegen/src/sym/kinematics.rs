@@ -116,6 +116,11 @@ impl ForwardKinematics {
             };
             rot.push(mat_times_rz(g, &pre, &rz));
             angle = Some((sum, joints));
+            // Frame origins and joint axes read as `p4_x`, `z4_x` in the kernels.
+            let frame = r + 1;
+            name_v3(g, pos[r], &format!("p{frame}"));
+            let m = rot[r];
+            name_v3(g, [m[0][2], m[1][2], m[2][2]], &format!("z{frame}"));
         }
         ForwardKinematics { rot, pos }
     }

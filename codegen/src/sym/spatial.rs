@@ -4,7 +4,7 @@
 //! as they are multiplied in, so a signed-permutation rotation costs nothing and a zero COM
 //! component removes its terms.
 
-use crate::expr::{ExprId, Graph};
+use crate::expr::{ExprId, Graph, Node};
 
 /// A symbolic 3-vector.
 pub type V3 = [ExprId; 3];
@@ -408,5 +408,21 @@ impl DoubleAngle {
             c2,
             half_c2,
         }
+    }
+}
+
+/// Name the components of `v` `{stem}_x`, `{stem}_y`, `{stem}_z` (a frame origin `p4`, an
+/// angular velocity `w3`, ...) where they are computed values without a name yet; the emitter
+/// then binds them under that name.
+pub fn name_v3(g: &mut Graph, v: V3, stem: &str) {
+    for (e, axis) in v.into_iter().zip(["x", "y", "z"]) {
+        name_once(g, e, &format!("{stem}_{axis}"));
+    }
+}
+
+/// Name `e` if it is a computed value (not a constant or an input) without a name yet.
+pub fn name_once(g: &mut Graph, e: ExprId, name: &str) {
+    if g.name(e).is_none() && g.as_const(e).is_none() && !matches!(g.node(e), Node::Input(_)) {
+        g.set_name(e, name);
     }
 }
