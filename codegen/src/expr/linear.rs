@@ -114,6 +114,26 @@ struct Pass {
     map: FxHashMap<ExprId, ExprId>,
     /// Linear form of a (rebuilt) node, memoised.
     forms: FxHashMap<ExprId, Form>,
+    /// The sums built so far by their form up to sign (see [`form_key`]).
+    built: FxHashMap<FormKey, (ExprId, bool)>,
+}
+
+/// A form's exact terms and constant, signed so that the first term is positive.
+type FormKey = (Vec<(u32, u64)>, u64);
+
+/// The key of `f` and whether it was negated to make it.
+fn form_key(f: &Form) -> Option<(FormKey, bool)> {
+    let (_, first) = f.terms.iter().next()?;
+    let flip = first.value < 0.0;
+    let sign = if flip { -1.0 } else { 1.0 };
+    let terms = f
+        .terms
+        .iter()
+        .map(|(x, c)| (x.0, (sign * c.value).to_bits()))
+        .collect();
+    let k = sign * f.constant.value;
+    let k = if k == 0.0 { 0.0 } else { k };
+    Some(((terms, k.to_bits()), flip))
 }
 
 impl Graph {
@@ -127,6 +147,7 @@ impl Graph {
         let mut pass = Pass {
             map: FxHashMap::default(),
             forms: FxHashMap::default(),
+            built: FxHashMap::default(),
         };
         for i in 0..seen.len() {
             if !seen[i] {
@@ -138,11 +159,11 @@ impl Graph {
                 Node::Const(_) | Node::Input(_) => old,
                 Node::Mul(a, b) => {
                     let (a, b) = (m(a), m(b));
-                    self.mul(a, b)
+                    self.oriented(a, b, Graph::mul)
                 }
                 Node::Div(a, b) => {
                     let (a, b) = (m(a), m(b));
-                    self.div(a, b)
+                    self.oriented(a, b, Graph::div)
                 }
                 Node::Sqrt(a) => {
                     let a = m(a);
@@ -183,6 +204,31 @@ impl Graph {
             pass.map.insert(old, new);
         }
         outputs.iter().map(|o| pass.map[o]).collect()
+    }
+
+    /// `e` or, if `e = p - q` and the older `q - p` exists, that one and `true` (negated).
+    fn orient(&self, e: ExprId) -> (ExprId, bool) {
+        if let Node::Sub(p, q) = self.nodes[e.index()]
+            && let Some(f) = self.lookup(Node::Sub(q, p))
+            && f < e
+        {
+            return (f, true);
+        }
+        (e, false)
+    }
+
+    /// `op(a, b)` with each difference operand in its older orientation (`c (b - a)` is
+    /// `-(c (a - b))` where `a - b` exists), so the two orientations share one node.
+    fn oriented(
+        &mut self,
+        a: ExprId,
+        b: ExprId,
+        op: fn(&mut Graph, ExprId, ExprId) -> ExprId,
+    ) -> ExprId {
+        let (a, na) = self.orient(a);
+        let (b, nb) = self.orient(b);
+        let r = op(self, a, b);
+        if na != nb { self.neg(r) } else { r }
     }
 
     /// Whether `e` is a sum (its form looks through it).
@@ -266,7 +312,21 @@ impl Graph {
     }
 
     /// Build the node of a linear form, reusing the sums below `roots`.
-    fn build(&mut self, pass: &mut Pass, mut f: Form, roots: &[ExprId]) -> ExprId {
+    fn build(&mut self, pass: &mut Pass, f: Form, roots: &[ExprId]) -> ExprId {
+        let key = form_key(&f);
+        if let Some((key, flip)) = &key
+            && let Some(&(e, e_flip)) = pass.built.get(key)
+        {
+            return if *flip == e_flip { e } else { self.neg(e) };
+        }
+        let e = self.build_new(pass, f, roots);
+        if let Some((key, flip)) = key {
+            pass.built.entry(key).or_insert((e, flip));
+        }
+        e
+    }
+
+    fn build_new(&mut self, pass: &mut Pass, mut f: Form, roots: &[ExprId]) -> ExprId {
         // Reuse existing sums contained exactly (up to a constant factor) in the form.
         for (s, fs) in self.sums_below(pass, roots) {
             if f.terms.len() < fs.terms.len() {
@@ -435,11 +495,11 @@ impl Graph {
                 Node::Const(_) | Node::Input(_) => old,
                 Node::Mul(a, b) => {
                     let (a, b) = (m(a), m(b));
-                    self.mul(a, b)
+                    self.oriented(a, b, Graph::mul)
                 }
                 Node::Div(a, b) => {
                     let (a, b) = (m(a), m(b));
-                    self.div(a, b)
+                    self.oriented(a, b, Graph::div)
                 }
                 Node::Sqrt(a) => {
                     let a = m(a);

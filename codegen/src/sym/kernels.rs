@@ -255,6 +255,7 @@ impl Kernels {
             let outs = self.outputs(kn);
             let before = self.op_count(kn).arithmetic();
             let new = self.graph.factor_sums(&outs);
+            let new = self.graph.cancel_sums(&new);
             let after = self.graph.op_count(&new).arithmetic();
             if after < before {
                 let map: std::collections::HashMap<ExprId, ExprId> =
