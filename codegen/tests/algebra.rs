@@ -9,9 +9,15 @@ use vjoint_codegen::sym::{Kernel, Kernels};
 use vjoint_model::Model;
 
 fn load(name: &str) -> Model {
-    let p: PathBuf = [env!("CARGO_MANIFEST_DIR"), "..", "generated", "robots", name]
-        .iter()
-        .collect();
+    let p: PathBuf = [
+        env!("CARGO_MANIFEST_DIR"),
+        "..",
+        "generated",
+        "robots",
+        name,
+    ]
+    .iter()
+    .collect();
     vjoint_model::load(p).unwrap().model
 }
 
@@ -37,7 +43,12 @@ fn the_linear_pass_saves_operations() {
         let k = Kernels::build(&load(name));
         for (i, &kn) in Kernel::ALL.iter().enumerate() {
             let after = k.op_count(kn).arithmetic();
-            eprintln!("{name:20} {:26} {:5} -> {:5}", kn.name(), BEFORE[r][i], after);
+            eprintln!(
+                "{name:20} {:26} {:5} -> {:5}",
+                kn.name(),
+                BEFORE[r][i],
+                after
+            );
             worse |= after > BEFORE[r][i];
             before_total += BEFORE[r][i];
             after_total += after;
@@ -48,7 +59,10 @@ fn the_linear_pass_saves_operations() {
     }
     eprintln!("total {before_total} -> {after_total}");
     assert!(!worse, "a kernel costs more than before");
-    assert!(plain_mass <= 226, "plain PUMA mass matrix: {plain_mass} operations");
+    assert!(
+        plain_mass <= 226,
+        "plain PUMA mass matrix: {plain_mass} operations"
+    );
     assert!(
         after_total * 100 <= before_total * 98,
         "{before_total} -> {after_total}: less than 2 % saved"
@@ -71,7 +85,11 @@ fn flatten(g: &Graph, e: ExprId, k: f64, descend: &dyn Fn(ExprId) -> bool, out: 
     match *g.node(e) {
         Node::Const(c) => out.constants.push(k * c),
         Node::Add(a, b) | Node::Sub(a, b) if descend(e) => {
-            let s = if matches!(g.node(e), Node::Add(..)) { 1.0 } else { -1.0 };
+            let s = if matches!(g.node(e), Node::Add(..)) {
+                1.0
+            } else {
+                -1.0
+            };
             flatten(g, a, k, descend, out);
             flatten(g, b, k * s, descend, out);
         }
@@ -79,9 +97,11 @@ fn flatten(g: &Graph, e: ExprId, k: f64, descend: &dyn Fn(ExprId) -> bool, out: 
         Node::Mul(c, x) if descend(e) && g.as_const(c).is_some() && is_sum(g, x) => {
             flatten(g, x, k * g.as_const(c).unwrap(), descend, out)
         }
-        Node::Mul(c, x) if g.as_const(c).is_some() => {
-            out.atoms.entry(x).or_default().push(k * g.as_const(c).unwrap())
-        }
+        Node::Mul(c, x) if g.as_const(c).is_some() => out
+            .atoms
+            .entry(x)
+            .or_default()
+            .push(k * g.as_const(c).unwrap()),
         _ => out.atoms.entry(e).or_default().push(k),
     }
 }
@@ -127,7 +147,13 @@ fn check_sums(g: &Graph, outputs: &[ExprId], what: &str) -> usize {
             );
         }
         let mut inline = Flat::default();
-        flatten(g, e, 1.0, &|s| s == e || uses.get(&s) == Some(&1), &mut inline);
+        flatten(
+            g,
+            e,
+            1.0,
+            &|s| s == e || uses.get(&s) == Some(&1),
+            &mut inline,
+        );
         assert!(
             inline.constants.len() <= 1,
             "{what}: sum {e:?} writes constants {:?}",

@@ -465,9 +465,20 @@ pub fn format_source(file: TokenStream) -> Result<String, syn::Error> {
     let prefix = format!("{SECTION_MACRO}!(");
     let mut out = String::with_capacity(text.len());
     let mut previous = "";
-    for line in text.lines() {
+    let mut lines = text.lines();
+    while let Some(line) = lines.next() {
         let trimmed = line.trim_start();
-        let title = trimmed
+        // prettyplease breaks a long marker over three lines: `name!(`, the literal, `);`.
+        let joined;
+        let marker = if trimmed == prefix {
+            let lit = lines.next().unwrap_or("").trim();
+            let close = lines.next().unwrap_or("").trim();
+            joined = format!("{prefix}{lit}{close}");
+            joined.as_str()
+        } else {
+            trimmed
+        };
+        let title = marker
             .strip_prefix(&prefix)
             .and_then(|rest| rest.strip_suffix(");"))
             .and_then(|lit| syn::parse_str::<syn::LitStr>(lit).ok())

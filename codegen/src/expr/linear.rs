@@ -348,8 +348,8 @@ impl Graph {
             if !fits {
                 continue;
             }
-            let constant_cancels = f.constant.plus(fs.constant.times(-k)).vanishes()
-                && !fs.constant.vanishes();
+            let constant_cancels =
+                f.constant.plus(fs.constant.times(-k)).vanishes() && !fs.constant.vanishes();
             if fs.terms.len() < 2 && !constant_cancels {
                 continue;
             }
@@ -385,10 +385,7 @@ impl Graph {
             if !is_sin {
                 continue;
             }
-            let Some(&(xc, _, _)) = squares
-                .iter()
-                .find(|&&(_, a, sin)| a == arg && !sin)
-            else {
+            let Some(&(xc, _, _)) = squares.iter().find(|&&(_, a, sin)| a == arg && !sin) else {
                 continue;
             };
             let (Some(ks), Some(kc)) = (f.terms.get(&xs).copied(), f.terms.get(&xc).copied())
@@ -413,17 +410,28 @@ impl Graph {
     /// coefficient magnitude `k != 1` summed first and multiplied once.
     fn emit_form(&mut self, f: &Form) -> ExprId {
         // Group by coefficient magnitude (bits), in order of first appearance.
-        let mut groups: Vec<(f64, Vec<(ExprId, bool)>)> = Vec::new();
+        let mut groups: Vec<(f64, bool, Vec<(ExprId, bool)>)> = Vec::new();
         for (&x, c) in &f.terms {
             let mag = c.value.abs();
             let negative = c.value < 0.0;
-            match groups.iter_mut().find(|(m, _)| m.to_bits() == mag.to_bits()) {
-                Some((_, v)) => v.push((x, negative)),
-                None => groups.push((mag, vec![(x, negative)])),
+            // An existing product `k x` is used as it is (grouping would add a multiplication).
+            let existing = self
+                .lookup(Node::Const(mag))
+                .and_then(|k| self.lookup(Node::Mul(k, x)));
+            if mag != 1.0 && existing.is_some() {
+                groups.push((mag, false, vec![(x, negative)]));
+                continue;
+            }
+            match groups
+                .iter_mut()
+                .find(|(m, open, _)| *open && m.to_bits() == mag.to_bits())
+            {
+                Some((_, _, v)) => v.push((x, negative)),
+                None => groups.push((mag, true, vec![(x, negative)])),
             }
         }
         let mut pieces: Vec<(ExprId, ExprId)> = Vec::new(); // (order key, node)
-        for (mag, members) in groups {
+        for (mag, _, members) in groups {
             if mag == 1.0 || members.len() == 1 {
                 for (x, negative) in members {
                     let k = self.constant(if negative { -mag } else { mag });

@@ -32,9 +32,7 @@ pub(super) fn kernel_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
 /// The body of one kernel's own function: its sections, with a fresh emitter.
 fn body(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     let mut e = Emitter::new();
-    if kernel == Kernel::OperationalSpaceInertia {
-        e.declare_outputs(&cx.k.graph, &cx.k.outputs(kernel));
-    }
+    e.declare_outputs(&cx.k.graph, &cx.k.outputs(kernel));
     sections::emit(
         &mut e,
         &cx.k.graph,

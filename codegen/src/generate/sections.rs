@@ -25,12 +25,16 @@ pub(super) enum Values<'k> {
     Upper(&'k [Vec<ExprId>]),
     /// The non-zero entries of a vector.
     Vector(&'k [ExprId]),
+    /// The non-zero entries `i <= j` of column `j` of a symmetric matrix.
+    UpperColumn(&'k [Vec<ExprId>], usize),
+    /// Entry `i` of a vector (if non-zero).
+    Entry(&'k [ExprId], usize),
 }
 
 /// One block of a kernel body.
 pub(super) struct Section<'k> {
     /// The `// title` comment that opens it; `None` continues the previous section.
-    pub title: Option<&'static str>,
+    pub title: Option<String>,
     /// What it assigns.
     pub values: Values<'k>,
     /// The output variable in the kernel's own function (`tau`).
@@ -41,9 +45,9 @@ pub(super) struct Section<'k> {
 
 /// The sections of `kernel`, in emission order.
 pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
-    let one = |title, values, local, fused| {
+    let one = |title: &str, values, local, fused| {
         vec![Section {
-            title: Some(title),
+            title: Some(title.to_owned()),
             values,
             local,
             fused,
@@ -62,24 +66,40 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
             "jacobian",
             "jacobian",
         ),
-        Kernel::MassMatrix => one(
-            "Composite-rigid-body algorithm, upper triangle",
-            Values::Upper(&k.mass),
-            "mass",
-            "mass",
-        ),
-        Kernel::Gravity => one(
+        // Column by column from the tip, as the composites grow from the tip.
+        Kernel::MassMatrix => {
+            let first = (0..k.dof)
+                .rev()
+                .find(|&j| (0..=j).any(|i| !k.graph.is_zero(k.mass[i][j])));
+            (0..k.dof)
+            .rev()
+            .map(|j| {
+                let head = if Some(j) == first {
+                    "Composite-rigid-body algorithm, upper triangle, tip to base\n"
+                } else {
+                    ""
+                };
+                Section {
+                    title: Some(format!(
+                        "{head}Column {j} ({}): the composite it moves, its force carried inward",
+                        k.joint_names[j]
+                    )),
+                    values: Values::UpperColumn(&k.mass, j),
+                    local: "mass",
+                    fused: "mass",
+                }
+            })
+            .collect()
+        }
+        Kernel::Gravity => newton_euler_sections(
+            k,
+            &k.gravity,
             "Newton-Euler, base accelerated against gravity",
-            Values::Vector(&k.gravity),
-            "tau",
             "gravity",
         ),
-        Kernel::Bias => one(
-            "Newton-Euler without gravity, qdd = 0",
-            Values::Vector(&k.bias),
-            "tau",
-            "bias",
-        ),
+        Kernel::Bias => {
+            newton_euler_sections(k, &k.bias, "Newton-Euler without gravity, qdd = 0", "bias")
+        }
         Kernel::JdotQdot => one(
             "Velocities and accelerations out to the control point",
             Values::Vector(&k.jdot_qdot),
@@ -87,8 +107,8 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
             "acc",
         ),
         Kernel::OperationalSpaceInertia => {
-            let s = |title, values, name| Section {
-                title,
+            let s = |title: Option<&str>, values, name| Section {
+                title: title.map(str::to_owned),
                 values,
                 local: name,
                 fused: name,
@@ -115,6 +135,37 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
     }
 }
 
+/// The torques of a Newton-Euler pass, joint by joint from the tip (the first one also
+/// computes the outward pass it needs).
+fn newton_euler_sections<'k>(
+    k: &'k Kernels,
+    tau: &'k [ExprId],
+    title: &str,
+    fused: &'static str,
+) -> Vec<Section<'k>> {
+    let first = (0..tau.len()).rev().find(|&j| !k.graph.is_zero(tau[j]));
+    (0..tau.len())
+        .rev()
+        .map(|j| {
+            let name = &k.joint_names[j];
+            let title = if Some(j) == first {
+                format!(
+                    "{title}:\nvelocities, accelerations and link forces outward, then the \
+                     torques inward.\nTorque of {name}"
+                )
+            } else {
+                format!("Torque of {name}: the force of the links beyond it, carried inward")
+            };
+            Section {
+                title: Some(title),
+                values: Values::Entry(tau, j),
+                local: "tau",
+                fused,
+            }
+        })
+        .collect()
+}
+
 /// Emit `sections` with `e`, writing to their local names, or to their `dynamics_terms`
 /// arguments if `fused`.
 pub(super) fn emit(
@@ -130,8 +181,27 @@ pub(super) fn emit(
             Values::Full(m) => matrix_targets(name, m, false, g),
             Values::Upper(m) => matrix_targets(name, m, true, g),
             Values::Vector(v) => vector_targets(name, v, g),
+            Values::UpperColumn(m, j) => matrix_targets(name, m, true, g)
+                .into_iter()
+                .zip(
+                    (0..m.len())
+                        .flat_map(|i| (0..m.len()).map(move |jj| (i, jj)))
+                        .filter(|&(i, jj)| i <= jj && !g.is_zero(m[i][jj])),
+                )
+                .filter(|(_, (_, jj))| *jj == j)
+                .map(|(t, _)| t)
+                .collect(),
+            Values::Entry(v, i) => vector_targets(name, v, g)
+                .into_iter()
+                .zip((0..v.len()).filter(|&ii| !g.is_zero(v[ii])))
+                .filter(|(_, ii)| *ii == i)
+                .map(|(t, _)| t)
+                .collect(),
         };
-        body.extend(match s.title {
+        if targets.is_empty() {
+            continue;
+        }
+        body.extend(match &s.title {
             Some(title) => e.emit_section(g, title, &targets),
             None => e.emit_assignments(g, &targets),
         });

@@ -21,6 +21,8 @@ pub struct Kernels {
     pub dof: usize,
     /// Task rows `m`.
     pub task_dim: usize,
+    /// Joint names in chain order (for the section comments).
+    pub joint_names: Vec<String>,
     /// Inputs `q[i]` (n).
     pub q: Vec<ExprId>,
     /// Inputs `qd[k]` (n+v, chain order).
@@ -171,6 +173,11 @@ impl Kernels {
             n_real: model.n_real(),
             dof,
             task_dim: m,
+            joint_names: model
+                .chain
+                .iter()
+                .map(|&j| model.joint_name(j).to_owned())
+                .collect(),
             q: robot.q.clone(),
             qd: robot.qd.clone(),
             pose,
@@ -246,6 +253,14 @@ impl Kernels {
         self.set_all_outputs(&new);
         let after: Vec<OpCount> = Kernel::ALL.iter().map(|&kn| self.op_count(kn)).collect();
         for (i, &kn) in Kernel::ALL.iter().enumerate() {
+            if std::env::var_os("VJOINT_DEBUG_PASS").is_some() {
+                eprintln!(
+                    "{} {} -> {}",
+                    kn.name(),
+                    before[i].arithmetic(),
+                    after[i].arithmetic()
+                );
+            }
             if after[i].arithmetic() > before[i].arithmetic() {
                 self.restore(kn, &saved);
             }
@@ -297,6 +312,7 @@ impl Kernels {
             n_real: self.n_real,
             dof: self.dof,
             task_dim: self.task_dim,
+            joint_names: Vec::new(),
             q: Vec::new(),
             qd: Vec::new(),
             pose: self.pose.clone(),
