@@ -31,8 +31,9 @@ const BEFORE: [[usize; 7]; 3] = [
     [7, 7, 4, 16, 22, 22, 49],
 ];
 
-/// The targets (10 % in total, plain PUMA M <= 225) are not reached yet (see the
-/// report: 2.4 % and 226); this holds the pass to never costing and to what it reaches.
+/// No kernel costs more than before the pass, the plain PUMA mass matrix takes at most 225
+/// operations (from 250) and the total drops by 3 % (the 10 % is not reached yet: the
+/// rest is in the algorithms' structure, not in sums that cancel).
 #[test]
 fn the_linear_pass_saves_operations() {
     let mut before_total = 0;

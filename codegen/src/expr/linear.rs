@@ -116,6 +116,8 @@ struct Pass {
     forms: FxHashMap<ExprId, Form>,
     /// The sums built so far by their form up to sign (see [`form_key`]).
     built: FxHashMap<FormKey, (ExprId, bool)>,
+    /// The same by their terms alone (the constant left out): node, sign, constant.
+    by_terms: FxHashMap<Vec<(u32, u64)>, (ExprId, bool, f64)>,
 }
 
 /// A form's exact terms and constant, signed so that the first term is positive.
@@ -148,6 +150,7 @@ impl Graph {
             map: FxHashMap::default(),
             forms: FxHashMap::default(),
             built: FxHashMap::default(),
+            by_terms: FxHashMap::default(),
         };
         for i in 0..seen.len() {
             if !seen[i] {
@@ -319,8 +322,34 @@ impl Graph {
         {
             return if *flip == e_flip { e } else { self.neg(e) };
         }
-        let e = self.build_new(pass, f, roots);
+        // The same terms with another constant: `c + S`, where that sum `S` is used anyway.
+        if let Some(((terms, _), flip)) = &key
+            && f.terms.len() >= 2
+            && let Some(&(e, e_flip, k)) = pass.by_terms.get(terms)
+        {
+            let sign = if *flip { -1.0 } else { 1.0 };
+            let e_sign = if e_flip { -1.0 } else { 1.0 };
+            // f = c + sign * T, e = k + e_sign * T  =>  f = (c - sign e_sign k) + sign e_sign e
+            let rel = sign * e_sign;
+            let c = f.constant.value - rel * k;
+            let kc = self.constant(c);
+            let r = if rel > 0.0 {
+                self.add(kc, e)
+            } else {
+                self.sub(kc, e)
+            };
+            if let Some((key, flip)) = key {
+                pass.built.entry(key).or_insert((r, flip));
+            }
+            return r;
+        }
+        let e = self.build_new(pass, f.clone(), roots);
         if let Some((key, flip)) = key {
+            if f.terms.len() >= 2 && self.is_sum(e) {
+                pass.by_terms
+                    .entry(key.0.clone())
+                    .or_insert((e, flip, f.constant.value));
+            }
             pass.built.entry(key).or_insert((e, flip));
         }
         e
@@ -704,4 +733,116 @@ fn dedup(v: &[ExprId]) -> Vec<ExprId> {
     v.sort_unstable();
     v.dedup();
     v
+}
+
+impl Graph {
+    /// Merge the constants of a sum and the sums written inline into it (used once): a sum
+    /// `c + S` over a sum `S = c2 + ...` used nowhere else becomes `(c + c2) + ...`. Returns the
+    /// new output ids; names carry over.
+    pub fn merge_inline_constants(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
+        let seen = self.reachable(outputs);
+        let mut uses = vec![0u32; seen.len()];
+        for &o in outputs {
+            uses[o.index()] += 2;
+        }
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
+            for op in self.nodes[i].operands() {
+                uses[op.index()] += 1;
+            }
+        }
+        let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
+        for i in 0..seen.len() {
+            if !seen[i] {
+                continue;
+            }
+            let old = ExprId(i as u32);
+            let node = self.nodes[i];
+            let m = |e: ExprId| map[e.index()];
+            let new = match node {
+                Node::Const(_) | Node::Input(_) => old,
+                Node::Mul(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    self.mul(a, b)
+                }
+                Node::Div(a, b) => {
+                    let (a, b) = (m(a), m(b));
+                    self.div(a, b)
+                }
+                Node::Sqrt(a) => {
+                    let a = m(a);
+                    self.sqrt(a)
+                }
+                Node::Sin(a) => {
+                    let a = m(a);
+                    self.sin(a)
+                }
+                Node::Cos(a) => {
+                    let a = m(a);
+                    self.cos(a)
+                }
+                Node::Neg(a) => {
+                    let a = m(a);
+                    self.neg(a)
+                }
+                Node::Add(a, b) | Node::Sub(a, b) => {
+                    let mut terms: Vec<(ExprId, f64)> = Vec::new();
+                    let mut constants = 0;
+                    let mut constant = 0.0;
+                    let mut stack = vec![(old, 1.0, true)];
+                    while let Some((e, k, root)) = stack.pop() {
+                        let inline = root || uses[e.index()] == 1;
+                        match self.nodes[e.index()] {
+                            Node::Const(c) => {
+                                constants += 1;
+                                constant += k * c;
+                            }
+                            Node::Add(p, q) if inline => {
+                                stack.push((q, k, false));
+                                stack.push((p, k, false));
+                            }
+                            Node::Sub(p, q) if inline => {
+                                stack.push((q, -k, false));
+                                stack.push((p, k, false));
+                            }
+                            Node::Neg(p) if inline => stack.push((p, -k, false)),
+                            Node::Mul(c, p)
+                                if inline
+                                    && uses[p.index()] == 1
+                                    && matches!(
+                                        self.nodes[p.index()],
+                                        Node::Add(..) | Node::Sub(..)
+                                    )
+                                    && self.as_const(c).is_some() =>
+                            {
+                                stack.push((p, k * self.as_const(c).unwrap_or(1.0), false));
+                            }
+                            _ => terms.push((map[e.index()], k)),
+                        }
+                    }
+                    if constants >= 2 {
+                        let mut f = Form::constant(constant);
+                        for (x, k) in terms {
+                            f.add_scaled(&Form::atom(x, k), 1.0);
+                        }
+                        self.emit_form(&f)
+                    } else {
+                        let (a, b) = (m(a), m(b));
+                        if matches!(node, Node::Add(..)) {
+                            self.add(a, b)
+                        } else {
+                            self.sub(a, b)
+                        }
+                    }
+                }
+            };
+            if let Some(name) = self.names.get(&old).cloned()
+                && !self.names.contains_key(&new)
+                && !matches!(self.nodes[new.index()], Node::Const(_) | Node::Input(_))
+            {
+                self.names.insert(new, name);
+            }
+            map[i] = new;
+        }
+        outputs.iter().map(|o| map[o.index()]).collect()
+    }
 }

@@ -278,6 +278,14 @@ impl Kernels {
                 self.remap(kn, &map);
             }
         }
+        // One constant per written sum (a reused sum written inline brings its own).
+        for kn in Kernel::ALL {
+            let outs = self.outputs(kn);
+            let new = self.graph.merge_inline_constants(&outs);
+            let map: std::collections::HashMap<ExprId, ExprId> =
+                outs.iter().copied().zip(new).collect();
+            self.remap(kn, &map);
+        }
     }
 
     /// Replace the output nodes of one kernel through `map`.
