@@ -108,6 +108,9 @@ impl Form {
     }
 }
 
+/// Terms of one coefficient magnitude: magnitude, open to more members, (atom, negative).
+type Group = (f64, bool, Vec<(ExprId, bool)>);
+
 /// State of one run of the pass.
 struct Pass {
     /// Old node -> rebuilt node.
@@ -152,10 +155,7 @@ impl Graph {
             built: FxHashMap::default(),
             by_terms: FxHashMap::default(),
         };
-        for i in 0..seen.len() {
-            if !seen[i] {
-                continue;
-            }
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
             let old = ExprId(i as u32);
             let m = |e: ExprId| pass.map[&e];
             let new = match self.nodes[i] {
@@ -439,7 +439,7 @@ impl Graph {
     /// coefficient magnitude `k != 1` summed first and multiplied once.
     fn emit_form(&mut self, f: &Form) -> ExprId {
         // Group by coefficient magnitude (bits), in order of first appearance.
-        let mut groups: Vec<(f64, bool, Vec<(ExprId, bool)>)> = Vec::new();
+        let mut groups: Vec<Group> = Vec::new();
         for (&x, c) in &f.terms {
             let mag = c.value.abs();
             let negative = c.value < 0.0;
@@ -521,10 +521,7 @@ impl Graph {
             }
         }
         let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
-        for i in 0..seen.len() {
-            if !seen[i] {
-                continue;
-            }
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
             let old = ExprId(i as u32);
             let node = self.nodes[i];
             let m = |e: ExprId| map[e.index()];
@@ -751,10 +748,7 @@ impl Graph {
             }
         }
         let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
-        for i in 0..seen.len() {
-            if !seen[i] {
-                continue;
-            }
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
             let old = ExprId(i as u32);
             let node = self.nodes[i];
             let m = |e: ExprId| map[e.index()];

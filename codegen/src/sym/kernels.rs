@@ -253,14 +253,6 @@ impl Kernels {
         self.set_all_outputs(&new);
         let after: Vec<OpCount> = Kernel::ALL.iter().map(|&kn| self.op_count(kn)).collect();
         for (i, &kn) in Kernel::ALL.iter().enumerate() {
-            if std::env::var_os("VJOINT_DEBUG_PASS").is_some() {
-                eprintln!(
-                    "{} {} -> {}",
-                    kn.name(),
-                    before[i].arithmetic(),
-                    after[i].arithmetic()
-                );
-            }
             if after[i].arithmetic() > before[i].arithmetic() {
                 self.restore(kn, &saved);
             }
