@@ -95,7 +95,16 @@
 //!     trigonometric node already exists (so it never adds a `sin`/`cos` evaluation);
 //!   * the partner of a square term is also looked for one level down a sum:
 //!     `(y + k s^2) + k c^2 = y + k` and `(k s^2 - y) + k c^2 = k - y`. Deeper sums are not
-//!     searched (the graph is binary; no n-ary reassociation is done).
+//!     searched by the constructors (the graph is binary).
+//!
+//! # Passes over finished outputs
+//!
+//! What local rules cannot see (terms that cancel across shared sums, sums equal up to sign or
+//! up to their constant, common factors) the passes see, each rebuilding a set of outputs
+//! through the constructors: [`Graph::cancel_sums`] (every sum in a linear normal form over
+//! non-sum atoms, like terms and constants collected, existing sums reused),
+//! [`Graph::factor_sums`] (`a b + a c = a (b + c)` where the products are used once) and
+//! [`Graph::merge_inline_constants`] (one constant per written sum).
 //!
 //! The graph is append-only and every node's operands are older than the node, so node order is
 //! a topological order.
