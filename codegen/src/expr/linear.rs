@@ -143,8 +143,8 @@ fn form_key(f: &Form) -> Option<(FormKey, bool)> {
 
 impl Graph {
     /// Rebuild `outputs` with every sum in linear normal form (see the [`expr`](super)
-    /// module documentation): cancellations across shared sums removed, like terms and constants collected, common
-    /// constant factors pulled out. Returns the new output ids, in order; names set with
+    /// module documentation): cancellations across shared sums removed, like terms and
+    /// constants collected, common constant factors pulled out. Returns the new output ids, in order; names set with
     /// [`Graph::set_name`] carry over to the rebuilt nodes. The graph is append-only: the old
     /// nodes stay (unreachable from the new outputs unless shared).
     pub fn cancel_sums(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
