@@ -4,7 +4,8 @@
 //! uses them (the controllers of `vjoint-runtime`, a user's own loop): the [`Robot`] trait,
 //! the robot's static description [`RobotInfo`], the fused result [`DynamicsTerms`], the one
 //! error type [`KernelError`], the twist rows a task controls ([`TwistRow`]) and the pivot
-//! tolerance every factorisation in the project shares ([`RELATIVE_PIVOT_TOLERANCE`]).
+//! tolerance every factorisation in the project shares ([`RELATIVE_PIVOT_TOLERANCE`]), and a
+//! tiny fixed-size [`Ldlt`] behind the trait's default `M^-1` and forward dynamics.
 //!
 //! A generated robot crate depends on this crate and `libm` only; it needs `vjoint-runtime`
 //! only to run one of its controllers. `no_std`, no dependencies, no `unsafe`.
@@ -13,6 +14,9 @@
 #![warn(missing_docs)]
 
 use core::fmt;
+
+pub mod ldlt;
+pub use ldlt::Ldlt;
 
 /// Relative pivot tolerance of every `L D L^T` / Cholesky factorisation in vjoint (generated
 /// Lambda kernel, runtime solves, faer reference): a pivot at or below this fraction of the
@@ -184,6 +188,64 @@ pub trait Robot<const N: usize, const D: usize, const M: usize> {
             bias: self.bias(q, qd),
             jdot_qdot: self.jdot_qdot(q, qd),
         }
+    }
+
+    /// Inverse dynamics `tau = M(q) qdd + b(q, qd) + g(q)` (`D`); `qd`, `qdd` augmented,
+    /// chain order. The default evaluates three kernels; generated robots override it with one
+    /// Newton-Euler pass.
+    fn inverse_dynamics(&self, q: &[f64; N], qd: &[f64; D], qdd: &[f64; D]) -> [f64; D] {
+        let m = self.mass_matrix(q);
+        let b = self.bias(q, qd);
+        let g = self.gravity(q);
+        let mut tau = [0.0; D];
+        for (i, t) in tau.iter_mut().enumerate() {
+            let mut s = b[i] + g[i];
+            for (mij, a) in m[i].iter().zip(qdd) {
+                s += mij * a;
+            }
+            *t = s;
+        }
+        tau
+    }
+
+    /// Inverse mass matrix `M(q)^-1` (`D x D`). The default factors [`Robot::mass_matrix`]
+    /// with [`Ldlt`]; generated robots override it with an unrolled `L D L^T`.
+    ///
+    /// # Errors
+    /// [`KernelError::NonFiniteInput`] for a non-finite `q`;
+    /// [`KernelError::NotPositiveDefinite`] for a pivot of M at or below
+    /// [`RELATIVE_PIVOT_TOLERANCE`] times the largest.
+    fn mass_matrix_inverse(&self, q: &[f64; N]) -> Result<[[f64; D]; D], KernelError> {
+        if !q.iter().all(|x| x.is_finite()) {
+            return Err(KernelError::NonFiniteInput);
+        }
+        Ok(Ldlt::factor(&self.mass_matrix(q))?.inverse())
+    }
+
+    /// Forward dynamics `qdd = M(q)^-1 (tau - b(q, qd) - g(q))` (`D`); `qd`, `tau`
+    /// augmented, chain order. The default solves with [`Ldlt`] on three kernels; generated
+    /// robots override it with one unrolled kernel.
+    ///
+    /// # Errors
+    /// As [`Robot::mass_matrix_inverse`], and `NonFiniteInput` for a non-finite `qd` or `tau`.
+    fn forward_dynamics(
+        &self,
+        q: &[f64; N],
+        qd: &[f64; D],
+        tau: &[f64; D],
+    ) -> Result<[f64; D], KernelError> {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(finite(q) && finite(qd) && finite(tau)) {
+            return Err(KernelError::NonFiniteInput);
+        }
+        let f = Ldlt::factor(&self.mass_matrix(q))?;
+        let b = self.bias(q, qd);
+        let g = self.gravity(q);
+        let mut rhs = [0.0; D];
+        for (i, r) in rhs.iter_mut().enumerate() {
+            *r = tau[i] - b[i] - g[i];
+        }
+        Ok(f.solve(&rhs))
     }
 }
 

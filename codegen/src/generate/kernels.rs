@@ -26,13 +26,19 @@ pub(super) fn kernel_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
         Kernel::Bias => bias_fn(cx),
         Kernel::JdotQdot => jdot_fn(cx),
         Kernel::OperationalSpaceInertia => lambda_fn(cx),
+        Kernel::InverseDynamics => inverse_dynamics_fn(cx),
+        Kernel::MassMatrixInverse => mass_inverse_fn(cx),
+        Kernel::ForwardDynamics => forward_dynamics_fn(cx),
     }
 }
 
 /// The body of one kernel's own function: its sections, with a fresh emitter.
 fn body(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     let mut e = Emitter::new();
-    if kernel == Kernel::OperationalSpaceInertia {
+    if matches!(
+        kernel,
+        Kernel::OperationalSpaceInertia | Kernel::MassMatrixInverse | Kernel::ForwardDynamics
+    ) {
         e.declare_outputs(&cx.k.graph, &cx.k.outputs(kernel));
     }
     sections::emit(
@@ -45,7 +51,12 @@ fn body(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
 
 /// `let _ = name;` if `kernel` does not read the input vector `name` (`q` or `qd`).
 fn unused(kernel: Kernel, cx: &Context<'_>, name: &str) -> TokenStream {
-    let inputs = if name == "q" { &cx.k.q } else { &cx.k.qd };
+    let inputs = match name {
+        "q" => &cx.k.q,
+        "qd" => &cx.k.qd,
+        "qdd" => &cx.k.qdd,
+        _ => &cx.k.tau,
+    };
     touch_unused(&cx.k.graph, &cx.k.outputs(kernel), inputs, name)
 }
 
@@ -204,6 +215,124 @@ fn lambda_fn(cx: &Context<'_>) -> TokenStream {
             }
             #fill
             Ok(lambda)
+        }
+    }
+}
+
+fn inverse_dynamics_fn(cx: &Context<'_>) -> TokenStream {
+    let k = Kernel::InverseDynamics;
+    let (uq, uqd, uqdd) = (unused(k, cx, "q"), unused(k, cx, "qd"), unused(k, cx, "qdd"));
+    let body = body(k, cx);
+    quote! {
+        /// Inverse dynamics `tau = M(q) qdd + b(q, qd) + g(q)` (`DOF`) by one recursive
+        /// Newton-Euler pass with the joint accelerations (the joints' own inertias included,
+        /// as on the diagonal of [`mass_matrix`]).
+        ///
+        /// `q`: real joint positions (virtual joints at 0); `qd`, `qdd`: augmented joint rates
+        /// and accelerations in chain order.
+        pub fn inverse_dynamics(
+            q: &[f64; N_REAL],
+            qd: &[f64; DOF],
+            qdd: &[f64; DOF],
+        ) -> [f64; DOF] {
+            #uq
+            #uqd
+            #uqdd
+            let mut tau = [0.0_f64; DOF];
+            #body
+            tau
+        }
+    }
+}
+
+/// The pivot test of `M` shared by `M^-1` and the forward dynamics (as in Lambda).
+fn mass_pivot_check(err: &TokenStream) -> TokenStream {
+    quote! {
+        let mass_scale = mass_pivots.iter().fold(0.0_f64, |a, &b| a.max(b));
+        for (index, &d) in mass_pivots.iter().enumerate() {
+            if d.is_nan() || d <= RELATIVE_PIVOT_TOLERANCE * mass_scale {
+                return Err(#err::NotPositiveDefinite { index });
+            }
+        }
+    }
+}
+
+fn mass_inverse_fn(cx: &Context<'_>) -> TokenStream {
+    let err = {
+        let kp = cx.kernel_path;
+        quote!(#kp::KernelError)
+    };
+    let uq = unused(Kernel::MassMatrixInverse, cx, "q");
+    let body = body(Kernel::MassMatrixInverse, cx);
+    let check = mass_pivot_check(&err);
+    let fill = symmetric_fill(quote!(&mut inverse), cx.k.dof);
+    quote! {
+        /// Inverse mass matrix `M(q)^-1` (`DOF x DOF`), through a fixed-size `L D L^T` of `M`
+        /// unrolled on its known zeros: `M^-1 = L^-T D^-1 L^-1`.
+        ///
+        /// `q`: real joint positions; virtual joints sit at 0.
+        ///
+        /// # Errors
+        /// `NonFiniteInput` if `q` has a NaN or infinity; `NotPositiveDefinite { index }` if
+        /// pivot `index` of M is at or below [`RELATIVE_PIVOT_TOLERANCE`] times the largest
+        /// pivot (the pivot test of [`operational_space_inertia`]).
+        pub fn mass_matrix_inverse(
+            q: &[f64; N_REAL],
+        ) -> Result<[[f64; DOF]; DOF], #err> {
+            #uq
+            if !q.iter().all(|x| x.is_finite()) {
+                return Err(#err::NonFiniteInput);
+            }
+            let mut mass_pivots = [0.0_f64; DOF];
+            let mut inverse = [[0.0_f64; DOF]; DOF];
+            #body
+            #check
+            #fill
+            Ok(inverse)
+        }
+    }
+}
+
+fn forward_dynamics_fn(cx: &Context<'_>) -> TokenStream {
+    let err = {
+        let kp = cx.kernel_path;
+        quote!(#kp::KernelError)
+    };
+    let k = Kernel::ForwardDynamics;
+    let (uq, uqd, utau) = (unused(k, cx, "q"), unused(k, cx, "qd"), unused(k, cx, "tau"));
+    let body = body(k, cx);
+    let check = mass_pivot_check(&err);
+    quote! {
+        /// Forward dynamics `qdd = M(q)^-1 (tau - b(q, qd) - g(q))` (`DOF`): `b + g` by one
+        /// Newton-Euler pass, then a forward substitution, the pivots and a back substitution
+        /// on the fixed-size `L D L^T` of `M` (no inverse formed).
+        ///
+        /// `q`: real joint positions (virtual joints at 0); `qd`, `tau`: augmented joint rates
+        /// and torques in chain order.
+        ///
+        /// # Errors
+        /// `NonFiniteInput` if `q`, `qd` or `tau` has a NaN or infinity;
+        /// `NotPositiveDefinite { index }` if pivot `index` of M is at or below
+        /// [`RELATIVE_PIVOT_TOLERANCE`] times the largest pivot.
+        pub fn forward_dynamics(
+            q: &[f64; N_REAL],
+            qd: &[f64; DOF],
+            tau: &[f64; DOF],
+        ) -> Result<[f64; DOF], #err> {
+            #uq
+            #uqd
+            #utau
+            if !(q.iter().all(|x| x.is_finite())
+                && qd.iter().all(|x| x.is_finite())
+                && tau.iter().all(|x| x.is_finite()))
+            {
+                return Err(#err::NonFiniteInput);
+            }
+            let mut mass_pivots = [0.0_f64; DOF];
+            let mut qdd = [0.0_f64; DOF];
+            #body
+            #check
+            Ok(qdd)
         }
     }
 }

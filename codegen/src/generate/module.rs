@@ -135,6 +135,28 @@ pub(super) fn robot_impl(model: &Model, kp: &TokenStream, kp_text: &str) -> Toke
             ) -> Result<[[f64; TASK_DIM]; TASK_DIM], #kp::KernelError> {
                 operational_space_inertia(q)
             }
+            fn inverse_dynamics(
+                &self,
+                q: &[f64; N_REAL],
+                qd: &[f64; DOF],
+                qdd: &[f64; DOF],
+            ) -> [f64; DOF] {
+                inverse_dynamics(q, qd, qdd)
+            }
+            fn mass_matrix_inverse(
+                &self,
+                q: &[f64; N_REAL],
+            ) -> Result<[[f64; DOF]; DOF], #kp::KernelError> {
+                mass_matrix_inverse(q)
+            }
+            fn forward_dynamics(
+                &self,
+                q: &[f64; N_REAL],
+                qd: &[f64; DOF],
+                tau: &[f64; DOF],
+            ) -> Result<[f64; DOF], #kp::KernelError> {
+                forward_dynamics(q, qd, tau)
+            }
             fn dynamics_terms(
                 &self,
                 q: &[f64; N_REAL],

@@ -112,6 +112,41 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
                 ),
             ]
         }
+        Kernel::InverseDynamics => one(
+            "Newton-Euler with qdd, base accelerated against gravity",
+            Values::Vector(&k.inverse_dynamics),
+            "tau",
+            "tau",
+        ),
+        Kernel::MassMatrixInverse => vec![
+            mass_pivots(k),
+            Section {
+                title: Some("M^-1 = L^-T D^-1 L^-1, upper triangle"),
+                values: Values::Upper(&k.mass_inverse),
+                local: "inverse",
+                fused: "inverse",
+            },
+        ],
+        Kernel::ForwardDynamics => vec![
+            mass_pivots(k),
+            Section {
+                title: Some("qdd = L^-T D^-1 L^-1 (tau - b - g), b + g by Newton-Euler"),
+                values: Values::Vector(&k.forward_dynamics),
+                local: "qdd",
+                fused: "qdd",
+            },
+        ],
+    }
+}
+
+/// The pivots of `M = L D L^T` (the section that opens the `M^-1` and forward-dynamics
+/// kernels).
+fn mass_pivots(k: &Kernels) -> Section<'_> {
+    Section {
+        title: Some("M = L D L^T: the pivots of the mass matrix"),
+        values: Values::Vector(&k.mass_pivots),
+        local: "mass_pivots",
+        fused: "mass_pivots",
     }
 }
 

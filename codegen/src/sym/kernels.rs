@@ -5,7 +5,8 @@
 use vjoint_model::Model;
 
 use super::dynamics::{Composites, mass_matrix, newton_euler};
-use super::factor::operational_space_inertia;
+use super::factor::{Ldl, operational_space_inertia};
+use super::forward_dynamics::{self, MassInverse};
 use super::kinematics::{ForwardKinematics, mat_vec};
 use super::robot::SymRobot;
 use super::spatial::*;
@@ -45,6 +46,18 @@ pub struct Kernels {
     pub task_pivots: Vec<ExprId>,
     /// Diagonal of `J M^-1 J^T` (m), the scale of the rank test.
     pub task_diagonal: Vec<ExprId>,
+    /// Inputs `qdd[k]` (n+v, chain order) of the inverse dynamics.
+    pub qdd: Vec<ExprId>,
+    /// Inputs `tau[k]` (n+v, chain order) of the forward dynamics.
+    pub tau: Vec<ExprId>,
+    /// `tau = M qdd + b + g` by one Newton-Euler pass, n+v.
+    pub inverse_dynamics: Vec<ExprId>,
+    /// `M^-1`, (n+v) x (n+v), full (the lower triangle repeats the upper one's nodes).
+    pub mass_inverse: Vec<Vec<ExprId>>,
+    /// `b + g` (n+v), the Newton-Euler pass at `qdd = 0` the forward dynamics subtracts.
+    pub nonlinear: Vec<ExprId>,
+    /// `qdd = M^-1 (tau - b - g)`, n+v.
+    pub forward_dynamics: Vec<ExprId>,
 }
 
 /// One kernel's outputs, for op counts.
@@ -64,11 +77,17 @@ pub enum Kernel {
     JdotQdot,
     /// Lambda.
     OperationalSpaceInertia,
+    /// `tau = M qdd + b + g` (one Newton-Euler pass).
+    InverseDynamics,
+    /// `M^-1` (with the pivots of `M`).
+    MassMatrixInverse,
+    /// `qdd = M^-1 (tau - b - g)` (with the pivots of `M`).
+    ForwardDynamics,
 }
 
 impl Kernel {
     /// Every kernel, in emission order.
-    pub const ALL: [Kernel; 7] = [
+    pub const ALL: [Kernel; 10] = [
         Kernel::Pose,
         Kernel::Jacobian,
         Kernel::MassMatrix,
@@ -76,6 +95,9 @@ impl Kernel {
         Kernel::Bias,
         Kernel::JdotQdot,
         Kernel::OperationalSpaceInertia,
+        Kernel::InverseDynamics,
+        Kernel::MassMatrixInverse,
+        Kernel::ForwardDynamics,
     ];
 
     /// The generated function's name.
@@ -88,6 +110,9 @@ impl Kernel {
             Kernel::Bias => "bias",
             Kernel::JdotQdot => "jdot_qdot",
             Kernel::OperationalSpaceInertia => "operational_space_inertia",
+            Kernel::InverseDynamics => "inverse_dynamics",
+            Kernel::MassMatrixInverse => "mass_matrix_inverse",
+            Kernel::ForwardDynamics => "forward_dynamics",
         }
     }
 }
@@ -166,6 +191,30 @@ impl Kernels {
             })
             .collect();
 
+        // Full inverse dynamics, M^-1 and forward dynamics on the same graph (the factors of M
+        // are the Lambda kernel's nodes, by hash-consing).
+        let qdd: Vec<ExprId> = (0..dof).map(|k| g.input(&format!("qdd[{k}]"))).collect();
+        let tau: Vec<ExprId> = (0..dof).map(|k| g.input(&format!("tau[{k}]"))).collect();
+        let inverse_dynamics = forward_dynamics::inverse_dynamics(&mut g, &robot, &qdd);
+        let zeros = vec![g.zero(); dof];
+        let nonlinear = forward_dynamics::inverse_dynamics(&mut g, &robot, &zeros);
+        let ldl = Ldl::new(&mut g, &upper_m);
+        let inv = MassInverse::new(&mut g, &ldl);
+        let mass_inverse = (0..dof)
+            .map(|i| {
+                (0..dof)
+                    .map(|j| {
+                        if i <= j {
+                            inv.inverse[i][j]
+                        } else {
+                            inv.inverse[j][i]
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let fd = forward_dynamics::forward_dynamics(&mut g, &ldl, &tau, &nonlinear);
+
         Kernels {
             graph: g,
             n_real: model.n_real(),
@@ -183,6 +232,12 @@ impl Kernels {
             mass_pivots: os.mass_pivots,
             task_pivots: os.task_pivots,
             task_diagonal: os.task_diagonal,
+            qdd,
+            tau,
+            inverse_dynamics,
+            mass_inverse,
+            nonlinear,
+            forward_dynamics: fd,
         }
     }
 
@@ -202,6 +257,17 @@ impl Kernels {
                 v.extend(&self.task_diagonal);
                 v
             }
+            Kernel::InverseDynamics => self.inverse_dynamics.clone(),
+            Kernel::MassMatrixInverse => {
+                let mut v = upper(&self.mass_inverse);
+                v.extend(&self.mass_pivots);
+                v
+            }
+            Kernel::ForwardDynamics => {
+                let mut v = self.forward_dynamics.clone();
+                v.extend(&self.mass_pivots);
+                v
+            }
         }
     }
 
@@ -210,20 +276,35 @@ impl Kernels {
         self.graph.op_count(&self.outputs(kernel))
     }
 
-    /// The graph's input vector for a configuration: `q` (n), `qd` (n+v; missing = 0).
+    /// The graph's input vector for a configuration: `q` (n), `qd` (n+v; missing = 0);
+    /// `qdd` and `tau` zero.
     pub fn inputs(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        self.inputs_with(q, qd, &[], &[])
+    }
+
+    /// The graph's input vector for `q` (n), `qd`, `qdd` and `tau` (n+v each; missing = 0).
+    pub fn inputs_with(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &[f64]) -> Vec<f64> {
         let mut x = vec![0.0; self.graph.inputs().len()];
-        for (i, &e) in self.q.iter().enumerate() {
-            if let crate::expr::Node::Input(k) = *self.graph.node(e) {
-                x[k as usize] = q.get(i).copied().unwrap_or(0.0);
-            }
-        }
-        for (i, &e) in self.qd.iter().enumerate() {
-            if let crate::expr::Node::Input(k) = *self.graph.node(e) {
-                x[k as usize] = qd.get(i).copied().unwrap_or(0.0);
+        for (nodes, values) in [(&self.q, q), (&self.qd, qd), (&self.qdd, qdd), (&self.tau, tau)] {
+            for (i, &e) in nodes.iter().enumerate() {
+                if let crate::expr::Node::Input(k) = *self.graph.node(e) {
+                    x[k as usize] = values.get(i).copied().unwrap_or(0.0);
+                }
             }
         }
         x
+    }
+
+    /// Evaluate a vector of nodes with the interpreter at `q`, `qd`, `qdd` and `tau`.
+    pub fn eval_vector_with(
+        &self,
+        v: &[ExprId],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+    ) -> Vec<f64> {
+        self.graph.eval(v, &self.inputs_with(q, qd, qdd, tau))
     }
 
     /// Evaluate one kernel's outputs (as listed by [`Kernels::outputs`]) with the interpreter.

@@ -13,6 +13,7 @@
 
 pub mod dynamics;
 pub mod factor;
+pub mod forward_dynamics;
 pub mod kernels;
 pub mod kinematics;
 pub mod robot;
