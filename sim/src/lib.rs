@@ -15,7 +15,9 @@
 //!   [`Simulator::run`] is the closed loop.
 //! - Plants ([`Plant`]): [`ReferencePlant`] (the faer reference on the model without its
 //!   virtual joints, the default: the controller on generated kernels and the plant come from
-//!   independent code) and [`RobotPlant`] (any robot's real blocks).
+//!   independent code), [`RobotPlant`] (any robot's real blocks) and [`GeneratedPlant`] (a
+//!   robot without virtual joints, through its generated forward dynamics: faster, not
+//!   independent).
 //! - [`ReferenceRobot`]: a [`vjoint_model::Model`] evaluated by the faer reference, as a robot
 //!   (allocates; for tests, simulation and offline tools).
 #![forbid(unsafe_code)]
@@ -28,6 +30,6 @@ mod simulator;
 
 pub use reference_robot::{DimensionMismatch, ReferenceRobot};
 pub use simulator::{
-    Integrator, Plant, ReferencePlant, RobotPlant, Sample, SensorNoise, SimError, Simulator,
+    GeneratedPlant, Integrator, Plant, ReferencePlant, RobotPlant, Sample, SensorNoise, SimError, Simulator,
     WrongJointCount, position_error,
 };

@@ -7,7 +7,9 @@
 //! The default plant, [`ReferencePlant`], evaluates `M` (CRBA) and `b + g` (RNEA) with the faer
 //! reference on the model without its virtual joints, while the controllers run on the
 //! generated kernels: the two sides of every simulation come from independent code.
-//! [`RobotPlant`] puts any [`Robot`] (its real blocks) behind the same interface.
+//! [`RobotPlant`] puts any [`Robot`] (its real blocks) behind the same interface, and
+//! [`GeneratedPlant`] a robot without virtual joints integrated with its forward-dynamics
+//! kernel.
 //!
 //! Stiffness: the PUMA's reflected rotor inertias make the joint-space dynamics mild (the
 //! fastest free mode is far below 1 kHz); the stiffest part of a closed loop is the controller
@@ -34,6 +36,40 @@ pub trait Plant<const N: usize> {
     /// Kinetic plus potential energy (J), if known.
     fn energy(&self, _q: &[f64; N], _qd: &[f64; N]) -> Option<f64> {
         None
+    }
+    /// Joint accelerations `qdd = M(q)^-1 (tau - b - g)` for the net joint torque `tau`
+    /// (friction already subtracted); `None` if `M` is not positive definite. The default
+    /// factors [`Plant::mass`] with the runtime's `Ldlt` (absolute pivot floor 1e-14) and
+    /// subtracts [`Plant::nonlinear`]; [`GeneratedPlant`] overrides it with the robot's
+    /// forward-dynamics kernel.
+    fn acceleration(&self, q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Option<[f64; N]> {
+        let m = self.mass(q);
+        let nl = self.nonlinear(q, qd);
+        let f = Ldlt::factor(&m, 1e-14).ok()?;
+        let mut rhs = [0.0; N];
+        for i in 0..N {
+            rhs[i] = tau[i] - nl[i];
+        }
+        Some(f.solve(&rhs))
+    }
+}
+
+/// A boxed plant is a plant (to choose the plant at run time).
+impl<const N: usize, P: Plant<N> + ?Sized> Plant<N> for Box<P> {
+    fn mass(&self, q: &[f64; N]) -> [[f64; N]; N] {
+        (**self).mass(q)
+    }
+    fn nonlinear(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N] {
+        (**self).nonlinear(q, qd)
+    }
+    fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
+        (**self).pose(q)
+    }
+    fn energy(&self, q: &[f64; N], qd: &[f64; N]) -> Option<f64> {
+        (**self).energy(q, qd)
+    }
+    fn acceleration(&self, q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Option<[f64; N]> {
+        (**self).acceleration(q, qd, tau)
     }
 }
 
@@ -143,6 +179,35 @@ impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Plant<N>
     }
     fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
         self.0.pose(q)
+    }
+}
+
+/// A robot without virtual joints (`D = N`, e.g. the generated `puma560_plain`) as the plant,
+/// integrated with its own forward-dynamics kernel ([`Robot::forward_dynamics`]: for a
+/// generated robot one straight-line function, `b + g` by Newton-Euler and an unrolled
+/// `L D L^T` of M) instead of `M`, `b + g` and a runtime factorisation. Faster than
+/// [`ReferencePlant`], but no longer independent of the controller's code: the reference stays
+/// the default. `M`: the robot's task rows.
+#[derive(Clone, Copy, Debug)]
+pub struct GeneratedPlant<R, const M: usize>(pub R);
+
+impl<const N: usize, const M: usize, R: Robot<N, N, M>> Plant<N> for GeneratedPlant<R, M> {
+    fn mass(&self, q: &[f64; N]) -> [[f64; N]; N] {
+        self.0.mass_matrix(q)
+    }
+    fn nonlinear(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N] {
+        let (b, g) = (self.0.bias(q, qd), self.0.gravity(q));
+        let mut out = [0.0; N];
+        for i in 0..N {
+            out[i] = b[i] + g[i];
+        }
+        out
+    }
+    fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
+        self.0.pose(q)
+    }
+    fn acceleration(&self, q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Option<[f64; N]> {
+        self.0.forward_dynamics(q, qd, tau).ok()
     }
 }
 
@@ -296,14 +361,13 @@ impl<const N: usize, P: Plant<N>> Simulator<N, P> {
     }
 
     fn qdd(&self, q: &[f64; N], qd: &[f64; N], tau: &[f64; N]) -> Result<[f64; N], SimError> {
-        let m = self.plant.mass(q);
-        let nl = self.plant.nonlinear(q, qd);
-        let f = Ldlt::factor(&m, 1e-14).map_err(|_| SimError { t: self.t })?;
-        let mut rhs = [0.0; N];
+        let mut net = [0.0; N];
         for i in 0..N {
-            rhs[i] = tau[i] - nl[i] - self.friction[i] * qd[i];
+            net[i] = tau[i] - self.friction[i] * qd[i];
         }
-        Ok(f.solve(&rhs))
+        self.plant
+            .acceleration(q, qd, &net)
+            .ok_or(SimError { t: self.t })
     }
 
     /// Apply `tau` (after the configured delay) for one step.

@@ -1,5 +1,6 @@
-//! `vjoint simulate SCENARIO [--controller NAME]... [--out DIR] [--json]`, and the flagship
-//! demo that `vjoint` runs without arguments.
+//! `vjoint simulate SCENARIO [--controller NAME]... [--out DIR] [--json] [--plant P]
+//! [--plant-model reference|generated|both]`, and the flagship demo that `vjoint` runs without
+//! arguments.
 
 use std::path::PathBuf;
 
@@ -8,7 +9,7 @@ use clap::{Args, ValueEnum};
 use super::CliError;
 use crate::experiments::controllers::{self, run_named};
 use crate::experiments::report::{Summary, summarize, table};
-use crate::experiments::run::{PlantOptions, Run};
+use crate::experiments::run::{PlantModel, PlantOptions, Run};
 use crate::experiments::scenarios::{self, Arm, Scenario};
 
 /// Which plants to run.
@@ -20,6 +21,28 @@ pub enum PlantChoice {
     Realistic,
     /// Both, one after the other.
     Both,
+}
+
+/// Which code integrates the simulated arm (`--plant-model`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PlantModelChoice {
+    /// The faer reference, independent of the controller's generated kernels (default).
+    Reference,
+    /// The generated forward dynamics of the arm without virtual joints (PUMA scenarios;
+    /// the planar arm has none and runs on the reference).
+    Generated,
+    /// Both, one after the other, with the wall time of each and the speed-up.
+    Both,
+}
+
+impl PlantModelChoice {
+    fn models(self) -> Vec<PlantModel> {
+        match self {
+            PlantModelChoice::Reference => vec![PlantModel::Reference],
+            PlantModelChoice::Generated => vec![PlantModel::Generated],
+            PlantModelChoice::Both => vec![PlantModel::Reference, PlantModel::Generated],
+        }
+    }
 }
 
 /// Arguments of `vjoint simulate`.
@@ -40,6 +63,11 @@ pub struct SimulateArgs {
     /// Plant: ideal, realistic (noise, delay, friction) or both.
     #[arg(long, value_enum, default_value_t = PlantChoice::Both)]
     pub plant: PlantChoice,
+    /// Code that integrates the arm: the faer reference (independent of the controller's
+    /// kernels), the generated forward dynamics (faster; PUMA scenarios only, the planar arm
+    /// stays on the reference) or both, timed. With `both`, `--out` gets the reference runs.
+    #[arg(long, value_enum, default_value_t = PlantModelChoice::Reference)]
+    pub plant_model: PlantModelChoice,
 }
 
 /// A shipped robot's model, from the spec compiled into the program (so that it runs from any
@@ -131,20 +159,61 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             )));
         }
     }
-    let runs = run_scenario(&scenario, &names, &plants(args.plant))?;
-    let summaries: Vec<Summary> = runs.iter().map(summarize).collect();
-    if let Some(dir) = &args.out {
-        crate::experiments::output::write_all(dir, &scenario, &runs)
-            .map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
+    let models = args.plant_model.models();
+    // Per plant model: what actually ran, the summaries and the wall time of the runs.
+    let mut results: Vec<(PlantModel, Vec<Summary>, f64)> = Vec::new();
+    for (i, &model) in models.iter().enumerate() {
+        let options: Vec<PlantOptions> = plants(args.plant)
+            .into_iter()
+            .map(|p| p.with_model(model))
+            .collect();
+        let start = std::time::Instant::now();
+        let runs = run_scenario(&scenario, &names, &options)?;
+        let wall = start.elapsed().as_secs_f64();
+        if i == 0
+            && let Some(dir) = &args.out
+        {
+            crate::experiments::output::write_all(dir, &scenario, &runs)
+                .map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
+        }
+        // The planar arm has no generated plant and falls back: report what ran.
+        let ran = runs.first().map_or(model, |r| r.plant_model);
+        results.push((ran, runs.iter().map(summarize).collect(), wall));
     }
     if args.json {
-        let json = serde_json::to_string_pretty(&summaries)
-            .map_err(|e| CliError::failure(format!("cannot write JSON: {e}")))?;
+        let json = if let [(_, summaries, _)] = results.as_slice() {
+            serde_json::to_string_pretty(summaries)
+        } else {
+            let obj: serde_json::Map<String, serde_json::Value> = results
+                .iter()
+                .map(|(m, s, wall)| {
+                    (
+                        m.name().to_string(),
+                        serde_json::json!({ "wall_time_s": wall, "runs": s }),
+                    )
+                })
+                .collect();
+            serde_json::to_string_pretty(&obj)
+        }
+        .map_err(|e| CliError::failure(format!("cannot write JSON: {e}")))?;
         println!("{json}");
     } else {
         println!("{}: {}", scenario.name, scenario.title);
         println!("  {}", scenario.description);
-        print!("{}", table(&summaries));
+        for (model, summaries, wall) in &results {
+            if results.len() > 1 || *model != PlantModel::Reference {
+                println!("plant: {} ({} runs in {wall:.2} s)", model.name(), summaries.len());
+            }
+            print!("{}", table(summaries));
+        }
+        if let [(a, _, ta), (b, _, tb)] = results.as_slice() {
+            println!(
+                "wall time of the runs: {} plant {ta:.2} s, {} plant {tb:.2} s ({:.1}x)",
+                a.name(),
+                b.name(),
+                ta / tb
+            );
+        }
     }
     Ok(())
 }

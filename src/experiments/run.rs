@@ -6,9 +6,34 @@ use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
-use vjoint_sim::{Plant, ReferencePlant, SensorNoise, Simulator};
+use vjoint_sim::{GeneratedPlant, Plant, ReferencePlant, SensorNoise, Simulator};
 
-use super::scenarios::Scenario;
+use super::scenarios::{Arm, Scenario};
+
+/// Which code integrates the simulated real arm.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PlantModel {
+    /// The faer reference (CRBA, RNEA, a runtime `L D L^T`) on the model without its virtual
+    /// joints: independent of the controller's generated kernels. The default.
+    #[default]
+    Reference,
+    /// The generated forward dynamics of the arm without virtual joints
+    /// (`vjoint_generated::puma560_plain` for the PUMA scenarios): one straight-line kernel
+    /// per evaluation, much faster, but the same generator as the controller's kernels. Arms
+    /// without such a generated module (the planar arm, whose shipped kernels carry a virtual
+    /// joint) fall back to the reference; [`Run::plant_model`] records which one ran.
+    Generated,
+}
+
+impl PlantModel {
+    /// `reference` or `generated`.
+    pub fn name(self) -> &'static str {
+        match self {
+            PlantModel::Reference => "reference",
+            PlantModel::Generated => "generated",
+        }
+    }
+}
 
 /// Plant options: the paper scenarios run once on a perfect plant and once with these on.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -19,6 +44,8 @@ pub struct PlantOptions {
     pub delay_steps: usize,
     /// Viscous friction on every joint (N m s/rad).
     pub friction: f64,
+    /// The code that integrates the arm (default: the reference).
+    pub model: PlantModel,
 }
 
 impl PlantOptions {
@@ -27,6 +54,7 @@ impl PlantOptions {
         noise: None,
         delay_steps: 0,
         friction: 0.0,
+        model: PlantModel::Reference,
     };
 
     /// Sensor noise (1e-5 rad on q, 1e-3 rad/s on qd), a 1 ms command delay and light viscous
@@ -40,7 +68,13 @@ impl PlantOptions {
             }),
             delay_steps: 1,
             friction: 0.05,
+            model: PlantModel::Reference,
         }
+    }
+
+    /// The same options with the arm integrated by `model`.
+    pub fn with_model(self, model: PlantModel) -> PlantOptions {
+        PlantOptions { model, ..self }
     }
 
     /// Whether anything is switched on.
@@ -159,6 +193,9 @@ pub struct Run {
     pub records: Vec<Record>,
     /// How it ended.
     pub outcome: Outcome,
+    /// The code that integrated the arm (the reference when a generated plant was asked for
+    /// an arm without one).
+    pub plant_model: PlantModel,
 }
 
 impl Run {
@@ -231,8 +268,25 @@ pub const RUNAWAY_RATE: f64 = 100.0;
 /// A position error above this (m) means the run has run away.
 pub const RUNAWAY_ERROR: f64 = 0.5;
 
+/// The generated plant of a scenario's arm, if it has one with `N` joints: the PUMA's
+/// `puma560_plain` kernels through their forward dynamics.
+fn generated_plant<const N: usize>(arm: Arm) -> Option<Box<dyn Plant<N>>> {
+    let plant: Box<dyn std::any::Any> = match arm {
+        Arm::Puma560 => {
+            let p: Box<dyn Plant<6>> = Box::new(GeneratedPlant::<_, 6>(
+                vjoint_generated::puma560_plain::Puma560Plain,
+            ));
+            Box::new(p)
+        }
+        Arm::Planar2 => return None,
+    };
+    // `N` is generic here: the downcast succeeds exactly when the arm has `N` joints.
+    plant.downcast::<Box<dyn Plant<N>>>().ok().map(|b| *b)
+}
+
 /// Simulate `controller` on `scenario` with the robot's generated kernels in the controller
-/// and the faer reference of `model` as the plant.
+/// and, as the plant, the faer reference of `model` (default) or the generated forward
+/// dynamics of the real arm (`options.model`, see [`PlantModel`]).
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<R, C, const N: usize, const D: usize, const M: usize>(
     robot: &R,
@@ -252,7 +306,19 @@ where
     for (o, &x) in q0.iter_mut().zip(&scenario.q0) {
         *o = x;
     }
-    let plant = ReferencePlant::<N>::new(model).expect("scenario arm matches the model");
+    let generated = match options.model {
+        PlantModel::Generated => generated_plant::<N>(scenario.arm),
+        PlantModel::Reference => None,
+    };
+    let plant_model = if generated.is_some() {
+        PlantModel::Generated
+    } else {
+        PlantModel::Reference
+    };
+    let plant: Box<dyn Plant<N>> = match generated {
+        Some(p) => p,
+        None => Box::new(ReferencePlant::<N>::new(model).expect("scenario arm matches the model")),
+    };
     let mut sim = Simulator::new(plant, q0);
     if let Some(noise) = options.noise {
         sim = sim.with_noise(noise);
@@ -344,5 +410,6 @@ where
         real_index: info.real_index.to_vec(),
         records,
         outcome,
+        plant_model,
     }
 }
