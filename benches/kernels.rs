@@ -133,6 +133,11 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     model: &Model,
     inp: &Inputs<N, D>,
 ) {
+    // Torques for the forward dynamics.
+    let mut rng = Rng(7);
+    let tau: Vec<[f64; D]> = (0..NCFG)
+        .map(|_| std::array::from_fn(|_| rng.range(-20.0, 20.0)))
+        .collect();
     // Agreement first (every configuration, every kernel but Lambda where it is defined).
     let mut worst = 0.0f64;
     for i in 0..NCFG {
@@ -160,6 +165,16 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
         worst = worst.max(rel_err(
             &robot.jdot_qdot(q, qd),
             &reference::jdot_qdot(model, qa, qda),
+        ));
+        worst = worst.max(rel_err(
+            &flat(&robot.mass_matrix_inverse(q).expect("M is SPD")),
+            &rows(&reference_mass_inverse(model, qa)),
+        ));
+        worst = worst.max(rel_err(
+            &robot
+                .forward_dynamics(q, qd, &tau[i])
+                .expect("M is SPD"),
+            &reference_forward_dynamics(model, qa, qda, &tau[i]),
         ));
     }
     assert!(
@@ -223,6 +238,40 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
         |i| robot.operational_space_inertia(black_box(&inp.q[i])),
         reference::lambda(model, black_box(&inp.qa[i]))
     );
+    pair!(
+        "mass_matrix_inverse",
+        |i| robot.mass_matrix_inverse(black_box(&inp.q[i])),
+        reference_mass_inverse(model, black_box(&inp.qa[i]))
+    );
+    pair!(
+        "forward_dynamics",
+        |i| robot.forward_dynamics(
+            black_box(&inp.q[i]),
+            black_box(&inp.qd[i]),
+            black_box(&tau[i])
+        ),
+        reference_forward_dynamics(
+            model,
+            black_box(&inp.qa[i]),
+            black_box(&inp.qda[i]),
+            black_box(&tau[i])
+        )
+    );
+}
+
+/// The reference `M^-1`: faer's CRBA inverted by a checked faer Cholesky.
+fn reference_mass_inverse(model: &Model, qa: &[f64]) -> faer::Mat<f64> {
+    reference::spd_inverse(&reference::mass_matrix(model, qa)).expect("M is SPD")
+}
+
+/// The reference forward dynamics: faer's RNEA at `qdd = 0` for `b + g`, then a faer
+/// Cholesky solve with its CRBA.
+fn reference_forward_dynamics(model: &Model, qa: &[f64], qda: &[f64], tau: &[f64]) -> Vec<f64> {
+    let h = reference::inverse_dynamics(model, qa, qda, &vec![0.0; qda.len()]);
+    let rhs: Vec<f64> = tau.iter().zip(&h).map(|(t, h)| t - h).collect();
+    let m = reference::mass_matrix(model, qa);
+    let llt = m.llt(faer::Side::Lower).expect("M is SPD");
+    reference::to_vec(&faer::linalg::solvers::Solve::solve(&llt, reference::column(&rhs)))
 }
 
 /// One controller's `step` on the generated robot and on the reference robot.
@@ -370,8 +419,9 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
     );
 }
 
-/// `tau = M qdd + b + g`: the generated kernels composed, against the reference RNEA (and
-/// dynibo's RNEA with the peers). Plain PUMA only.
+/// `tau = M qdd + b + g`: the generated one-pass kernel (`generated`) and the three kernels
+/// composed (`generated_three_kernels`), against the reference RNEA (and dynibo's RNEA with
+/// the peers). Plain PUMA only.
 fn inverse_dynamics(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) -> Vec<[f64; 6]> {
     let mut rng = Rng(99);
     let qdd: Vec<[f64; 6]> = (0..NCFG)
@@ -395,10 +445,25 @@ fn inverse_dynamics(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) -> Vec
     for i in 0..NCFG {
         let want = reference::inverse_dynamics(model, &inp.qa[i], &inp.qda[i], &qdd[i]);
         worst = worst.max(rel_err(&generated(&inp.q[i], &inp.qd[i], &qdd[i]), &want));
+        worst = worst.max(rel_err(
+            &puma560_plain::inverse_dynamics(&inp.q[i], &inp.qd[i], &qdd[i]),
+            &want,
+        ));
     }
     assert!(worst < 1e-9, "inverse dynamics disagree ({worst:e})");
     let mut g = c.benchmark_group("puma560_plain/inverse_dynamics");
     g.bench_function("generated", |b| {
+        let mut i = 0usize;
+        b.iter(|| {
+            i = (i + 1) & (NCFG - 1);
+            black_box(puma560_plain::inverse_dynamics(
+                black_box(&inp.q[i]),
+                black_box(&inp.qd[i]),
+                black_box(&qdd[i]),
+            ))
+        })
+    });
+    g.bench_function("generated_three_kernels", |b| {
         let mut i = 0usize;
         b.iter(|| {
             i = (i + 1) & (NCFG - 1);
