@@ -171,9 +171,7 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
             &rows(&reference_mass_inverse(model, qa)),
         ));
         worst = worst.max(rel_err(
-            &robot
-                .forward_dynamics(q, qd, &tau[i])
-                .expect("M is SPD"),
+            &robot.forward_dynamics(q, qd, &tau[i]).expect("M is SPD"),
             &reference_forward_dynamics(model, qa, qda, &tau[i]),
         ));
     }
@@ -271,7 +269,10 @@ fn reference_forward_dynamics(model: &Model, qa: &[f64], qda: &[f64], tau: &[f64
     let rhs: Vec<f64> = tau.iter().zip(&h).map(|(t, h)| t - h).collect();
     let m = reference::mass_matrix(model, qa);
     let llt = m.llt(faer::Side::Lower).expect("M is SPD");
-    reference::to_vec(&faer::linalg::solvers::Solve::solve(&llt, reference::column(&rhs)))
+    reference::to_vec(&faer::linalg::solvers::Solve::solve(
+        &llt,
+        reference::column(&rhs),
+    ))
 }
 
 /// One controller's `step` on the generated robot and on the reference robot.

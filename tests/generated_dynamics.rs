@@ -8,6 +8,9 @@
 //! and the forward dynamics the larger of that and `100 cond_1(M) eps` (never needed on the
 //! shipped robots: the run reports how often it widened).
 
+// Matrix products over const dimensions index by row and column on purpose.
+#![allow(clippy::needless_range_loop)]
+
 use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{KernelError, Robot, RobotInfo};
@@ -164,7 +167,9 @@ fn sweep<R: Robot<N, D, M> + Copy, const N: usize, const D: usize, const M: usiz
         let h = reference::inverse_dynamics(&model, &qa, &qd, &[0.0; D]);
         let rhs: Vec<f64> = tau.iter().zip(&h).map(|(t, h)| t - h).collect();
         let want = reference::to_vec(&(&minv_ref * reference::column(&rhs)));
-        let fd = robot.forward_dynamics(&q, &qd, &tau).expect("forward dynamics");
+        let fd = robot
+            .forward_dynamics(&q, &qd, &tau)
+            .expect("forward dynamics");
         let e = rel_err(&fd, &want);
         assert!(e < tol, "forward dynamics {e:e} at {at}");
         w.forward_dynamics = w.forward_dynamics.max(e * scale);

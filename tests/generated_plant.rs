@@ -9,7 +9,10 @@ use vjoint::experiments::scenarios::scenario;
 use vjoint_sim::{GeneratedPlant, Plant, ReferencePlant};
 
 fn model(name: &str) -> vjoint_model::Model {
-    let p = format!("{}/generated/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let p = format!(
+        "{}/generated/robots/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     vjoint_model::load(p).unwrap().model
 }
 
@@ -64,7 +67,10 @@ fn generated_plant_runs_equal_reference_runs() {
         .flat_map(|(a, b)| a.q.iter().zip(&b.q).map(|(x, y)| (x - y).abs()))
         .fold(0.0, f64::max);
     // Two implementations of the same dynamics through a 3 s closed loop.
-    assert!(worst < 1e-8, "largest joint-position difference {worst:e} rad");
+    assert!(
+        worst < 1e-8,
+        "largest joint-position difference {worst:e} rad"
+    );
 }
 
 #[test]

@@ -78,9 +78,7 @@ fn check(model: &Model, rng: &mut Rng, count: usize, worst: &mut Worst) {
         let m = reference::mass_matrix(model, &qa);
         let pivots = k.eval_vector(&k.mass_pivots, &q, &qd);
         let scale = pivots.iter().fold(0.0f64, |a, &b| a.max(b));
-        let pd = pivots
-            .iter()
-            .all(|&d| d > RELATIVE_PIVOT_TOLERANCE * scale);
+        let pd = pivots.iter().all(|&d| d > RELATIVE_PIVOT_TOLERANCE * scale);
         let minv_ref = reference::spd_inverse(&m);
         assert_eq!(pd, minv_ref.is_ok(), "pivot verdict at {at}: {pivots:?}");
         let Ok(minv_ref) = minv_ref else { continue };

@@ -5,6 +5,9 @@
 //! hand-written `Robot` (and the independent route the tests compare the generated factors
 //! with). Dense `D^3 / 6` work, row-major arrays.
 
+// Factorisations index by row and column on purpose; every loop runs over const dimensions.
+#![allow(clippy::needless_range_loop)]
+
 use crate::{KernelError, RELATIVE_PIVOT_TOLERANCE};
 
 /// `A = L D L^T` of a symmetric `D x D` matrix (its lower triangle is read), `L` unit lower
@@ -24,7 +27,6 @@ impl<const D: usize> Ldlt<D> {
     /// [`KernelError::NotPositiveDefinite`] `{ index }` for the first pivot that is NaN or at
     /// or below [`RELATIVE_PIVOT_TOLERANCE`] times the largest pivot (the test of the generated
     /// Lambda, `M^-1` and forward-dynamics kernels).
-    #[allow(clippy::needless_range_loop)]
     pub fn factor(a: &[[f64; D]; D]) -> Result<Ldlt<D>, KernelError> {
         let mut l = [[0.0; D]; D];
         let mut d = [0.0; D];
@@ -56,7 +58,6 @@ impl<const D: usize> Ldlt<D> {
     }
 
     /// `A^-1 b`.
-    #[allow(clippy::needless_range_loop)]
     pub fn solve(&self, b: &[f64; D]) -> [f64; D] {
         let mut x = *b;
         for i in 0..D {
@@ -76,7 +77,6 @@ impl<const D: usize> Ldlt<D> {
     }
 
     /// `A^-1 = L^-T D^-1 L^-1`, symmetric (the upper triangle computed, mirrored).
-    #[allow(clippy::needless_range_loop)]
     pub fn inverse(&self) -> [[f64; D]; D] {
         // X = L^-1, unit lower triangular, by forward substitution on the identity.
         let mut x = [[0.0; D]; D];

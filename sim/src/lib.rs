@@ -30,6 +30,6 @@ mod simulator;
 
 pub use reference_robot::{DimensionMismatch, ReferenceRobot};
 pub use simulator::{
-    GeneratedPlant, Integrator, Plant, ReferencePlant, RobotPlant, Sample, SensorNoise, SimError, Simulator,
-    WrongJointCount, position_error,
+    GeneratedPlant, Integrator, Plant, ReferencePlant, RobotPlant, Sample, SensorNoise, SimError,
+    Simulator, WrongJointCount, position_error,
 };

@@ -202,7 +202,11 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         println!("  {}", scenario.description);
         for (model, summaries, wall) in &results {
             if results.len() > 1 || *model != PlantModel::Reference {
-                println!("plant: {} ({} runs in {wall:.2} s)", model.name(), summaries.len());
+                println!(
+                    "plant: {} ({} runs in {wall:.2} s)",
+                    model.name(),
+                    summaries.len()
+                );
             }
             print!("{}", table(summaries));
         }

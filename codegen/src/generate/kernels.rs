@@ -221,7 +221,11 @@ fn lambda_fn(cx: &Context<'_>) -> TokenStream {
 
 fn inverse_dynamics_fn(cx: &Context<'_>) -> TokenStream {
     let k = Kernel::InverseDynamics;
-    let (uq, uqd, uqdd) = (unused(k, cx, "q"), unused(k, cx, "qd"), unused(k, cx, "qdd"));
+    let (uq, uqd, uqdd) = (
+        unused(k, cx, "q"),
+        unused(k, cx, "qd"),
+        unused(k, cx, "qdd"),
+    );
     let body = body(k, cx);
     quote! {
         /// Inverse dynamics `tau = M(q) qdd + b(q, qd) + g(q)` (`DOF`) by one recursive
@@ -299,7 +303,11 @@ fn forward_dynamics_fn(cx: &Context<'_>) -> TokenStream {
         quote!(#kp::KernelError)
     };
     let k = Kernel::ForwardDynamics;
-    let (uq, uqd, utau) = (unused(k, cx, "q"), unused(k, cx, "qd"), unused(k, cx, "tau"));
+    let (uq, uqd, utau) = (
+        unused(k, cx, "q"),
+        unused(k, cx, "qd"),
+        unused(k, cx, "tau"),
+    );
     let body = body(k, cx);
     let check = mass_pivot_check(&err);
     quote! {

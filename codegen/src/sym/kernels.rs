@@ -285,7 +285,12 @@ impl Kernels {
     /// The graph's input vector for `q` (n), `qd`, `qdd` and `tau` (n+v each; missing = 0).
     pub fn inputs_with(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &[f64]) -> Vec<f64> {
         let mut x = vec![0.0; self.graph.inputs().len()];
-        for (nodes, values) in [(&self.q, q), (&self.qd, qd), (&self.qdd, qdd), (&self.tau, tau)] {
+        for (nodes, values) in [
+            (&self.q, q),
+            (&self.qd, qd),
+            (&self.qdd, qdd),
+            (&self.tau, tau),
+        ] {
             for (i, &e) in nodes.iter().enumerate() {
                 if let crate::expr::Node::Input(k) = *self.graph.node(e) {
                     x[k as usize] = values.get(i).copied().unwrap_or(0.0);
