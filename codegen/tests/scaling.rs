@@ -22,7 +22,7 @@ struct Row {
     n: usize,
     v: usize,
     /// Arithmetic op count per kernel, in `Kernel::ALL` order.
-    ops: [usize; 7],
+    ops: [usize; Kernel::ALL.len()],
     sin_cos: usize,
     build: Duration,
     generate: Duration,
@@ -45,7 +45,7 @@ fn chain(n: usize, v: usize, seed: u64) -> vjoint_model::Model {
 }
 
 fn measure(n: usize, v: usize) -> Row {
-    let mut ops = vec![Vec::new(); 7];
+    let mut ops = vec![Vec::new(); Kernel::ALL.len()];
     let (mut sc, mut build, mut generate, mut source) = (vec![], vec![], vec![], vec![]);
     for seed in 0..SEEDS {
         let model = chain(n, v, seed);
@@ -113,7 +113,7 @@ fn kernels_grow_polynomially() {
     );
 
     // Bounds on the log-log slope between n = 6 and n = 12 (exponential growth 2^n would give
-    // a slope of 6). Lambda's LDL^T is cubic in n + v.
+    // a slope of 6). The L D L^T behind Lambda, M^-1 and the forward dynamics is cubic in n + v.
     let bounds = [
         (Kernel::Pose, 2.5),
         (Kernel::Jacobian, 2.5),
@@ -122,6 +122,9 @@ fn kernels_grow_polynomially() {
         (Kernel::Bias, 2.5),
         (Kernel::JdotQdot, 2.5),
         (Kernel::OperationalSpaceInertia, 3.5),
+        (Kernel::InverseDynamics, 2.5),
+        (Kernel::MassMatrixInverse, 3.5),
+        (Kernel::ForwardDynamics, 3.5),
     ];
     let mut failures = Vec::new();
     for v in VS {

@@ -2,7 +2,8 @@
 //!
 //! The kernels of the robots vjoint ships, generated at build time from `robots/*.toml` by
 //! `vjoint-codegen` (see `build.rs`): one module per spec, each with `pose`, `jacobian`,
-//! `mass_matrix`, `gravity`, `bias`, `jdot_qdot` and `operational_space_inertia`, the dimensions
+//! `mass_matrix`, `gravity`, `bias`, `jdot_qdot`, `operational_space_inertia`,
+//! `inverse_dynamics`, `mass_matrix_inverse` and `forward_dynamics`, the dimensions
 //! as constants, and a unit type implementing [`vjoint_kernel::Robot`] (the trait the
 //! controllers of `vjoint-runtime` drive).
 //!

@@ -16,7 +16,8 @@
 //! few hundred operations after the robot's zeros fold away, and its factorisation on a
 //! 6..10-joint chain is a few hundred more, all straight-line; the ABA needs a 6 x 6 articulated
 //! inertia per body and a division per joint in the same pass, and gives no `M^-1` on the way.
-//! The ABA was not built and measured (see the crate's README for the op counts of this route).
+//! The ABA was not built and measured; `vjoint generate` prints the op counts of this route
+//! (plain PUMA: `M^-1` 464, forward dynamics 1023 operations, generator 0.1.0).
 
 use vjoint_model::ChainJoint;
 
