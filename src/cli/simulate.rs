@@ -178,6 +178,13 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
         }
         // The planar arm has no generated plant and falls back: report what ran.
         let ran = runs.first().map_or(model, |r| r.plant_model);
+        if ran != model {
+            eprintln!(
+                "note: {} has no generated plant (its shipped kernels carry virtual joints); the {} plant ran instead",
+                scenario.name,
+                ran.name()
+            );
+        }
         results.push((ran, runs.iter().map(summarize).collect(), wall));
     }
     if args.json {
