@@ -125,7 +125,7 @@ fn check(model: &Model, rng: &mut Rng, count: usize, worst: &mut Worst) {
 
 fn report(title: &str, w: &Worst) {
     eprintln!(
-        "{title}: {} configurations ({} with the bound widened by cond(M)); worst relative error (in units of the bound x 1e-10): inverse dynamics {:.1e}, M^-1 {:.1e}, M M^-1 - I {:.1e}, forward dynamics {:.1e}, ID(FD) - tau {:.1e}",
+        "{title}: {} configurations ({} with the bound widened by cond(M)); worst relative error (M^-1, FD and the identities scaled to the 1e-10 bound where cond(M) widened it): inverse dynamics {:.1e}, M^-1 {:.1e}, M M^-1 - I {:.1e}, forward dynamics {:.1e}, ID(FD) - tau {:.1e}",
         w.configs, w.widened, w.id, w.minv, w.identity, w.fd, w.round_trip
     );
 }
