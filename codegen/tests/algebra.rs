@@ -23,12 +23,13 @@ fn load(name: &str) -> Model {
 
 const ROBOTS: [&str; 3] = ["puma560_plain.toml", "puma560.toml", "planar2.toml"];
 
-/// Operation counts of generator 0.1.0 before the linear pass (README table), per robot in
-/// [`ROBOTS`] order, per kernel in [`Kernel::ALL`] order.
-const BEFORE: [[usize; 7]; 3] = [
-    [80, 65, 250, 132, 608, 260, 984],
-    [80, 65, 327, 141, 668, 289, 1370],
-    [7, 7, 4, 16, 22, 22, 49],
+/// Operation counts before the linear pass, per robot in [`ROBOTS`] order, per kernel in
+/// [`Kernel::ALL`] order: generator 0.1.0's README table for the first seven kernels, and the
+/// inverse dynamics, `M^-1` and forward dynamics as they were first generated (without the pass).
+const BEFORE: [[usize; 10]; 3] = [
+    [80, 65, 250, 132, 608, 260, 984, 666, 464, 1023],
+    [80, 65, 327, 141, 668, 289, 1370, 739, 1129, 1439],
+    [7, 7, 4, 16, 22, 22, 49, 44, 12, 52],
 ];
 
 /// No kernel costs more than before the pass, the plain PUMA mass matrix takes at most 225

@@ -5,7 +5,8 @@
 use vjoint_model::Model;
 
 use super::dynamics::{Composites, mass_matrix, newton_euler};
-use super::factor::operational_space_inertia;
+use super::factor::{Ldl, operational_space_inertia};
+use super::forward_dynamics::{self, MassInverse};
 use super::kinematics::{ForwardKinematics, mat_vec};
 use super::robot::SymRobot;
 use super::spatial::*;
@@ -47,6 +48,18 @@ pub struct Kernels {
     pub task_pivots: Vec<ExprId>,
     /// Diagonal of `J M^-1 J^T` (m), the scale of the rank test.
     pub task_diagonal: Vec<ExprId>,
+    /// Inputs `qdd[k]` (n+v, chain order) of the inverse dynamics.
+    pub qdd: Vec<ExprId>,
+    /// Inputs `tau[k]` (n+v, chain order) of the forward dynamics.
+    pub tau: Vec<ExprId>,
+    /// `tau = M qdd + b + g` by one Newton-Euler pass, n+v.
+    pub inverse_dynamics: Vec<ExprId>,
+    /// `M^-1`, (n+v) x (n+v), full (the lower triangle repeats the upper one's nodes).
+    pub mass_inverse: Vec<Vec<ExprId>>,
+    /// `b + g` (n+v), the Newton-Euler pass at `qdd = 0` the forward dynamics subtracts.
+    pub nonlinear: Vec<ExprId>,
+    /// `qdd = M^-1 (tau - b - g)`, n+v.
+    pub forward_dynamics: Vec<ExprId>,
 }
 
 /// One kernel's outputs, for op counts.
@@ -66,11 +79,17 @@ pub enum Kernel {
     JdotQdot,
     /// Lambda.
     OperationalSpaceInertia,
+    /// `tau = M qdd + b + g` (one Newton-Euler pass).
+    InverseDynamics,
+    /// `M^-1` (with the pivots of `M`).
+    MassMatrixInverse,
+    /// `qdd = M^-1 (tau - b - g)` (with the pivots of `M`).
+    ForwardDynamics,
 }
 
 impl Kernel {
     /// Every kernel, in emission order.
-    pub const ALL: [Kernel; 7] = [
+    pub const ALL: [Kernel; 10] = [
         Kernel::Pose,
         Kernel::Jacobian,
         Kernel::MassMatrix,
@@ -78,6 +97,9 @@ impl Kernel {
         Kernel::Bias,
         Kernel::JdotQdot,
         Kernel::OperationalSpaceInertia,
+        Kernel::InverseDynamics,
+        Kernel::MassMatrixInverse,
+        Kernel::ForwardDynamics,
     ];
 
     /// The generated function's name.
@@ -90,6 +112,9 @@ impl Kernel {
             Kernel::Bias => "bias",
             Kernel::JdotQdot => "jdot_qdot",
             Kernel::OperationalSpaceInertia => "operational_space_inertia",
+            Kernel::InverseDynamics => "inverse_dynamics",
+            Kernel::MassMatrixInverse => "mass_matrix_inverse",
+            Kernel::ForwardDynamics => "forward_dynamics",
         }
     }
 }
@@ -168,6 +193,30 @@ impl Kernels {
             })
             .collect();
 
+        // Full inverse dynamics, M^-1 and forward dynamics on the same graph (the factors of M
+        // are the Lambda kernel's nodes, by hash-consing).
+        let qdd: Vec<ExprId> = (0..dof).map(|k| g.input(&format!("qdd[{k}]"))).collect();
+        let tau: Vec<ExprId> = (0..dof).map(|k| g.input(&format!("tau[{k}]"))).collect();
+        let inverse_dynamics = forward_dynamics::inverse_dynamics(&mut g, &robot, &qdd);
+        let zeros = vec![g.zero(); dof];
+        let nonlinear = forward_dynamics::inverse_dynamics(&mut g, &robot, &zeros);
+        let ldl = Ldl::new(&mut g, &upper_m);
+        let inv = MassInverse::new(&mut g, &ldl);
+        let mass_inverse = (0..dof)
+            .map(|i| {
+                (0..dof)
+                    .map(|j| {
+                        if i <= j {
+                            inv.inverse[i][j]
+                        } else {
+                            inv.inverse[j][i]
+                        }
+                    })
+                    .collect()
+            })
+            .collect();
+        let fd = forward_dynamics::forward_dynamics(&mut g, &ldl, &tau, &nonlinear);
+
         let mut k = Kernels {
             graph: g,
             n_real: model.n_real(),
@@ -190,6 +239,12 @@ impl Kernels {
             mass_pivots: os.mass_pivots,
             task_pivots: os.task_pivots,
             task_diagonal: os.task_diagonal,
+            qdd,
+            tau,
+            inverse_dynamics,
+            mass_inverse,
+            nonlinear,
+            forward_dynamics: fd,
         };
         k.cancel_sums();
         k
@@ -198,7 +253,13 @@ impl Kernels {
     /// Every output node, in one list (see [`Kernels::set_all_outputs`]).
     fn all_outputs(&self) -> Vec<ExprId> {
         let mut v = Vec::new();
-        for m in [&self.pose, &self.jacobian, &self.mass, &self.lambda] {
+        for m in [
+            &self.pose,
+            &self.jacobian,
+            &self.mass,
+            &self.lambda,
+            &self.mass_inverse,
+        ] {
             v.extend(m.concat());
         }
         for x in [
@@ -208,6 +269,8 @@ impl Kernels {
             &self.mass_pivots,
             &self.task_pivots,
             &self.task_diagonal,
+            &self.inverse_dynamics,
+            &self.forward_dynamics,
         ] {
             v.extend(x);
         }
@@ -228,19 +291,28 @@ impl Kernels {
             std::mem::take(&mut self.jacobian),
             std::mem::take(&mut self.mass),
             std::mem::take(&mut self.lambda),
+            std::mem::take(&mut self.mass_inverse),
         ];
         for m in &mut mats {
             for row in m.iter_mut() {
                 next(row);
             }
         }
-        [self.pose, self.jacobian, self.mass, self.lambda] = mats;
+        [
+            self.pose,
+            self.jacobian,
+            self.mass,
+            self.lambda,
+            self.mass_inverse,
+        ] = mats;
         next(&mut self.gravity);
         next(&mut self.bias);
         next(&mut self.jdot_qdot);
         next(&mut self.mass_pivots);
         next(&mut self.task_pivots);
         next(&mut self.task_diagonal);
+        next(&mut self.inverse_dynamics);
+        next(&mut self.forward_dynamics);
     }
 
     /// The linear pass ([`Graph::cancel_sums`]) over every output, kernel by kernel kept only
@@ -303,6 +375,15 @@ impl Kernels {
                 f(&mut self.task_pivots);
                 f(&mut self.task_diagonal);
             }
+            Kernel::InverseDynamics => f(&mut self.inverse_dynamics),
+            Kernel::MassMatrixInverse => {
+                fm(&mut self.mass_inverse);
+                f(&mut self.mass_pivots);
+            }
+            Kernel::ForwardDynamics => {
+                f(&mut self.forward_dynamics);
+                f(&mut self.mass_pivots);
+            }
         }
     }
 
@@ -325,6 +406,12 @@ impl Kernels {
             mass_pivots: self.mass_pivots.clone(),
             task_pivots: self.task_pivots.clone(),
             task_diagonal: self.task_diagonal.clone(),
+            qdd: Vec::new(),
+            tau: Vec::new(),
+            inverse_dynamics: self.inverse_dynamics.clone(),
+            mass_inverse: self.mass_inverse.clone(),
+            nonlinear: self.nonlinear.clone(),
+            forward_dynamics: self.forward_dynamics.clone(),
         }
     }
 
@@ -341,6 +428,15 @@ impl Kernels {
                 self.mass_pivots = saved.mass_pivots.clone();
                 self.task_pivots = saved.task_pivots.clone();
                 self.task_diagonal = saved.task_diagonal.clone();
+            }
+            Kernel::InverseDynamics => self.inverse_dynamics = saved.inverse_dynamics.clone(),
+            Kernel::MassMatrixInverse => {
+                self.mass_inverse = saved.mass_inverse.clone();
+                self.mass_pivots = saved.mass_pivots.clone();
+            }
+            Kernel::ForwardDynamics => {
+                self.forward_dynamics = saved.forward_dynamics.clone();
+                self.mass_pivots = saved.mass_pivots.clone();
             }
         }
     }
@@ -361,6 +457,17 @@ impl Kernels {
                 v.extend(&self.task_diagonal);
                 v
             }
+            Kernel::InverseDynamics => self.inverse_dynamics.clone(),
+            Kernel::MassMatrixInverse => {
+                let mut v = upper(&self.mass_inverse);
+                v.extend(&self.mass_pivots);
+                v
+            }
+            Kernel::ForwardDynamics => {
+                let mut v = self.forward_dynamics.clone();
+                v.extend(&self.mass_pivots);
+                v
+            }
         }
     }
 
@@ -369,20 +476,40 @@ impl Kernels {
         self.graph.op_count(&self.outputs(kernel))
     }
 
-    /// The graph's input vector for a configuration: `q` (n), `qd` (n+v; missing = 0).
+    /// The graph's input vector for a configuration: `q` (n), `qd` (n+v; missing = 0);
+    /// `qdd` and `tau` zero.
     pub fn inputs(&self, q: &[f64], qd: &[f64]) -> Vec<f64> {
+        self.inputs_with(q, qd, &[], &[])
+    }
+
+    /// The graph's input vector for `q` (n), `qd`, `qdd` and `tau` (n+v each; missing = 0).
+    pub fn inputs_with(&self, q: &[f64], qd: &[f64], qdd: &[f64], tau: &[f64]) -> Vec<f64> {
         let mut x = vec![0.0; self.graph.inputs().len()];
-        for (i, &e) in self.q.iter().enumerate() {
-            if let crate::expr::Node::Input(k) = *self.graph.node(e) {
-                x[k as usize] = q.get(i).copied().unwrap_or(0.0);
-            }
-        }
-        for (i, &e) in self.qd.iter().enumerate() {
-            if let crate::expr::Node::Input(k) = *self.graph.node(e) {
-                x[k as usize] = qd.get(i).copied().unwrap_or(0.0);
+        for (nodes, values) in [
+            (&self.q, q),
+            (&self.qd, qd),
+            (&self.qdd, qdd),
+            (&self.tau, tau),
+        ] {
+            for (i, &e) in nodes.iter().enumerate() {
+                if let crate::expr::Node::Input(k) = *self.graph.node(e) {
+                    x[k as usize] = values.get(i).copied().unwrap_or(0.0);
+                }
             }
         }
         x
+    }
+
+    /// Evaluate a vector of nodes with the interpreter at `q`, `qd`, `qdd` and `tau`.
+    pub fn eval_vector_with(
+        &self,
+        v: &[ExprId],
+        q: &[f64],
+        qd: &[f64],
+        qdd: &[f64],
+        tau: &[f64],
+    ) -> Vec<f64> {
+        self.graph.eval(v, &self.inputs_with(q, qd, qdd, tau))
     }
 
     /// Evaluate one kernel's outputs (as listed by [`Kernels::outputs`]) with the interpreter.
