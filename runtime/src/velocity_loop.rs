@@ -5,12 +5,18 @@
 //! Computed torque on the real joints (`N`), with the robot's own kernels (real blocks):
 //! `tau = M_r(q) (kv (qd_c - qd) + kp (q_ref - q)) + b_r(q, qd) + g_r(q)`, where the reference
 //! `q_ref` integrates the command, `q_ref += dt qd_c` (initialised to the measured `q` at the
-//! first step), so that the loop does not drift. No command-acceleration feed-forward: a
+//! first step), so that the loop does not drift, and is kept within `max_lead` of the measured
+//! `q` (anti-windup: see [`JointVelocityLoop::max_lead`]). No command-acceleration feed-forward: a
 //! switching controller's jumps would turn into torque spikes.
 
 use crate::Robot;
 use crate::control::{self, ArmState, CommandKind, ControlOutput, Controller, Fault, TaskTarget};
 use crate::linalg;
+
+/// Default [`JointVelocityLoop::max_lead`] (rad or m): at `omega = 40 rad/s` the position term
+/// then asks for at most `kp * 0.02 = 32 rad/s^2`. A loop that tracks leads by far less (the
+/// paper's experiments never reach it: their figures are unchanged by the bound).
+pub const DEFAULT_MAX_LEAD: f64 = 0.02;
 
 /// Gains of the inner loop.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,6 +34,13 @@ pub struct JointVelocityLoop<const N: usize> {
     pub rate_guard: control::RateGuard<N>,
     /// Chain index of each real joint.
     pub real_index: [usize; N],
+    /// Anti-windup: the most the reference `q_ref` may lead the measured `q`, per joint (rad
+    /// or m; infinite: unbounded). While the torques saturate, the arm cannot follow the
+    /// command and an unbounded reference winds up: `kp (q_ref - q)` then keeps the torques
+    /// saturated after the command has turned, the arm overshoots, and near a singularity
+    /// it can land on another inverse-kinematics branch (the soak's head crossing,
+    /// `tests/soak_head_crossing.rs`: q1 off by pi, 0.6 m of error).
+    pub max_lead: [f64; N],
 }
 
 impl<const N: usize> JointVelocityLoop<N> {
@@ -46,6 +59,7 @@ impl<const N: usize> JointVelocityLoop<N> {
             effort_limit: info.effort_limit,
             rate_guard: control::RateGuard::at_limits(info.velocity_limit),
             real_index: info.real_index,
+            max_lead: [DEFAULT_MAX_LEAD; N],
         }
     }
 }
@@ -139,8 +153,14 @@ where
         for ((t, bi), gi) in tau.iter_mut().zip(b.iter()).zip(g.iter()) {
             *t += bi + gi;
         }
-        for (r, &v) in ws.q_ref.iter_mut().zip(qd_c.iter()) {
-            *r += l.dt * v;
+        for i in 0..N {
+            let lead = l.max_lead[i];
+            let r = ws.q_ref[i] + l.dt * qd_c[i];
+            ws.q_ref[i] = if lead >= 0.0 && lead.is_finite() {
+                r.clamp(q[i] - lead, q[i] + lead)
+            } else {
+                r
+            };
         }
         let inertia: [f64; N] = core::array::from_fn(|i| mass[i][i]);
         let braked = l.rate_guard.apply(&mut tau, &state.qd, &inertia);
