@@ -60,7 +60,9 @@ pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};
 pub use gravity::GravityCompensation;
 pub use plain_osc::{PlainOsc, PlainOscConfig, PlainOscWorkspace};
 pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
-pub use velocity_loop::{DEFAULT_MAX_LEAD, JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace};
+pub use velocity_loop::{
+    DEFAULT_MAX_LEAD, JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace,
+};
 pub use virtual_osc::{VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState};
 pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighting};
 

@@ -14,8 +14,11 @@ use crate::control::{self, ArmState, CommandKind, ControlOutput, Controller, Fau
 use crate::linalg;
 
 /// Default [`JointVelocityLoop::max_lead`] (rad or m): at `omega = 40 rad/s` the position term
-/// then asks for at most `kp * 0.02 = 32 rad/s^2`. A loop that tracks leads by far less (the
-/// paper's experiments never reach it: their figures are unchanged by the bound).
+/// then asks for at most `kp * 0.02 = 32 rad/s^2`. A loop that tracks leads by far less: the
+/// virtual-joint and damped-least-squares runs of the experiments never reach it (their figures
+/// are bit-identical with and without the bound); singular-direction removal, whose switching
+/// saturates the torques, does (combined: max error 14.2 -> 11.9 mm, peak rate 3.94 -> 3.26
+/// rad/s).
 pub const DEFAULT_MAX_LEAD: f64 = 0.02;
 
 /// Gains of the inner loop.
