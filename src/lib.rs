@@ -22,4 +22,5 @@ pub mod cli;
 pub mod coverage;
 pub mod experiments;
 pub mod singular;
+pub mod spectrum;
 pub mod suggest;

@@ -39,7 +39,7 @@
 use vjoint_model::{DhConvention, JointKind, JointPlacement, Model};
 use vjoint_reference::kinematics::forward_kinematics;
 
-use crate::coverage::symmetric_eigen;
+use crate::spectrum::symmetric_eigen;
 
 /// Bounds of the search.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -193,8 +193,8 @@ fn smallest(j: &[Vec<f64>]) -> Sv {
             vp: vec![0.0; n],
         };
     }
-    let (lu, vu) = symmetric_eigen(&crate::coverage::gram(j));
-    let (_, vv) = symmetric_eigen(&crate::coverage::gram(&transpose(j)));
+    let (lu, vu) = symmetric_eigen(&crate::spectrum::gram(j));
+    let (_, vv) = symmetric_eigen(&crate::spectrum::gram(&transpose(j)));
     if lu.len() != m || vv.len() != n {
         return Sv {
             sigma: f64::NAN,
@@ -277,8 +277,8 @@ impl Arm<'_> {
 }
 
 /// Relative threshold below which a singular value counts as zero (as in
-/// [`crate::coverage::RANK_TOLERANCE`]).
-pub use crate::coverage::RANK_TOLERANCE;
+/// [`crate::spectrum::RANK_TOLERANCE`]).
+pub use crate::spectrum::RANK_TOLERANCE;
 
 fn bounds(model: &Model) -> Vec<(f64, f64)> {
     model
@@ -531,7 +531,7 @@ fn lost_axis(arm: &mut Arm, q: &[f64], zero: f64, joints: &[usize]) -> (Loss, [f
             .map(|i| (0..n).map(|k| if k == i { 1.0 } else { 0.0 }).collect())
             .collect()
     } else {
-        let (l, vecs) = symmetric_eigen(&crate::coverage::gram(&transpose(&jl)));
+        let (l, vecs) = symmetric_eigen(&crate::spectrum::gram(&transpose(&jl)));
         (0..l.len())
             .filter(|&k| l[k].max(0.0).sqrt() < zero.max(1e-9 * l[l.len() - 1].max(0.0).sqrt()))
             .map(|k| vecs.iter().map(|row| row[k]).collect())
@@ -556,7 +556,7 @@ fn lost_axis(arm: &mut Arm, q: &[f64], zero: f64, joints: &[usize]) -> (Loss, [f
 /// The left singular vector of the smallest singular value, counting the missing columns
 /// (a 3 x k matrix with k < 3 loses 3 - k directions; the first is returned).
 fn smallest_left(j: &[Vec<f64>]) -> Vec<f64> {
-    let (_, vecs) = symmetric_eigen(&crate::coverage::gram(j));
+    let (_, vecs) = symmetric_eigen(&crate::spectrum::gram(j));
     vecs.iter().map(|row| row[0]).collect()
 }
 

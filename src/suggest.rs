@@ -28,7 +28,7 @@
 use vjoint_model::{Attachment, ChainJoint, JointKind, Model, VirtualJoint};
 use vjoint_reference::kinematics::forward_kinematics;
 
-use crate::coverage::{smallest_singular, symmetric_eigen};
+use crate::spectrum::{smallest_singular, symmetric_eigen};
 use crate::singular::{Analysis, Family, Loss};
 
 /// One proposed virtual joint.

@@ -242,7 +242,7 @@ fn determinant(a: &[Vec<f64>]) -> f64 {
 /// |e_other|)`.
 pub fn split_error(j_real: &[Vec<f64>], e: &[f64]) -> (f64, f64, f64) {
     let m = j_real.len();
-    let (values, vectors) = crate::coverage::symmetric_eigen(&crate::coverage::gram(j_real));
+    let (values, vectors) = crate::spectrum::symmetric_eigen(&crate::spectrum::gram(j_real));
     let sigma_min = values.first().copied().unwrap_or(0.0).max(0.0).sqrt();
     let mut lost = vec![0.0; m];
     for (k, &v) in values.iter().enumerate() {
