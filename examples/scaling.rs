@@ -474,7 +474,17 @@ fn trig_study(spec: &Path, work: &Path) {
     }
 }
 
-fn main() {
+/// The command line: the compiled subset, the output directory and the optional trig study.
+struct Args {
+    /// The (n, v) pairs compiled and timed.
+    compile: Vec<(usize, usize)>,
+    out_dir: PathBuf,
+    /// `--trig SPEC`: run the latency study of that robot instead.
+    trig: Option<PathBuf>,
+}
+
+/// Parses the command line (panics on an unknown argument).
+fn parse_args() -> Args {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let mut compile: Vec<(usize, usize)> = vec![
         (2, 0),
@@ -509,6 +519,19 @@ fn main() {
             other => panic!("unknown argument {other}"),
         }
     }
+    Args {
+        compile,
+        out_dir,
+        trig,
+    }
+}
+
+fn main() {
+    let Args {
+        compile,
+        out_dir,
+        trig,
+    } = parse_args();
     std::fs::create_dir_all(&out_dir).expect("output directory");
     let work = out_dir.join("work");
     if let Some(spec) = trig {
@@ -519,109 +542,138 @@ fn main() {
     let mut rows: Vec<Row> = Vec::new();
     for v in [0usize, 3, 6] {
         for n in 2..=16usize {
-            // SEEDS chains per (n, v); the table reports the median of each figure, and the
-            // first chain is the one compiled and timed.
-            let mut samples: Vec<Sample> = Vec::new();
-            for k in 0..SEEDS {
-                let seed = 1000 * n as u64 + 100 * k + v as u64;
-                let spec = random_spec(n, v, seed);
-                let model: Model =
-                    match vjoint_model::from_toml_str(&spec, &format!("chain_n{n}_v{v}")) {
-                        Ok(c) => c.model,
-                        Err(e) => panic!("random spec n={n} v={v} invalid: {e}\n{spec}"),
-                    };
-                let t = Instant::now();
-                let kernels = Kernels::build(&model);
-                let build_s = t.elapsed().as_secs_f64();
-                let ops: Vec<usize> = Kernel::ALL
-                    .iter()
-                    .map(|&k| kernels.op_count(k).arithmetic())
-                    .collect();
-                let sincos: Vec<usize> = Kernel::ALL
-                    .iter()
-                    .map(|&k| kernels.op_count(k).sin_cos)
-                    .collect();
-                drop(kernels);
-                let opts = GenerateOptions {
-                    spec_name: format!("scaling chain n={n} v={v} seed={seed}"),
-                    ..GenerateOptions::default()
-                };
-                let t = Instant::now();
-                let generated = generate_with(&model, &opts).expect("generation");
-                let generate_s = t.elapsed().as_secs_f64();
-                samples.push(Sample {
-                    ops,
-                    sincos,
-                    build_s,
-                    generate_s,
-                    source: generated.source,
-                });
-            }
-            let med = |f: &dyn Fn(&Sample) -> f64| {
-                let mut xs: Vec<f64> = samples.iter().map(f).collect();
-                xs.sort_by(f64::total_cmp);
-                xs[xs.len() / 2]
-            };
-            let ops: Vec<usize> = (0..Kernel::ALL.len())
-                .map(|k| med(&|s: &Sample| s.ops[k] as f64) as usize)
-                .collect();
-            let sincos: Vec<usize> = (0..Kernel::ALL.len())
-                .map(|k| med(&|s: &Sample| s.sincos[k] as f64) as usize)
-                .collect();
-            let build_s = med(&|s: &Sample| s.build_s);
-            let generate_s = med(&|s: &Sample| s.generate_s);
-            let source_bytes = med(&|s: &Sample| s.source.len() as f64) as usize;
-            let lines = med(&|s: &Sample| s.source.lines().count() as f64) as usize;
-            let kernel_bytes: Vec<usize> = (0..Kernel::ALL.len())
-                .map(|k| med(&|s: &Sample| kernel_sizes(&s.source)[k] as f64) as usize)
-                .collect();
-            let first = &samples[0];
-            if compile.contains(&(n, v)) {
-                // The spec itself, for a build.rs round trip (BENCHMARKS.md, "7 + 6 arm").
-                let dir = out_dir.join("specs");
-                std::fs::create_dir_all(&dir).ok();
-                let spec = random_spec(n, v, 1000 * n as u64 + v as u64);
-                std::fs::write(dir.join(format!("chain_n{n}_v{v}.toml")), spec).ok();
-            }
-            let (compile_s, run_ns) = if compile.contains(&(n, v)) {
-                match compile_and_run(&work, &first.source) {
-                    Ok((c, r)) => (Some(c), Some(r)),
-                    Err(e) => {
-                        eprintln!("n={n} v={v}: compile/run failed: {e}");
-                        (None, None)
-                    }
-                }
-            } else {
-                (None, None)
-            };
-            eprintln!(
-                "n={n:2} v={v}: median ops {ops:?}, generate {generate_s:.3} s, {} KiB{}",
-                source_bytes / 1024,
-                compile_s
-                    .map(|c| format!(", compile {c:.1} s (first chain: {:?})", first.ops))
-                    .unwrap_or_default()
-            );
-            rows.push(Row {
-                n,
-                v,
-                ops,
-                sincos,
-                build_s,
-                generate_s,
-                kernel_bytes,
-                source_bytes,
-                lines,
-                compile_ops: compile_s.map(|_| first.ops.clone()),
-                compile_s,
-                run_ns,
-            });
+            rows.push(measure(n, v, &compile, &out_dir, &work));
         }
     }
 
-    // Markdown.
-    let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
-    let short = ["pose", "J", "M", "g", "b", "Jdot qd", "Lambda"];
+    let md = markdown(&rows);
+    std::fs::write(out_dir.join("scaling.md"), &md).expect("write scaling.md");
+    write_json(&rows, &out_dir.join("scaling.json"));
+    svg(&rows, &out_dir.join("scaling.svg")).expect("write scaling.svg");
+    println!("{md}");
+    println!("written: {}", out_dir.display());
+}
+
+/// One random chain (n real joints, v virtual, the given seed): its op counts and sin/cos
+/// counts per kernel, the symbolic build and generation times and the generated source.
+fn sample(n: usize, v: usize, seed: u64) -> Sample {
+    let spec = random_spec(n, v, seed);
+    let model: Model = match vjoint_model::from_toml_str(&spec, &format!("chain_n{n}_v{v}")) {
+        Ok(c) => c.model,
+        Err(e) => panic!("random spec n={n} v={v} invalid: {e}\n{spec}"),
+    };
+    let t = Instant::now();
+    let kernels = Kernels::build(&model);
+    let build_s = t.elapsed().as_secs_f64();
+    let ops: Vec<usize> = Kernel::ALL
+        .iter()
+        .map(|&k| kernels.op_count(k).arithmetic())
+        .collect();
+    let sincos: Vec<usize> = Kernel::ALL
+        .iter()
+        .map(|&k| kernels.op_count(k).sin_cos)
+        .collect();
+    drop(kernels);
+    let opts = GenerateOptions {
+        spec_name: format!("scaling chain n={n} v={v} seed={seed}"),
+        ..GenerateOptions::default()
+    };
+    let t = Instant::now();
+    let generated = generate_with(&model, &opts).expect("generation");
+    let generate_s = t.elapsed().as_secs_f64();
+    Sample {
+        ops,
+        sincos,
+        build_s,
+        generate_s,
+        source: generated.source,
+    }
+}
+
+/// The row of one (n, v): the median of each figure over SEEDS chains; when (n, v) is in the
+/// compiled subset, also writes the first chain's spec and compiles and times that chain.
+fn measure(n: usize, v: usize, compile: &[(usize, usize)], out_dir: &Path, work: &Path) -> Row {
+    // SEEDS chains per (n, v); the table reports the median of each figure, and the
+    // first chain is the one compiled and timed.
+    let samples: Vec<Sample> = (0..SEEDS)
+        .map(|k| sample(n, v, 1000 * n as u64 + 100 * k + v as u64))
+        .collect();
+    let med = |f: &dyn Fn(&Sample) -> f64| {
+        let mut xs: Vec<f64> = samples.iter().map(f).collect();
+        xs.sort_by(f64::total_cmp);
+        xs[xs.len() / 2]
+    };
+    let ops: Vec<usize> = (0..Kernel::ALL.len())
+        .map(|k| med(&|s: &Sample| s.ops[k] as f64) as usize)
+        .collect();
+    let sincos: Vec<usize> = (0..Kernel::ALL.len())
+        .map(|k| med(&|s: &Sample| s.sincos[k] as f64) as usize)
+        .collect();
+    let build_s = med(&|s: &Sample| s.build_s);
+    let generate_s = med(&|s: &Sample| s.generate_s);
+    let source_bytes = med(&|s: &Sample| s.source.len() as f64) as usize;
+    let lines = med(&|s: &Sample| s.source.lines().count() as f64) as usize;
+    let kernel_bytes: Vec<usize> = (0..Kernel::ALL.len())
+        .map(|k| med(&|s: &Sample| kernel_sizes(&s.source)[k] as f64) as usize)
+        .collect();
+    let first = &samples[0];
+    if compile.contains(&(n, v)) {
+        // The spec itself, for a build.rs round trip (BENCHMARKS.md, "7 + 6 arm").
+        let dir = out_dir.join("specs");
+        std::fs::create_dir_all(&dir).ok();
+        let spec = random_spec(n, v, 1000 * n as u64 + v as u64);
+        std::fs::write(dir.join(format!("chain_n{n}_v{v}.toml")), spec).ok();
+    }
+    let (compile_s, run_ns) = if compile.contains(&(n, v)) {
+        match compile_and_run(work, &first.source) {
+            Ok((c, r)) => (Some(c), Some(r)),
+            Err(e) => {
+                eprintln!("n={n} v={v}: compile/run failed: {e}");
+                (None, None)
+            }
+        }
+    } else {
+        (None, None)
+    };
+    eprintln!(
+        "n={n:2} v={v}: median ops {ops:?}, generate {generate_s:.3} s, {} KiB{}",
+        source_bytes / 1024,
+        compile_s
+            .map(|c| format!(", compile {c:.1} s (first chain: {:?})", first.ops))
+            .unwrap_or_default()
+    );
+    Row {
+        n,
+        v,
+        ops,
+        sincos,
+        build_s,
+        generate_s,
+        kernel_bytes,
+        source_bytes,
+        lines,
+        compile_ops: compile_s.map(|_| first.ops.clone()),
+        compile_s,
+        run_ns,
+    }
+}
+
+/// Short kernel names for the table headers, in `Kernel::ALL` order.
+const SHORT: [&str; 7] = ["pose", "J", "M", "g", "b", "Jdot qd", "Lambda"];
+
+/// `scaling.md`: the op-count table, the fitted growth orders, the source size per kernel and
+/// the compiled subset.
+fn markdown(rows: &[Row]) -> String {
     let mut md = String::new();
+    write_ops_table(&mut md, rows);
+    write_growth_orders(&mut md, rows);
+    write_kernel_sizes(&mut md, rows);
+    write_compiled_subset(&mut md, rows);
+    md
+}
+
+/// The median operations per kernel with the generation figures, one row per (n, v).
+fn write_ops_table(md: &mut String, rows: &[Row]) {
     writeln!(
         md,
         "#### Operations per kernel (arithmetic after sharing; sin/cos not counted), median of {SEEDS} random chains\n"
@@ -630,11 +682,11 @@ fn main() {
     writeln!(
         md,
         "| n | v | {} | symbolic s | generate s | source KiB | lines |\n|---:|---:|{}---:|---:|---:|---:|",
-        short.join(" | "),
-        "---:|".repeat(short.len())
+        SHORT.join(" | "),
+        "---:|".repeat(SHORT.len())
     )
     .ok();
-    for r in &rows {
+    for r in rows {
         writeln!(
             md,
             "| {} | {} | {} | {:.3} | {:.3} | {:.1} | {} |",
@@ -652,6 +704,12 @@ fn main() {
         )
         .ok();
     }
+}
+
+/// The fitted growth order (log-log slope over n = 4..16) of each kernel's op count, the
+/// generation time and the source size, per v.
+fn write_growth_orders(md: &mut String, rows: &[Row]) {
+    let names: Vec<&str> = Kernel::ALL.iter().map(|k| k.name()).collect();
     writeln!(
         md,
         "\n#### Fitted growth order (slope of log ops on log n, n = 4..16)\n"
@@ -699,12 +757,16 @@ fn main() {
         fitg(&|r| r.source_bytes as f64, 6),
     )
     .ok();
+}
+
+/// The generated source per kernel (KiB) for even n and n = 7.
+fn write_kernel_sizes(md: &mut String, rows: &[Row]) {
     writeln!(md, "\n#### Generated source per kernel (KiB)\n").ok();
     writeln!(
         md,
         "| n | v | {} |\n|---:|---:|{}",
-        short.join(" | "),
-        "---:|".repeat(short.len())
+        SHORT.join(" | "),
+        "---:|".repeat(SHORT.len())
     )
     .ok();
     for r in rows.iter().filter(|r| r.n % 2 == 0 || r.n == 7) {
@@ -721,6 +783,11 @@ fn main() {
         )
         .ok();
     }
+}
+
+/// The compiled subset's compile and run times (with the ops of the timed chain), then the
+/// sin/cos calls per kernel at n = 16, v = 0.
+fn write_compiled_subset(md: &mut String, rows: &[Row]) {
     writeln!(
         md,
         "\n#### Compiled subset (first chain of each n, v): release compile time of the generated crate (libm prebuilt) and run time per kernel (ns, best of 5 rounds over 1024 random q); ops of that chain in brackets\n"
@@ -729,8 +796,8 @@ fn main() {
     writeln!(
         md,
         "| n | v | generate s | compile s | generate + compile s | {} |\n|---:|---:|---:|---:|---:|{}",
-        short.join(" | "),
-        "---:|".repeat(short.len())
+        SHORT.join(" | "),
+        "---:|".repeat(SHORT.len())
     )
     .ok();
     for r in rows.iter().filter(|r| r.compile_s.is_some()) {
@@ -765,7 +832,10 @@ fn main() {
             .unwrap_or_default()
     )
     .ok();
-    std::fs::write(out_dir.join("scaling.md"), &md).expect("write scaling.md");
+}
+
+/// `scaling.json`: every row's figures.
+fn write_json(rows: &[Row], path: &Path) {
     let json: Vec<serde_json::Value> = rows
         .iter()
         .map(|r| {
@@ -777,12 +847,6 @@ fn main() {
             })
         })
         .collect();
-    std::fs::write(
-        out_dir.join("scaling.json"),
-        serde_json::to_string_pretty(&json).expect("json"),
-    )
-    .expect("write scaling.json");
-    svg(&rows, &out_dir.join("scaling.svg")).expect("write scaling.svg");
-    println!("{md}");
-    println!("written: {}", out_dir.display());
+    std::fs::write(path, serde_json::to_string_pretty(&json).expect("json"))
+        .expect("write scaling.json");
 }

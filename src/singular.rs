@@ -305,20 +305,7 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
     };
     let bounds = bounds(&plain);
     let mut rng = Rng(options.seed | 1);
-    let random_q = |rng: &mut Rng| -> Vec<f64> {
-        bounds
-            .iter()
-            .map(|&(lo, hi)| lo + (hi - lo) * rng.next())
-            .collect()
-    };
-    let mut scale: f64 = 0.0;
-    for _ in 0..16 {
-        let q = random_q(&mut rng);
-        let j = arm.jacobian(&q);
-        let (l, _) = symmetric_eigen(&crate::coverage::gram(&j));
-        scale = scale.max(l.last().copied().unwrap_or(0.0).max(0.0).sqrt());
-    }
-    let scale = scale.max(f64::MIN_POSITIVE);
+    let scale = jacobian_scale(&mut arm, &mut rng, &bounds);
     let zero = RANK_TOLERANCE * scale;
     let converge = 1e-12 * scale;
 
@@ -328,103 +315,200 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
     };
     let mut points: Vec<(Key, FamilyPoint)> = Vec::new();
     for start in 0..options.starts {
-        let mut q = random_q(&mut rng);
-        let mut history: Vec<f64> = Vec::new();
-        let mut outcome: Option<&'static str> = Some("iterations");
-        let mut sigma = f64::INFINITY;
-        let mut iterations = 0;
-        for _ in 0..options.max_iterations {
-            iterations += 1;
-            let (sv, g) = arm.sigma_gradient(&q);
-            sigma = sv.sigma;
-            if !sigma.is_finite() {
-                outcome = Some("stalled");
-                break;
-            }
-            if sigma <= converge {
-                outcome = None;
-                break;
-            }
-            history.push(sigma);
-            if history.len() > 5 && sigma > 0.99 * history[history.len() - 6] {
-                outcome = Some("stalled");
-                break;
-            }
-            let g2: f64 = g.iter().map(|x| x * x).sum();
-            if g2 <= 0.0 || !g2.is_finite() {
-                outcome = Some("stalled");
-                break;
-            }
-            let mut dq: Vec<f64> = g.iter().map(|gi| -sigma * gi / g2).collect();
-            let norm = dq.iter().map(|x| x * x).sum::<f64>().sqrt();
-            if norm > 0.5 {
-                dq.iter_mut().for_each(|x| *x *= 0.5 / norm);
-            }
-            let mut t = 1.0;
-            let mut accepted = false;
-            for _ in 0..8 {
-                let trial: Vec<f64> = q
-                    .iter()
-                    .zip(&dq)
-                    .zip(&bounds)
-                    .map(|((x, d), &(lo, hi))| (x + t * d).clamp(lo, hi))
-                    .collect();
-                let s = arm.sigma(&trial);
-                if s < sigma {
-                    q = trial;
-                    accepted = true;
-                    break;
-                }
-                t *= 0.5;
-            }
-            if !accepted {
-                outcome = Some("stalled");
-                break;
-            }
-        }
-        stats.iterations += iterations;
-        if let Some(reason) = outcome {
-            // A start may still end below the zero threshold without meeting the tighter
-            // convergence test; keep it, it is singular.
-            let s = arm.sigma(&q);
-            if s >= zero {
-                stats.gave_up.push(GiveUp {
-                    start,
-                    iterations,
-                    sigma: s.min(sigma),
-                    reason,
-                });
-                continue;
-            }
-        }
-        stats.converged += 1;
-        let (sv, _) = arm.sigma_gradient(&q);
-        let joints = dependency(&mut arm, &q, zero);
-        let (loss, lost_axis) = lost_axis(&mut arm, &q, zero, &joints);
-        if points.iter().any(|(js, p)| {
-            js.0 == joints
-                && js.1 == loss
-                && p.q
-                    .iter()
-                    .zip(&q)
-                    .map(|(a, b)| (a - b).abs())
-                    .fold(0.0, f64::max)
-                    < 1e-3
-        }) {
+        let q = random_q(&mut rng, &bounds);
+        let descent = descend(&mut arm, q, &bounds, converge, options.max_iterations);
+        stats.iterations += descent.iterations;
+        if let Some(give_up) = give_up(&mut arm, start, &descent, zero) {
+            stats.gave_up.push(give_up);
             continue;
         }
-        points.push((
-            (joints, loss),
-            FamilyPoint {
-                q,
-                sigma: sv.sigma,
-                lost_direction: sv.u,
-                null_motion: sv.v,
-                lost_axis,
-            },
-        ));
+        stats.converged += 1;
+        add_point(&mut arm, &mut points, descent.q, zero);
     }
 
+    let families = families(&mut arm, &plain, points, zero);
+    stats.jacobian_evaluations = arm.evaluations;
+    Analysis {
+        scale,
+        zero,
+        families,
+        stats,
+    }
+}
+
+/// A uniformly random configuration inside the joint bounds.
+fn random_q(rng: &mut Rng, bounds: &[(f64, f64)]) -> Vec<f64> {
+    bounds
+        .iter()
+        .map(|&(lo, hi)| lo + (hi - lo) * rng.next())
+        .collect()
+}
+
+/// The scale of the real task Jacobian: its largest singular value over 16 random
+/// configurations (never below `f64::MIN_POSITIVE`), the unit of the rank thresholds.
+fn jacobian_scale(arm: &mut Arm, rng: &mut Rng, bounds: &[(f64, f64)]) -> f64 {
+    let mut scale: f64 = 0.0;
+    for _ in 0..16 {
+        let q = random_q(rng, bounds);
+        let j = arm.jacobian(&q);
+        let (l, _) = symmetric_eigen(&crate::coverage::gram(&j));
+        scale = scale.max(l.last().copied().unwrap_or(0.0).max(0.0).sqrt());
+    }
+    scale.max(f64::MIN_POSITIVE)
+}
+
+/// Where one start's descent on the smallest singular value ended.
+struct Descent {
+    /// The last accepted configuration.
+    q: Vec<f64>,
+    /// The smallest singular value at the last evaluated configuration.
+    sigma: f64,
+    /// Iterations done.
+    iterations: usize,
+    /// `None` when converged, else why it stopped (`"stalled"` or `"iterations"`).
+    outcome: Option<&'static str>,
+}
+
+/// Drives the smallest singular value towards zero from `q` by damped Newton steps on
+/// `sigma(q) = 0` with a backtracking line search, clamped to the joint bounds.
+fn descend(
+    arm: &mut Arm,
+    mut q: Vec<f64>,
+    bounds: &[(f64, f64)],
+    converge: f64,
+    max_iterations: usize,
+) -> Descent {
+    let mut history: Vec<f64> = Vec::new();
+    let mut outcome: Option<&'static str> = Some("iterations");
+    let mut sigma = f64::INFINITY;
+    let mut iterations = 0;
+    for _ in 0..max_iterations {
+        iterations += 1;
+        let (sv, g) = arm.sigma_gradient(&q);
+        sigma = sv.sigma;
+        if !sigma.is_finite() {
+            outcome = Some("stalled");
+            break;
+        }
+        if sigma <= converge {
+            outcome = None;
+            break;
+        }
+        history.push(sigma);
+        if history.len() > 5 && sigma > 0.99 * history[history.len() - 6] {
+            outcome = Some("stalled");
+            break;
+        }
+        let g2: f64 = g.iter().map(|x| x * x).sum();
+        if g2 <= 0.0 || !g2.is_finite() {
+            outcome = Some("stalled");
+            break;
+        }
+        match line_search(arm, &q, &g, g2, sigma, bounds) {
+            Some(trial) => q = trial,
+            None => {
+                outcome = Some("stalled");
+                break;
+            }
+        }
+    }
+    Descent {
+        q,
+        sigma,
+        iterations,
+        outcome,
+    }
+}
+
+/// The Newton step `-sigma g / |g|^2` (at most 0.5 long), halved up to 8 times until it
+/// lowers the smallest singular value; `None` when no trial does.
+fn line_search(
+    arm: &mut Arm,
+    q: &[f64],
+    g: &[f64],
+    g2: f64,
+    sigma: f64,
+    bounds: &[(f64, f64)],
+) -> Option<Vec<f64>> {
+    let mut dq: Vec<f64> = g.iter().map(|gi| -sigma * gi / g2).collect();
+    let norm = dq.iter().map(|x| x * x).sum::<f64>().sqrt();
+    if norm > 0.5 {
+        dq.iter_mut().for_each(|x| *x *= 0.5 / norm);
+    }
+    let mut t = 1.0;
+    for _ in 0..8 {
+        let trial: Vec<f64> = q
+            .iter()
+            .zip(&dq)
+            .zip(bounds)
+            .map(|((x, d), &(lo, hi))| (x + t * d).clamp(lo, hi))
+            .collect();
+        let s = arm.sigma(&trial);
+        if s < sigma {
+            return Some(trial);
+        }
+        t *= 0.5;
+    }
+    None
+}
+
+/// The give-up record of a start that did not converge and did not end below the zero
+/// threshold; `None` for a start that is kept as singular.
+fn give_up(arm: &mut Arm, start: usize, descent: &Descent, zero: f64) -> Option<GiveUp> {
+    let reason = descent.outcome?;
+    // A start may still end below the zero threshold without meeting the tighter
+    // convergence test; keep it, it is singular.
+    let s = arm.sigma(&descent.q);
+    if s >= zero {
+        Some(GiveUp {
+            start,
+            iterations: descent.iterations,
+            sigma: s.min(descent.sigma),
+            reason,
+        })
+    } else {
+        None
+    }
+}
+
+/// Records the singular configuration `q` with its dependency set, kind of loss and singular
+/// vectors, unless a point of the same key lies within 1e-3 rad (max norm) of it.
+fn add_point(arm: &mut Arm, points: &mut Vec<(Key, FamilyPoint)>, q: Vec<f64>, zero: f64) {
+    let (sv, _) = arm.sigma_gradient(&q);
+    let joints = dependency(arm, &q, zero);
+    let (loss, lost_axis) = lost_axis(arm, &q, zero, &joints);
+    if points.iter().any(|(js, p)| {
+        js.0 == joints
+            && js.1 == loss
+            && p.q
+                .iter()
+                .zip(&q)
+                .map(|(a, b)| (a - b).abs())
+                .fold(0.0, f64::max)
+                < 1e-3
+    }) {
+        return;
+    }
+    points.push((
+        (joints, loss),
+        FamilyPoint {
+            q,
+            sigma: sv.sigma,
+            lost_direction: sv.u,
+            null_motion: sv.v,
+            lost_axis,
+        },
+    ));
+}
+
+/// Clusters the points by dependency set and kind of loss into named families (points by
+/// increasing sigma), wrist-most (orientation) first, then by the first joint, descending.
+fn families(
+    arm: &mut Arm,
+    plain: &Model,
+    points: Vec<(Key, FamilyPoint)>,
+    zero: f64,
+) -> Vec<Family> {
     // Cluster by dependency set and kind of loss.
     let mut groups: Vec<(Key, Vec<FamilyPoint>)> = Vec::new();
     for (key, p) in points {
@@ -438,7 +522,7 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
         .filter(|((js, _), _)| !js.is_empty())
         .map(|((joints, loss), mut pts)| {
             pts.sort_by(|a, b| a.sigma.total_cmp(&b.sigma));
-            let (label, condition) = name(&mut arm, &plain, &joints, loss, &pts, zero);
+            let (label, condition) = name(arm, plain, &joints, loss, &pts, zero);
             Family {
                 label,
                 condition,
@@ -454,13 +538,7 @@ pub fn analyse(model: &Model, options: &SearchOptions) -> Analysis {
             .cmp(&(b.loss == Loss::Position))
             .then(b.joints.cmp(&a.joints))
     });
-    stats.jacobian_evaluations = arm.evaluations;
-    Analysis {
-        scale,
-        zero,
-        families,
-        stats,
-    }
+    families
 }
 
 /// The joints the singular condition at `q` depends on: moving one of them alone by a finite

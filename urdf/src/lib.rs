@@ -626,14 +626,47 @@ fn build(
     name: String,
 ) -> Result<ImportedRobot, ImportError> {
     let link_name = |l: usize| robot.links[l].name.as_str();
-    let base = match &opts.base {
+    let base = base_link(tree, cx, opts)?;
+    let tip = tip_link(robot, tree, cx, opts, base)?;
+    let path = chain_path(tree, base, tip);
+    let movable = movable_joints(robot, cx, &path, base, tip)?;
+    let (joints, control_point) = placements(robot, tree, cx, &path, &movable)?;
+    let dropped_links = dropped_links(robot, tree, &movable);
+
+    Ok(ImportedRobot {
+        name,
+        urdf_name: robot.name.clone(),
+        base_link: link_name(base).to_string(),
+        tip_link: link_name(tip).to_string(),
+        gravity: [0.0, 0.0, -9.81],
+        joints,
+        control_point,
+        dropped_links,
+    })
+}
+
+/// The base link: the one named by `--base`, else the tree's root.
+fn base_link(tree: &Tree, cx: &Cx<'_>, opts: &ImportOptions) -> Result<usize, ImportError> {
+    Ok(match &opts.base {
         Some(b) => *tree
             .link_index
             .get(b)
             .ok_or_else(|| cx.option("--base", format!("no link named {b:?} in the file")))?,
         None => tree.root,
-    };
-    let tip = match &opts.tip {
+    })
+}
+
+/// The tip link: the one named by `--tip` (it must lie below `base`), else the only leaf below
+/// `base` (an error naming the candidate tips when the tree branches).
+fn tip_link(
+    robot: &urdf_rs::Robot,
+    tree: &Tree,
+    cx: &Cx<'_>,
+    opts: &ImportOptions,
+    base: usize,
+) -> Result<usize, ImportError> {
+    let link_name = |l: usize| robot.links[l].name.as_str();
+    Ok(match &opts.tip {
         Some(t) => {
             let tip = *tree
                 .link_index
@@ -672,9 +705,11 @@ fn build(
             }
             leaves[0]
         }
-    };
+    })
+}
 
-    // The path's joints, base to tip.
+/// The path's joints, base to tip (`tip` must be below `base`).
+fn chain_path(tree: &Tree, base: usize, tip: usize) -> Vec<usize> {
     let mut path = Vec::new();
     let mut l = tip;
     while l != base {
@@ -683,9 +718,21 @@ fn build(
         l = tree.ends[j].0;
     }
     path.reverse();
+    path
+}
 
+/// The movable joints of the path, in path order; an error for a mimic joint or a joint type
+/// that cannot be imported (floating, planar, spherical).
+fn movable_joints(
+    robot: &urdf_rs::Robot,
+    cx: &Cx<'_>,
+    path: &[usize],
+    base: usize,
+    tip: usize,
+) -> Result<Vec<usize>, ImportError> {
+    let link_name = |l: usize| robot.links[l].name.as_str();
     let mut movable = Vec::new();
-    for &j in &path {
+    for &j in path {
         let joint = &robot.joints[j];
         match joint.joint_type {
             JointType::Fixed => {}
@@ -716,12 +763,22 @@ fn build(
             }
         }
     }
+    Ok(movable)
+}
 
-    // Placements: fixed joints fold into the next movable joint's origin.
+/// The imported joints and control point of the path: fixed joints fold into the next movable
+/// joint's origin, those after the last movable joint into the control point's placement.
+fn placements(
+    robot: &urdf_rs::Robot,
+    tree: &Tree,
+    cx: &Cx<'_>,
+    path: &[usize],
+    movable: &[usize],
+) -> Result<(Vec<ImportedJoint>, ImportedControlPoint), ImportError> {
     let mut joints = Vec::with_capacity(movable.len());
     let mut acc = Acc::new();
     let mut k = 0;
-    for &j in &path {
+    for &j in path {
         let joint = &robot.joints[j];
         acc.push(&joint.origin);
         if joint.joint_type == JointType::Fixed {
@@ -760,7 +817,12 @@ fn build(
         rpy: cp.rpy,
         folded_joints: acc.folded,
     };
+    Ok((joints, control_point))
+}
 
+/// The names of the links that do not move with the first movable joint (all links when no
+/// joint moves), in file order.
+fn dropped_links(robot: &urdf_rs::Robot, tree: &Tree, movable: &[usize]) -> Vec<String> {
     let moving: Vec<bool> = match movable.first() {
         Some(&j) => {
             let mut m = vec![false; robot.links.len()];
@@ -771,21 +833,10 @@ fn build(
         }
         None => vec![false; robot.links.len()],
     };
-    let dropped_links = (0..robot.links.len())
+    (0..robot.links.len())
         .filter(|&l| !moving[l])
-        .map(|l| link_name(l).to_string())
-        .collect();
-
-    Ok(ImportedRobot {
-        name,
-        urdf_name: robot.name.clone(),
-        base_link: link_name(base).to_string(),
-        tip_link: link_name(tip).to_string(),
-        gravity: [0.0, 0.0, -9.81],
-        joints,
-        control_point,
-        dropped_links,
-    })
+        .map(|l| robot.links[l].name.clone())
+        .collect()
 }
 
 fn check_joint_name(name: &str, cx: &Cx<'_>) -> Result<(), ImportError> {
