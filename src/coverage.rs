@@ -12,9 +12,9 @@
 //! Singular values come from the eigenvalues of `J J^T` (at most 6 x 6) by the runtime's cyclic
 //! Jacobi solver, on runtime-sized matrices.
 
-use vjoint_model::Model;
-pub use crate::spectrum::{RANK_TOLERANCE, gram, smallest_singular, symmetric_eigen};
 use crate::spectrum::largest_singular;
+pub use crate::spectrum::{RANK_TOLERANCE, gram, smallest_singular, symmetric_eigen};
+use vjoint_model::Model;
 
 /// One singular configuration of the real arm and what the virtual joints make of it.
 #[derive(Clone, Debug, PartialEq)]
@@ -58,7 +58,6 @@ pub struct CoverageReport {
     /// Virtual joints whose column equals a real joint's everywhere: `(virtual, real)`.
     pub duplicates: Vec<(String, String)>,
 }
-
 
 struct Rng(u64);
 impl Rng {

@@ -351,7 +351,7 @@ fn jacobian_scale(arm: &mut Arm, rng: &mut Rng, bounds: &[(f64, f64)]) -> f64 {
     for _ in 0..16 {
         let q = random_q(rng, bounds);
         let j = arm.jacobian(&q);
-        let (l, _) = symmetric_eigen(&crate::coverage::gram(&j));
+        let (l, _) = symmetric_eigen(&crate::spectrum::gram(&j));
         scale = scale.max(l.last().copied().unwrap_or(0.0).max(0.0).sqrt());
     }
     scale.max(f64::MIN_POSITIVE)

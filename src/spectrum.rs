@@ -55,4 +55,3 @@ pub fn largest_singular(j: &[Vec<f64>]) -> f64 {
     let (values, _) = symmetric_eigen(&gram(j));
     values.last().copied().unwrap_or(0.0).max(0.0).sqrt()
 }
-

@@ -28,8 +28,8 @@
 use vjoint_model::{Attachment, ChainJoint, JointKind, Model, VirtualJoint};
 use vjoint_reference::kinematics::forward_kinematics;
 
-use crate::spectrum::{smallest_singular, symmetric_eigen};
 use crate::singular::{Analysis, Family, Loss};
+use crate::spectrum::{smallest_singular, symmetric_eigen};
 
 /// One proposed virtual joint.
 #[derive(Clone, Debug, PartialEq)]
