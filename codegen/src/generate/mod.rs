@@ -219,16 +219,8 @@ fn space_items(src: &str) -> String {
     out
 }
 
-/// `puma560_plain` -> `Puma560Plain`.
+/// `puma560_plain` -> `Puma560Plain`: the unit type's name, by the model's one rule
+/// ([`vjoint_model::ident::type_name`], which validation checks for keywords and clashes).
 pub fn upper_camel(name: &str) -> String {
-    name.split('_')
-        .filter(|p| !p.is_empty())
-        .map(|p| {
-            let mut c = p.chars();
-            match c.next() {
-                Some(f) => f.to_ascii_uppercase().to_string() + c.as_str(),
-                None => String::new(),
-            }
-        })
-        .collect()
+    vjoint_model::ident::type_name(name)
 }
