@@ -14,19 +14,7 @@
 use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{KernelError, Robot, RobotInfo};
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
-}
+use vjoint_test_support::Rng;
 
 fn load(name: &str) -> Model {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -112,7 +100,7 @@ fn sweep<R: Robot<N, D, M> + Copy, const N: usize, const D: usize, const M: usiz
     let model = load(name);
     assert_eq!(model.dof(), D);
     let defaults = Defaults(*robot);
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut w = Worst::default();
     for c in 0..1000 {
         let q: [f64; N] = std::array::from_fn(|_| rng.range(-3.2, 3.2));
@@ -232,7 +220,7 @@ fn non_finite_inputs_are_reported_by_generated_and_default_kernels() {
 #[test]
 fn inverse_dynamics_at_rest_is_gravity() {
     use vjoint_generated::puma560::Puma560 as P;
-    let mut rng = Rng(5);
+    let mut rng = Rng::new(5);
     for _ in 0..100 {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.0, 3.0));
         let g = P.gravity(&q);

@@ -10,6 +10,7 @@ use vjoint_example_ur5 as arms;
 use vjoint_kernel::Robot;
 use vjoint_model::Model;
 use vjoint_reference as reference;
+use vjoint_test_support::Rng;
 
 const TOL: f64 = 1e-12;
 
@@ -22,19 +23,6 @@ fn load(file: &str) -> Model {
     vjoint_model::load(&p)
         .unwrap_or_else(|e| panic!("{}: {e}", p.display()))
         .model
-}
-
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
-    }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
-    }
 }
 
 fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
@@ -76,7 +64,7 @@ fn sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     seed: u64,
 ) -> Worst {
     assert_eq!((model.n_real(), model.dof(), model.task_dim()), (N, D, M));
-    let mut rng = Rng(seed);
+    let mut rng = Rng::new(seed);
     let mut worst = Worst::default();
     for _ in 0..1000 {
         let q: [f64; N] = std::array::from_fn(|i| match model.joints[i].kind {
@@ -240,7 +228,7 @@ fn puma560_as_urdf_and_as_dh_table_give_the_same_kernels() {
     .unwrap()
     .model;
     let rotor: Vec<f64> = dh_model.joints.iter().map(|j| j.rotor_inertia).collect();
-    let mut rng = Rng(0x0dd_5eed);
+    let mut rng = Rng::new(0x0dd_5eed);
     let mut worst = Worst::default();
     for _ in 0..1000 {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.2, 3.2));
@@ -303,7 +291,7 @@ fn puma560_as_urdf_and_as_dh_table_give_the_same_kernels() {
 #[test]
 fn ur5_as_urdf_and_as_dh_table_agree() {
     let (u, d) = (arms::ur5::Ur5, arms::ur5_dh::Ur5Dh);
-    let mut rng = Rng(0x0005_5eed_00d5);
+    let mut rng = Rng::new(0x0005_5eed_00d5);
     let mut worst = Worst::default();
     for _ in 0..1000 {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.2, 3.2));
