@@ -33,8 +33,15 @@ use vjoint_runtime::{
 use vjoint_sim::ReferenceRobot;
 use vjoint_test_support::Rng;
 
+#[path = "pinocchio/draws.rs"]
+mod draws;
+
 /// Configurations per benchmark (a power of two: the index wraps with a mask).
-const NCFG: usize = 1024;
+const NCFG: usize = draws::NCFG;
+
+fn arr<const K: usize>(v: &[f64]) -> [f64; K] {
+    v.try_into().expect("one entry per joint")
+}
 
 fn load(name: &str) -> Model {
     let p = Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -67,21 +74,11 @@ impl<const N: usize, const D: usize> Inputs<N, D> {
             targets: Vec::new(),
         };
         for _ in 0..NCFG {
-            let q: [f64; N] = std::array::from_fn(|_| rng.range(-2.5, 2.5));
-            let qd_real: [f64; N] = std::array::from_fn(|_| rng.range(-1.0, 1.0));
-            let mut qd = [0.0; D];
-            for (c, v) in qd.iter_mut().enumerate() {
-                *v = if info.is_virtual[c] {
-                    rng.range(-0.1, 0.1)
-                } else {
-                    0.0
-                };
-            }
-            for (k, &c) in info.real_index.iter().enumerate() {
-                qd[c] = qd_real[k];
-            }
+            // The draws the Pinocchio export repeats (benches/pinocchio/draws.rs).
+            let d = draws::draw(&mut rng, &info.is_virtual, &info.real_index);
+            let (q, qd_real, qd) = (arr::<N>(&d.q), arr::<N>(&d.qd_real), arr::<D>(&d.qd));
             // Target: the pose a little way off (a tracking error of a few cm / degrees).
-            let q_near: [f64; N] = std::array::from_fn(|i| q[i] + rng.range(-0.05, 0.05));
+            let q_near = arr::<N>(&d.q_near);
             me.targets.push(TaskTarget::hold(&robot.pose(&q_near)));
             me.qa.push(model.augment(&q, 0.0));
             me.qda.push(qd.to_vec());
@@ -120,9 +117,9 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     inp: &Inputs<N, D>,
 ) {
     // Torques for the forward dynamics.
-    let mut rng = Rng::new(7);
-    let tau: Vec<[f64; D]> = (0..NCFG)
-        .map(|_| std::array::from_fn(|_| rng.range(-20.0, 20.0)))
+    let tau: Vec<[f64; D]> = draws::vectors(draws::SEED_TAU, NCFG, D, 20.0)
+        .iter()
+        .map(|t| arr(t))
         .collect();
     // Agreement first (every configuration, every kernel but Lambda where it is defined).
     let mut worst = 0.0f64;
@@ -410,9 +407,9 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
 /// composed (`generated_three_kernels`), against the reference RNEA (and dynibo's RNEA with
 /// the peers). Plain PUMA only.
 fn inverse_dynamics(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) -> Vec<[f64; 6]> {
-    let mut rng = Rng::new(99);
-    let qdd: Vec<[f64; 6]> = (0..NCFG)
-        .map(|_| std::array::from_fn(|_| rng.range(-2.0, 2.0)))
+    let qdd: Vec<[f64; 6]> = draws::vectors(draws::SEED_QDD, NCFG, 6, 2.0)
+        .iter()
+        .map(|t| arr(t))
         .collect();
     let generated = |q: &[f64; 6], qd: &[f64; 6], qdd: &[f64; 6]| {
         let m = puma560_plain::mass_matrix(q);
@@ -706,7 +703,7 @@ fn main() {
 
     let plain = load("puma560_plain");
     let aug = load("puma560");
-    let inp_plain = Inputs::new(&puma560_plain::Puma560Plain, &plain, 1);
+    let inp_plain = Inputs::new(&puma560_plain::Puma560Plain, &plain, draws::SEED_PLAIN);
     let inp_aug = Inputs::new(&puma560::Puma560, &aug, 2);
 
     trig_floor(&mut c, &inp_plain);

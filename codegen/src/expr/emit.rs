@@ -356,7 +356,17 @@ impl Emitter {
             return (quote!(#name), Prec::Atom);
         }
         match *graph.node(n) {
-            Node::Const(c) => literal(c),
+            Node::Const(c) => match graph.constant_name(c) {
+                Some(name) => {
+                    let id = Ident::new(name, Span::call_site());
+                    if c < 0.0 {
+                        (quote!(-#id), Prec::Unary)
+                    } else {
+                        (quote!(#id), Prec::Atom)
+                    }
+                }
+                None => literal(c),
+            },
             Node::Input(k) => {
                 let name = &graph.inputs()[k as usize];
                 let ts = name

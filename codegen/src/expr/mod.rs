@@ -114,12 +114,14 @@ mod emit;
 mod eval;
 mod hash;
 mod linear;
+mod provenance;
 #[cfg(test)]
 mod tests;
 
 use std::collections::HashMap;
 
 pub use count::OpCount;
+pub use provenance::{Label, NamedConstant};
 pub use emit::{EmitOptions, Emitter, SECTION_MACRO, float_literal, format_source, section_marker};
 
 use hash::FxHashMap;
@@ -254,6 +256,11 @@ pub struct Graph {
     inputs: Vec<String>,
     input_lookup: HashMap<String, ExprId>,
     names: FxHashMap<ExprId, String>,
+    /// Provenance of constants, by the bits of their absolute value ([`provenance`]).
+    labels: FxHashMap<u64, Label>,
+    /// Names the emitter writes for constants, by the bits of their absolute value
+    /// ([`Graph::use_constant_names`]).
+    const_names: FxHashMap<u64, String>,
 }
 
 impl std::fmt::Debug for Graph {
@@ -433,7 +440,7 @@ impl Graph {
     /// `a + b`.
     pub fn add(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            return self.constant(x + y);
+            return self.fold(x, y, x + y, Label::add);
         }
         if self.is_zero(a) {
             return b;
@@ -457,7 +464,7 @@ impl Graph {
         let (ca, xa) = self.coef(a);
         let (cb, xb) = self.coef(b);
         if xa == xb {
-            let c = self.constant(ca + cb);
+            let c = self.fold(ca, cb, ca + cb, Label::add);
             return self.mul(c, xa);
         }
         if let Node::Sub(p, q) = self.nodes[b.index()]
@@ -480,17 +487,17 @@ impl Graph {
             return match form {
                 // c + (c2 + x)
                 ConstForm::Plus => {
-                    let k = self.constant(c + c2);
+                    let k = self.fold(c, c2, c + c2, Label::add);
                     self.add(k, x)
                 }
                 // c + (c2 - x)
                 ConstForm::Minus => {
-                    let k = self.constant(c + c2);
+                    let k = self.fold(c, c2, c + c2, Label::add);
                     self.sub(k, x)
                 }
                 // c + (x - c2)
                 ConstForm::Less => {
-                    let k = self.constant(c - c2);
+                    let k = self.fold(c, c2, c - c2, Label::sub);
                     self.add(k, x)
                 }
             };
@@ -501,7 +508,7 @@ impl Graph {
     /// `a - b`.
     pub fn sub(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            return self.constant(x - y);
+            return self.fold(x, y, x - y, Label::sub);
         }
         if self.is_zero(b) {
             return a;
@@ -522,7 +529,7 @@ impl Graph {
         let (ca, xa) = self.coef(a);
         let (cb, xb) = self.coef(b);
         if xa == xb {
-            let c = self.constant(ca - cb);
+            let c = self.fold(ca, cb, ca - cb, Label::sub);
             return self.mul(c, xa);
         }
         match self.nodes[a.index()] {
@@ -546,17 +553,17 @@ impl Graph {
             return match form {
                 // c - (c2 + x)
                 ConstForm::Plus => {
-                    let k = self.constant(c - c2);
+                    let k = self.fold(c, c2, c - c2, Label::sub);
                     self.sub(k, x)
                 }
                 // c - (c2 - x)
                 ConstForm::Minus => {
-                    let k = self.constant(c - c2);
+                    let k = self.fold(c, c2, c - c2, Label::sub);
                     self.add(k, x)
                 }
                 // c - (x - c2)
                 ConstForm::Less => {
-                    let k = self.constant(c + c2);
+                    let k = self.fold(c, c2, c + c2, Label::add);
                     self.sub(k, x)
                 }
             };
@@ -567,17 +574,17 @@ impl Graph {
             return match form {
                 // (c2 + x) - c
                 ConstForm::Plus => {
-                    let k = self.constant(c2 - c);
+                    let k = self.fold(c2, c, c2 - c, Label::sub);
                     self.add(k, x)
                 }
                 // (c2 - x) - c
                 ConstForm::Minus => {
-                    let k = self.constant(c2 - c);
+                    let k = self.fold(c2, c, c2 - c, Label::sub);
                     self.sub(k, x)
                 }
                 // (x - c2) - c
                 ConstForm::Less => {
-                    let k = self.constant(c2 + c);
+                    let k = self.fold(c2, c, c2 + c, Label::add);
                     self.sub(x, k)
                 }
             };
@@ -588,7 +595,7 @@ impl Graph {
     /// `a * b`.
     pub fn mul(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            return self.constant(x * y);
+            return self.fold(x, y, x * y, Label::mul);
         }
         if self.is_zero(a) || self.is_zero(b) {
             return self.zero();
@@ -616,7 +623,7 @@ impl Graph {
             if let Node::Mul(p, q) = self.nodes[b.index()]
                 && let Some(c2) = self.as_const(p)
             {
-                let k = self.constant(c * c2);
+                let k = self.fold(c, c2, c * c2, Label::mul);
                 return self.mul(k, q);
             }
             return self.intern(Node::Mul(a, b));
@@ -627,7 +634,7 @@ impl Graph {
     /// `a / b`.
     pub fn div(&mut self, a: ExprId, b: ExprId) -> ExprId {
         if let (Some(x), Some(y)) = (self.as_const(a), self.as_const(b)) {
-            return self.constant(x / y);
+            return self.fold(x, y, x / y, Label::div);
         }
         if self.is_zero(a) {
             return self.zero();
@@ -816,7 +823,7 @@ impl Graph {
         if let (Coef::Const(ks), Coef::Const(kc)) = (ts.coef, tc.coef) {
             // ks s^2 + kc c^2 = kc + (ks - kc) s^2
             let s2 = self.mul(ts.trig, ts.trig);
-            let d = self.constant(ks - kc);
+            let d = self.fold(ks, kc, ks - kc, Label::sub);
             let t = self.mul(d, s2);
             let k = self.constant(kc);
             return Some(self.add(k, t));

@@ -15,7 +15,7 @@ use proc_macro2::TokenStream;
 use quote::quote;
 use vjoint_model::Model;
 
-use crate::expr::{OpCount, format_source};
+use crate::expr::{ExprId, OpCount, format_source};
 use crate::sym::{Kernel, Kernels};
 
 mod kernels;
@@ -135,7 +135,13 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
             spec: opts.spec_name.clone(),
             path: opts.kernel_path.clone(),
         })?;
-    let k = Kernels::build(model);
+    let mut k = Kernels::build(model);
+    // Folded inertial constants get names (module-level `const` items, documented by what
+    // they fold); the emitters write the names.
+    let outputs: Vec<ExprId> = Kernel::ALL.iter().flat_map(|&kn| k.outputs(kn)).collect();
+    let named = k.graph.constant_names(&outputs);
+    k.graph.use_constant_names(&named);
+    let named_items = module::named_constants(&named);
     let op_counts: Vec<(Kernel, OpCount)> =
         Kernel::ALL.iter().map(|&kn| (kn, k.op_count(kn))).collect();
     let cx = kernels::Context {
@@ -148,6 +154,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
     let robot_impl = module::robot_impl(model, &kp, &opts.kernel_path);
     let file = quote! {
         #constants
+        #named_items
 
         /// Copy the upper triangle of a square matrix into its lower triangle.
         #[allow(clippy::needless_range_loop)]

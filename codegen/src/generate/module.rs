@@ -7,7 +7,7 @@ use vjoint_model::{ChainJoint, Model};
 
 use super::sections::int;
 use super::{fingerprint, upper_camel};
-use crate::expr::float_literal as lit;
+use crate::expr::{NamedConstant, float_literal as lit};
 use crate::sym::Kernels;
 
 /// The constants: name, fingerprint, dimensions, joint roles, task rows, gravity, virtual
@@ -85,6 +85,23 @@ pub(super) fn constants(model: &Model, k: &Kernels, kp: &TokenStream) -> TokenSt
         /// tolerance, from `vjoint-kernel`).
         pub const RELATIVE_PIVOT_TOLERANCE: f64 = #kp::RELATIVE_PIVOT_TOLERANCE;
     }
+}
+
+/// The folded inertial constants the kernels name, one `pub const` each, documented by the
+/// spec quantities it folds (parameters: `m{i}` mass, `rc{i}x` centre of mass, `Ixx{i}` ...
+/// inertia about the centre of mass, all in joint `i`'s frame; `Ir{i}` rotor inertia; `gz`
+/// gravity).
+pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
+    let items = named.iter().map(|n| {
+        let doc = format!(" `{}` (folded from the spec).", n.label.render());
+        let name = format_ident!("{}", n.name);
+        let value = lit(n.value);
+        quote! {
+            #[doc = #doc]
+            pub const #name: f64 = #value;
+        }
+    });
+    quote!(#(#items)*)
 }
 
 /// `::vjoint_kernel::TwistRow::Rx` for twist index 3 (variant names from `vjoint-kernel`).

@@ -360,6 +360,7 @@ impl SymRobot {
     /// Build the symbolic robot, creating the inputs `q[i]` and `qd[k]` and the sin/cos leaves.
     pub fn new(g: &mut Graph, model: &Model) -> SymRobot {
         let n = model.n_real();
+        g.label_gravity(model.gravity);
         let q: Vec<ExprId> = (0..n).map(|i| g.input(&format!("q[{i}]"))).collect();
         let qd: Vec<ExprId> = (0..model.dof())
             .map(|k| g.input(&format!("qd[{k}]")))
@@ -405,6 +406,7 @@ impl SymRobot {
             let (prot, ppos) = post(r);
             let (com, ic) = inertia_to_body(&prot, ppos, j.link.com, &j.link.inertia);
             let inertia = BodyInertia::constant(g, j.link.mass, com, &ic);
+            g.label_link(r + 1, &j.link, com, &ic, j.rotor_inertia);
             joints.push(SymJoint {
                 kind: j.kind,
                 k,

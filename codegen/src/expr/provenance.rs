@@ -1,0 +1,466 @@
+//! Where the graph's constants come from: a side table from constant values to the spec
+//! quantities they fold (`m5 * rc5z`, `Iyy4 - Ixx4`), so that the emitted code can name them.
+//!
+//! A [`Label`] is a small polynomial over named spec parameters with exact numeric
+//! coefficients. Labels are set where spec parameters enter the symbolic model
+//! ([`Graph::label_constant`]) and combined by the constructors whenever they fold constants
+//! (`c1 + c2`, `c1 * c2`, the Pythagorean rewrite's `k1 - k2`, ...), in real arithmetic, so
+//! terms that cancel numerically cancel in the label too. A label that grows past a few terms
+//! is dropped (the constant stays a bare literal).
+//!
+//! The table is keyed by the constant's value (its absolute value's bits, the label carrying
+//! the sign), not by node: a constant node is shared by every use of its value, and folding
+//! computes values. So a label names *one* spec expression with that value; two parameters
+//! with equal values share the first label recorded. Round numbers (`2`, `0.5`, integers and
+//! halves up to 64: the algorithms' own factors) are never labelled and always fold as
+//! numbers, so `2 * x` never reads as a mass that happens to be 2.
+//!
+//! [`Graph::constant_names`] picks the constants worth a name: those whose label folds more
+//! than one parameter (a bare parameter is the spec's own digits and stays a literal) and is
+//! short; the generator emits them as module-level `const` items documented by their label.
+
+use std::collections::BTreeMap;
+use std::fmt::Write as _;
+
+use super::{ExprId, Graph, Node};
+
+/// Most terms a label keeps while folding (beyond it the label is dropped).
+const MAX_TERMS: usize = 6;
+/// Most factors of one monomial while folding.
+const MAX_DEGREE: usize = 4;
+/// Most terms of a label that names a constant.
+const NAME_TERMS: usize = 3;
+/// Longest rendered label that names a constant.
+const NAME_LEN: usize = 32;
+
+/// A polynomial over named spec parameters: a sum of `coefficient * product of parameters`,
+/// terms in a canonical order, no zero coefficient. See the [module docs](self).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Label {
+    /// `(sorted parameter names, repeated for powers; coefficient)`.
+    terms: Vec<(Vec<String>, f64)>,
+}
+
+impl Label {
+    /// The spec parameter `name` (e.g. `m5`, `rc5z`, `Iyy4`).
+    pub fn parameter(name: &str) -> Label {
+        Label {
+            terms: vec![(vec![name.to_owned()], 1.0)],
+        }
+    }
+
+    /// The number `c` (`0` is the empty sum).
+    pub fn number(c: f64) -> Label {
+        Label::from_terms(vec![(Vec::new(), c)]).expect("one term")
+    }
+
+    fn from_terms(terms: Vec<(Vec<String>, f64)>) -> Option<Label> {
+        let mut acc: BTreeMap<Vec<String>, f64> = BTreeMap::new();
+        for (mut m, c) in terms {
+            if m.len() > MAX_DEGREE || !c.is_finite() {
+                return None;
+            }
+            m.sort();
+            *acc.entry(m).or_insert(0.0) += c;
+        }
+        let mut terms: Vec<(Vec<String>, f64)> = acc.into_iter().filter(|(_, c)| *c != 0.0).collect();
+        if terms.len() > MAX_TERMS {
+            return None;
+        }
+        // Positive terms first, then by degree, then by name.
+        terms.sort_by(|(ma, ca), (mb, cb)| {
+            (*ca < 0.0, ma.len(), ma).cmp(&(*cb < 0.0, mb.len(), mb))
+        });
+        Some(Label { terms })
+    }
+
+    /// `self + other`.
+    pub fn add(&self, other: &Label) -> Option<Label> {
+        Label::from_terms(self.terms.iter().chain(&other.terms).cloned().collect())
+    }
+
+    /// `self - other`.
+    pub fn sub(&self, other: &Label) -> Option<Label> {
+        self.add(&other.scale(-1.0))
+    }
+
+    /// `self * other`.
+    pub fn mul(&self, other: &Label) -> Option<Label> {
+        if self.terms.len() * other.terms.len() > 4 * MAX_TERMS {
+            return None;
+        }
+        let mut terms = Vec::new();
+        for (ma, ca) in &self.terms {
+            for (mb, cb) in &other.terms {
+                terms.push((ma.iter().chain(mb).cloned().collect(), ca * cb));
+            }
+        }
+        Label::from_terms(terms)
+    }
+
+    /// `self / other`, only for a number `other` (a quotient of parameters is no polynomial).
+    pub fn div(&self, other: &Label) -> Option<Label> {
+        match other.terms.as_slice() {
+            [(m, c)] if m.is_empty() => Some(self.scale(1.0 / c)),
+            _ => None,
+        }
+    }
+
+    /// `c * self`.
+    pub fn scale(&self, c: f64) -> Label {
+        Label {
+            terms: self.terms.iter().map(|(m, k)| (m.clone(), k * c)).collect(),
+        }
+        .normalised()
+    }
+
+    fn normalised(self) -> Label {
+        Label::from_terms(self.terms).unwrap_or(Label { terms: Vec::new() })
+    }
+
+    /// Whether the label is a plain number (no parameter).
+    pub fn is_number(&self) -> bool {
+        self.terms.iter().all(|(m, _)| m.is_empty())
+    }
+
+    /// Whether the label folds more than one parameter occurrence or scales one: what makes a
+    /// constant worth a name (a bare `m5` is the spec's own literal).
+    pub fn is_fold(&self) -> bool {
+        match self.terms.as_slice() {
+            [(m, c)] => m.len() > 1 || (m.len() == 1 && c.abs() != 1.0),
+            terms => terms.iter().any(|(m, _)| !m.is_empty()),
+        }
+    }
+
+    /// The parameters the label reads.
+    pub fn parameters(&self) -> impl Iterator<Item = &str> {
+        self.terms.iter().flat_map(|(m, _)| m.iter().map(String::as_str))
+    }
+
+    /// The value of the polynomial with `value(name)` for each parameter, in `f64` (`None` if
+    /// a parameter has no value).
+    pub fn eval(&self, value: &dyn Fn(&str) -> Option<f64>) -> Option<f64> {
+        let mut sum = 0.0;
+        for (m, c) in &self.terms {
+            let mut p = *c;
+            for a in m {
+                p *= value(a)?;
+            }
+            sum += p;
+        }
+        Some(sum)
+    }
+
+    /// The label as an expression: `m5 * rc5z`, `Iyy4 - Ixx4`, `Ixx4 + m4 * rc4z^2`.
+    pub fn render(&self) -> String {
+        let mut s = String::new();
+        for (i, (m, c)) in self.terms.iter().enumerate() {
+            let neg = *c < 0.0;
+            match (i, neg) {
+                (0, true) => s.push('-'),
+                (0, false) => {}
+                (_, true) => s.push_str(" - "),
+                (_, false) => s.push_str(" + "),
+            }
+            let mut factors = Vec::new();
+            if c.abs() != 1.0 || m.is_empty() {
+                factors.push(format!("{:?}", c.abs()).trim_end_matches(".0").to_owned());
+            }
+            let mut k = 0;
+            while k < m.len() {
+                let power = m[k..].iter().take_while(|a| **a == m[k]).count();
+                factors.push(if power == 1 {
+                    m[k].clone()
+                } else {
+                    format!("{}^{power}", m[k])
+                });
+                k += power;
+            }
+            let _ = write!(s, "{}", factors.join(" * "));
+        }
+        if s.is_empty() { "0".to_owned() } else { s }
+    }
+
+    /// The Rust constant name of the label: `M5_RC5Z`, `IYY4_MINUS_IXX4`, `IXX4_PLUS_M4_RC4Z_SQ`.
+    pub fn const_name(&self) -> String {
+        let r = self.render();
+        let mut out = String::new();
+        for tok in r.split(' ') {
+            let piece = match tok {
+                "*" => "_".to_owned(),
+                "+" => "_PLUS_".to_owned(),
+                "-" => "_MINUS_".to_owned(),
+                t => {
+                    let t = t.strip_prefix('-').map_or_else(
+                        || t.to_owned(),
+                        |rest| {
+                            out.push_str("MINUS_");
+                            rest.to_owned()
+                        },
+                    );
+                    t.replace("^2", "_SQ")
+                        .replace("^3", "_CUBE")
+                        .replace('^', "_POW")
+                        .replace('.', "_")
+                        .to_uppercase()
+                }
+            };
+            out.push_str(&piece);
+        }
+        if out.starts_with(|c: char| c.is_ascii_digit()) {
+            out.insert_str(0, "K_");
+        }
+        out
+    }
+}
+
+/// Whether `c` is a round number that folds as a number, never as a parameter: an integer or
+/// a multiple of 1/64 up to 64 in magnitude.
+pub(super) fn is_round(c: f64) -> bool {
+    let x = c.abs() * 64.0;
+    c.abs() <= 64.0 && x == x.trunc()
+}
+
+/// A named constant of [`Graph::constant_names`].
+#[derive(Clone, Debug, PartialEq)]
+pub struct NamedConstant {
+    /// The Rust name (`M5_RC5Z`).
+    pub name: String,
+    /// The value (positive: constants in the graph's operands are positive).
+    pub value: f64,
+    /// What it folds.
+    pub label: Label,
+}
+
+impl Graph {
+    /// Record that the constant `v` is the spec quantity `label` (the first label of a value
+    /// wins; round numbers and zero are never labelled). Returns the constant's node.
+    pub fn label_constant(&mut self, v: f64, label: Label) -> ExprId {
+        self.record_label(v, Some(label));
+        self.constant(v)
+    }
+
+    pub(super) fn record_label(&mut self, v: f64, label: Option<Label>) {
+        let Some(label) = label else { return };
+        if v == 0.0 || !v.is_finite() || is_round(v) || label.is_number() {
+            return;
+        }
+        let (key, label) = if v < 0.0 {
+            ((-v).to_bits(), label.scale(-1.0))
+        } else {
+            (v.to_bits(), label)
+        };
+        self.labels.entry(key).or_insert(label);
+    }
+
+    /// Label the spec's inertial parameters of the link of joint number `joint` (1-based, as
+    /// in `q1`): mass `m{joint}`, centre of mass `rc{joint}x` ..., inertia about the centre of
+    /// mass `Ixx{joint}`, `Ixy{joint}` ..., rotor inertia `Ir{joint}`, and the constants the
+    /// generator folds from them before they enter the graph (`BodyInertia::constant`): the
+    /// first moments `m c` and the inertia about the link frame's origin,
+    /// `I + m (|c|^2 1 - c c^T)`. `com` and `inertia` are the values in the frame the graph
+    /// uses; they are labelled only when they are the spec's own (`link`), i.e. when no post
+    /// transform moved them.
+    pub fn label_link(
+        &mut self,
+        joint: usize,
+        link: &vjoint_model::Link,
+        com: [f64; 3],
+        inertia: &[[f64; 3]; 3],
+        rotor: f64,
+    ) {
+        let p = |name: &str| Label::parameter(&format!("{name}{joint}"));
+        self.record_label(link.mass, Some(p("m")));
+        self.record_label(rotor, Some(p("Ir")));
+        if com != link.com || *inertia != link.inertia {
+            return;
+        }
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        let m = p("m");
+        let c: Vec<Label> = AXES
+            .iter()
+            .map(|a| Label::parameter(&format!("rc{joint}{a}")))
+            .collect();
+        // The labels of the values themselves (zero entries are exact zeros: no term).
+        let lab = |v: f64, l: Label| if v == 0.0 { Label::number(0.0) } else { l };
+        let c: Vec<Label> = (0..3).map(|a| lab(com[a], c[a].clone())).collect();
+        let i_name = |a: usize, b: usize| {
+            let (a, b) = (a.min(b), a.max(b));
+            p(&format!("I{}{}", AXES[a], AXES[b]))
+        };
+        for a in 0..3 {
+            self.record_label(com[a], Some(c[a].clone()));
+            self.record_label(link.mass * com[a], m.mul(&c[a]));
+        }
+        // As BodyInertia::constant folds them, in the same f64 operations.
+        let c2 = com[0] * com[0] + com[1] * com[1] + com[2] * com[2];
+        let c2_label = (0..3).try_fold(Label::number(0.0), |acc, k| acc.add(&c[k].mul(&c[k])?));
+        for a in 0..3 {
+            for b in a..3 {
+                let delta = if a == b { 1.0 } else { 0.0 };
+                let ic = lab(inertia[a][b], i_name(a, b));
+                self.record_label(inertia[a][b], Some(ic.clone()));
+                let io = inertia[a][b] + link.mass * (c2 * delta - com[a] * com[b]);
+                let io_label = c2_label
+                    .as_ref()
+                    .and_then(|c2l| c2l.scale(delta).sub(&c[a].mul(&c[b])?))
+                    .and_then(|k| m.mul(&k))
+                    .and_then(|k| ic.add(&k));
+                self.record_label(io, io_label);
+            }
+        }
+    }
+
+    /// Label the spec's gravity vector `gx`, `gy`, `gz` (base frame).
+    pub fn label_gravity(&mut self, gravity: [f64; 3]) {
+        for (v, name) in gravity.into_iter().zip(["gx", "gy", "gz"]) {
+            self.record_label(v, Some(Label::parameter(name)));
+        }
+    }
+
+    /// From now on the emitter writes each of `named` by its name (`-NAME` for its negative)
+    /// instead of its literal; the caller emits the `const` items.
+    pub fn use_constant_names(&mut self, named: &[NamedConstant]) {
+        for n in named {
+            self.const_names.insert(n.value.to_bits(), n.name.clone());
+        }
+    }
+
+    /// The name the emitter writes for the constant `c` (of its absolute value), if any.
+    pub fn constant_name(&self, c: f64) -> Option<&str> {
+        self.const_names.get(&c.abs().to_bits()).map(String::as_str)
+    }
+
+    /// The label of the value `v`: the recorded one (sign applied), or the number itself if
+    /// it is round.
+    pub fn label_of_value(&self, v: f64) -> Option<Label> {
+        if is_round(v) {
+            return Some(Label::number(v));
+        }
+        let l = self.labels.get(&v.abs().to_bits())?;
+        Some(if v < 0.0 { l.scale(-1.0) } else { l.clone() })
+    }
+
+    /// The label of the constant node `e`, if it is a labelled constant.
+    pub fn label(&self, e: ExprId) -> Option<Label> {
+        self.label_of_value(self.as_const(e)?)
+    }
+
+    /// The constant `v` folded from constants, with the label `op` gives their labels.
+    pub(super) fn fold(
+        &mut self,
+        x: f64,
+        y: f64,
+        v: f64,
+        op: fn(&Label, &Label) -> Option<Label>,
+    ) -> ExprId {
+        let label = match (self.label_of_value(x), self.label_of_value(y)) {
+            (Some(a), Some(b)) => op(&a, &b),
+            _ => None,
+        };
+        self.record_label(v, label);
+        self.constant(v)
+    }
+
+    /// The constants reachable from `outputs` that deserve a name: a label that folds spec
+    /// parameters ([`Label::is_fold`]) and is short (at most three terms, 32 characters), by
+    /// their (positive) value, in increasing value; names are unique (a repeated one gets `_2`, ...).
+    pub fn constant_names(&self, outputs: &[ExprId]) -> Vec<NamedConstant> {
+        let mut seen = vec![false; self.len()];
+        let mut stack: Vec<ExprId> = outputs.to_vec();
+        let mut consts = Vec::new();
+        while let Some(n) = stack.pop() {
+            if std::mem::replace(&mut seen[n.index()], true) {
+                continue;
+            }
+            let node = self.node(n);
+            if let Node::Const(c) = *node {
+                consts.push(c.abs());
+            }
+            stack.extend(node.operands());
+        }
+        consts.sort_by(f64::total_cmp);
+        consts.dedup();
+        let mut taken: BTreeMap<String, usize> = BTreeMap::new();
+        let mut named = Vec::new();
+        for c in consts {
+            let Some(label) = self.labels.get(&c.to_bits()) else {
+                continue;
+            };
+            if !label.is_fold()
+                || label.terms.len() > NAME_TERMS
+                || label.render().len() > NAME_LEN
+            {
+                continue;
+            }
+            let base = label.const_name();
+            let count = taken.entry(base.clone()).or_insert(0);
+            *count += 1;
+            let name = if *count == 1 {
+                base
+            } else {
+                format!("{base}_{count}")
+            };
+            named.push(NamedConstant {
+                name,
+                value: c,
+                label: label.clone(),
+            });
+        }
+        named
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn labels_cancel_like_polynomials_and_render_readably() {
+        let m = Label::parameter("m4");
+        let z = Label::parameter("rc4z");
+        let mzz = m.mul(&z).unwrap().mul(&z).unwrap();
+        let ixx = Label::parameter("Ixx4").add(&mzz).unwrap();
+        let iyy = Label::parameter("Iyy4").add(&mzz).unwrap();
+        assert_eq!(ixx.render(), "Ixx4 + m4 * rc4z^2");
+        let d = iyy.sub(&ixx).unwrap();
+        assert_eq!(d.render(), "Iyy4 - Ixx4");
+        assert_eq!(d.const_name(), "IYY4_MINUS_IXX4");
+        assert_eq!(ixx.const_name(), "IXX4_PLUS_M4_RC4Z_SQ");
+        let two = Label::number(2.0).mul(&m).unwrap();
+        assert_eq!(two.render(), "2 * m4");
+        assert!(two.is_fold() && !m.is_fold() && d.is_fold());
+        assert_eq!(two.div(&Label::number(4.0)).unwrap().render(), "0.5 * m4");
+        assert_eq!(two.div(&m), None);
+        let v = |p: &str| match p {
+            "m4" => Some(0.82),
+            "rc4z" => Some(-0.019),
+            "Ixx4" => Some(1.8e-3),
+            "Iyy4" => Some(1.3e-3),
+            _ => None,
+        };
+        assert_eq!(d.eval(&v), Some(1.3e-3 - 1.8e-3));
+        assert_eq!(Label::parameter("x").eval(&v), None);
+    }
+
+    #[test]
+    fn folding_constructors_carry_labels_and_names_need_a_fold() {
+        let mut g = Graph::new();
+        let m = g.label_constant(0.34, Label::parameter("m5"));
+        let c = g.label_constant(0.1, Label::parameter("rc5z"));
+        let h = g.mul(m, c);
+        assert_eq!(g.label(h).unwrap().render(), "m5 * rc5z");
+        // A negative fold: the positive constant carries the negated label.
+        let d = g.sub(c, m);
+        assert_eq!(g.label(d).unwrap().render(), "rc5z - m5");
+        let x = g.input("q[0]");
+        let t = g.mul(d, x);
+        // Round numbers stay numbers.
+        let two = g.constant(2.0);
+        let twice = g.mul(two, h);
+        assert_eq!(g.label(twice).unwrap().render(), "2 * m5 * rc5z");
+        let named = g.constant_names(&[t, twice, m]);
+        let names: Vec<&str> = named.iter().map(|n| n.name.as_str()).collect();
+        assert_eq!(names, ["K_2_M5_RC5Z", "M5_MINUS_RC5Z"]);
+    }
+}
