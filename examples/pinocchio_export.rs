@@ -35,7 +35,10 @@ const KP: f64 = 100.0;
 const KV: f64 = 20.0;
 
 fn usage() -> ExitCode {
-    eprintln!("usage: pinocchio_export SPEC.toml OUT.txt [--configs K]  (K <= {})", draws::NCFG);
+    eprintln!(
+        "usage: pinocchio_export SPEC.toml OUT.txt [--configs K]  (K <= {})",
+        draws::NCFG
+    );
     ExitCode::from(2)
 }
 

@@ -121,8 +121,8 @@ mod tests;
 use std::collections::HashMap;
 
 pub use count::OpCount;
-pub use provenance::{Label, NamedConstant};
 pub use emit::{EmitOptions, Emitter, SECTION_MACRO, float_literal, format_source, section_marker};
+pub use provenance::{Label, NamedConstant};
 
 use hash::FxHashMap;
 

@@ -16,8 +16,9 @@
 //! numbers, so `2 * x` never reads as a mass that happens to be 2.
 //!
 //! [`Graph::constant_names`] picks the constants worth a name: those whose label folds more
-//! than one parameter (a bare parameter is the spec's own digits and stays a literal) and is
-//! short; the generator emits them as module-level `const` items documented by their label.
+//! than one parameter (a bare parameter is the spec's own digits and stays a literal), is
+//! short and has only the algorithms' own coefficients (`2`, `0.5`); the generator emits them
+//! as module-level `const` items documented by their label.
 
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
@@ -63,7 +64,8 @@ impl Label {
             m.sort();
             *acc.entry(m).or_insert(0.0) += c;
         }
-        let mut terms: Vec<(Vec<String>, f64)> = acc.into_iter().filter(|(_, c)| *c != 0.0).collect();
+        let mut terms: Vec<(Vec<String>, f64)> =
+            acc.into_iter().filter(|(_, c)| *c != 0.0).collect();
         if terms.len() > MAX_TERMS {
             return None;
         }
@@ -132,9 +134,21 @@ impl Label {
         }
     }
 
+    /// Whether every coefficient is one the algorithms themselves write (`1`, `2`, `0.5`, ...:
+    /// a multiple of 1/2 up to 4). A coefficient such as `1.25` is a fold whose value happened
+    /// to be round (`m4 + m5 + m6` on the PUMA) and lost its parameters: such a label is true
+    /// but would mislead, so it names nothing.
+    pub fn has_plain_coefficients(&self) -> bool {
+        self.terms
+            .iter()
+            .all(|(_, c)| c.abs() <= 4.0 && (2.0 * c).fract() == 0.0)
+    }
+
     /// The parameters the label reads.
     pub fn parameters(&self) -> impl Iterator<Item = &str> {
-        self.terms.iter().flat_map(|(m, _)| m.iter().map(String::as_str))
+        self.terms
+            .iter()
+            .flat_map(|(m, _)| m.iter().map(String::as_str))
     }
 
     /// The value of the polynomial with `value(name)` for each parameter, in `f64` (`None` if
@@ -253,9 +267,10 @@ impl Graph {
         self.labels.entry(key).or_insert(label);
     }
 
-    /// Label the spec's inertial parameters of the link of joint number `joint` (1-based, as
-    /// in `q1`): mass `m{joint}`, centre of mass `rc{joint}x` ..., inertia about the centre of
-    /// mass `Ixx{joint}`, `Ixy{joint}` ..., rotor inertia `Ir{joint}`, and the constants the
+    /// Label the spec's parameters of joint number `joint` (1-based, as in `q1`): its link's
+    /// mass `m{joint}`, centre of mass `rc{joint}x` ..., inertia about the centre of mass
+    /// `Ixx{joint}`, `Ixy{joint}` ..., its rotor inertia `Ir{joint}`, its placement's lengths
+    /// (`a{joint}`, `d{joint}` of its DH row, or its URDF origin `o{joint}x` ...), and the constants the
     /// generator folds from them before they enter the graph (`BodyInertia::constant`): the
     /// first moments `m c` and the inertia about the link frame's origin,
     /// `I + m (|c|^2 1 - c c^T)`. `com` and `inertia` are the values in the frame the graph
@@ -264,14 +279,27 @@ impl Graph {
     pub fn label_link(
         &mut self,
         joint: usize,
-        link: &vjoint_model::Link,
+        spec: &vjoint_model::Joint,
         com: [f64; 3],
         inertia: &[[f64; 3]; 3],
-        rotor: f64,
     ) {
+        let link = &spec.link;
         let p = |name: &str| Label::parameter(&format!("{name}{joint}"));
         self.record_label(link.mass, Some(p("m")));
-        self.record_label(rotor, Some(p("Ir")));
+        self.record_label(spec.rotor_inertia, Some(p("Ir")));
+        // The placement's lengths: DH `a{joint}`, `d{joint}` (the row of this joint), or the
+        // URDF origin `o{joint}x` ...
+        match &spec.placement {
+            vjoint_model::JointPlacement::Dh(row) => {
+                self.record_label(row.a, Some(p("a")));
+                self.record_label(row.d, Some(p("d")));
+            }
+            vjoint_model::JointPlacement::Urdf(u) => {
+                for (v, a) in u.xyz.into_iter().zip(["x", "y", "z"]) {
+                    self.record_label(v, Some(Label::parameter(&format!("o{joint}{a}"))));
+                }
+            }
+        }
         if com != link.com || *inertia != link.inertia {
             return;
         }
@@ -363,7 +391,8 @@ impl Graph {
     }
 
     /// The constants reachable from `outputs` that deserve a name: a label that folds spec
-    /// parameters ([`Label::is_fold`]) and is short (at most three terms, 32 characters), by
+    /// parameters ([`Label::is_fold`]), with plain coefficients
+    /// ([`Label::has_plain_coefficients`]) and short (at most three terms, 32 characters), by
     /// their (positive) value, in increasing value; names are unique (a repeated one gets `_2`, ...).
     pub fn constant_names(&self, outputs: &[ExprId]) -> Vec<NamedConstant> {
         let mut seen = vec![false; self.len()];
@@ -388,6 +417,7 @@ impl Graph {
                 continue;
             };
             if !label.is_fold()
+                || !label.has_plain_coefficients()
                 || label.terms.len() > NAME_TERMS
                 || label.render().len() > NAME_LEN
             {

@@ -406,7 +406,7 @@ impl SymRobot {
             let (prot, ppos) = post(r);
             let (com, ic) = inertia_to_body(&prot, ppos, j.link.com, &j.link.inertia);
             let inertia = BodyInertia::constant(g, j.link.mass, com, &ic);
-            g.label_link(r + 1, &j.link, com, &ic, j.rotor_inertia);
+            g.label_link(r + 1, j, com, &ic);
             joints.push(SymJoint {
                 kind: j.kind,
                 k,
