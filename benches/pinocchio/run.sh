@@ -16,7 +16,8 @@
 #    its `<!-- pinocchio:begin -->` / `<!-- pinocchio:end -->` markers).
 #
 # Environment: CARGO_TARGET_DIR (default ./target; the venv and the harness live in
-# $CARGO_TARGET_DIR/pinocchio), PYTHON (default python3), CXX (default g++).
+# $CARGO_TARGET_DIR/pinocchio), PINOCCHIO_VENV (another venv to use or create), PYTHON
+# (default python3), CXX (default g++).
 set -euo pipefail
 cd "$(dirname "$0")/../.."
 root=$PWD
@@ -34,7 +35,7 @@ done
 [ ${#specs[@]} -gt 0 ] || specs=(generated/robots/puma560_plain.toml)
 target=${CARGO_TARGET_DIR:-$root/target}
 work=$target/pinocchio
-venv=$work/venv
+venv=${PINOCCHIO_VENV:-$work/venv}
 mkdir -p "$work"
 start=$(date +%s)
 

@@ -119,7 +119,8 @@ def main():
         i, j = doc.find(BEGIN), doc.find(END)
         if i < 0 or j < i:
             sys.exit(f"{a.benchmarks}: error: no {BEGIN} ... {END} markers")
-        doc = doc[: i + len(BEGIN)] + "\n" + text + "\n" + doc[j:]
+        section = "## Against Pinocchio (`benches/pinocchio/run.sh`)\n\n" + text + "\n"
+        doc = doc[: i + len(BEGIN)] + "\n" + section + doc[j:]
         with open(a.benchmarks, "w") as f:
             f.write(doc)
         print(f"(written into {a.benchmarks})")
