@@ -16,7 +16,7 @@ import sys
 # (row, Pinocchio kernel of the harness, criterion group of benches/kernels.rs)
 ROWS = [
     ("mass matrix (Pinocchio: crba)", "crba", "mass_matrix"),
-    ("Jacobian (computeJointJacobians + getJointJacobian)", "jacobian", "jacobian"),
+    ("Jacobian (computeJointJacobians + getJointJacobian, or getFrameJacobian at an offset)", "jacobian", "jacobian"),
     ("gravity (computeGeneralizedGravity)", "gravity", "gravity"),
     ("inverse dynamics (rnea)", "rnea", "inverse_dynamics"),
     ("forward dynamics (aba)", "aba", "forward_dynamics"),
