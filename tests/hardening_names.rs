@@ -247,8 +247,12 @@ fn every_capitalised_name_of_the_generated_module_is_reserved() {
             assert!(names.iter().any(|n| n == "DOF"), "{names:?}");
             let own = type_name(spec);
             for n in &names {
+                // The named folded constants (`M6_RC6Z`): always with a `_`, which no type name
+                // (`type_name` drops them) has, so no robot name can clash with one.
+                let folded = n.contains('_') && source.contains(&format!("pub const {n}: f64 = "));
                 assert!(
                     *n == own
+                        || folded
                         || GENERATED_ITEMS.contains(&n.as_str())
                         || PRELUDE_TYPES.contains(&n.as_str()),
                     "{spec}: the generated code uses `{n}`, which vjoint_model::ident does not reserve"

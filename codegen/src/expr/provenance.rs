@@ -196,6 +196,7 @@ impl Label {
     }
 
     /// The Rust constant name of the label: `M5_RC5Z`, `IYY4_MINUS_IXX4`, `IXX4_PLUS_M4_RC4Z_SQ`.
+    /// It always holds a `_`, so it never equals a robot's type name (which has none).
     pub fn const_name(&self) -> String {
         let r = self.render();
         let mut out = String::new();
@@ -221,7 +222,9 @@ impl Label {
             };
             out.push_str(&piece);
         }
-        if out.starts_with(|c: char| c.is_ascii_digit()) {
+        // Never a robot's type name (`vjoint_model::ident::type_name` drops every `_`), never
+        // starting with a digit.
+        if out.starts_with(|c: char| c.is_ascii_digit()) || !out.contains('_') {
             out.insert_str(0, "K_");
         }
         out
