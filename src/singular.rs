@@ -249,31 +249,114 @@ impl Arm<'_> {
     }
     /// sigma, its gradient, and the singular vectors.
     fn sigma_gradient(&mut self, q: &[f64]) -> (Sv, Vec<f64>) {
+        let (sv, step) = self.sigma_step(q);
+        (sv, step.gradient)
+    }
+    /// sigma, the singular vectors, the gradient of sigma and the Gauss-Newton step on the
+    /// rank residual (module docs, step 1), from one set of central differences.
+    fn sigma_step(&mut self, q: &[f64]) -> (Sv, Step) {
         let j = self.jacobian(q);
         let sv = smallest(&j);
-        let ujv: f64 = (0..j.len())
+        let (m, n) = (j.len(), q.len());
+        let ujv: f64 = (0..m)
             .map(|r| sv.u[r] * j[r].iter().zip(&sv.vp).map(|(a, b)| a * b).sum::<f64>())
             .sum();
         let sign = if ujv < 0.0 { -1.0 } else { 1.0 };
+        // The rank residual: J^T u (wide or square J) or J v (tall J), of norm sigma; column i
+        // of its derivative is (dJ/dq_i)^T u (or (dJ/dq_i) v), the singular vectors held.
+        let wide = m <= n;
+        let residual: Vec<f64> = if wide {
+            (0..n)
+                .map(|c| (0..m).map(|r| j[r][c] * sv.u[r]).sum())
+                .collect()
+        } else {
+            j.iter()
+                .map(|row| row.iter().zip(&sv.v).map(|(a, b)| a * b).sum())
+                .collect()
+        };
         let h = 1e-6;
-        let mut g = vec![0.0; q.len()];
-        for i in 0..q.len() {
+        let mut g = vec![0.0; n];
+        let mut columns: Vec<Vec<f64>> = Vec::with_capacity(n);
+        for i in 0..n {
             let mut qp = q.to_vec();
             qp[i] += h;
             let mut qm = q.to_vec();
             qm[i] -= h;
             let jp = self.jacobian(&qp);
             let jm = self.jacobian(&qm);
+            let dj = |r: usize, c: usize| (jp[r][c] - jm[r][c]) / (2.0 * h);
             let mut d = 0.0;
-            for r in 0..j.len() {
-                for c in 0..q.len() {
-                    d += sv.u[r] * (jp[r][c] - jm[r][c]) / (2.0 * h) * sv.vp[c];
+            for r in 0..m {
+                for c in 0..n {
+                    d += sv.u[r] * dj(r, c) * sv.vp[c];
                 }
             }
             g[i] = sign * d;
+            columns.push(if wide {
+                (0..n)
+                    .map(|c| (0..m).map(|r| dj(r, c) * sv.u[r]).sum())
+                    .collect()
+            } else {
+                (0..m)
+                    .map(|r| (0..n).map(|c| dj(r, c) * sv.v[c]).sum())
+                    .collect()
+            });
         }
-        (sv, g)
+        let gauss_newton = least_squares_step(&columns, &residual);
+        (
+            sv,
+            Step {
+                gradient: g,
+                gauss_newton,
+            },
+        )
     }
+}
+
+/// The two descent directions of one iteration.
+struct Step {
+    /// The gradient of sigma (for the Newton step `-sigma g / |g|^2`).
+    gradient: Vec<f64>,
+    /// The minimum-norm Gauss-Newton step `dq` that zeroes the linearised rank residual
+    /// `r + A dq` (`None` when `A` vanishes or is not finite).
+    gauss_newton: Option<Vec<f64>>,
+}
+
+/// The minimum-norm least-squares solution of `A dq = -r`, `A` given by its columns: a
+/// pseudo-inverse through the eigendecomposition of `A^T A`, eigenvalues below `1e-12` of the
+/// largest dropped. On a zero set of codimension `k` (a redundant arm's families are of
+/// codimension 2 or more) the residual has `k` independent components, and this step moves
+/// along all of them at once where the gradient step sees only their norm (and crawls along a
+/// narrow cone).
+fn least_squares_step(columns: &[Vec<f64>], r: &[f64]) -> Option<Vec<f64>> {
+    let n = columns.len();
+    let ata: Vec<Vec<f64>> = (0..n)
+        .map(|a| {
+            (0..n)
+                .map(|b| columns[a].iter().zip(&columns[b]).map(|(x, y)| x * y).sum())
+                .collect()
+        })
+        .collect();
+    let atr: Vec<f64> = columns
+        .iter()
+        .map(|c| c.iter().zip(r).map(|(x, y)| x * y).sum())
+        .collect();
+    let (l, v) = symmetric_eigen(&ata);
+    let top = l.last().copied().unwrap_or(0.0);
+    if l.len() != n || !(top > 0.0) || !top.is_finite() {
+        return None;
+    }
+    let mut dq = vec![0.0; n];
+    for k in 0..n {
+        if l[k] <= 1e-12 * top {
+            continue;
+        }
+        let proj: f64 = (0..n).map(|i| v[i][k] * atr[i]).sum::<f64>() / l[k];
+        for (i, x) in dq.iter_mut().enumerate() {
+            *x -= proj * v[i][k];
+        }
+    }
+    dq.iter().all(|x| x.is_finite()).then_some(dq)
 }
 
 /// Relative threshold below which a singular value counts as zero (as in
@@ -384,7 +467,8 @@ fn descend(
     let mut iterations = 0;
     for _ in 0..max_iterations {
         iterations += 1;
-        let (sv, g) = arm.sigma_gradient(&q);
+        let (sv, step) = arm.sigma_step(&q);
+        let g = step.gradient;
         sigma = sv.sigma;
         if !sigma.is_finite() {
             outcome = Some("stalled");
@@ -404,7 +488,17 @@ fn descend(
             outcome = Some("stalled");
             break;
         }
-        match line_search(arm, &q, &g, g2, sigma, bounds) {
+        // A wide Jacobian (a redundant arm: zero sets of codimension 2 or more): the
+        // Gauss-Newton step first (5 trials), the Newton step on sigma if it fails (3). A
+        // square or tall one (codimension 1): the Newton step alone (8 trials).
+        let newton: Vec<f64> = g.iter().map(|gi| -sigma * gi / g2).collect();
+        let wide = arm.plain.task_rows.len() < q.len();
+        let accepted = match step.gauss_newton.filter(|_| wide) {
+            Some(dq) => line_search(arm, &q, &dq, sigma, bounds, 5)
+                .or_else(|| line_search(arm, &q, &newton, sigma, bounds, 3)),
+            None => line_search(arm, &q, &newton, sigma, bounds, 8),
+        };
+        match accepted {
             Some(trial) => q = trial,
             None => {
                 outcome = Some("stalled");
@@ -420,23 +514,23 @@ fn descend(
     }
 }
 
-/// The Newton step `-sigma g / |g|^2` (at most 0.5 long), halved up to 8 times until it
-/// lowers the smallest singular value; `None` when no trial does.
+/// The step `dq` (at most 0.5 long), halved up to `trials - 1` times until it lowers the
+/// smallest singular value; `None` when no trial does.
 fn line_search(
     arm: &mut Arm,
     q: &[f64],
-    g: &[f64],
-    g2: f64,
+    dq: &[f64],
     sigma: f64,
     bounds: &[(f64, f64)],
+    trials: usize,
 ) -> Option<Vec<f64>> {
-    let mut dq: Vec<f64> = g.iter().map(|gi| -sigma * gi / g2).collect();
+    let mut dq = dq.to_vec();
     let norm = dq.iter().map(|x| x * x).sum::<f64>().sqrt();
     if norm > 0.5 {
         dq.iter_mut().for_each(|x| *x *= 0.5 / norm);
     }
     let mut t = 1.0;
-    for _ in 0..8 {
+    for _ in 0..trials {
         let trial: Vec<f64> = q
             .iter()
             .zip(&dq)
@@ -517,9 +611,10 @@ fn families(
             None => groups.push((key, vec![p])),
         }
     }
+    groups.retain(|((js, _), _)| !js.is_empty());
+    merge_fragments(plain, &mut groups);
     let mut families: Vec<Family> = groups
         .into_iter()
-        .filter(|((js, _), _)| !js.is_empty())
         .map(|((joints, loss), mut pts)| {
             pts.sort_by(|a, b| a.sigma.total_cmp(&b.sigma));
             let (label, condition) = name(arm, plain, &joints, loss, &pts, zero);
@@ -539,6 +634,67 @@ fn families(
             .then(b.joints.cmp(&a.joints))
     });
     families
+}
+
+/// A joint value shared, up to a multiple of pi, by every point (within 1e-3 rad: the points
+/// kept include some that stalled just below the zero threshold): the joint of a
+/// multi-joint family that the family pins (the Panda's stretched elbow pins `q4` and `q5`).
+const PIN_TOLERANCE: f64 = 1e-3;
+
+fn pinned_value(pts: &[FamilyPoint], i: usize) -> Option<f64> {
+    let v = pts.first()?.q[i];
+    pts.iter()
+        .all(|p| {
+            let d = (p.q[i] - v).rem_euclid(std::f64::consts::PI);
+            d.min(std::f64::consts::PI - d) < PIN_TOLERANCE
+        })
+        .then_some(v)
+}
+
+/// The revolute joints of a multi-joint family that every one of its points (at least two)
+/// pins, with their values.
+fn pinned(model: &Model, joints: &[usize], pts: &[FamilyPoint]) -> Vec<(usize, f64)> {
+    if joints.len() < 2 || pts.len() < 2 {
+        return Vec::new();
+    }
+    joints
+        .iter()
+        .filter(|&&i| model.joints[i].kind == JointKind::Revolute)
+        .filter_map(|&i| pinned_value(pts, i).map(|v| (i, v)))
+        .collect()
+}
+
+/// Merges a group into a group of the same loss whose joints strictly contain its own and
+/// whose pinned joints (at least one) its points all share: the same family, where the
+/// dependency test missed a joint at a few points (near a limit or where two families meet).
+fn merge_fragments(model: &Model, groups: &mut Vec<(Key, Vec<FamilyPoint>)>) {
+    let mut k = 0;
+    while k < groups.len() {
+        let ((js, loss), pts) = &groups[k];
+        let host = (0..groups.len()).find(|&h| {
+            let ((hj, hl), hp) = &groups[h];
+            if h == k || hl != loss || hj.len() <= js.len() || !js.iter().all(|i| hj.contains(i)) {
+                return false;
+            }
+            let pins = pinned(model, hj, hp);
+            !pins.is_empty()
+                && pins.iter().all(|&(i, v)| {
+                    pts.iter().all(|p| {
+                        let d = (p.q[i] - v).rem_euclid(std::f64::consts::PI);
+                        d.min(std::f64::consts::PI - d) < PIN_TOLERANCE
+                    })
+                })
+        });
+        match host {
+            Some(h) => {
+                let (_, moved) = groups.remove(k);
+                let h = if h > k { h - 1 } else { h };
+                groups[h].1.extend(moved);
+                k = 0;
+            }
+            None => k += 1,
+        }
+    }
 }
 
 /// The joints the singular condition at `q` depends on: moving one of them alone by a finite
@@ -713,19 +869,117 @@ fn name(
             single_joint_condition(arm, model, i, &pts[0].q, zero),
         );
     }
-    let names: Vec<&str> = joints
+    let pins = pinned(model, joints, pts);
+    let rest: Vec<usize> = joints
+        .iter()
+        .copied()
+        .filter(|i| !pins.iter().any(|(p, _)| p == i))
+        .collect();
+    let mut parts: Vec<String> = Vec::new();
+    let mut label = label;
+    for &(i, v) in &pins {
+        let (part, kind) = pinned_condition(model, i, v, pts);
+        parts.push(part);
+        match kind {
+            Pin::Stretch => label = "elbow".to_string(),
+            Pin::Alignment if label != "elbow" => label = "alignment".to_string(),
+            _ => {}
+        }
+    }
+    let names: Vec<&str> = rest
         .iter()
         .map(|&i| model.joints[i].name.as_str())
         .collect();
-    let mut condition = format!("a condition on {}", names.join(", "));
-    let mut label = label;
-    if loss == Loss::Position {
-        match plane_condition(model, joints, pts) {
-            Some(plane) => condition = format!("{plane} (a condition on {})", names.join(", ")),
-            None => label = "position".to_string(),
+    if !rest.is_empty() {
+        let mut what = format!("a condition on {}", names.join(", "));
+        if loss == Loss::Position {
+            match plane_condition(model, joints, pts) {
+                Some(plane) => what = format!("{plane} ({what})"),
+                None if label == "shoulder (head)" => label = "position".to_string(),
+                None => {}
+            }
+        }
+        parts.push(what);
+    }
+    (label, parts.join(" and "))
+}
+
+/// What a pinned joint means.
+#[derive(Clone, Copy, PartialEq, Eq)]
+enum Pin {
+    /// The distance between two frame origins on either side of the joint is extremal there:
+    /// the arm stretched or folded at that joint.
+    Stretch,
+    /// `s_i = 0` with the axes of the neighbouring joints parallel: two axes aligned.
+    Alignment,
+    /// Anything else (`c_i = 0`, ...).
+    Other,
+}
+
+/// The sub-condition of pinned joint `i` at value `v`, and what it means.
+fn pinned_condition(model: &Model, i: usize, v: f64, pts: &[FamilyPoint]) -> (String, Pin) {
+    let name = &model.joints[i].name;
+    let phi = v.rem_euclid(std::f64::consts::PI);
+    let tol = PIN_TOLERANCE;
+    if phi < tol || std::f64::consts::PI - phi < tol {
+        let s = trig(model, i, "sin");
+        // Aligned neighbours: the axes of joints i - 1 and i + 1 parallel at every point.
+        if i >= 1 && i + 1 < model.n_real() {
+            let parallel = pts.iter().all(|p| {
+                let k = forward_kinematics(model, &p.q);
+                let (a, b) = (k.axes[i - 1].axis, k.axes[i + 1].axis);
+                let dot = a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+                (dot.abs() - 1.0).abs() < 1e-9
+            });
+            if parallel {
+                return (
+                    format!(
+                        "{s} = 0 (the axes of {} and {} aligned)",
+                        model.joints[i - 1].name,
+                        model.joints[i + 1].name
+                    ),
+                    Pin::Alignment,
+                );
+            }
+        }
+        return (format!("{s} = 0"), Pin::Other);
+    }
+    if (phi - std::f64::consts::FRAC_PI_2).abs() < tol {
+        return (format!("{} = 0", trig(model, i, "cos")), Pin::Other);
+    }
+    // A stretch: |p_b - p_a| (frame origins a before the joint, b at or past it) stationary in
+    // q_i at the first point, and not constant in q_i.
+    let q = &pts[0].q;
+    let at = |x: f64| {
+        let mut t = q.clone();
+        t[i] = x;
+        forward_kinematics(model, &t)
+    };
+    let (h, reach) = (1e-4, reach(model).max(1e-3));
+    let (km, k0, kp) = (at(v - h), at(v), at(v + h));
+    let dist = |k: &vjoint_reference::kinematics::Kinematics, a: usize, b: usize| {
+        let (x, y) = (k.link_frames[a].translation, k.link_frames[b].translation);
+        ((x[0] - y[0]).powi(2) + (x[1] - y[1]).powi(2) + (x[2] - y[2]).powi(2)).sqrt()
+    };
+    for a in 0..i {
+        for b in i..model.n_real() {
+            let (dm, d0, dp) = (dist(&km, a, b), dist(&k0, a, b), dist(&kp, a, b));
+            let first = (dp - dm) / (2.0 * h);
+            let second = (dp - 2.0 * d0 + dm) / (h * h);
+            if first.abs() < 1e-6 * reach && second.abs() > 1e-2 * reach {
+                let how = if second < 0.0 { "stretched" } else { "folded" };
+                return (
+                    format!(
+                        "{name} = {v:.4} (the arm {how} at {name}: the distance from the origin of frame {} to the origin of frame {} extremal)",
+                        a + 1,
+                        b + 1
+                    ),
+                    Pin::Stretch,
+                );
+            }
         }
     }
-    (label, condition)
+    (format!("{name} = {v:.4}"), Pin::Other)
 }
 
 fn single_joint_condition(arm: &mut Arm, model: &Model, i: usize, q: &[f64], zero: f64) -> String {
@@ -854,6 +1108,20 @@ fn plane_condition(model: &Model, joints: &[usize], pts: &[FamilyPoint]) -> Opti
                 continue;
             }
             for (label, xs) in &candidates {
+                // A point on one of the two axes lies in their plane trivially.
+                let on_axis =
+                    |k: &vjoint_reference::kinematics::Kinematics, x: [f64; 3], i: usize| {
+                        let (p, z) = (k.axes[i].point, k.axes[i].axis);
+                        let c = cross(z, sub(x, p));
+                        dot(c, c).sqrt() < tol
+                    };
+                if kins
+                    .iter()
+                    .zip(xs)
+                    .all(|(k, &x)| on_axis(k, x, a) || on_axis(k, x, b))
+                {
+                    continue;
+                }
                 let ok = kins.iter().zip(xs).all(|(k, &x)| {
                     let (pa, za) = (k.axes[a].point, k.axes[a].axis);
                     let (pb, zb) = (k.axes[b].point, k.axes[b].axis);

@@ -13,7 +13,10 @@
 //!   preferred, then the link nearest the base. Where no frame holds the axis fixed, prismatic
 //!   joints on the base along the principal directions of the lost axes (up to three, the
 //!   paper's `v1 v2 v3`). A revolute joint's axis passes through the control point.
-//! - **Sharing**: joints of the same kind on the same link along the same axis are one joint.
+//! - **Sharing**: joints of the same kind on the same link along the same axis are one joint,
+//!   and a family that the joints of its kind proposed for the families before it already
+//!   cover well (the augmented smallest singular value at least a tenth of the Jacobian's
+//!   scale at every configuration found) gets no joint of its own.
 //! - **Inertia and stiffness** (the rules documented in `generated/robots/puma560.toml`): a
 //!   prismatic joint twice the arm's link mass (the PUMA: 2 x 23.45 kg -> 50 kg), a revolute
 //!   joint five times the largest reflected rotor inertia of the joints it rides before (the
@@ -517,6 +520,50 @@ pub fn suggest(
             JointKind::Revolute => "orientation",
         };
         let margin = 1e-3 * analysis.scale;
+        // Fewest joints: a family that the joints of its kind proposed so far already cover
+        // well (smallest augmented singular value at least a tenth of the scale at every
+        // configuration found) gets none of its own.
+        let so_far: Vec<VirtualJoint> = joints
+            .iter()
+            .filter(|j| j.kind == kind)
+            .map(|j| candidate(j.kind, j.after, j.axis, j.origin))
+            .collect();
+        let shared = 0.1 * analysis.scale;
+        if !so_far.is_empty() && score(&plain, family, &so_far) >= shared {
+            let index: Vec<usize> = (0..joints.len())
+                .filter(|&k| joints[k].kind == kind)
+                .collect();
+            {
+                let margin = shared;
+                // Credited to the joints that cover it alone, else to those it needs (without
+                // which the rest fall below the margin), else to all of them.
+                let alone: Vec<usize> = (0..so_far.len())
+                    .filter(|&k| score(&plain, family, &so_far[k..=k]) >= margin)
+                    .collect();
+                let needed: Vec<usize> = (0..so_far.len())
+                    .filter(|&k| {
+                        let rest: Vec<VirtualJoint> = so_far
+                            .iter()
+                            .enumerate()
+                            .filter(|&(i, _)| i != k)
+                            .map(|(_, v)| v.clone())
+                            .collect();
+                        score(&plain, family, &rest) < margin
+                    })
+                    .collect();
+                let credit = if !alone.is_empty() {
+                    alone
+                } else if !needed.is_empty() {
+                    needed
+                } else {
+                    (0..so_far.len()).collect()
+                };
+                for k in credit {
+                    joints[index[k]].families.push(fi);
+                }
+                continue;
+            }
+        }
         match placement(&plain, family, kind, margin) {
             Some((place, fixed)) => {
                 let after = place.after;

@@ -23,6 +23,15 @@ const LAMBDA_COND_FACTOR: f64 = 10.0;
 /// at most 1.4e-8, at cond 1.6e10 on the plain PUMA's sweep).
 const LAMBDA_TOL_CAP: f64 = 1e-7;
 
+/// Beyond this condition number of `A = J M^-1 J^T` Lambda carries fewer than five correct
+/// digits in any implementation (`10 cond eps > 1e-4`): a sample there that misses the capped
+/// bound is held to the uncapped `10 cond eps` instead and counted ([`Worst::beyond`]), the
+/// count asserted per robot. The PUMA never needs it (its worst sample, cond 2.8e11, meets the
+/// cap); the plain UR5e does within about 1e-3 rad of its wrist and elbow singularities (seen:
+/// errors up to 4.5e-7 at cond 1.1e11; its joints have no rotor inertia, so M keeps the small
+/// wrist link inertias).
+const LAMBDA_COND_BEYOND: f64 = 1e-4 / (LAMBDA_COND_FACTOR * f64::EPSILON);
+
 /// Worst relative error per kernel, for the report.
 #[derive(Default, Debug)]
 struct Worst {
@@ -35,6 +44,8 @@ struct Worst {
     widest_lambda_tol: f64,
     /// Configurations where both sides reported Lambda singular (at the same pivot).
     both_singular: usize,
+    /// Configurations with cond(A) beyond [`LAMBDA_COND_BEYOND`], Lambda not compared.
+    beyond: usize,
     /// Configurations compared.
     samples: usize,
 }
@@ -62,6 +73,15 @@ impl Worst {
             None => self.entries.push((what, err)),
         }
     }
+}
+
+/// Largest entry error relative to the largest reference entry (at least 1).
+fn relative_error(got: &[f64], want: &[f64]) -> f64 {
+    let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
+    got.iter()
+        .zip(want)
+        .map(|(g, w)| (g - w).abs() / scale)
+        .fold(0.0, f64::max)
 }
 
 fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
@@ -124,6 +144,18 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
             };
             let cond = norm(&a) * norm(&r);
             let widened = LAMBDA_COND_FACTOR * cond * f64::EPSILON;
+            let (got, want) = (flat(&l), reference::to_rows(&r).concat());
+            if cond > LAMBDA_COND_BEYOND && relative_error(&got, &want) >= LAMBDA_TOL_CAP {
+                worst.beyond += 1;
+                worst.check_within(
+                    "operational_space_inertia (beyond)",
+                    &got,
+                    &want,
+                    &ctx,
+                    widened,
+                );
+                return;
+            }
             let tol = widened.clamp(1e-10, LAMBDA_TOL_CAP);
             if widened > 1e-10 {
                 worst.ill_conditioned += 1;
@@ -190,6 +222,7 @@ fn puma560_generated_matches_reference() {
     // Lambda bound never widens.
     assert_eq!((w.samples, w.both_singular), (1000, 0), "{w:?}");
     assert_eq!(w.ill_conditioned, 0, "{w:?}");
+    assert_eq!(w.beyond, 0, "{w:?}");
 }
 
 #[test]
@@ -206,6 +239,7 @@ fn puma560_plain_generated_matches_reference() {
     assert_eq!(w.samples, 1000);
     assert!(w.ill_conditioned > 0 && w.capped > 0, "{w:?}");
     assert!(w.both_singular < 10, "{w:?}");
+    assert_eq!(w.beyond, 0, "{w:?}");
 }
 
 #[test]
@@ -213,7 +247,84 @@ fn planar2_generated_matches_reference() {
     let w = random_sweep(&vjoint_generated::planar2::Planar2, "planar2", 3);
     assert_eq!((w.samples, w.both_singular), (1000, 0), "{w:?}");
     assert_eq!(w.ill_conditioned, 0, "{w:?}");
+    assert_eq!(w.beyond, 0, "{w:?}");
 }
+
+#[test]
+fn ur5e_generated_matches_reference() {
+    let w = random_sweep(&vjoint_generated::ur5e::Ur5e, "ur5e", 4);
+    AUGMENTED_UR5E.check(&w);
+}
+
+#[test]
+fn ur5e_plain_generated_matches_reference() {
+    let w = random_sweep(&vjoint_generated::ur5e_plain::Ur5ePlain, "ur5e_plain", 5);
+    PLAIN_UR5E.check(&w);
+}
+
+#[test]
+fn panda_generated_matches_reference() {
+    let w = random_sweep(&vjoint_generated::panda::Panda, "panda", 6);
+    AUGMENTED_PANDA.check(&w);
+}
+
+#[test]
+fn panda_plain_generated_matches_reference() {
+    let w = random_sweep(&vjoint_generated::panda_plain::PandaPlain, "panda_plain", 7);
+    PLAIN_PANDA.check(&w);
+}
+
+/// What a sweep of a modern arm may show beyond the 1e-10 bounds every sample meets: how many
+/// samples widened the Lambda bound, met its cap, or were singular on both sides (seen values
+/// in the comments of the constants).
+struct Expect {
+    max_ill_conditioned: usize,
+    max_capped: usize,
+    max_both_singular: usize,
+    max_beyond: usize,
+}
+
+impl Expect {
+    fn check(&self, w: &Worst) {
+        assert_eq!(w.samples, 1000, "{w:?}");
+        assert!(w.ill_conditioned <= self.max_ill_conditioned, "{w:?}");
+        assert!(w.capped <= self.max_capped, "{w:?}");
+        assert!(w.both_singular <= self.max_both_singular, "{w:?}");
+        assert!(w.beyond <= self.max_beyond, "{w:?}");
+    }
+}
+
+/// The augmented UR5e: never singular, never capped; its Lambda bound widens often (seen: 823
+/// of 1000, at most 7.6e-9) because its 40 kg base prismatic joints sit next to wrist links of
+/// 1e-3 kg m^2, a spread of inertia the PUMA's rotor inertias do not have.
+const AUGMENTED_UR5E: Expect = Expect {
+    max_ill_conditioned: 1000,
+    max_capped: 0,
+    max_both_singular: 0,
+    max_beyond: 0,
+};
+/// The plain UR5e (seen: 999 widened, 90 capped, none singular, one beyond the cap's
+/// condition number).
+const PLAIN_UR5E: Expect = Expect {
+    max_ill_conditioned: 1000,
+    max_capped: 200,
+    max_both_singular: 10,
+    max_beyond: 5,
+};
+/// The augmented Panda (seen: 5 widened, at most 3.4e-10).
+const AUGMENTED_PANDA: Expect = Expect {
+    max_ill_conditioned: 50,
+    max_capped: 0,
+    max_both_singular: 0,
+    max_beyond: 0,
+};
+/// The plain Panda (seen: 146 widened, 1 capped, none singular or beyond).
+const PLAIN_PANDA: Expect = Expect {
+    max_ill_conditioned: 1000,
+    max_capped: 20,
+    max_both_singular: 10,
+    max_beyond: 0,
+};
 
 /// q2 that puts the wrist centre on the axis of joint 1 (x = 0 in frame 1 at q1 = 0), by
 /// bisection on the reference's forward kinematics.

@@ -33,6 +33,26 @@ fn planar2_source() {
     insta::assert_snapshot!("planar2", snapshot("planar2"));
 }
 
+#[test]
+fn ur5e_source() {
+    insta::assert_snapshot!("ur5e", snapshot("ur5e"));
+}
+
+#[test]
+fn ur5e_plain_source() {
+    insta::assert_snapshot!("ur5e_plain", snapshot("ur5e_plain"));
+}
+
+#[test]
+fn panda_source() {
+    insta::assert_snapshot!("panda", snapshot("panda"));
+}
+
+#[test]
+fn panda_plain_source() {
+    insta::assert_snapshot!("panda_plain", snapshot("panda_plain"));
+}
+
 /// Generation does not depend on the process: `vjoint generate`, run as a separate process
 /// (its own hash seeds, allocation addresses and thread), writes byte for byte the source this
 /// process generates. An iteration over a randomly seeded hash map, or anything keyed by an
@@ -40,7 +60,7 @@ fn planar2_source() {
 #[test]
 fn another_process_generates_the_same_source() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated");
-    for robot in ["puma560", "puma560_plain", "planar2"] {
+    for robot in vjoint_test_support::shipped::NAMES {
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
             .current_dir(&dir)
             .args(["generate", &format!("robots/{robot}.toml")])
@@ -65,7 +85,7 @@ fn another_process_generates_the_same_source() {
 #[test]
 fn spec_text_order_does_not_change_the_source() {
     let mut rng = vjoint_test_support::Rng::new(11);
-    for robot in ["puma560", "puma560_plain", "planar2"] {
+    for robot in vjoint_test_support::shipped::NAMES {
         let rel = format!("robots/{robot}.toml");
         let path = vjoint_test_support::shipped::path(robot);
         let text = std::fs::read_to_string(&path).expect("shipped spec");

@@ -9,7 +9,17 @@
 //!
 //! - [`puma560`]: the PUMA 560 with the paper's virtual joints (10-joint mechanism);
 //! - [`puma560_plain`]: the same arm without virtual joints;
-//! - [`planar2`]: the paper's two-link planar arm with one virtual prismatic joint.
+//! - [`planar2`]: the paper's two-link planar arm with one virtual prismatic joint;
+//! - [`ur5e`]: the Universal Robots UR5e (UR's published DH table and masses, inertia tensors
+//!   from UR's ROS 2 description) with the virtual layout `vjoint suggest` proposes;
+//! - [`ur5e_plain`]: the same arm without virtual joints;
+//! - [`panda`]: the Franka Emika Panda (7 joints, Franka's modified DH table, the inertial
+//!   parameters identified by Gaz et al. 2019) with the virtual layout `vjoint suggest`
+//!   proposes;
+//! - [`panda_plain`]: the same arm without virtual joints.
+//!
+//! Every number of these specs cites its source in the spec's comments; the sources are listed
+//! in `robots/SOURCES.md`.
 //!
 //! `no_std`, allocation-free, panic-free.
 #![no_std]

@@ -53,6 +53,10 @@ fn shipped_specs_are_valid() {
         ("puma560.toml", 6, 4, 6),
         ("puma560_plain.toml", 6, 0, 6),
         ("planar2.toml", 2, 1, 2),
+        ("ur5e.toml", 6, 3, 6),
+        ("ur5e_plain.toml", 6, 0, 6),
+        ("panda.toml", 7, 2, 6),
+        ("panda_plain.toml", 7, 0, 6),
     ] {
         let checked = load(robots().join(file)).unwrap_or_else(|e| panic!("{file}: {e}"));
         let model = checked.model;

@@ -15,7 +15,10 @@ use vjoint_test_support::{
 };
 
 fn models(rng: &mut Rng, count: usize) -> Vec<Model> {
-    let mut out = vec![load("puma560"), load("puma560_plain"), load("planar2")];
+    let mut out: Vec<Model> = vjoint_test_support::shipped::NAMES
+        .iter()
+        .map(|n| load(n))
+        .collect();
     out.extend((0..count).map(|_| random_model(rng, &RandomOptions::default())));
     out
 }

@@ -8,7 +8,7 @@ use vjoint_test_support::shipped::load;
 
 #[test]
 fn evaluate_bundles_everything() {
-    for name in ["puma560", "puma560_plain", "planar2"] {
+    for name in vjoint_test_support::shipped::NAMES {
         let model = load(name);
         let n = model.n_real();
         let qr: Vec<f64> = (0..n).map(|i| 0.1 * (i as f64 + 1.0)).collect();

@@ -75,7 +75,7 @@ fn check_model(model: &Model, q: &[f64]) -> f64 {
 fn puma_jacobians_match_finite_differences() {
     let mut rng = Rng::new(7);
     let mut worst = 0.0_f64;
-    for name in ["puma560", "puma560_plain", "planar2"] {
+    for name in vjoint_test_support::shipped::NAMES {
         let model = load(name);
         for _ in 0..20 {
             // Non-zero virtual positions too: FK must honour them.

@@ -12,7 +12,10 @@ fn jdot_qdot_matches_finite_differences_of_j() {
     let mut rng = Rng::new(11);
     let h = 1e-6;
     let mut worst = 0.0_f64;
-    let mut models = vec![load("puma560"), load("puma560_plain"), load("planar2")];
+    let mut models: Vec<_> = vjoint_test_support::shipped::NAMES
+        .iter()
+        .map(|n| load(n))
+        .collect();
     models.extend((0..300).map(|_| random_model(&mut rng, &RandomOptions::default())));
     for model in &models {
         let q = random_q(&mut rng, model, 0.5);

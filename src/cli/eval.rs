@@ -183,9 +183,25 @@ fn generated_backend(model: &Model, q: &[f64], qd: &[f64]) -> Result<EvalOutput,
             g::planar2::SPEC_FINGERPRINT,
             through_kernels(&g::planar2::Planar2, model, q, qd),
         ),
+        "ur5e" => (
+            g::ur5e::SPEC_FINGERPRINT,
+            through_kernels(&g::ur5e::Ur5e, model, q, qd),
+        ),
+        "ur5e_plain" => (
+            g::ur5e_plain::SPEC_FINGERPRINT,
+            through_kernels(&g::ur5e_plain::Ur5ePlain, model, q, qd),
+        ),
+        "panda" => (
+            g::panda::SPEC_FINGERPRINT,
+            through_kernels(&g::panda::Panda, model, q, qd),
+        ),
+        "panda_plain" => (
+            g::panda_plain::SPEC_FINGERPRINT,
+            through_kernels(&g::panda_plain::PandaPlain, model, q, qd),
+        ),
         other => {
             return Err(CliError::bad_input(format!(
-                "--backend generated: no generated kernels for robot {other:?} in this build (shipped: puma560, puma560_plain, planar2); generate them with `vjoint generate` or use --backend reference"
+                "--backend generated: no generated kernels for robot {other:?} in this build (shipped: puma560, puma560_plain, planar2, ur5e, ur5e_plain, panda, panda_plain); generate them with `vjoint generate` or use --backend reference"
             )));
         }
     };
