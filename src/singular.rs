@@ -343,7 +343,7 @@ fn least_squares_step(columns: &[Vec<f64>], r: &[f64]) -> Option<Vec<f64>> {
         .collect();
     let (l, v) = symmetric_eigen(&ata);
     let top = l.last().copied().unwrap_or(0.0);
-    if l.len() != n || !(top > 0.0) || !top.is_finite() {
+    if l.len() != n || top.is_nan() || top <= 0.0 || !top.is_finite() {
         return None;
     }
     let mut dq = vec![0.0; n];

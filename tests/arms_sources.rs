@@ -207,7 +207,14 @@ fn a_wrong_tensor_frame_changes_m() {
     // published izz instead of the turned one (the published iyy).
     let i = turn_x(
         std::f64::consts::FRAC_PI_2,
-        tensor(0.0070021, 0.00000073, -0.00001053, 0.00648091, 0.00049994, 0.00657286),
+        tensor(
+            0.0070021,
+            0.00000073,
+            -0.00001053,
+            0.00648091,
+            0.00049994,
+            0.00657286,
+        ),
     );
     let wrong = right.replacen(&format!("zz = {:?}", i[2][2]), "zz = 0.00657286", 1);
     assert_ne!(wrong, right);

@@ -130,3 +130,72 @@ fn check_prints_the_warning_with_what_to_change() {
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(out.contains("NOT covered"), "{out}");
 }
+
+/// The shipped layouts of the modern arms (`vjoint suggest`'s output) restore rank at every
+/// family of their real arm, by faer's SVD (not the analysis' Jacobi solver): at every
+/// configuration found, and along each family away from them (sliding the joints its
+/// condition does not involve, where the real arm stays singular).
+#[test]
+fn shipped_modern_layouts_cover_every_family_by_the_reference() {
+    for (plain, augmented) in [("ur5e_plain", "ur5e"), ("panda_plain", "panda")] {
+        let real = model(&spec(plain));
+        let full = model(&spec(augmented));
+        let a = vjoint::singular::analyse(&real, &vjoint::singular::SearchOptions::default());
+        assert!(a.families.len() >= 3, "{plain}: {:?}", a.families);
+        let sigma = |m: &vjoint_model::Model, q: &[f64]| {
+            let qa = m.augment(q, 0.0);
+            *vjoint_reference::task_jacobian(m, &qa)
+                .singular_values()
+                .unwrap()
+                .last()
+                .unwrap()
+        };
+        let mut worst = f64::INFINITY;
+        for f in &a.families {
+            let mut qs: Vec<Vec<f64>> = f.points.iter().map(|p| p.q.clone()).collect();
+            let base = f.points[0].q.clone();
+            for k in 0..4 {
+                let mut q = base.clone();
+                for (i, x) in q.iter_mut().enumerate() {
+                    if !f.joints.contains(&i) {
+                        *x += 0.7 * (k as f64 + 1.0) * (1.0 + i as f64 * 0.3);
+                    }
+                }
+                qs.push(q);
+            }
+            for q in &qs {
+                let s_real = sigma(&real, q);
+                assert!(
+                    s_real < 1e-6 * a.scale,
+                    "{plain}: {}: real arm not singular ({s_real:e}) at {q:?}",
+                    f.condition
+                );
+                let s = sigma(&full, q);
+                worst = worst.min(s / a.scale);
+                assert!(
+                    s > 1e-2 * a.scale,
+                    "{augmented}: {}: augmented sigma {s:e} at {q:?}",
+                    f.condition
+                );
+            }
+        }
+        eprintln!(
+            "{augmented}: smallest augmented singular value / scale at the families: {worst:.3e}"
+        );
+        // And `vjoint check` says so, family by family.
+        let o = Command::new(env!("CARGO_BIN_EXE_vjoint"))
+            .args([
+                "check",
+                Path::new(env!("CARGO_MANIFEST_DIR"))
+                    .join(format!("generated/robots/{augmented}.toml"))
+                    .to_str()
+                    .unwrap(),
+            ])
+            .output()
+            .unwrap();
+        let out = String::from_utf8_lossy(&o.stdout);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(!out.contains("NOT covered"), "{out}");
+        assert_eq!(out.matches("; covered").count(), a.families.len(), "{out}");
+    }
+}

@@ -135,6 +135,122 @@ fn ur5_has_its_three_families_named() {
 }
 
 #[test]
+fn ur5e_has_its_three_families_named() {
+    let m = load("generated/robots/ur5e_plain.toml");
+    let a = analyse(&m, &SearchOptions::default());
+    assert_eq!(a.families.len(), 3, "{:?}", a.families);
+    check_points(&m, &a, 1e-10);
+    let wrist = family(&a, "s5 = 0");
+    assert_eq!(
+        (wrist.label.as_str(), wrist.joints.as_slice()),
+        ("wrist", &[4][..])
+    );
+    let elbow = family(&a, "s3 = 0");
+    assert_eq!(
+        (elbow.label.as_str(), elbow.joints.as_slice()),
+        ("elbow", &[2][..])
+    );
+    let shoulder = family(&a, "in the plane of the axes of q1 and q2");
+    assert_eq!(shoulder.label, "shoulder (head)");
+    assert_eq!(shoulder.joints, [1, 2, 3]);
+    // Published (UR family, standard DH): det J = a2 a3 s3 s5 (a2 c2 + a3 c23 + d5 s234), with
+    // the UR5e's numbers from UR's DH table.
+    let (a2, a3, d5) = (-0.425, -0.3922, 0.0997);
+    for p in &shoulder.points {
+        let (q2, q3, q4) = (p.q[1], p.q[2], p.q[3]);
+        let r = a2 * q2.cos() + a3 * (q2 + q3).cos() + d5 * (q2 + q3 + q4).sin();
+        assert!(r.abs() < 1e-10, "{r:e} at {:?}", p.q);
+    }
+    for p in &elbow.points {
+        assert!(p.q[2].sin().abs() < 1e-9, "{:?}", p.q);
+    }
+    for p in &wrist.points {
+        assert!(p.q[4].sin().abs() < 1e-9, "{:?}", p.q);
+    }
+}
+
+/// The Panda with its 6-D task is redundant by one: its Jacobian loses rank only where two
+/// conditions hold. Each family is checked against facts computed from Franka's DH lengths
+/// alone, not from the analysis.
+#[test]
+fn panda_has_its_three_families_named() {
+    let m = load("generated/robots/panda_plain.toml");
+    let a = analyse(&m, &SearchOptions::default());
+    assert_eq!(a.families.len(), 3, "{:?}", a.families);
+    // Points that stalled just below the zero threshold are kept (1e-6 of the scale).
+    check_points(&m, &a, 1e-6);
+    for f in &a.families {
+        assert_eq!(f.loss, Loss::Position, "{}", f.condition);
+    }
+    let sub = |x: [f64; 3], y: [f64; 3]| [x[0] - y[0], x[1] - y[1], x[2] - y[2]];
+    let norm = |x: [f64; 3]| (x[0] * x[0] + x[1] * x[1] + x[2] * x[2]).sqrt();
+    // Franka's modified DH lengths.
+    let (d3, a4, a5, d5): (f64, f64, f64, f64) = (0.316, 0.0825, -0.0825, 0.384);
+
+    // The stretched elbow: the shoulder centre S (axes 1, 2, 3 meet at frame 1's origin) and
+    // the wrist centre W (axes 5 and 6 meet at frame 5's origin) at their largest distance,
+    // sqrt(a4^2 + d3^2) + sqrt(a5^2 + d5^2), which q4 alone sets; and s5 = 0.
+    let elbow = family(&a, "stretched at q4");
+    assert_eq!(elbow.label, "elbow");
+    assert_eq!(elbow.joints, [3, 4]);
+    assert!(elbow.condition.contains("s5 = 0"), "{}", elbow.condition);
+    let reach = (a4 * a4 + d3 * d3).sqrt() + (a5 * a5 + d5 * d5).sqrt();
+    // In frame 3, S - E and W - E (E the origin of frame 4, on the axis of q4) antiparallel.
+    let q4_stretched = wrap((-d3).atan2(-a4) + std::f64::consts::PI - d5.atan2(a5));
+    assert!(
+        elbow.condition.contains(&format!("q4 = {q4_stretched:.4}")),
+        "{} (want q4 = {q4_stretched:.4})",
+        elbow.condition
+    );
+    for p in &elbow.points {
+        let k = vjoint_reference::kinematics::forward_kinematics(&m, &p.q);
+        let (s, w) = (k.link_frames[0].translation, k.link_frames[4].translation);
+        assert!((norm(sub(w, s)) - reach).abs() < 1e-6, "{:?}", p.q);
+        assert!((p.q[3] - q4_stretched).abs() < 1e-3, "{:?}", p.q);
+        assert!(p.q[4].sin().abs() < 1e-3, "{:?}", p.q);
+        // The arm cannot reach further: the lost position is along the shoulder-wrist line.
+        let sw = sub(w, s);
+        let along: f64 = (0..3).map(|i| p.lost_axis[i] * sw[i]).sum::<f64>() / norm(sw);
+        assert!((along.abs() - 1.0).abs() < 1e-6, "{:?}", p.lost_axis);
+    }
+
+    // The shoulder alignment: s2 = 0 puts the axes of q1 and q3 on one line (two columns of J
+    // equal), leaving six distinct joints, singular on one more condition.
+    let aligned = family(&a, "s2 = 0 (the axes of q1 and q3 aligned)");
+    assert_eq!(aligned.label, "alignment");
+    assert_eq!(aligned.joints, [1, 2, 3, 4, 5]);
+    for p in &aligned.points {
+        assert!(p.q[1].sin().abs() < 1e-3, "{:?}", p.q);
+        let j = vjoint_reference::to_rows(&vjoint_reference::task_jacobian(&m, &p.q));
+        let col = |c: usize| -> Vec<f64> { j.iter().map(|r| r[c]).collect() };
+        let (c1, c3) = (col(0), col(2));
+        let apart = |sign: f64| {
+            c1.iter()
+                .zip(&c3)
+                .map(|(x, y)| (x - sign * y).abs())
+                .fold(0.0, f64::max)
+        };
+        let diff = apart(1.0).min(apart(-1.0));
+        assert!(diff < 1e-3, "columns 1 and 3 differ by {diff:e}");
+    }
+
+    // c5 = 0 with a condition on q4 and q6.
+    let wrist = family(&a, "c5 = 0");
+    assert_eq!(wrist.joints, [3, 4, 5]);
+    for p in &wrist.points {
+        assert!(p.q[4].cos().abs() < 1e-3, "{:?}", p.q);
+    }
+    // Bounded work, said: starts that gave up are listed with their iterations.
+    let st = &a.stats;
+    assert_eq!(st.converged + st.gave_up.len(), st.starts);
+    assert!(st.iterations <= st.starts * SearchOptions::default().max_iterations);
+}
+
+fn wrap(x: f64) -> f64 {
+    (x + std::f64::consts::PI).rem_euclid(std::f64::consts::TAU) - std::f64::consts::PI
+}
+
+#[test]
 fn planar_arm_has_its_stretched_family() {
     let m = load("generated/robots/planar2.toml");
     let a = analyse(&m, &SearchOptions::default());
@@ -358,6 +474,16 @@ fn suggest_covers_the_puma_with_at_most_the_papers_four() {
 #[test]
 fn suggest_covers_the_ur5_with_at_most_four() {
     suggest_and_verify("tests/data/ur5.toml", 4);
+}
+
+#[test]
+fn suggest_covers_the_ur5e_with_at_most_four() {
+    suggest_and_verify("generated/robots/ur5e_plain.toml", 4);
+}
+
+#[test]
+fn suggest_covers_the_panda_with_at_most_three() {
+    suggest_and_verify("generated/robots/panda_plain.toml", 3);
 }
 
 #[test]
