@@ -12,29 +12,46 @@
 //!    Newton projection onto `sigma = 0`: `dq = -sigma g / |g|^2` with the analytic derivative
 //!    of a simple singular value, `g_i = u^T (dJ/dq_i) v` (`u`, `v` the singular vectors;
 //!    `dJ/dq_i` by central differences of the reference Jacobian), a backtracking line search
-//!    and a trust region of 0.5 per step. Each start stops on the *objective*: converged when
-//!    `sigma <= 1e-12 scale`, stalled when `sigma` fell by less than 1 % over the last five
-//!    iterations, or out of iterations ([`SearchOptions::max_iterations`]); a start that gives
-//!    up is recorded with what it did ([`GiveUp`]). The Newton projection goes to the nearest
-//!    zero set, not to the widest basin, so random starts reach every family.
+//!    and a trust region of 0.5 per step. A redundant arm (fewer task rows than joints) loses
+//!    rank on sets of codimension two or more, where `sigma` is a narrow cone and that step
+//!    crawls: there the step is first the minimum-norm Gauss-Newton step that zeroes the
+//!    linearised rank residual `J^T u` (all its components at once; the same differences give
+//!    its derivative), with the Newton step as the fallback. Each start stops on the
+//!    *objective*: converged when `sigma <= 1e-12 scale`, stalled when `sigma` fell by less
+//!    than 1 % over the last five iterations, or out of iterations
+//!    ([`SearchOptions::max_iterations`]); a start that gives up is recorded with what it did
+//!    ([`GiveUp`]). The projection goes to the nearest zero set, not to the widest basin, so
+//!    random starts reach every family.
 //! 2. **Cluster** by dependency: at each singular point, joint `i` belongs to the family's
 //!    condition if moving `q_i` alone by two finite amounts (0.37 and -0.61 rad, or 0.11 and
 //!    -0.17 m) leaves the arm non-singular; a factor that does not contain `q_i` stays zero
-//!    whatever `q_i` does. Points with the same set of joints form one family.
+//!    whatever `q_i` does. Points with the same set of joints form one family. A group whose
+//!    joints are a strict subset of another group's, and whose points share that group's
+//!    pinned joints (below), is merged into it (the dependency test missed a joint there).
 //! 3. **Name**: a family depending on one revolute joint is scanned over a full turn of that
 //!    joint; roots `pi` apart make the condition `sin(q_i - phi) = 0`, printed as `s5 = 0`,
-//!    `c3 = 0`, or with the DH lengths whose ratio gives `phi` (`d4 c3 - a3 s3 = 0`). A family
-//!    depending on several joints whose lost direction is a position is tested against the
-//!    classic head/shoulder condition: the wrist point (the control point, or a frame origin
-//!    past the family's joints) lying in the plane of two intersecting axes (`q1`, `q2`).
+//!    `c3 = 0`, or with the DH lengths whose ratio gives `phi` (`d4 c3 - a3 s3 = 0`). In a
+//!    family of several joints, a joint that every point (at least two) holds at one value,
+//!    modulo pi, is *pinned*: its part of the condition is `s2 = 0` (with "the axes of q1 and
+//!    q3 aligned" where its neighbours' axes are parallel: label `alignment`), `c5 = 0`, or
+//!    `q4 = v` (with "the arm stretched at q4" where the distance between two frame origins
+//!    on either side is extremal in `q4`: label `elbow`). The joints left are described
+//!    geometrically when a test matches a position loss: the classic head/shoulder condition
+//!    (a point carried past the family's joints, the control point or a frame origin not on
+//!    either axis, lying in the plane of two intersecting axes, `q1` and `q2`: label
+//!    `shoulder (head)`), or, for an arm whose first three axes meet (a spherical shoulder),
+//!    the lost direction's line through that centre meeting every later axis (a force along
+//!    it does no work: label `shoulder line`).
 //!
 //! How complete: every family whose zero set the starts reach within the limits (with the
-//! default 24 starts, the three families of the PUMA 560, UR5 and the planar arm every time in
-//! the tests); families that share a dependency set are merged (the same factor's branches, such
-//! as `q3` stretched and folded, are one family by design, but two different factors in the same
-//! joints would be reported as one); points where two families meet are classified by the
-//! joints of both. Conditions are printed symbolically only for single-joint families; a
-//! multi-joint family is described by its joints and the geometric test when it matches.
+//! default 24 starts, the three families of the PUMA 560, UR5, UR5e and the planar arm, and
+//! the Panda's three, every time in the tests; on the Panda about a fifth of the starts give
+//! up near a family and are listed); families that share a dependency set are merged (the
+//! same factor's branches, such as `q3` stretched and folded, are one family by design, but
+//! two different factors in the same joints would be reported as one); points where two
+//! families meet are classified by the joints of both. Conditions are printed symbolically for
+//! single-joint families and pinned joints; the rest of a multi-joint family is described by
+//! its joints and the geometric test when one matches.
 
 use vjoint_model::{DhConvention, JointKind, JointPlacement, Model};
 use vjoint_reference::kinematics::forward_kinematics;
@@ -122,8 +139,10 @@ pub enum Loss {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Family {
     /// Short label: `wrist` (an orientation lost), `elbow` (a position lost, one joint in the
-    /// condition), `shoulder (head)` (a position lost, the head/shoulder plane test matched) or
-    /// `position` (a position lost, several joints, no test matched).
+    /// condition, or a pinned joint where the arm is stretched), `alignment` (a pinned
+    /// `s_i = 0` aligning two axes), `shoulder (head)` (a position lost, the head/shoulder
+    /// plane test matched), `shoulder line` (the spherical-shoulder force-line test matched)
+    /// or `position` (a position lost, several joints, no test matched).
     pub label: String,
     /// The condition, e.g. `s5 = 0`, `d4 c3 - a3 s3 = 0`, or a description.
     pub condition: String,
@@ -895,8 +914,16 @@ fn name(
         if loss == Loss::Position {
             match plane_condition(model, joints, pts) {
                 Some(plane) => what = format!("{plane} ({what})"),
-                None if label == "shoulder (head)" => label = "position".to_string(),
-                None => {}
+                None => match force_line_condition(model, pts) {
+                    Some(line) => {
+                        what = format!("{line} ({what})");
+                        if label == "shoulder (head)" {
+                            label = "shoulder line".to_string();
+                        }
+                    }
+                    None if label == "shoulder (head)" => label = "position".to_string(),
+                    None => {}
+                },
             }
         }
         parts.push(what);
@@ -1152,6 +1179,67 @@ fn plane_condition(model: &Model, joints: &[usize], pts: &[FamilyPoint]) -> Opti
         }
     }
     None
+}
+
+/// The shoulder-line test, for arms whose first three axes meet in one point (a spherical
+/// shoulder, like the Panda's): the lost position direction is a force through that point,
+/// and it is lost where the line of that force meets every later axis (a force along a line
+/// that meets an axis, or is parallel to it, does no work on that joint). Checked at every
+/// point of the family.
+fn force_line_condition(model: &Model, pts: &[FamilyPoint]) -> Option<String> {
+    let n = model.n_real();
+    if n < 4 || model.joints.iter().any(|j| j.kind != JointKind::Revolute) {
+        return None;
+    }
+    let sub = |a: [f64; 3], b: [f64; 3]| [a[0] - b[0], a[1] - b[1], a[2] - b[2]];
+    let dot = |a: [f64; 3], b: [f64; 3]| a[0] * b[0] + a[1] * b[1] + a[2] * b[2];
+    let cross = |a: [f64; 3], b: [f64; 3]| {
+        [
+            a[1] * b[2] - a[2] * b[1],
+            a[2] * b[0] - a[0] * b[2],
+            a[0] * b[1] - a[1] * b[0],
+        ]
+    };
+    let tol = 1e-5 * reach(model).max(1e-3);
+    // Distance between the line (p, u) and the line (q, v), unit directions.
+    let apart = |p: [f64; 3], u: [f64; 3], q: [f64; 3], v: [f64; 3]| {
+        let c = cross(u, v);
+        let cn = dot(c, c).sqrt();
+        if cn < 1e-9 {
+            let x = cross(sub(q, p), u);
+            dot(x, x).sqrt()
+        } else {
+            dot(sub(q, p), c).abs() / cn
+        }
+    };
+    let ok = pts.iter().all(|pt| {
+        let k = forward_kinematics(model, &pt.q);
+        let (p0, z0) = (k.axes[0].point, k.axes[0].axis);
+        let (p1, z1) = (k.axes[1].point, k.axes[1].axis);
+        let c = cross(z0, z1);
+        let cn2 = dot(c, c);
+        if cn2 < 1e-12 || apart(p0, z0, p1, z1) > tol {
+            return false;
+        }
+        // The point where axes 1 and 2 meet: p0 + t z0 with t from the closest-point formula.
+        let t = dot(cross(sub(p1, p0), z1), c) / cn2;
+        let s = [p0[0] + t * z0[0], p0[1] + t * z0[1], p0[2] + t * z0[2]];
+        let through = |i: usize| {
+            let x = cross(sub(s, k.axes[i].point), k.axes[i].axis);
+            dot(x, x).sqrt() < tol
+        };
+        through(2) && (3..n).all(|i| apart(s, pt.lost_axis, k.axes[i].point, k.axes[i].axis) < tol)
+    });
+    ok.then(|| {
+        let later: Vec<&str> = model.joints[3..].iter().map(|j| j.name.as_str()).collect();
+        format!(
+            "the lost direction's line through the centre of the axes of {}, {} and {} meets the axes of {}",
+            model.joints[0].name,
+            model.joints[1].name,
+            model.joints[2].name,
+            later.join(", ")
+        )
+    })
 }
 
 /// The last three axes are revolute and all pass through `xs`.

@@ -234,11 +234,36 @@ fn panda_has_its_three_families_named() {
         assert!(diff < 1e-3, "columns 1 and 3 differ by {diff:e}");
     }
 
-    // c5 = 0 with a condition on q4 and q6.
-    let wrist = family(&a, "c5 = 0");
-    assert_eq!(wrist.joints, [3, 4, 5]);
-    for p in &wrist.points {
+    // c5 = 0 with a condition on q4 and q6: the shoulder line.
+    let line = family(&a, "c5 = 0");
+    assert_eq!(line.label, "shoulder line");
+    assert_eq!(line.joints, [3, 4, 5]);
+    for p in &line.points {
         assert!(p.q[4].cos().abs() < 1e-3, "{:?}", p.q);
+    }
+    // There and at the stretched elbow, a force through the shoulder centre along the lost
+    // direction does no work on any joint: its line meets the axes of q4..q7 (and those of
+    // q1..q3 at the centre). Distances from the reference's axes.
+    let cross = |x: [f64; 3], y: [f64; 3]| {
+        [
+            x[1] * y[2] - x[2] * y[1],
+            x[2] * y[0] - x[0] * y[2],
+            x[0] * y[1] - x[1] * y[0],
+        ]
+    };
+    let dot = |x: [f64; 3], y: [f64; 3]| x[0] * y[0] + x[1] * y[1] + x[2] * y[2];
+    for f in [line, elbow] {
+        for p in &f.points {
+            let k = vjoint_reference::kinematics::forward_kinematics(&m, &p.q);
+            let s = k.link_frames[0].translation;
+            for ax in &k.axes[3..] {
+                let c = cross(p.lost_axis, ax.axis);
+                let d = dot(sub(ax.point, s), c).abs() / dot(c, c).sqrt();
+                // (Within 0.1 mm: a kept point that stalled at sigma 1e-6 lies 1.2e-5 m off;
+                // off the family the distances are tenths of a metre.)
+                assert!(d < 1e-4, "{}: {d:e} from an axis at {:?}", f.condition, p.q);
+            }
+        }
     }
     // Bounded work, said: starts that gave up are listed with their iterations.
     let st = &a.stats;
