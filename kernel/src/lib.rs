@@ -5,10 +5,12 @@
 //! the robot's static description [`RobotInfo`], the fused result [`DynamicsTerms`], the one
 //! error type [`KernelError`], the twist rows a task controls ([`TwistRow`]) and the pivot
 //! tolerance every factorisation in the project shares ([`RELATIVE_PIVOT_TOLERANCE`]), and a
-//! tiny fixed-size [`Ldlt`] behind the trait's default `M^-1` and forward dynamics.
+//! tiny fixed-size [`Ldlt`] behind the trait's default `M^-1` and forward dynamics, the
+//! inputs and outputs of the generated control step ([`OscStepInput`], [`OscStepOutput`]) and
+//! the orientation error both the step and the runtime compute ([`rotation`]).
 //!
 //! A generated robot crate depends on this crate and `libm` only; it needs `vjoint-runtime`
-//! only to run one of its controllers. `no_std`, no dependencies, no `unsafe`.
+//! only to run one of its controllers. `no_std`, `libm` its one dependency, no `unsafe`.
 #![no_std]
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
@@ -16,7 +18,10 @@
 use core::fmt;
 
 pub mod ldlt;
+pub mod osc;
+pub mod rotation;
 pub use ldlt::Ldlt;
+pub use osc::{OscStepInput, OscStepOutput};
 
 /// Relative pivot tolerance of every `L D L^T` / Cholesky factorisation in vjoint (generated
 /// Lambda kernel, runtime solves, faer reference): a pivot at or below this fraction of the
@@ -246,6 +251,39 @@ pub trait Robot<const N: usize, const D: usize, const M: usize> {
             *r = tau[i] - b[i] - g[i];
         }
         Ok(f.solve(&rhs))
+    }
+
+    /// The core of one virtual-joint operational-space step (`vjoint_runtime::VirtualOsc`,
+    /// full compensation) in one generated function: see [`osc`] for what it computes. `None`
+    /// (the default): the robot has no generated step, and the controller runs its own
+    /// algebra on the kernels above. Generated robots with virtual joints override it.
+    ///
+    /// # Errors
+    /// (Inside the `Some`) `NonFiniteInput` for a non-finite `q`, `qd`, `q_virtual` or target
+    /// entry; `NotPositiveDefinite { index }` and `RankDeficient { row }` for the first
+    /// pivot of `M`, `J M^-1 J^T` that is NaN, not positive or at or below `pivot_tolerance`
+    /// times the largest diagonal entry of its matrix (the runtime's test).
+    fn virtual_osc_step(
+        &self,
+        input: &OscStepInput<N, D, M>,
+    ) -> Option<Result<OscStepOutput<D, M>, KernelError>> {
+        let _ = input;
+        None
+    }
+
+    /// The core of one plain operational-space step on the real joints
+    /// (`vjoint_runtime::PlainOsc`, full compensation): the law of [`osc`] with the real
+    /// columns of J, the real block of M and the real rows of g, `b(q, [qd; 0])` and
+    /// `Jdot qd`. `None` (the default): no generated step. Every generated robot overrides it.
+    ///
+    /// # Errors
+    /// As [`Robot::virtual_osc_step`].
+    fn plain_osc_step(
+        &self,
+        input: &OscStepInput<N, N, M>,
+    ) -> Option<Result<OscStepOutput<N, M>, KernelError>> {
+        let _ = input;
+        None
     }
 }
 

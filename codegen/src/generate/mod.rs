@@ -16,11 +16,12 @@ use quote::quote;
 use vjoint_model::Model;
 
 use crate::expr::{OpCount, format_source};
-use crate::sym::{Kernel, Kernels};
+use crate::sym::{Kernel, Kernels, Steps};
 
 mod kernels;
 mod module;
 mod sections;
+mod step;
 
 /// The version of the generator, written into every generated file's header.
 pub const GENERATOR_VERSION: &str = env!("CARGO_PKG_VERSION");
@@ -112,6 +113,9 @@ pub struct Generated {
     pub source: String,
     /// Arithmetic per kernel after sharing, in [`Kernel::ALL`] order.
     pub op_counts: Vec<(Kernel, OpCount)>,
+    /// Arithmetic of the control-step functions (`virtual_osc_step` where the robot has
+    /// virtual joints, `plain_osc_step`), by function name.
+    pub step_op_counts: Vec<(&'static str, OpCount)>,
 }
 
 /// Generate the kernels module for `model` with default options.
@@ -135,9 +139,11 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
             spec: opts.spec_name.clone(),
             path: opts.kernel_path.clone(),
         })?;
-    let k = Kernels::build(model);
+    let mut k = Kernels::build(model);
     let op_counts: Vec<(Kernel, OpCount)> =
         Kernel::ALL.iter().map(|&kn| (kn, k.op_count(kn))).collect();
+    let steps = Steps::build(&mut k, model);
+    let step_op_counts = steps.op_counts(&k.graph);
     let cx = kernels::Context {
         k: &k,
         kernel_path: &kp,
@@ -145,6 +151,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
     let constants = module::constants(model, &k, &kp);
     let kernel_fns = Kernel::ALL.iter().map(|&kn| kernels::kernel_fn(kn, &cx));
     let fused_fn = kernels::fused_fn(&cx);
+    let step_fns = step::step_fns(&cx, &steps);
     let robot_impl = module::robot_impl(model, &kp, &opts.kernel_path);
     let file = quote! {
         #constants
@@ -161,6 +168,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
 
         #(#kernel_fns)*
         #fused_fn
+        #step_fns
         #robot_impl
     };
     let formatted = format_source(file).map_err(|e| GenerateError::Unparsable {
@@ -168,11 +176,20 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
         robot: model.name.clone(),
         message: e.to_string(),
     })?;
-    let source = header(model, opts, &op_counts) + &space_items(&formatted);
-    Ok(Generated { source, op_counts })
+    let source = header(model, opts, &op_counts, &step_op_counts) + &space_items(&formatted);
+    Ok(Generated {
+        source,
+        op_counts,
+        step_op_counts,
+    })
 }
 
-fn header(model: &Model, opts: &GenerateOptions, counts: &[(Kernel, OpCount)]) -> String {
+fn header(
+    model: &Model,
+    opts: &GenerateOptions,
+    counts: &[(Kernel, OpCount)],
+    step_counts: &[(&str, OpCount)],
+) -> String {
     let mut h = String::new();
     let _ = writeln!(
         h,
@@ -195,6 +212,10 @@ fn header(model: &Model, opts: &GenerateOptions, counts: &[(Kernel, OpCount)]) -
     let _ = writeln!(h, "// Operations per kernel, after sharing:");
     for (k, c) in counts {
         let _ = writeln!(h, "//   {:<26} {c}", k.name());
+    }
+    let _ = writeln!(h, "// The control steps (each one function, kernels included):");
+    for (name, c) in step_counts {
+        let _ = writeln!(h, "//   {name:<26} {c}");
     }
     h.push('\n');
     h

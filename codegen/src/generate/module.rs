@@ -99,6 +99,18 @@ fn twist_row(kp: &TokenStream, index: usize) -> TokenStream {
 pub(super) fn robot_impl(model: &Model, kp: &TokenStream, kp_text: &str) -> TokenStream {
     let robot_name = &model.name;
     let type_name = format_ident!("{}", upper_camel(robot_name));
+    let virtual_step = if model.n_virtual() > 0 {
+        quote! {
+            fn virtual_osc_step(
+                &self,
+                input: &#kp::OscStepInput<N_REAL, DOF, TASK_DIM>,
+            ) -> Option<Result<#kp::OscStepOutput<DOF, TASK_DIM>, #kp::KernelError>> {
+                Some(virtual_osc_step(input))
+            }
+        }
+    } else {
+        TokenStream::new()
+    };
     let doc = format!(
         " The generated kernels of `{robot_name}` behind the [`Robot`]({kp_text}::Robot) trait of `vjoint-kernel`."
     );
@@ -181,6 +193,13 @@ pub(super) fn robot_impl(model: &Model, kp: &TokenStream, kp_text: &str) -> Toke
                     &mut t.jdot_qdot,
                 );
                 t
+            }
+            #virtual_step
+            fn plain_osc_step(
+                &self,
+                input: &#kp::OscStepInput<N_REAL, N_REAL, TASK_DIM>,
+            ) -> Option<Result<#kp::OscStepOutput<N_REAL, TASK_DIM>, #kp::KernelError>> {
+                Some(plain_osc_step(input))
             }
         }
 

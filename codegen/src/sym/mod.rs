@@ -1,7 +1,7 @@
 //! The robot's algorithms run symbolically on the expression graph: forward kinematics and the
 //! Jacobian ([`kinematics`]), the composite-rigid-body mass matrix and Newton-Euler
 //! ([`dynamics`]), the fixed-size factorisation behind Lambda ([`factor`]), all gathered per
-//! robot in [`Kernels`].
+//! robot in [`Kernels`]; the operational-space control step on their nodes ([`step`]).
 //!
 //! Nothing is expanded into closed form: every intermediate of the recursions is a graph node,
 //! and hash-consing plus constant folding remove what the robot's zeros and right angles make
@@ -18,5 +18,7 @@ pub mod kernels;
 pub mod kinematics;
 pub mod robot;
 pub mod spatial;
+pub mod step;
 
 pub use kernels::{Kernel, Kernels};
+pub use step::Steps;

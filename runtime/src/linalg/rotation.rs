@@ -1,10 +1,9 @@
 //! 3 x 3 rotations: axis-angle (Rodrigues), rotation vectors and the orientation error of
-//! the controllers.
+//! the controllers (the last two from `vjoint_kernel::rotation`, which the generated control
+//! step shares).
 //!
 //! Rotation matrices are 3 x 3 row-major (`[[f64; 3]; 3]`), vectors `[f64; 3]`, angles in rad.
 
-use super::products::mat3_mul_t;
-use super::quaternion::quaternion_from_rotation;
 
 const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
@@ -36,29 +35,7 @@ pub fn rotation_from_vector(phi: [f64; 3]) -> [[f64; 3]; 3] {
     rotation_about(phi, angle)
 }
 
-/// Rotation vector (3: axis times angle, angle in `[0, pi]`) of a rotation matrix `r`
-/// (3 x 3): the logarithm map `log(R)^vee`, through the quaternion `[w, v]`
-/// (`phi = 2 atan2(|v|, w) v / |v|`), accurate near both 0 and pi.
-pub fn rotation_vector(r: &[[f64; 3]; 3]) -> [f64; 3] {
-    let q = quaternion_from_rotation(r);
-    let v = [q[1], q[2], q[3]];
-    let sn = libm::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-    if sn < 1e-300 {
-        return [0.0; 3];
-    }
-    let angle = 2.0 * libm::atan2(sn, q[0]);
-    let k = angle / sn;
-    [k * v[0], k * v[1], k * v[2]]
-}
-
-/// Orientation error (3) of the actual rotation `r` with respect to the desired `r_d` (both
-/// 3 x 3, base frame): the rotation vector of `R_d R^T`, i.e. the base-frame angular
-/// displacement that takes `r` onto `r_d`. For small errors it is the integral of the
-/// angular-velocity error, so it is the right quantity to multiply by a proportional gain
-/// next to `w_d - w`.
-pub fn orientation_error(r_d: &[[f64; 3]; 3], r: &[[f64; 3]; 3]) -> [f64; 3] {
-    rotation_vector(&mat3_mul_t(r_d, r))
-}
+pub use vjoint_kernel::rotation::{orientation_error, rotation_vector};
 
 #[cfg(test)]
 mod tests {

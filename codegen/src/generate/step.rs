@@ -1,0 +1,268 @@
+//! The emitter of the operational-space control steps ([`crate::sym::step`]):
+//! `virtual_osc_step` (robots with virtual joints) and `plain_osc_step` (every robot), one
+//! straight-line function each, phase 1 and phase 2 of the graph around the numeric task law.
+
+use proc_macro2::{Ident, Span, TokenStream};
+use quote::quote;
+
+use super::kernels::{Context, touch_unused};
+use super::sections::int;
+use crate::expr::{Emitter, ExprId, Graph, section_marker};
+use crate::sym::step::{StepNodes, Steps};
+
+/// Both step functions (the virtual one only where the robot has virtual joints).
+pub(super) fn step_fns(cx: &Context<'_>, steps: &Steps) -> TokenStream {
+    let mut ts = TokenStream::new();
+    if let Some(v) = &steps.virtual_step {
+        ts.extend(step_fn(cx, steps, v));
+    }
+    ts.extend(step_fn(cx, steps, &steps.plain_step));
+    ts
+}
+
+/// `(node, place)` for the non-zero entries of a vector written to `name[i]`.
+fn vector(name: &str, v: &[ExprId], g: &Graph) -> Vec<(ExprId, TokenStream)> {
+    let id: TokenStream = name.parse().unwrap_or_default();
+    v.iter()
+        .enumerate()
+        .filter(|(_, e)| !g.is_zero(**e))
+        .map(|(i, &e)| {
+            let i = int(i);
+            (e, quote!(#id[#i]))
+        })
+        .collect()
+}
+
+/// `(node, place)` for the non-zero entries `i <= j` of an upper triangle written to
+/// `name[i][j]`.
+fn upper(name: &str, m: &[Vec<ExprId>], g: &Graph) -> Vec<(ExprId, TokenStream)> {
+    let id: TokenStream = name.parse().unwrap_or_default();
+    let mut out = Vec::new();
+    for (i, row) in m.iter().enumerate() {
+        for (j, &e) in row.iter().enumerate().skip(i) {
+            if !g.is_zero(e) {
+                let (i, j) = (int(i), int(j));
+                out.push((e, quote!(#id[#i][#j])));
+            }
+        }
+    }
+    out
+}
+
+fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
+    let (k, g) = (cx.k, &cx.k.graph);
+    let kp = cx.kernel_path;
+    let err = quote!(#kp::KernelError);
+    let all = s.outputs();
+    let mut e = Emitter::new();
+    e.declare_outputs(g, &all);
+    let mut p1 = Vec::new();
+    for (i, row) in s.pose.iter().enumerate() {
+        for (j, &x) in row.iter().enumerate() {
+            if !g.is_zero(x) {
+                let (i, j) = (int(i), int(j));
+                p1.push((x, quote!(pose[#i][#j])));
+            }
+        }
+    }
+    p1.extend(vector("xd", &s.xd, g));
+    p1.extend(vector("jqv", &s.jqv, g));
+    let body1 = e.emit_section(
+        g,
+        "Phase 1: forward kinematics and the pose; xd = J qd and J q_v",
+        &p1,
+    );
+    let body1b = e.emit_section(
+        g,
+        "M = L D L^T on M's known zeros (the virtual joints' entries are constants): its \
+         diagonal and pivots;\nJ M^-1 J^T = Y^T D^-1 Y, Y = L^-1 J^T: its diagonal and pivots",
+        &[
+            vector("out.mass_diagonal", &s.mass_diagonal, g),
+            vector("mass_pivots", &s.mass_pivots, g),
+            vector("task_diagonal", &s.task_diagonal, g),
+            vector("task_pivots", &s.task_pivots, g),
+        ]
+        .concat(),
+    );
+    let body2 = e.emit_section(
+        g,
+        "Phase 2: Lambda = L_A^-T D_A^-1 L_A^-1, upper triangle",
+        &upper("out.lambda", &s.lambda, g),
+    );
+    let body2b = e.emit_section(
+        g,
+        "Gamma = J^T (Lambda (f* - Jdot qd - J M^-1 Gamma_0) + F_force) + Gamma_0 + b + g",
+        &vector("out.gamma", &s.gamma, g),
+    );
+    let body2c = if s.is_virtual {
+        e.emit_section(
+            g,
+            "qdd = M^-1 (Gamma - b - g) = L^-T (D^-1 Y f_net + D^-1 L^-1 Gamma_0), virtual rows",
+            &vector("out.qdd", &s.qdd, g),
+        )
+    } else {
+        TokenStream::new()
+    };
+    let m = k.task_dim;
+    let fill = if m > 1 {
+        let mut ts = section_marker("Lower triangle of Lambda by symmetry");
+        ts.extend(quote!(fill_lower(&mut out.lambda);));
+        ts
+    } else {
+        TokenStream::new()
+    };
+    let used = |inputs: &[ExprId], name: &str| touch_unused(g, &all, inputs, name);
+    let uq = used(&k.q, "q");
+    let uqd = used(&k.qd, "qd");
+    let ug0 = used(&steps.gamma0, "gamma0");
+    let uforce = used(&steps.force, "force");
+    let ufs = used(&steps.f_star, "f_star");
+    let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
+        quote!(mut)
+    } else {
+        TokenStream::new()
+    };
+    let (name, kdim, doc, qd_bind, qv_bind, uqv, jqv_sub, jqv_decl) = if s.is_virtual {
+        let uqv = used(&steps.q_virtual, "q_virtual");
+        (
+            Ident::new("virtual_osc_step", Span::call_site()),
+            quote!(DOF),
+            " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
+             compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
+             forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
+             and `qdd` from the same factors (`vjoint_kernel::osc` has the law).\n\n \
+             `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
+             `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).",
+            quote!(let qd = &input.qd;),
+            quote!(let q_virtual = &input.q_virtual;),
+            uqv,
+            quote! {
+                for (e, d) in error.iter_mut().zip(jqv.iter()) {
+                    *e -= d;
+                }
+            },
+            quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
+        )
+    } else {
+        (
+            Ident::new("plain_osc_step", Span::call_site()),
+            quote!(N_REAL),
+            " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
+             `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
+             real block of M and g, `b(q, [qd; 0])`, `Jdot qd` from the kernels' nodes, `M = L D L^T` on\n \
+             its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`vjoint_kernel::osc`).\n\n \
+             `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.",
+            quote! {
+                let mut qd = [0.0_f64; DOF];
+                for (&c, &x) in REAL_INDEX.iter().zip(input.qd.iter()) {
+                    qd[c] = x;
+                }
+            },
+            TokenStream::new(),
+            TokenStream::new(),
+            TokenStream::new(),
+            TokenStream::new(),
+        )
+    };
+    let doc = format!(
+        "{doc}\n\n # Errors\n `NonFiniteInput` if `q`, `qd`, `q_virtual` or a target entry is NaN or infinite;\n \
+         `NotPositiveDefinite {{ index }}` for the first pivot of M that is NaN, not positive or at\n \
+         or below `input.pivot_tolerance` times M's largest diagonal entry; `RankDeficient {{ row }}`\n \
+         for the first such pivot of `J M^-1 J^T` (the task Jacobian lost rank). The tests of\n \
+         `vjoint_runtime`'s `Ldlt`, in the same order."
+    );
+    let error_mut = if s.is_virtual {
+        quote!(mut)
+    } else {
+        TokenStream::new()
+    };
+    let finite = quote! {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(finite(&input.q)
+            && finite(&input.qd)
+            && finite(&input.q_virtual)
+            && finite(&input.position)
+            && input.rotation.iter().all(|r| finite(r))
+            && finite(&input.velocity)
+            && finite(&input.acceleration)
+            && finite(&input.force))
+        {
+            return Err(#err::NonFiniteInput);
+        }
+    };
+    quote! {
+        #[doc = #doc]
+        #[allow(clippy::needless_range_loop, clippy::too_many_lines)]
+        pub fn #name(
+            input: &#kp::OscStepInput<N_REAL, #kdim, TASK_DIM>,
+        ) -> Result<#kp::OscStepOutput<#kdim, TASK_DIM>, #err> {
+            #finite
+            let q = &input.q;
+            #qd_bind
+            #qv_bind
+            let gamma0 = &input.gamma0;
+            let force = &input.force;
+            #uq
+            #uqd
+            #uqv
+            #ug0
+            #uforce
+            let mut out = #kp::OscStepOutput {
+                gamma: [0.0_f64; #kdim],
+                qdd: [0.0_f64; #kdim],
+                error: [0.0_f64; TASK_DIM],
+                lambda: [[0.0_f64; TASK_DIM]; TASK_DIM],
+                mass_diagonal: [0.0_f64; #kdim],
+            };
+            let mut pose = [[0.0_f64; 4]; 4];
+            pose[3][3] = 1.0;
+            let mut xd = [0.0_f64; TASK_DIM];
+            #jqv_decl
+            let mut mass_pivots = [0.0_f64; #kdim];
+            let mut task_diagonal = [0.0_f64; TASK_DIM];
+            let mut task_pivots = [0.0_f64; TASK_DIM];
+            #body1
+            #body1b
+            // The runtime's pivot tests, in its order.
+            let mass_scale = out.mass_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+            let threshold = input.pivot_tolerance * mass_scale;
+            for (index, &d) in mass_pivots.iter().enumerate() {
+                if d.is_nan() || d <= threshold || d <= 0.0 {
+                    return Err(#err::NotPositiveDefinite { index });
+                }
+            }
+            let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+            let threshold = input.pivot_tolerance * task_scale;
+            for (row, &d) in task_pivots.iter().enumerate() {
+                if d.is_nan() || d <= threshold || d <= 0.0 {
+                    return Err(#err::RankDeficient { row });
+                }
+            }
+            // The task error and the task force f*, row by row (motion or force row).
+            let #error_mut error = #kp::rotation::pose_error(
+                &pose,
+                &input.position,
+                &input.rotation,
+                &TASK_ROWS,
+            );
+            #jqv_sub
+            let mut f_star = [0.0_f64; TASK_DIM];
+            for i in 0..TASK_DIM {
+                f_star[i] = if input.motion[i] {
+                    input.acceleration[i]
+                        + input.kv[i] * (input.velocity[i] - xd[i])
+                        + input.kp[i] * error[i]
+                } else {
+                    -input.kv[i] * xd[i]
+                };
+            }
+            #ufs
+            out.error = error;
+            #body2
+            #fill
+            #body2b
+            #body2c
+            Ok(out)
+        }
+    }
+}

@@ -1,0 +1,462 @@
+//! The operational-space control step on the graph: the core algebra of one step of
+//! `vjoint_runtime::VirtualOsc` (on the augmented chain) and `PlainOsc` (on the real joints),
+//! from the kernels' own nodes (pose, J, M, g, b, `Jdot qd` of [`Kernels`], after their linear
+//! pass), so that the forward kinematics and the sines are computed once and every zero of J
+//! and M (the virtual joints' constant inertias and unit columns included) folds away.
+//!
+//! The step is emitted in two phases around a few lines of numeric code (the orientation
+//! error, whose log map branches, and the per-row motion/force law): phase 1 ends with the
+//! pivots the runtime tests, phase 2 starts from the task force `f*` (graph inputs `f_star[i]`).
+//!
+//! Phase 1, with `K` the law's joint space (all `D` chain joints, or the `N` real ones):
+//! 1. `M = L D L^T` ([`Ldl`], the runtime's order: `l_ij = w_ij / d_j`);
+//! 2. `Y = L^-1 J^T`, `Z = D^-1 Y`, `A = J M^-1 J^T = Y^T Z` (upper triangle), the pivots of
+//!    `A = L_A D_A L_A^T` and its diagonal (the scale of the rank test);
+//! 3. `xd = J qd`, `J q_v` (virtual columns only).
+//!
+//! Phase 2 (with `Lambda = L_A^-T D_A^-1 L_A^-1`, `u = M^-1 Gamma_0` from the same factors):
+//! 4. `Jbar^T Gamma_0 = Lambda J u`, so `f_net = Lambda (f* - Jdot qd - J u) + F_force` is one
+//!    product with Lambda, never `Jbar` itself;
+//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`: Khatib's law with full compensation, as
+//!    `vjoint_runtime::osc` (`Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0`, `F = Lambda (f* -
+//!    Jdot qd) + F_force`, `+ b + g`);
+//! 6. virtual step: `qdd = M^-1 (Gamma - b - g) = L^-T (Z f_net + D^-1 L^-1 Gamma_0)`, its
+//!    virtual rows (what the runtime integrates into the virtual state).
+//!
+//! The plain step reads the real columns of J, the real block of M, and g, b, `Jdot qd` with
+//! the virtual rates at zero (as `PlainOsc` calls the kernels with `qd = [qd_r; 0]`):
+//! [`substitute`] rebuilds those nodes with the virtual `qd` inputs replaced by zero.
+
+use std::collections::HashMap;
+
+use vjoint_model::{ChainJoint, Model};
+
+use super::factor::Ldl;
+use super::kernels::Kernels;
+use crate::expr::{ExprId, Graph, Node, OpCount};
+
+/// The nodes of one step function.
+pub struct StepNodes {
+    /// Whether this is the virtual-joint step (`false`: the plain step).
+    pub is_virtual: bool,
+    /// Chain index of each joint of the law's joint space (`K` entries).
+    pub joints: Vec<usize>,
+    /// Control-point pose, 3 x 4 (rotation | position).
+    pub pose: Vec<Vec<ExprId>>,
+    /// `xd = J qd` (task rows).
+    pub xd: Vec<ExprId>,
+    /// `J q_v` on the task rows (the virtual step; zeros in the plain step).
+    pub jqv: Vec<ExprId>,
+    /// The diagonal of the law's mass matrix (`K`).
+    pub mass_diagonal: Vec<ExprId>,
+    /// Pivots of `M = L D L^T` (`K`).
+    pub mass_pivots: Vec<ExprId>,
+    /// Diagonal of `J M^-1 J^T` (task rows).
+    pub task_diagonal: Vec<ExprId>,
+    /// Pivots of `J M^-1 J^T = L_A D_A L_A^T` (task rows).
+    pub task_pivots: Vec<ExprId>,
+    /// `Lambda`, upper triangle (the rest zero).
+    pub lambda: Vec<Vec<ExprId>>,
+    /// `Gamma` (`K`).
+    pub gamma: Vec<ExprId>,
+    /// `qdd = M^-1 (Gamma - b - g)` on the virtual rows (`K`; zeros elsewhere and in the
+    /// plain step).
+    pub qdd: Vec<ExprId>,
+}
+
+impl StepNodes {
+    /// The outputs of phase 1 (pose, `xd`, `J q_v`, the mass diagonal, both pivot sets).
+    pub fn phase1(&self) -> Vec<ExprId> {
+        let mut v: Vec<ExprId> = self.pose.concat();
+        for x in [
+            &self.xd,
+            &self.jqv,
+            &self.mass_diagonal,
+            &self.mass_pivots,
+            &self.task_diagonal,
+            &self.task_pivots,
+        ] {
+            v.extend(x);
+        }
+        v
+    }
+
+    /// The outputs of phase 2 (Lambda's upper triangle, `Gamma`, `qdd`).
+    pub fn phase2(&self) -> Vec<ExprId> {
+        let m = self.lambda.len();
+        let mut v: Vec<ExprId> = (0..m)
+            .flat_map(|i| (i..m).map(move |j| (i, j)))
+            .map(|(i, j)| self.lambda[i][j])
+            .collect();
+        v.extend(&self.gamma);
+        v.extend(&self.qdd);
+        v
+    }
+
+    /// Every output of the step function.
+    pub fn outputs(&self) -> Vec<ExprId> {
+        let mut v = self.phase1();
+        v.extend(self.phase2());
+        v
+    }
+}
+
+/// The step functions of one robot, on the graph of its [`Kernels`].
+pub struct Steps {
+    /// The virtual-joint step (robots with virtual joints only).
+    pub virtual_step: Option<StepNodes>,
+    /// The plain step on the real joints (every robot).
+    pub plain_step: StepNodes,
+    /// Inputs `f_star[i]` (task rows), written by the numeric code between the phases.
+    pub f_star: Vec<ExprId>,
+    /// Inputs `force[i]`: `F_force` (task rows).
+    pub force: Vec<ExprId>,
+    /// Inputs `gamma0[a]` (`D`; the plain step reads the first `N`, by real joint).
+    pub gamma0: Vec<ExprId>,
+    /// Inputs `q_virtual[k]` (`D`, chain order).
+    pub q_virtual: Vec<ExprId>,
+}
+
+impl Steps {
+    /// Build both steps on `k`'s graph.
+    pub fn build(k: &mut Kernels, model: &Model) -> Steps {
+        let m = k.task_dim;
+        let g = &mut k.graph;
+        let f_star: Vec<ExprId> = (0..m).map(|i| g.input(&format!("f_star[{i}]"))).collect();
+        let force: Vec<ExprId> = (0..m).map(|i| g.input(&format!("force[{i}]"))).collect();
+        let gamma0: Vec<ExprId> = (0..k.dof)
+            .map(|a| g.input(&format!("gamma0[{a}]")))
+            .collect();
+        let q_virtual: Vec<ExprId> = (0..k.dof)
+            .map(|a| g.input(&format!("q_virtual[{a}]")))
+            .collect();
+        let io = StepInputs {
+            f_star: &f_star,
+            force: &force,
+            gamma0: &gamma0,
+            q_virtual: &q_virtual,
+        };
+        let is_virtual: Vec<bool> = model
+            .chain
+            .iter()
+            .map(|j| matches!(j, ChainJoint::Virtual(_)))
+            .collect();
+        let virtual_step = (model.n_virtual() > 0).then(|| {
+            let joints: Vec<usize> = (0..k.dof).collect();
+            let terms = Terms {
+                pose: k.pose.clone(),
+                jacobian: k.jacobian.clone(),
+                mass: k.mass.clone(),
+                gravity: k.gravity.clone(),
+                bias: k.bias.clone(),
+                jdot_qdot: k.jdot_qdot.clone(),
+                qd: k.qd.clone(),
+            };
+            step(&mut k.graph, &terms, &joints, &is_virtual, &io, true)
+        });
+        // The plain step: virtual rates at zero in b and Jdot qd.
+        let zero = k.graph.zero();
+        let map: HashMap<ExprId, ExprId> = (0..k.dof)
+            .filter(|&a| is_virtual[a])
+            .map(|a| (k.qd[a], zero))
+            .collect();
+        let bias = substitute(&mut k.graph, &k.bias, &map);
+        let jdot_qdot = substitute(&mut k.graph, &k.jdot_qdot, &map);
+        let terms = Terms {
+            pose: k.pose.clone(),
+            jacobian: k.jacobian.clone(),
+            mass: k.mass.clone(),
+            gravity: k.gravity.clone(),
+            bias,
+            jdot_qdot,
+            qd: k.qd.clone(),
+        };
+        let joints = model.real_chain_indices();
+        let plain_io = StepInputs {
+            gamma0: &gamma0[..joints.len()],
+            ..io
+        };
+        let plain_step = step(
+            &mut k.graph,
+            &terms,
+            &joints,
+            &is_virtual,
+            &plain_io,
+            false,
+        );
+        Steps {
+            virtual_step,
+            plain_step,
+            f_star,
+            force,
+            gamma0,
+            q_virtual,
+        }
+    }
+
+    /// Operation counts of the emitted step functions, by function name.
+    pub fn op_counts(&self, g: &Graph) -> Vec<(&'static str, OpCount)> {
+        let mut v = Vec::new();
+        if let Some(s) = &self.virtual_step {
+            v.push(("virtual_osc_step", g.op_count(&s.outputs())));
+        }
+        v.push(("plain_osc_step", g.op_count(&self.plain_step.outputs())));
+        v
+    }
+}
+
+/// The kernels' nodes a step reads (chain order, full matrices).
+struct Terms {
+    pose: Vec<Vec<ExprId>>,
+    jacobian: Vec<Vec<ExprId>>,
+    mass: Vec<Vec<ExprId>>,
+    gravity: Vec<ExprId>,
+    bias: Vec<ExprId>,
+    jdot_qdot: Vec<ExprId>,
+    qd: Vec<ExprId>,
+}
+
+/// The step's own inputs (`gamma0` indexed by the law's joint space).
+#[derive(Clone, Copy)]
+struct StepInputs<'a> {
+    f_star: &'a [ExprId],
+    force: &'a [ExprId],
+    gamma0: &'a [ExprId],
+    q_virtual: &'a [ExprId],
+}
+
+/// `x = L^-T z` by back substitution on the unit lower triangle of `ldl`.
+fn back(g: &mut Graph, ldl: &Ldl, z: &[ExprId]) -> Vec<ExprId> {
+    let n = z.len();
+    let mut x = vec![g.zero(); n];
+    for i in (0..n).rev() {
+        let mut s = z[i];
+        for k in i + 1..n {
+            let t = g.mul(ldl.l[k][i], x[k]);
+            s = g.sub(s, t);
+        }
+        x[i] = s;
+    }
+    x
+}
+
+/// The step on the joint space `joints` (chain indices): see the module docs.
+fn step(
+    g: &mut Graph,
+    t: &Terms,
+    joints: &[usize],
+    is_virtual: &[bool],
+    io: &StepInputs<'_>,
+    virtual_step: bool,
+) -> StepNodes {
+    let kdim = joints.len();
+    let m = t.jacobian.len();
+    let zero = g.zero();
+    // The law's J (m x K) and M (upper triangle).
+    let jac: Vec<Vec<ExprId>> = (0..m)
+        .map(|r| joints.iter().map(|&c| t.jacobian[r][c]).collect())
+        .collect();
+    let mass: Vec<Vec<ExprId>> = (0..kdim)
+        .map(|a| {
+            (0..kdim)
+                .map(|b| {
+                    if a <= b {
+                        t.mass[joints[a]][joints[b]]
+                    } else {
+                        zero
+                    }
+                })
+                .collect()
+        })
+        .collect();
+    let mass_diagonal: Vec<ExprId> = (0..kdim).map(|a| mass[a][a]).collect();
+    let ldl = Ldl::new(g, &mass);
+    // Y = L^-1 J^T, Z = D^-1 Y, A = Y^T Z.
+    let jt: Vec<Vec<ExprId>> = (0..kdim)
+        .map(|a| (0..m).map(|r| jac[r][a]).collect())
+        .collect();
+    let y = ldl.forward(g, &jt);
+    let z: Vec<Vec<ExprId>> = (0..kdim)
+        .map(|a| (0..m).map(|c| g.mul(y[a][c], ldl.inv_d[a])).collect())
+        .collect();
+    let mut amat = vec![vec![zero; m]; m];
+    for r in 0..m {
+        for c in r..m {
+            let mut s = zero;
+            for a in 0..kdim {
+                let p = g.mul(z[a][r], y[a][c]);
+                s = g.add(s, p);
+            }
+            amat[r][c] = s;
+        }
+    }
+    let task_diagonal: Vec<ExprId> = (0..m).map(|i| amat[i][i]).collect();
+    let la = Ldl::new(g, &amat);
+    // xd = J qd; J q_v over the virtual columns.
+    let qd: Vec<ExprId> = joints.iter().map(|&c| t.qd[c]).collect();
+    let xd: Vec<ExprId> = (0..m).map(|r| g.dot(&jac[r], &qd)).collect();
+    let jqv: Vec<ExprId> = (0..m)
+        .map(|r| {
+            let mut s = zero;
+            if virtual_step {
+                for (a, &c) in joints.iter().enumerate() {
+                    if is_virtual[c] {
+                        let p = g.mul(jac[r][a], io.q_virtual[c]);
+                        s = g.add(s, p);
+                    }
+                }
+            }
+            s
+        })
+        .collect();
+
+    // Phase 2. Lambda = X^T D_A^-1 X, X = L_A^-1.
+    let identity: Vec<Vec<ExprId>> = (0..m)
+        .map(|i| {
+            (0..m)
+                .map(|j| if i == j { g.one() } else { g.zero() })
+                .collect()
+        })
+        .collect();
+    let x = la.forward(g, &identity);
+    let mut lambda = vec![vec![zero; m]; m];
+    for r in 0..m {
+        for c in r..m {
+            let mut s = zero;
+            for k in c..m {
+                let xr = g.mul(x[k][r], la.inv_d[k]);
+                let p = g.mul(xr, x[k][c]);
+                s = g.add(s, p);
+            }
+            lambda[r][c] = s;
+        }
+    }
+    let lam = |r: usize, c: usize| if r <= c { lambda[r][c] } else { lambda[c][r] };
+    // u = M^-1 Gamma_0 = L^-T z0, z0 = D^-1 L^-1 Gamma_0.
+    let g0: Vec<Vec<ExprId>> = io.gamma0.iter().map(|&e| vec![e]).collect();
+    let y0 = ldl.forward(g, &g0);
+    let z0: Vec<ExprId> = (0..kdim).map(|a| g.mul(y0[a][0], ldl.inv_d[a])).collect();
+    let u = back(g, &ldl, &z0);
+    // v = f* - Jdot qd - J u; f_net = Lambda v + F_force.
+    let v: Vec<ExprId> = (0..m)
+        .map(|r| {
+            let ju = g.dot(&jac[r], &u);
+            let d = g.sub(io.f_star[r], t.jdot_qdot[r]);
+            g.sub(d, ju)
+        })
+        .collect();
+    let f_net: Vec<ExprId> = (0..m)
+        .map(|r| {
+            let row: Vec<ExprId> = (0..m).map(|c| lam(r, c)).collect();
+            let lv = g.dot(&row, &v);
+            g.add(lv, io.force[r])
+        })
+        .collect();
+    // Gamma = J^T f_net + Gamma_0 + (b + g).
+    let gamma: Vec<ExprId> = (0..kdim)
+        .map(|a| {
+            let col: Vec<ExprId> = (0..m).map(|r| jac[r][a]).collect();
+            let jtf = g.dot(&col, &f_net);
+            let s = g.add(jtf, io.gamma0[a]);
+            let h = g.add(t.bias[joints[a]], t.gravity[joints[a]]);
+            g.add(s, h)
+        })
+        .collect();
+    // qdd = L^-T (Z f_net + z0), virtual rows.
+    let qdd = if virtual_step {
+        let w: Vec<ExprId> = (0..kdim)
+            .map(|a| {
+                let zf = g.dot(&z[a], &f_net);
+                g.add(zf, z0[a])
+            })
+            .collect();
+        let all = back(g, &ldl, &w);
+        (0..kdim)
+            .map(|a| if is_virtual[joints[a]] { all[a] } else { zero })
+            .collect()
+    } else {
+        vec![zero; kdim]
+    };
+    StepNodes {
+        is_virtual: virtual_step,
+        joints: joints.to_vec(),
+        pose: t.pose.clone(),
+        xd,
+        jqv,
+        mass_diagonal,
+        mass_pivots: ldl.d,
+        task_diagonal,
+        task_pivots: la.d,
+        lambda,
+        gamma,
+        qdd,
+    }
+}
+
+/// `roots` rebuilt through the graph's constructors with the nodes of `map` replaced (nodes
+/// that do not reach a replaced node are kept as they are, names included).
+pub fn substitute(g: &mut Graph, roots: &[ExprId], map: &HashMap<ExprId, ExprId>) -> Vec<ExprId> {
+    if map.is_empty() {
+        return roots.to_vec();
+    }
+    // Reachable nodes, in id order (operands are older than their users).
+    let mut seen = vec![false; g.len()];
+    let mut stack: Vec<ExprId> = roots.to_vec();
+    let mut order = Vec::new();
+    while let Some(n) = stack.pop() {
+        if std::mem::replace(&mut seen[n.index()], true) {
+            continue;
+        }
+        order.push(n);
+        stack.extend(g.node(n).operands());
+    }
+    order.sort();
+    let mut new: HashMap<ExprId, ExprId> = map.clone();
+    for n in order {
+        if new.contains_key(&n) {
+            continue;
+        }
+        let node = *g.node(n);
+        let f = |e: ExprId| new.get(&e).copied().unwrap_or(e);
+        let r = match node {
+            Node::Const(_) | Node::Input(_) => n,
+            Node::Add(a, b) => {
+                let (a2, b2) = (f(a), f(b));
+                if (a2, b2) == (a, b) { n } else { g.add(a2, b2) }
+            }
+            Node::Sub(a, b) => {
+                let (a2, b2) = (f(a), f(b));
+                if (a2, b2) == (a, b) { n } else { g.sub(a2, b2) }
+            }
+            Node::Mul(a, b) => {
+                let (a2, b2) = (f(a), f(b));
+                if (a2, b2) == (a, b) { n } else { g.mul(a2, b2) }
+            }
+            Node::Div(a, b) => {
+                let (a2, b2) = (f(a), f(b));
+                if (a2, b2) == (a, b) { n } else { g.div(a2, b2) }
+            }
+            Node::Neg(a) => {
+                let a2 = f(a);
+                if a2 == a { n } else { g.neg(a2) }
+            }
+            Node::Sqrt(a) => {
+                let a2 = f(a);
+                if a2 == a { n } else { g.sqrt(a2) }
+            }
+            Node::Sin(a) => {
+                let a2 = f(a);
+                if a2 == a { n } else { g.sin(a2) }
+            }
+            Node::Cos(a) => {
+                let a2 = f(a);
+                if a2 == a { n } else { g.cos(a2) }
+            }
+        };
+        new.insert(n, r);
+    }
+    roots
+        .iter()
+        .map(|r| new.get(r).copied().unwrap_or(*r))
+        .collect()
+}
