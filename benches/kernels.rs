@@ -1,6 +1,8 @@
 //! Generated kernels against the faer reference (and, with `--features peers`, against the Rust
 //! peers `k` and `dynibo`) on the PUMA 560: plain (6 joints) and with the paper's virtual layout
-//! (10 joints); plus the full control step of every runtime controller on both backends.
+//! (10 joints); plus the full control step of every runtime controller on both backends (the
+//! OSC steps three ways: `generated_step`, the robot's generated step function; `generated`,
+//! the runtime's algebra on the generated kernels; `reference`).
 //!
 //! ```sh
 //! cargo bench --bench kernels                    # generated vs reference
@@ -26,7 +28,8 @@ use vjoint_generated::{puma560, puma560_plain};
 use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{
-    ArmState, Controller, Damping, Dls, DlsConfig, GravityCompensation, JointVelocityLoop,
+    ArmState, Controller, Damping, Dls, DlsConfig, DynamicsTerms, GravityCompensation,
+    JointVelocityLoop, KernelError, RobotInfo,
     PlainOsc, PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, TaskTarget,
     VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
@@ -261,7 +264,45 @@ fn reference_forward_dynamics(model: &Model, qa: &[f64], qda: &[f64], tau: &[f64
     ))
 }
 
-/// One controller's `step` on the generated robot and on the reference robot.
+/// The generated kernels without their generated control step (the `Robot` trait's default
+/// `None`): the controllers run the runtime's own algebra on them, as before the step existed.
+struct KernelsOnly<'a, R>(&'a R);
+
+impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Robot<N, D, M>
+    for KernelsOnly<'_, R>
+{
+    fn info(&self) -> &RobotInfo<N, D, M> {
+        self.0.info()
+    }
+    fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
+        self.0.pose(q)
+    }
+    fn jacobian(&self, q: &[f64; N]) -> [[f64; D]; M] {
+        self.0.jacobian(q)
+    }
+    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; D]; D] {
+        self.0.mass_matrix(q)
+    }
+    fn gravity(&self, q: &[f64; N]) -> [f64; D] {
+        self.0.gravity(q)
+    }
+    fn bias(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; D] {
+        self.0.bias(q, qd)
+    }
+    fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M] {
+        self.0.jdot_qdot(q, qd)
+    }
+    fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError> {
+        self.0.operational_space_inertia(q)
+    }
+    fn dynamics_terms(&self, q: &[f64; N], qd: &[f64; D]) -> DynamicsTerms<N, D, M> {
+        self.0.dynamics_terms(q, qd)
+    }
+}
+
+/// One controller's `step` on the generated robot and on the reference robot (`step`: the
+/// robot has a generated step for this controller, benched as `generated_step`, while
+/// `generated` hides it).
 fn controller<C, R, const N: usize, const D: usize, const M: usize>(
     c: &mut Criterion,
     name: &str,
@@ -269,6 +310,7 @@ fn controller<C, R, const N: usize, const D: usize, const M: usize>(
     robot: &R,
     refr: &ReferenceRobot<N, D, M>,
     inp: &Inputs<N, D>,
+    step: bool,
 ) where
     C: Controller<N, D, M>,
     R: Robot<N, D, M>,
@@ -292,13 +334,37 @@ fn controller<C, R, const N: usize, const D: usize, const M: usize>(
     }
     eprintln!("{name}: generated vs reference step, worst {worst:.1e}, {faults}/64 faulted");
     let mut g = c.benchmark_group(name.to_string());
+    let kernels_only = KernelsOnly(robot);
+    if step {
+        let mut worst = 0.0f64;
+        for i in 0..64 {
+            let (mut w1, mut w2) = (ctrl.workspace(), ctrl.workspace());
+            let a = ctrl.step(robot, &mut w1, &states[i], &inp.targets[i]);
+            let b = ctrl.step(&kernels_only, &mut w2, &states[i], &inp.targets[i]);
+            worst = worst.max(rel_err(&a.raw, &b.raw));
+        }
+        eprintln!("{name}: generated step vs the runtime's algebra, worst {worst:.1e}");
+        g.bench_function("generated_step", |b| {
+            let mut ws = ctrl.workspace();
+            let mut i = 0usize;
+            b.iter(|| {
+                i = (i + 1) & (NCFG - 1);
+                black_box(ctrl.step(
+                    robot,
+                    &mut ws,
+                    black_box(&states[i]),
+                    black_box(&inp.targets[i]),
+                ))
+            })
+        });
+    }
     g.bench_function("generated", |b| {
         let mut ws = ctrl.workspace();
         let mut i = 0usize;
         b.iter(|| {
             i = (i + 1) & (NCFG - 1);
             black_box(ctrl.step(
-                robot,
+                &kernels_only,
                 &mut ws,
                 black_box(&states[i]),
                 black_box(&inp.targets[i]),
@@ -337,6 +403,7 @@ fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) 
         &robot,
         &refr,
         inp,
+        true,
     );
     let rrc = VirtualRrc {
         config: VirtualRrcConfig::new(&robot, 10.0, DT),
@@ -348,6 +415,7 @@ fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) 
         &robot,
         &refr,
         inp,
+        false,
     );
     let vt = VelocityToTorque {
         outer: rrc,
@@ -360,6 +428,7 @@ fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) 
         &robot,
         &refr,
         inp,
+        false,
     );
     let grav = GravityCompensation::new(&robot);
     controller(
@@ -369,6 +438,7 @@ fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) 
         &robot,
         &refr,
         inp,
+        false,
     );
 }
 
@@ -379,7 +449,15 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
     let osc = PlainOsc {
         config: PlainOscConfig::new(&robot, 100.0, 20.0),
     };
-    controller(c, &format!("{p}/step_plain_osc"), &osc, &robot, &refr, inp);
+    controller(
+        c,
+        &format!("{p}/step_plain_osc"),
+        &osc,
+        &robot,
+        &refr,
+        inp,
+        true,
+    );
     let dls = Dls {
         config: DlsConfig::new(
             &robot,
@@ -390,11 +468,11 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
             },
         ),
     };
-    controller(c, &format!("{p}/step_dls"), &dls, &robot, &refr, inp);
+    controller(c, &format!("{p}/step_dls"), &dls, &robot, &refr, inp, false);
     let sdr = SingularDirectionRemoval {
         config: SdrConfig::new(&robot, 10.0, 0.05),
     };
-    controller(c, &format!("{p}/step_sdr"), &sdr, &robot, &refr, inp);
+    controller(c, &format!("{p}/step_sdr"), &sdr, &robot, &refr, inp, false);
     let grav = GravityCompensation::new(&robot);
     controller(
         c,
@@ -403,6 +481,7 @@ fn controllers_plain(c: &mut Criterion, model: &Model, inp: &Inputs<6, 6>) {
         &robot,
         &refr,
         inp,
+        false,
     );
 }
 

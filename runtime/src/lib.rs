@@ -69,5 +69,6 @@ pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighti
 /// The kernel contract, from `vjoint-kernel` (re-exported so `vjoint_runtime::Robot` and
 /// friends name the same items).
 pub use vjoint_kernel::{
-    DynamicsTerms, KernelError, RELATIVE_PIVOT_TOLERANCE, Robot, RobotInfo, TwistRow,
+    DynamicsTerms, KernelError, OscStepInput, OscStepOutput, RELATIVE_PIVOT_TOLERANCE, Robot,
+    RobotInfo, TwistRow,
 };

@@ -17,6 +17,7 @@
 //! `k q_v` balances it (3 cm on the shipped PUMA), and the real rows of `Gamma` carry that
 //! error; with full compensation the real rows get exactly the real arm's `g_r`.
 
+use crate::RobotInfo;
 use crate::control::{Inverse, TaskGains, TaskTarget};
 use crate::linalg;
 
@@ -89,4 +90,35 @@ pub(crate) fn osc_torque<const K: usize, const M: usize>(
         }
     }
     (gamma, f_star)
+}
+
+/// `F_force` on the task rows: `F_d + kf (F_d - F_measured)` on force rows, 0 on motion rows
+/// (the term [`osc_torque`] adds after Lambda), for the generated step's input.
+pub(crate) fn force_rows<const M: usize>(
+    gains: &TaskGains<M>,
+    target: &TaskTarget,
+    measured_wrench: &[f64; 6],
+) -> [f64; M] {
+    let wd = gains.select(&target.wrench);
+    let wm = gains.select(measured_wrench);
+    let mut f = [0.0; M];
+    for i in 0..M {
+        if !gains.motion[i] {
+            f[i] = wd[i] + gains.kf[i] * (wd[i] - wm[i]);
+        }
+    }
+    f
+}
+
+/// Whether the gains select the robot's own task rows (what a generated step computes its
+/// pose error and Jacobian rows on).
+pub(crate) fn rows_match<const N: usize, const D: usize, const M: usize>(
+    gains: &TaskGains<M>,
+    info: &RobotInfo<N, D, M>,
+) -> bool {
+    gains
+        .twist_index
+        .iter()
+        .zip(info.task_rows.iter())
+        .all(|(&i, r)| i == r.index())
 }

@@ -17,8 +17,8 @@ use crate::control::{
     TaskGains, TaskTarget,
 };
 use crate::linalg;
-use crate::osc::{OscTerms, osc_torque};
-use crate::{RELATIVE_PIVOT_TOLERANCE, Robot};
+use crate::osc::{OscTerms, force_rows, osc_torque, rows_match};
+use crate::{KernelError, OscStepInput, RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// Immutable configuration of [`PlainOsc`].
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -102,40 +102,92 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
             return control::faulted(robot, kind, c.safe, &state.q, Fault::NonFiniteInput);
         }
         let q = &state.q;
-        let qd_aug = control::augment(&c.real_index, &state.qd, &[0.0; D]);
-        let terms = robot.dynamics_terms(q, &qd_aug);
-        let j = control::real_columns(&c.real_index, &terms.jacobian);
-        let mass = control::real_block(&c.real_index, &terms.mass);
-        let g = control::real_rows(&c.real_index, &terms.gravity);
-        let b = control::real_rows(&c.real_index, &terms.bias);
-        let jdq = terms.jdot_qdot;
-        let inv = match control::dynamically_consistent(&j, &mass, c.pivot_tolerance) {
-            Ok((_, inv)) => inv,
-            Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
-        };
-        let error = c.gains.pose_error(&terms.pose, target);
-        let xd = linalg::mat_vec(&j, &state.qd);
         let mut gamma0 = [0.0; N];
         for (i, g0) in gamma0.iter_mut().enumerate() {
             *g0 = c.real_null.term(i, state.q[i], state.qd[i]);
         }
-        let terms = OscTerms {
-            j: &j,
-            inv: &inv,
-            b: &b,
-            g: &g,
-            jdot_qdot: &jdq,
-            error: &error,
-            xd: &xd,
-            gamma0: &gamma0,
-            full_compensation: c.full_compensation,
+        let (gamma, error, lambda, inertia) = match generated_core(robot, c, state, target, &gamma0)
+        {
+            Some(Ok(core)) => core,
+            Some(Err(e)) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
+            None => match runtime_core(robot, c, state, target, &gamma0) {
+                Ok(core) => core,
+                Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
+            },
         };
-        let (gamma, _) = osc_torque(&c.gains, target, &state.wrench, &terms);
         ws.error = error;
-        ws.lambda = inv.lambda;
+        ws.lambda = lambda;
         let mut gamma = gamma;
-        let inertia: [f64; N] = core::array::from_fn(|i| mass[i][i]);
         let braked = c.rate_guard.apply(&mut gamma, &state.qd, &inertia);
         control::finish_guarded(robot, kind, c.safe, q, gamma, &c.effort_limit, braked)
     }
+}
+
+/// `(Gamma, task error, Lambda_r, diagonal of M_r)` of one step.
+type Core<const N: usize, const M: usize> = ([f64; N], [f64; M], [[f64; M]; M], [f64; N]);
+
+/// The robot's generated step ([`Robot::plain_osc_step`]), where it has one and the
+/// configuration is one it covers (full compensation, the robot's own task rows); `None`
+/// otherwise.
+fn generated_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    c: &PlainOscConfig<N, M>,
+    state: &ArmState<N>,
+    target: &TaskTarget,
+    gamma0: &[f64; N],
+) -> Option<Result<Core<N, M>, KernelError>> {
+    if !(c.full_compensation && rows_match(&c.gains, robot.info())) {
+        return None;
+    }
+    let input = OscStepInput {
+        q: state.q,
+        qd: state.qd,
+        q_virtual: [0.0; N],
+        gamma0: *gamma0,
+        position: target.position,
+        rotation: target.rotation,
+        velocity: c.gains.select(&target.velocity),
+        acceleration: c.gains.select(&target.acceleration),
+        force: force_rows(&c.gains, target, &state.wrench),
+        kp: c.gains.kp,
+        kv: c.gains.kv,
+        motion: c.gains.motion,
+        pivot_tolerance: c.pivot_tolerance,
+    };
+    let out = robot.plain_osc_step(&input)?;
+    Some(out.map(|o| (o.gamma, o.error, o.lambda, o.mass_diagonal)))
+}
+
+/// The step's core on the robot's kernels and the runtime's own algebra (module docs).
+fn runtime_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    c: &PlainOscConfig<N, M>,
+    state: &ArmState<N>,
+    target: &TaskTarget,
+    gamma0: &[f64; N],
+) -> Result<Core<N, M>, KernelError> {
+    let qd_aug = control::augment(&c.real_index, &state.qd, &[0.0; D]);
+    let terms = robot.dynamics_terms(&state.q, &qd_aug);
+    let j = control::real_columns(&c.real_index, &terms.jacobian);
+    let mass = control::real_block(&c.real_index, &terms.mass);
+    let g = control::real_rows(&c.real_index, &terms.gravity);
+    let b = control::real_rows(&c.real_index, &terms.bias);
+    let jdq = terms.jdot_qdot;
+    let (_, inv) = control::dynamically_consistent(&j, &mass, c.pivot_tolerance)?;
+    let error = c.gains.pose_error(&terms.pose, target);
+    let xd = linalg::mat_vec(&j, &state.qd);
+    let osc = OscTerms {
+        j: &j,
+        inv: &inv,
+        b: &b,
+        g: &g,
+        jdot_qdot: &jdq,
+        error: &error,
+        xd: &xd,
+        gamma0,
+        full_compensation: c.full_compensation,
+    };
+    let (gamma, _) = osc_torque(&c.gains, target, &state.wrench, &osc);
+    let inertia: [f64; N] = core::array::from_fn(|i| mass[i][i]);
+    Ok((gamma, error, inv.lambda, inertia))
 }

@@ -24,8 +24,8 @@ use crate::control::{
     TaskGains, TaskTarget,
 };
 use crate::linalg;
-use crate::osc::{OscTerms, osc_torque};
-use crate::{RELATIVE_PIVOT_TOLERANCE, Robot};
+use crate::osc::{OscTerms, force_rows, osc_torque, rows_match};
+use crate::{KernelError, OscStepInput, RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// Position and velocity of the virtual joints, by chain index (real entries stay 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -160,26 +160,6 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         }
         let q = &state.q;
         let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
-        let terms = robot.dynamics_terms(q, &qd);
-        let (j, mass, g, b, jdq) = (
-            terms.jacobian,
-            terms.mass,
-            terms.gravity,
-            terms.bias,
-            terms.jdot_qdot,
-        );
-        let (fm, inv) = match control::dynamically_consistent(&j, &mass, c.pivot_tolerance) {
-            Ok(x) => x,
-            Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
-        };
-        let mut error = c.gains.pose_error(&terms.pose, target);
-        if c.virtual_feedback {
-            let jq_v = linalg::mat_vec(&j, &vs.q);
-            for (e, d) in error.iter_mut().zip(jq_v.iter()) {
-                *e -= d;
-            }
-        }
-        let xd = linalg::mat_vec(&j, &qd);
         let mut gamma0 = [0.0; D];
         for (k, g0) in gamma0.iter_mut().enumerate() {
             if c.is_virtual[k] {
@@ -191,27 +171,25 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
                 *g0 += c.real_null.term(i, state.q[i], state.qd[i]);
             }
         }
-        let terms = OscTerms {
-            j: &j,
-            inv: &inv,
-            b: &b,
-            g: &g,
-            jdot_qdot: &jdq,
-            error: &error,
-            xd: &xd,
-            gamma0: &gamma0,
-            full_compensation: c.full_compensation,
+        let q_virtual = if c.virtual_feedback { vs.q } else { [0.0; D] };
+        let core = match generated_core(robot, c, state, target, &qd, &q_virtual, &gamma0) {
+            Some(Ok(core)) => core,
+            Some(Err(e)) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
+            None => match runtime_core(robot, c, state, target, &qd, &q_virtual, &gamma0) {
+                Ok(core) => core,
+                Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
+            },
         };
-        let (gamma, _f_star) = osc_torque(&c.gains, target, &state.wrench, &terms);
+        let Core {
+            gamma,
+            qdd,
+            error,
+            lambda,
+            mass_diagonal,
+        } = core;
         if !linalg::all_finite(&gamma) {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
-        // The augmented model's response, virtual rows only.
-        let mut rhs = gamma;
-        for ((r, bk), gk) in rhs.iter_mut().zip(b.iter()).zip(g.iter()) {
-            *r -= bk + gk;
-        }
-        let qdd = fm.solve(&rhs);
         let mut next = *vs;
         for k in 0..D {
             if c.is_virtual[k] {
@@ -225,16 +203,121 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         *vs = next;
         ws.gamma = gamma;
         ws.error = error;
-        ws.lambda = inv.lambda;
+        ws.lambda = lambda;
         let mut raw = control::real_rows(&c.real_index, &gamma);
-        let inertia: [f64; N] = core::array::from_fn(|i| {
-            let k = c.real_index[i];
+        let inertia = control::real_rows(&c.real_index, &mass_diagonal);
+        let braked = c.rate_guard.apply(&mut raw, &state.qd, &inertia);
+        control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, braked)
+    }
+}
+
+/// What the core of a step produces, by either route: `Gamma` (`D`), `qdd = M^-1 (Gamma - b -
+/// g)` (read on the virtual rows), the task error, Lambda and the diagonal of M.
+struct Core<const D: usize, const M: usize> {
+    gamma: [f64; D],
+    qdd: [f64; D],
+    error: [f64; M],
+    lambda: [[f64; M]; M],
+    mass_diagonal: [f64; D],
+}
+
+/// The robot's generated step ([`Robot::virtual_osc_step`]), where it has one and the
+/// configuration is one it covers (full compensation, the robot's own task rows); `None`
+/// otherwise.
+fn generated_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    c: &VirtualOscConfig<N, D, M>,
+    state: &ArmState<N>,
+    target: &TaskTarget,
+    qd: &[f64; D],
+    q_virtual: &[f64; D],
+    gamma0: &[f64; D],
+) -> Option<Result<Core<D, M>, KernelError>> {
+    if !(c.full_compensation && rows_match(&c.gains, robot.info())) {
+        return None;
+    }
+    let input = OscStepInput {
+        q: state.q,
+        qd: *qd,
+        q_virtual: *q_virtual,
+        gamma0: *gamma0,
+        position: target.position,
+        rotation: target.rotation,
+        velocity: c.gains.select(&target.velocity),
+        acceleration: c.gains.select(&target.acceleration),
+        force: force_rows(&c.gains, target, &state.wrench),
+        kp: c.gains.kp,
+        kv: c.gains.kv,
+        motion: c.gains.motion,
+        pivot_tolerance: c.pivot_tolerance,
+    };
+    let out = robot.virtual_osc_step(&input)?;
+    Some(out.map(|o| Core {
+        gamma: o.gamma,
+        qdd: o.qdd,
+        error: o.error,
+        lambda: o.lambda,
+        mass_diagonal: o.mass_diagonal,
+    }))
+}
+
+/// The step's core on the robot's kernels and the runtime's own algebra (eqs. 6-7 as in the
+/// module docs): `dynamics_terms`, `dynamically_consistent`, `osc_torque`, an `L D L^T` solve.
+fn runtime_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    c: &VirtualOscConfig<N, D, M>,
+    state: &ArmState<N>,
+    target: &TaskTarget,
+    qd: &[f64; D],
+    q_virtual: &[f64; D],
+    gamma0: &[f64; D],
+) -> Result<Core<D, M>, Fault> {
+    let terms = robot.dynamics_terms(&state.q, qd);
+    let (j, mass, g, b, jdq) = (
+        terms.jacobian,
+        terms.mass,
+        terms.gravity,
+        terms.bias,
+        terms.jdot_qdot,
+    );
+    let (fm, inv) =
+        control::dynamically_consistent(&j, &mass, c.pivot_tolerance).map_err(Fault::Kernel)?;
+    let mut error = c.gains.pose_error(&terms.pose, target);
+    if c.virtual_feedback {
+        let jq_v = linalg::mat_vec(&j, q_virtual);
+        for (e, d) in error.iter_mut().zip(jq_v.iter()) {
+            *e -= d;
+        }
+    }
+    let xd = linalg::mat_vec(&j, qd);
+    let osc = OscTerms {
+        j: &j,
+        inv: &inv,
+        b: &b,
+        g: &g,
+        jdot_qdot: &jdq,
+        error: &error,
+        xd: &xd,
+        gamma0,
+        full_compensation: c.full_compensation,
+    };
+    let (gamma, _f_star) = osc_torque(&c.gains, target, &state.wrench, &osc);
+    // The augmented model's response (the caller reads the virtual rows).
+    let mut rhs = gamma;
+    for ((r, bk), gk) in rhs.iter_mut().zip(b.iter()).zip(g.iter()) {
+        *r -= bk + gk;
+    }
+    let qdd = fm.solve(&rhs);
+    Ok(Core {
+        gamma,
+        qdd,
+        error,
+        lambda: inv.lambda,
+        mass_diagonal: core::array::from_fn(|k| {
             mass.get(k)
                 .and_then(|row| row.get(k))
                 .copied()
                 .unwrap_or(0.0)
-        });
-        let braked = c.rate_guard.apply(&mut raw, &state.qd, &inertia);
-        control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, braked)
-    }
+        }),
+    })
 }
