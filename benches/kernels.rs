@@ -29,9 +29,9 @@ use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{
     ArmState, Controller, Damping, Dls, DlsConfig, DynamicsTerms, GravityCompensation,
-    JointVelocityLoop, KernelError, RobotInfo,
-    PlainOsc, PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, TaskTarget,
-    VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
+    JointVelocityLoop, KernelError, PlainOsc, PlainOscConfig, Robot, RobotInfo, SdrConfig,
+    SingularDirectionRemoval, TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig,
+    VirtualRrc, VirtualRrcConfig,
 };
 use vjoint_sim::ReferenceRobot;
 use vjoint_test_support::Rng;

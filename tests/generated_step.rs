@@ -18,10 +18,10 @@ use vjoint_runtime::{
     ArmState, Controller, DynamicsTerms, KernelError, OscStepInput, PlainOsc, PlainOscConfig,
     Robot, RobotInfo, TaskTarget, VirtualOsc, VirtualOscConfig, VirtualState,
 };
+use vjoint_test_support::Rng;
 use vjoint_test_support::measure::rel_err;
 use vjoint_test_support::pose::displace;
 use vjoint_test_support::puma::singular_configurations;
-use vjoint_test_support::Rng;
 
 /// The relative agreement the issue asks for, where `J M^-1 J^T` is well conditioned.
 const TOL: f64 = 1e-12;
@@ -251,9 +251,21 @@ fn compare_virtual<const N: usize, const D: usize, const M: usize, R: Robot<N, D
         agree.record(&what, rel_err(&a.raw, &b.raw, 1.0), cond);
         agree.record(&what, rel_err(&w1.gamma, &w2.gamma, 1.0), cond);
         agree.record(&what, rel_err(&w1.error, &w2.error, 1e-3), cond);
-        agree.record(&what, rel_err(&flat(&w1.lambda), &flat(&w2.lambda), 1e-3), cond);
-        agree.record(&what, rel_err(&w1.virtual_state.q, &w2.virtual_state.q, 1e-6), cond);
-        agree.record(&what, rel_err(&w1.virtual_state.qd, &w2.virtual_state.qd, 1e-3), cond);
+        agree.record(
+            &what,
+            rel_err(&flat(&w1.lambda), &flat(&w2.lambda), 1e-3),
+            cond,
+        );
+        agree.record(
+            &what,
+            rel_err(&w1.virtual_state.q, &w2.virtual_state.q, 1e-6),
+            cond,
+        );
+        agree.record(
+            &what,
+            rel_err(&w1.virtual_state.qd, &w2.virtual_state.qd, 1e-3),
+            cond,
+        );
         assert_eq!(a.saturated, b.saturated, "case {n}: saturation differs");
     }
     agree
@@ -294,7 +306,11 @@ fn compare_plain<const N: usize, const D: usize, const M: usize, R: Robot<N, D, 
         let what = format!("plain case {n}");
         agree.record(&what, rel_err(&a.raw, &b.raw, 1.0), cond);
         agree.record(&what, rel_err(&w1.error, &w2.error, 1e-3), cond);
-        agree.record(&what, rel_err(&flat(&w1.lambda), &flat(&w2.lambda), 1e-3), cond);
+        agree.record(
+            &what,
+            rel_err(&flat(&w1.lambda), &flat(&w2.lambda), 1e-3),
+            cond,
+        );
         assert_eq!(a.saturated, b.saturated, "case {n}: saturation differs");
     }
     agree
@@ -341,7 +357,11 @@ fn the_generated_steps_are_provided_and_the_wrapper_hides_them() {
     };
     assert!(matches!(Puma560Plain.plain_osc_step(&plain), Some(Ok(_))));
     assert!(matches!(Puma560.plain_osc_step(&plain), Some(Ok(_))));
-    assert!(Puma560Plain.virtual_osc_step(&OscStepInput { ..plain }).is_none());
+    assert!(
+        Puma560Plain
+            .virtual_osc_step(&OscStepInput { ..plain })
+            .is_none()
+    );
     // Non-finite input: the generated function's own check.
     let mut bad = input;
     bad.q[3] = f64::NAN;
@@ -379,7 +399,10 @@ fn input_plain(i: &OscStepInput<6, 10, 6>) -> OscStepInput<6, 6, 6> {
 fn puma560_virtual_step_equals_the_runtime_step() {
     let a = compare_virtual(Puma560, 15, &puma_singular());
     report("puma560 virtual_osc_step", &a);
-    assert_eq!(a.widened, 0, "the augmented arm's Lambda is well conditioned");
+    assert_eq!(
+        a.widened, 0,
+        "the augmented arm's Lambda is well conditioned"
+    );
 }
 
 #[test]

@@ -421,7 +421,12 @@ fn uses(graph: &Graph, outputs: &[ExprId], input: ExprId) -> bool {
 
 /// `let _ = name;` for a parameter the kernel does not read (a robot whose M does not depend
 /// on q1, say), so the signature stays uniform without warnings.
-pub(super) fn touch_unused(graph: &Graph, outputs: &[ExprId], inputs: &[ExprId], name: &str) -> TokenStream {
+pub(super) fn touch_unused(
+    graph: &Graph,
+    outputs: &[ExprId],
+    inputs: &[ExprId],
+    name: &str,
+) -> TokenStream {
     if inputs.iter().any(|&i| uses(graph, outputs, i)) {
         TokenStream::new()
     } else {

@@ -213,7 +213,10 @@ fn header(
     for (k, c) in counts {
         let _ = writeln!(h, "//   {:<26} {c}", k.name());
     }
-    let _ = writeln!(h, "// The control steps (each one function, kernels included):");
+    let _ = writeln!(
+        h,
+        "// The control steps (each one function, kernels included):"
+    );
     for (name, c) in step_counts {
         let _ = writeln!(h, "//   {name:<26} {c}");
     }

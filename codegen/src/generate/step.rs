@@ -149,7 +149,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             quote!(N_REAL),
             " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
              `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
-             real block of M and g, `b(q, [qd; 0])`, `Jdot qd` from the kernels' nodes, `M = L D L^T` on\n \
+             real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
              its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`vjoint_kernel::osc`).\n\n \
              `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.",
             quote! {
@@ -190,9 +190,20 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             return Err(#err::NonFiniteInput);
         }
     };
+    // One `#[doc]` per line, so the formatter writes `///` lines.
+    let doc_lines: Vec<String> = doc
+        .lines()
+        .map(|l| {
+            if l.is_empty() || l.starts_with(' ') {
+                l.to_owned()
+            } else {
+                format!(" {l}")
+            }
+        })
+        .collect();
     quote! {
-        #[doc = #doc]
-        #[allow(clippy::needless_range_loop, clippy::too_many_lines)]
+        #(#[doc = #doc_lines])*
+        #[allow(clippy::needless_range_loop)]
         pub fn #name(
             input: &#kp::OscStepInput<N_REAL, #kdim, TASK_DIM>,
         ) -> Result<#kp::OscStepOutput<#kdim, TASK_DIM>, #err> {

@@ -1,6 +1,6 @@
 //! The operational-space control step on the graph: the core algebra of one step of
 //! `vjoint_runtime::VirtualOsc` (on the augmented chain) and `PlainOsc` (on the real joints),
-//! from the kernels' own nodes (pose, J, M, g, b, `Jdot qd` of [`Kernels`], after their linear
+//! from the kernels' own nodes (pose, J, M, `b + g`, `Jdot qd` of [`Kernels`], after their linear
 //! pass), so that the forward kinematics and the sines are computed once and every zero of J
 //! and M (the virtual joints' constant inertias and unit columns included) folds away.
 //!
@@ -17,13 +17,14 @@
 //! Phase 2 (with `Lambda = L_A^-T D_A^-1 L_A^-1`, `u = M^-1 Gamma_0` from the same factors):
 //! 4. `Jbar^T Gamma_0 = Lambda J u`, so `f_net = Lambda (f* - Jdot qd - J u) + F_force` is one
 //!    product with Lambda, never `Jbar` itself;
-//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`: Khatib's law with full compensation, as
+//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`, `b + g` by one Newton-Euler pass at `qdd = 0`
+//!    (the forward dynamics kernel's, fewer operations than `b` and `g` apart): Khatib's law with full compensation, as
 //!    `vjoint_runtime::osc` (`Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0`, `F = Lambda (f* -
 //!    Jdot qd) + F_force`, `+ b + g`);
 //! 6. virtual step: `qdd = M^-1 (Gamma - b - g) = L^-T (Z f_net + D^-1 L^-1 Gamma_0)`, its
 //!    virtual rows (what the runtime integrates into the virtual state).
 //!
-//! The plain step reads the real columns of J, the real block of M, and g, b, `Jdot qd` with
+//! The plain step reads the real columns of J, the real block of M, and `b + g`, `Jdot qd` with
 //! the virtual rates at zero (as `PlainOsc` calls the kernels with `qd = [qd_r; 0]`):
 //! [`substitute`] rebuilds those nodes with the virtual `qd` inputs replaced by zero.
 
@@ -147,8 +148,7 @@ impl Steps {
                 pose: k.pose.clone(),
                 jacobian: k.jacobian.clone(),
                 mass: k.mass.clone(),
-                gravity: k.gravity.clone(),
-                bias: k.bias.clone(),
+                nonlinear: k.nonlinear.clone(),
                 jdot_qdot: k.jdot_qdot.clone(),
                 qd: k.qd.clone(),
             };
@@ -160,14 +160,13 @@ impl Steps {
             .filter(|&a| is_virtual[a])
             .map(|a| (k.qd[a], zero))
             .collect();
-        let bias = substitute(&mut k.graph, &k.bias, &map);
+        let nonlinear = substitute(&mut k.graph, &k.nonlinear, &map);
         let jdot_qdot = substitute(&mut k.graph, &k.jdot_qdot, &map);
         let terms = Terms {
             pose: k.pose.clone(),
             jacobian: k.jacobian.clone(),
             mass: k.mass.clone(),
-            gravity: k.gravity.clone(),
-            bias,
+            nonlinear,
             jdot_qdot,
             qd: k.qd.clone(),
         };
@@ -176,14 +175,7 @@ impl Steps {
             gamma0: &gamma0[..joints.len()],
             ..io
         };
-        let plain_step = step(
-            &mut k.graph,
-            &terms,
-            &joints,
-            &is_virtual,
-            &plain_io,
-            false,
-        );
+        let plain_step = step(&mut k.graph, &terms, &joints, &is_virtual, &plain_io, false);
         Steps {
             virtual_step,
             plain_step,
@@ -210,8 +202,8 @@ struct Terms {
     pose: Vec<Vec<ExprId>>,
     jacobian: Vec<Vec<ExprId>>,
     mass: Vec<Vec<ExprId>>,
-    gravity: Vec<ExprId>,
-    bias: Vec<ExprId>,
+    /// `b + g` by one Newton-Euler pass at `qdd = 0`.
+    nonlinear: Vec<ExprId>,
     jdot_qdot: Vec<ExprId>,
     qd: Vec<ExprId>,
 }
@@ -358,8 +350,7 @@ fn step(
             let col: Vec<ExprId> = (0..m).map(|r| jac[r][a]).collect();
             let jtf = g.dot(&col, &f_net);
             let s = g.add(jtf, io.gamma0[a]);
-            let h = g.add(t.bias[joints[a]], t.gravity[joints[a]]);
-            g.add(s, h)
+            g.add(s, t.nonlinear[joints[a]])
         })
         .collect();
     // qdd = L^-T (Z f_net + z0), virtual rows.

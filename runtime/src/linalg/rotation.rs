@@ -4,7 +4,6 @@
 //!
 //! Rotation matrices are 3 x 3 row-major (`[[f64; 3]; 3]`), vectors `[f64; 3]`, angles in rad.
 
-
 const IDENTITY: [[f64; 3]; 3] = [[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]];
 
 /// Rotation of `angle` (rad) about `axis` (3, normalised here; a zero or non-finite axis gives
