@@ -104,3 +104,43 @@ fn info_describes_the_spec_through_the_kernel_contract() {
         );
     }
 }
+
+/// The builder emits the control step for a user's arm too: `Myarm` overrides the `Robot`
+/// methods `VirtualOsc` and `PlainOsc` call, and the step's Lambda and mass diagonal equal the
+/// Lambda and mass-matrix kernels (two routes through the same factors' inputs).
+#[test]
+fn the_generated_step_is_provided_and_matches_the_kernels() {
+    use vjoint_kernel::{OscStepInput, Robot};
+    let robot = myarm::Myarm;
+    let q = [0.3, 0.4, 1.0];
+    let pose = myarm::pose(&q);
+    let input = OscStepInput {
+        q,
+        qd: [0.1; myarm::DOF],
+        q_virtual: [0.0; myarm::DOF],
+        gamma0: [0.0; myarm::DOF],
+        position: [pose[0][3], pose[1][3], pose[2][3]],
+        rotation: [
+            [pose[0][0], pose[0][1], pose[0][2]],
+            [pose[1][0], pose[1][1], pose[1][2]],
+            [pose[2][0], pose[2][1], pose[2][2]],
+        ],
+        velocity: [0.0; myarm::TASK_DIM],
+        acceleration: [0.0; myarm::TASK_DIM],
+        force: [0.0; myarm::TASK_DIM],
+        kp: [400.0; myarm::TASK_DIM],
+        kv: [40.0; myarm::TASK_DIM],
+        motion: [true; myarm::TASK_DIM],
+        pivot_tolerance: vjoint_kernel::RELATIVE_PIVOT_TOLERANCE,
+    };
+    let out = robot
+        .virtual_osc_step(&input)
+        .expect("the builder emits the step")
+        .expect("generic configuration");
+    let lambda = myarm::operational_space_inertia(&q).unwrap();
+    close("Lambda", &out.lambda.concat(), &lambda.concat());
+    let m = myarm::mass_matrix(&q);
+    let diag: Vec<f64> = (0..myarm::DOF).map(|k| m[k][k]).collect();
+    close("mass diagonal", &out.mass_diagonal, &diag);
+    assert_eq!(out.error, [0.0; myarm::TASK_DIM], "the target is the pose");
+}
