@@ -130,7 +130,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
              compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
              forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
-             and `qdd` from the same factors (`vjoint_kernel::osc` has the law).\n\n \
+             and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
              `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
              `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).",
             quote!(let qd = &input.qd;),
@@ -150,7 +150,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
              `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
              real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
-             its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`vjoint_kernel::osc`).\n\n \
+             its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
              `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.",
             quote! {
                 let mut qd = [0.0_f64; DOF];
@@ -169,7 +169,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
          `NotPositiveDefinite {{ index }}` for the first pivot of M that is NaN, not positive or at\n \
          or below `input.pivot_tolerance` times M's largest diagonal entry; `RankDeficient {{ row }}`\n \
          for the first such pivot of `J M^-1 J^T` (the task Jacobian lost rank). The tests of\n \
-         `vjoint_runtime`'s `Ldlt`, in the same order."
+         the runtime's `Ldlt`, in the same order."
     );
     let error_mut = if s.is_virtual {
         quote!(mut)
