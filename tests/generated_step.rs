@@ -411,6 +411,11 @@ fn puma560_plain_step_on_the_augmented_robot_equals_the_runtime_step() {
     report("puma560 plain_osc_step", &a);
     // The four singular configurations fault (rank deficient) on both routes.
     assert!(a.faults >= 4);
+    assert!(
+        a.widened <= 100,
+        "{} comparisons needed 10 cond eps",
+        a.widened
+    );
 }
 
 #[test]
@@ -418,6 +423,12 @@ fn puma560_plain_step_equals_the_runtime_step() {
     let a = compare_plain(Puma560Plain, 17, &puma_singular());
     report("puma560_plain plain_osc_step", &a);
     assert!(a.faults >= 4);
+    // Only near the plain arm's singularities (28 of 3000 comparisons at seed 17).
+    assert!(
+        a.widened <= 100,
+        "{} comparisons needed 10 cond eps",
+        a.widened
+    );
 }
 
 #[test]

@@ -14,11 +14,12 @@
 //!    `A = L_A D_A L_A^T` and its diagonal (the scale of the rank test);
 //! 3. `xd = J qd`, `J q_v` (virtual columns only).
 //!
-//! Phase 2 (with `Lambda = L_A^-T D_A^-1 L_A^-1`, `u = M^-1 Gamma_0` from the same factors):
-//! 4. `Jbar^T Gamma_0 = Lambda J u`, so `f_net = Lambda (f* - Jdot qd - J u) + F_force` is one
-//!    product with Lambda, never `Jbar` itself;
-//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`, `b + g` by one Newton-Euler pass at `qdd = 0`
-//!    (the forward dynamics kernel's, fewer operations than `b` and `g` apart): Khatib's law with full compensation, as
+//! Phase 2 (with `Lambda = L_A^-T D_A^-1 L_A^-1` and `y0 = L^-1 Gamma_0` from the same factors):
+//! 4. `Jbar^T Gamma_0 = Lambda J M^-1 Gamma_0 = Lambda Z^T y0`, so `f_net = Lambda (f* - Jdot qd
+//!    - Z^T y0) + F_force` is one product with Lambda, never `Jbar` itself;
+//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`, `b + g` and `Jdot qd` by one Newton-Euler pass
+//!    at `qdd = 0` with gravity ([`nonlinear_and_jdot`]; fewer operations than the `b`, `g`
+//!    and `Jdot qd` kernels' three passes): Khatib's law with full compensation, as
 //!    `vjoint_runtime::osc` (`Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0`, `F = Lambda (f* -
 //!    Jdot qd) + F_force`, `+ b + g`);
 //! 6. virtual step: `qdd = M^-1 (Gamma - b - g) = L^-T (Z f_net + D^-1 L^-1 Gamma_0)`, its
@@ -32,9 +33,51 @@ use std::collections::HashMap;
 
 use vjoint_model::{ChainJoint, Model};
 
+use super::dynamics::newton_euler;
 use super::factor::Ldl;
 use super::kernels::Kernels;
+use super::kinematics::{ForwardKinematics, mat_vec};
+use super::robot::SymRobot;
+use super::spatial::{cross, vadd, vconst};
 use crate::expr::{ExprId, Graph, Node, OpCount};
+
+/// `b + g` and `Jdot qd` from ONE Newton-Euler pass with gravity and velocities: the pass's
+/// control-point acceleration is `Jdot qd` plus the base's fictitious upward acceleration
+/// `a0 = -gravity` (a uniform translational field adds `a0` to every point's classical
+/// acceleration), so `Jdot qd = [R a_p - a0; R a_w]` shares the outward pass with `b + g`
+/// instead of a second one without gravity. (`SymRobot` and the forward kinematics are rebuilt
+/// on the kernels' graph: hash-consing gives back their nodes.)
+fn nonlinear_and_jdot(k: &mut Kernels, model: &Model) -> (Vec<ExprId>, Vec<ExprId>) {
+    let g = &mut k.graph;
+    let robot = SymRobot::new(g, model);
+    let fk = ForwardKinematics::new(g, &robot);
+    let (h, (w, v), (aw, av)) = newton_euler(g, &robot, true, true);
+    let off = vconst(g, robot.cp_offset);
+    let wr = cross(g, w, off);
+    let vp = vadd(g, v, wr);
+    let awr = cross(g, aw, off);
+    let wvp = cross(g, w, vp);
+    let ap = {
+        let t = vadd(g, av, awr);
+        vadd(g, t, wvp)
+    };
+    let (rot, _) = fk.frame(g, robot.cp_body);
+    let ap0 = mat_vec(g, &rot, ap);
+    let aw0 = mat_vec(g, &rot, aw);
+    let lin: Vec<ExprId> = (0..3)
+        .map(|i| {
+            let a0 = g.constant(-robot.gravity[i]);
+            g.sub(ap0[i], a0)
+        })
+        .collect();
+    let full = [lin[0], lin[1], lin[2], aw0[0], aw0[1], aw0[2]];
+    let jdot = model
+        .task_rows
+        .iter()
+        .map(|row| full[row.twist_index()])
+        .collect();
+    (h, jdot)
+}
 
 /// The nodes of one step function.
 pub struct StepNodes {
@@ -121,6 +164,7 @@ pub struct Steps {
 impl Steps {
     /// Build both steps on `k`'s graph.
     pub fn build(k: &mut Kernels, model: &Model) -> Steps {
+        let (nonlinear, jdot_qdot) = nonlinear_and_jdot(k, model);
         let m = k.task_dim;
         let g = &mut k.graph;
         let f_star: Vec<ExprId> = (0..m).map(|i| g.input(&format!("f_star[{i}]"))).collect();
@@ -148,8 +192,8 @@ impl Steps {
                 pose: k.pose.clone(),
                 jacobian: k.jacobian.clone(),
                 mass: k.mass.clone(),
-                nonlinear: k.nonlinear.clone(),
-                jdot_qdot: k.jdot_qdot.clone(),
+                nonlinear: nonlinear.clone(),
+                jdot_qdot: jdot_qdot.clone(),
                 qd: k.qd.clone(),
             };
             step(&mut k.graph, &terms, &joints, &is_virtual, &io, true)
@@ -160,8 +204,8 @@ impl Steps {
             .filter(|&a| is_virtual[a])
             .map(|a| (k.qd[a], zero))
             .collect();
-        let nonlinear = substitute(&mut k.graph, &k.nonlinear, &map);
-        let jdot_qdot = substitute(&mut k.graph, &k.jdot_qdot, &map);
+        let nonlinear = substitute(&mut k.graph, &nonlinear, &map);
+        let jdot_qdot = substitute(&mut k.graph, &jdot_qdot, &map);
         let terms = Terms {
             pose: k.pose.clone(),
             jacobian: k.jacobian.clone(),
@@ -324,15 +368,16 @@ fn step(
         }
     }
     let lam = |r: usize, c: usize| if r <= c { lambda[r][c] } else { lambda[c][r] };
-    // u = M^-1 Gamma_0 = L^-T z0, z0 = D^-1 L^-1 Gamma_0.
+    // J M^-1 Gamma_0 = Y^T D^-1 L^-1 Gamma_0 = Z^T y0, y0 = L^-1 Gamma_0 (no back substitution).
     let g0: Vec<Vec<ExprId>> = io.gamma0.iter().map(|&e| vec![e]).collect();
     let y0 = ldl.forward(g, &g0);
     let z0: Vec<ExprId> = (0..kdim).map(|a| g.mul(y0[a][0], ldl.inv_d[a])).collect();
-    let u = back(g, &ldl, &z0);
-    // v = f* - Jdot qd - J u; f_net = Lambda v + F_force.
+    // v = f* - Jdot qd - J M^-1 Gamma_0; f_net = Lambda v + F_force.
     let v: Vec<ExprId> = (0..m)
         .map(|r| {
-            let ju = g.dot(&jac[r], &u);
+            let zr: Vec<ExprId> = (0..kdim).map(|a| z[a][r]).collect();
+            let y0c: Vec<ExprId> = (0..kdim).map(|a| y0[a][0]).collect();
+            let ju = g.dot(&zr, &y0c);
             let d = g.sub(io.f_star[r], t.jdot_qdot[r]);
             g.sub(d, ju)
         })
