@@ -41,5 +41,8 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
     for (kernel, count) in &generated.op_counts {
         eprintln!("  {:<26} {count}", kernel.name());
     }
+    for (name, count) in &generated.step_op_counts {
+        eprintln!("  {name:<26} {count}");
+    }
     Ok(())
 }
