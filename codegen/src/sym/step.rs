@@ -18,7 +18,7 @@
 //! 4. `Jbar^T Gamma_0 = Lambda J M^-1 Gamma_0 = Lambda Z^T y0`, so `f_net = Lambda (f* - Jdot qd
 //!    - Z^T y0) + F_force` is one product with Lambda, never `Jbar` itself;
 //! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`, `b + g` and `Jdot qd` by one Newton-Euler pass
-//!    at `qdd = 0` with gravity ([`nonlinear_and_jdot`]; fewer operations than the `b`, `g`
+//!    at `qdd = 0` with gravity (`nonlinear_and_jdot`; fewer operations than the `b`, `g`
 //!    and `Jdot qd` kernels' three passes): Khatib's law with full compensation, as
 //!    `vjoint_runtime::osc` (`Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0`, `F = Lambda (f* -
 //!    Jdot qd) + F_force`, `+ b + g`);
