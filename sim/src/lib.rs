@@ -18,6 +18,9 @@
 //!   independent code), [`RobotPlant`] (any robot's real blocks) and [`GeneratedPlant`] (a
 //!   robot without virtual joints, through its generated forward dynamics: faster, not
 //!   independent).
+//! - Model error ([`ModelError`], [`perturb`]): a seeded perturbation of the plant's masses,
+//!   inertias, centres of mass and rotor inertias, for plants that are not quite the
+//!   controller's model.
 //! - [`ReferenceRobot`]: a [`vjoint_model::Model`] evaluated by the faer reference, as a robot
 //!   (allocates; for tests, simulation and offline tools).
 #![forbid(unsafe_code)]
@@ -25,9 +28,11 @@
 // Matrix code indexes by row and column on purpose; every loop runs over const dimensions.
 #![allow(clippy::needless_range_loop)]
 
+mod model_error;
 mod reference_robot;
 mod simulator;
 
+pub use model_error::{InvalidModelError, ModelError, is_physical_inertia, perturb};
 pub use reference_robot::{DimensionMismatch, ReferenceRobot};
 pub use simulator::{
     GeneratedPlant, Integrator, Plant, ReferencePlant, RobotPlant, Sample, SensorNoise, SimError,

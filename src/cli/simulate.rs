@@ -21,7 +21,14 @@ pub enum PlantChoice {
     Realistic,
     /// Both, one after the other.
     Both,
+    /// An otherwise ideal plant whose masses, inertias and rotor inertias are off by up to
+    /// 10 % and centres of mass by up to 5 mm, three seeds (1, 2, 3) one after the other; the
+    /// controller keeps the nominal kernels. Always on the reference plant.
+    ModelError,
 }
+
+/// The seeds of `--plant model-error`.
+pub const MODEL_ERROR_SEEDS: [u64; 3] = [1, 2, 3];
 
 /// Which code integrates the simulated arm (`--plant-model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -60,7 +67,8 @@ pub struct SimulateArgs {
     /// Print the table as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Plant: ideal, realistic (noise, delay, friction) or both.
+    /// Plant: ideal, realistic (noise, delay, friction), both, or model-error (10 % inertial
+    /// error and 5 mm COM shifts, three seeds).
     #[arg(long, value_enum, default_value_t = PlantChoice::Both)]
     pub plant: PlantChoice,
     /// Code that integrates the arm: the faer reference (independent of the controller's
@@ -134,6 +142,10 @@ fn plants(choice: PlantChoice) -> Vec<PlantOptions> {
         PlantChoice::Ideal => vec![PlantOptions::IDEAL],
         PlantChoice::Realistic => vec![PlantOptions::realistic()],
         PlantChoice::Both => vec![PlantOptions::IDEAL, PlantOptions::realistic()],
+        PlantChoice::ModelError => MODEL_ERROR_SEEDS
+            .iter()
+            .map(|&seed| PlantOptions::model_error(seed))
+            .collect(),
     }
 }
 
@@ -183,6 +195,12 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
                 "note: {} has no generated plant (its shipped kernels carry virtual joints); the {} plant ran instead",
                 scenario.name,
                 ran.name()
+            );
+        }
+        if args.plant == PlantChoice::ModelError {
+            eprintln!(
+                "note: model error (10 % masses, inertias and rotor inertias, COM shifts up to 5 mm) on the reference plant; rows in seed order {MODEL_ERROR_SEEDS:?}, {} per seed",
+                names.len()
             );
         }
         results.push((ran, runs.iter().map(summarize).collect(), wall));

@@ -6,7 +6,7 @@ use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
-use vjoint_sim::{GeneratedPlant, Plant, ReferencePlant, SensorNoise, Simulator};
+use vjoint_sim::{GeneratedPlant, ModelError, Plant, ReferencePlant, SensorNoise, Simulator};
 
 use super::scenarios::{Arm, Scenario};
 
@@ -46,6 +46,11 @@ pub struct PlantOptions {
     pub friction: f64,
     /// The code that integrates the arm (default: the reference).
     pub model: PlantModel,
+    /// A seeded perturbation of the plant's inertial parameters (`vjoint_sim::perturb`); the
+    /// controller keeps the nominal kernels. A generated plant cannot be perturbed (its
+    /// parameters are compiled in), so model error always runs on the reference plant
+    /// ([`Run::plant_model`] records it). `None`: the plant is the nominal model.
+    pub model_error: Option<ModelError>,
 }
 
 impl PlantOptions {
@@ -55,6 +60,7 @@ impl PlantOptions {
         delay_steps: 0,
         friction: 0.0,
         model: PlantModel::Reference,
+        model_error: None,
     };
 
     /// Sensor noise (1e-5 rad on q, 1e-3 rad/s on qd), a 1 ms command delay and light viscous
@@ -69,6 +75,7 @@ impl PlantOptions {
             delay_steps: 1,
             friction: 0.05,
             model: PlantModel::Reference,
+            model_error: None,
         }
     }
 
@@ -77,7 +84,22 @@ impl PlantOptions {
         PlantOptions { model, ..self }
     }
 
-    /// Whether anything is switched on.
+    /// The same options with the plant's model perturbed by `error`.
+    pub fn with_model_error(self, error: ModelError) -> PlantOptions {
+        PlantOptions {
+            model_error: Some(error),
+            ..self
+        }
+    }
+
+    /// The model error: 10 % on masses, inertias and rotor inertias, centres of mass
+    /// shifted by up to 5 mm, on an otherwise ideal plant, with seed `seed`.
+    pub fn model_error(seed: u64) -> PlantOptions {
+        PlantOptions::IDEAL.with_model_error(ModelError::new(0.1, 0.005, seed))
+    }
+
+    /// Whether noise, delay or friction is switched on (model error is recorded apart, in
+    /// [`Run::model_error`]).
     pub fn is_ideal(&self) -> bool {
         self.noise.is_none() && self.delay_steps == 0 && self.friction == 0.0
     }
@@ -194,18 +216,23 @@ pub struct Run {
     /// How it ended.
     pub outcome: Outcome,
     /// The code that integrated the arm (the reference when a generated plant was asked for
-    /// an arm without one).
+    /// an arm without one, or with model error).
     pub plant_model: PlantModel,
+    /// The plant's model error, if any (then the plant was the perturbed reference).
+    pub model_error: Option<ModelError>,
 }
 
 impl Run {
-    /// `<scenario>-<controller>[-noisy]`, the stem of the run's files (CSV and plots).
+    /// `<scenario>-<controller>[-noisy][-model-error-<seed>]`, the stem of the run's files
+    /// (CSV and plots).
     pub fn stem(&self) -> String {
         format!(
-            "{}-{}{}",
+            "{}-{}{}{}",
             self.scenario,
             self.controller,
-            if self.realistic { "-noisy" } else { "" }
+            if self.realistic { "-noisy" } else { "" },
+            self.model_error
+                .map_or(String::new(), |e| format!("-model-error-{}", e.seed))
         )
     }
 }
@@ -284,9 +311,21 @@ fn generated_plant<const N: usize>(arm: Arm) -> Option<Box<dyn Plant<N>>> {
     plant.downcast::<Box<dyn Plant<N>>>().ok().map(|b| *b)
 }
 
+fn real_joint_names<const N: usize, const D: usize, const M: usize>(
+    info: &vjoint_runtime::RobotInfo<N, D, M>,
+) -> Vec<String> {
+    info.real_index
+        .iter()
+        .map(|&c| info.joint_names[c].to_string())
+        .collect()
+}
+
 /// Simulate `controller` on `scenario` with the robot's generated kernels in the controller
 /// and, as the plant, the faer reference of `model` (default) or the generated forward
-/// dynamics of the real arm (`options.model`, see [`PlantModel`]).
+/// dynamics of the real arm (`options.model`, see [`PlantModel`]); with
+/// `options.model_error`, the reference of the perturbed model (`vjoint_sim::perturb`) while
+/// the controller keeps the nominal kernels. An invalid model error ends the run before its
+/// first step, the reason in [`Run::outcome`].
 #[allow(clippy::too_many_arguments)]
 pub fn simulate<R, C, const N: usize, const D: usize, const M: usize>(
     robot: &R,
@@ -306,18 +345,44 @@ where
     for (o, &x) in q0.iter_mut().zip(&scenario.q0) {
         *o = x;
     }
-    let generated = match options.model {
-        PlantModel::Generated => generated_plant::<N>(scenario.arm),
-        PlantModel::Reference => None,
+    // A generated plant has its parameters compiled in: model error needs the reference.
+    let model_error = options.model_error.filter(|e| !e.is_none());
+    let generated = match (options.model, model_error) {
+        (PlantModel::Generated, None) => generated_plant::<N>(scenario.arm),
+        _ => None,
     };
     let plant_model = if generated.is_some() {
         PlantModel::Generated
     } else {
         PlantModel::Reference
     };
+    let perturbed = match model_error.map(|e| vjoint_sim::perturb(model, &e)) {
+        None => None,
+        Some(Ok(m)) => Some(m),
+        Some(Err(e)) => {
+            return Run {
+                scenario: scenario.name.to_string(),
+                controller: controller_name.to_string(),
+                realistic: !options.is_ideal(),
+                joint_names: real_joint_names(info),
+                task_rows: info.task_rows.iter().map(|s| s.to_string()).collect(),
+                real_index: info.real_index.to_vec(),
+                records: Vec::new(),
+                outcome: Outcome::Diverged {
+                    t: 0.0,
+                    reason: format!("invalid plant option: {e}"),
+                },
+                plant_model,
+                model_error,
+            };
+        }
+    };
     let plant: Box<dyn Plant<N>> = match generated {
         Some(p) => p,
-        None => Box::new(ReferencePlant::<N>::new(model).expect("scenario arm matches the model")),
+        None => Box::new(
+            ReferencePlant::<N>::new(perturbed.as_ref().unwrap_or(model))
+                .expect("scenario arm matches the model"),
+        ),
     };
     let mut sim = Simulator::new(plant, q0);
     if let Some(noise) = options.noise {
@@ -401,15 +466,12 @@ where
         scenario: scenario.name.to_string(),
         controller: controller_name.to_string(),
         realistic: !options.is_ideal(),
-        joint_names: info
-            .real_index
-            .iter()
-            .map(|&c| info.joint_names[c].to_string())
-            .collect(),
+        joint_names: real_joint_names(info),
         task_rows: info.task_rows.iter().map(|s| s.to_string()).collect(),
         real_index: info.real_index.to_vec(),
         records,
         outcome,
         plant_model,
+        model_error,
     }
 }
