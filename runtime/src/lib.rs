@@ -18,6 +18,10 @@
 //! | [`GravityCompensation`] | torque | `tau = g(q)` |
 //! | [`VelocityToTorque`] | torque | a rate controller followed by a joint-level computed-torque velocity loop |
 //!
+//! The torque controllers take an optional task-space integral term ([`TaskIntegral`], off by
+//! default) that removes the steady offset of model error without acting along a direction
+//! the real joints have lost.
+//!
 //! `step` never allocates and never panics: non-finite inputs and failed factorisations are
 //! reported in [`ControlOutput::fault`] with a safe command ([`SafeOutput`]); effort and
 //! velocity limits from the spec are applied to every command, the safe one included, and
@@ -44,6 +48,7 @@ extern crate std;
 pub mod control;
 mod dls;
 mod gravity;
+mod integral;
 pub mod linalg;
 pub mod osc;
 mod plain_osc;
@@ -58,6 +63,7 @@ pub use control::{
 };
 pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};
 pub use gravity::GravityCompensation;
+pub use integral::{DEFAULT_LOST_SIGMA, IntegralState, TaskIntegral};
 pub use plain_osc::{PlainOsc, PlainOscConfig, PlainOscWorkspace};
 pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
 pub use velocity_loop::{

@@ -16,6 +16,7 @@ use crate::control::{
     self, ArmState, CommandKind, ControlOutput, Controller, Fault, RealNullSpace, SafeOutput,
     TaskGains, TaskTarget,
 };
+use crate::integral::{IntegralState, TaskIntegral};
 use crate::linalg;
 use crate::osc::{OscTerms, osc_torque};
 use crate::{RELATIVE_PIVOT_TOLERANCE, Robot};
@@ -40,6 +41,9 @@ pub struct PlainOscConfig<const N: usize, const M: usize> {
     pub pivot_tolerance: f64,
     /// Chain index of each real joint.
     pub real_index: [usize; N],
+    /// Optional task-space integral term, projected off the lost directions of `J_r`
+    /// ([`TaskIntegral`]; off by default).
+    pub integral: TaskIntegral<M>,
 }
 
 impl<const N: usize, const M: usize> PlainOscConfig<N, M> {
@@ -55,6 +59,7 @@ impl<const N: usize, const M: usize> PlainOscConfig<N, M> {
             safe: SafeOutput::GravityCompensation,
             pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
+            integral: TaskIntegral::off(),
         }
     }
 }
@@ -66,6 +71,8 @@ pub struct PlainOscWorkspace<const M: usize> {
     pub error: [f64; M],
     /// Last `Lambda_r`.
     pub lambda: [[f64; M]; M],
+    /// State of the integral term (untouched while it is off).
+    pub integral: IntegralState<M>,
 }
 
 /// Plain operational-space control; see the module docs.
@@ -82,6 +89,7 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
         PlainOscWorkspace {
             error: [0.0; M],
             lambda: [[0.0; M]; M],
+            integral: IntegralState::default(),
         }
     }
 
@@ -89,10 +97,40 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
         CommandKind::Torque
     }
 
+    /// [`PlainOsc::core_step`] behind the integral term, which adds its task acceleration to
+    /// the target first (nothing when it is off).
     fn step<R: Robot<N, D, M>>(
         &self,
         robot: &R,
         ws: &mut Self::Workspace,
+        state: &ArmState<N>,
+        target: &TaskTarget,
+    ) -> ControlOutput<N> {
+        let c = &self.config;
+        if !c.integral.enabled {
+            return self.core_step(robot, ws, state, target);
+        }
+        let t = (c.integral).target(
+            robot,
+            &c.real_index,
+            &c.gains,
+            &mut ws.integral,
+            state,
+            target,
+        );
+        let out = self.core_step(robot, ws, state, &t);
+        c.integral.observe(&mut ws.integral, &out);
+        out
+    }
+}
+
+impl<const N: usize, const M: usize> PlainOsc<N, M> {
+    /// The law of the module docs, without the integral term (what [`Controller::step`] runs
+    /// when [`PlainOscConfig::integral`] is off).
+    pub fn core_step<const D: usize, R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        ws: &mut PlainOscWorkspace<M>,
         state: &ArmState<N>,
         target: &TaskTarget,
     ) -> ControlOutput<N> {

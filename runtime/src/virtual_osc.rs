@@ -23,6 +23,7 @@ use crate::control::{
     self, ArmState, CommandKind, ControlOutput, Controller, Fault, RealNullSpace, SafeOutput,
     TaskGains, TaskTarget,
 };
+use crate::integral::{IntegralState, TaskIntegral};
 use crate::linalg;
 use crate::osc::{OscTerms, osc_torque};
 use crate::{RELATIVE_PIVOT_TOLERANCE, Robot};
@@ -82,6 +83,9 @@ pub struct VirtualOscConfig<const N: usize, const D: usize, const M: usize> {
     pub real_index: [usize; N],
     /// Whether each chain joint is virtual.
     pub is_virtual: [bool; D],
+    /// Optional task-space integral term, projected off the real arm's lost directions
+    /// ([`TaskIntegral`]; off by default).
+    pub integral: TaskIntegral<M>,
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
@@ -102,6 +106,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
             pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
             is_virtual: info.is_virtual,
+            integral: TaskIntegral::off(),
         }
     }
 }
@@ -117,6 +122,8 @@ pub struct VirtualOscWorkspace<const D: usize, const M: usize> {
     pub error: [f64; M],
     /// Last `Lambda`.
     pub lambda: [[f64; M]; M],
+    /// State of the integral term (untouched while it is off).
+    pub integral: IntegralState<M>,
 }
 
 /// Operational-space control with virtual joints; see the module docs.
@@ -135,6 +142,7 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
             gamma: [0.0; D],
             error: [0.0; M],
             lambda: [[0.0; M]; M],
+            integral: IntegralState::default(),
         }
     }
 
@@ -142,10 +150,40 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         CommandKind::Torque
     }
 
+    /// [`VirtualOsc::core_step`] behind the integral term, which adds its task acceleration
+    /// to the target first (nothing when it is off).
     fn step<R: Robot<N, D, M>>(
         &self,
         robot: &R,
         ws: &mut Self::Workspace,
+        state: &ArmState<N>,
+        target: &TaskTarget,
+    ) -> ControlOutput<N> {
+        let c = &self.config;
+        if !c.integral.enabled {
+            return self.core_step(robot, ws, state, target);
+        }
+        let t = (c.integral).target(
+            robot,
+            &c.real_index,
+            &c.gains,
+            &mut ws.integral,
+            state,
+            target,
+        );
+        let out = self.core_step(robot, ws, state, &t);
+        c.integral.observe(&mut ws.integral, &out);
+        out
+    }
+}
+
+impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
+    /// The law of the module docs, without the integral term (what [`Controller::step`] runs
+    /// when [`VirtualOscConfig::integral`] is off).
+    pub fn core_step<R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        ws: &mut VirtualOscWorkspace<D, M>,
         state: &ArmState<N>,
         target: &TaskTarget,
     ) -> ControlOutput<N> {
