@@ -312,3 +312,124 @@ fn cli_model_error_plant_runs_three_seeds_on_the_reference() {
     let note = String::from_utf8_lossy(&out.stderr);
     assert!(note.contains("rows in seed order [1, 2, 3]"), "{note}");
 }
+
+/// The controllers of the model-error table: the experiments' `virtual-osc` and `plain-osc`
+/// (same gains and null-space damping as `run_named`), with the integral term `integral`.
+fn run_with_integral(
+    scenario_name: &str,
+    controller: &str,
+    integral: vjoint_runtime::TaskIntegral<6>,
+    options: PlantOptions,
+) -> vjoint::experiments::run::Run {
+    use vjoint::experiments::controllers::{DT, KP, KV, NULL_SPACE_DAMPING};
+    use vjoint::experiments::run::simulate;
+    use vjoint_runtime::{PlainOsc, PlainOscConfig, VirtualOsc, VirtualOscConfig};
+    let model = shipped::load("puma560");
+    let s = scenario(scenario_name).unwrap();
+    match controller {
+        "virtual-osc" => {
+            let mut config = VirtualOscConfig::new(&Puma560, KP, KV, DT);
+            for k in 3..6 {
+                config.real_null.kd_posture[k] = NULL_SPACE_DAMPING;
+            }
+            config.integral = integral;
+            simulate(
+                &Puma560,
+                &model,
+                controller,
+                &VirtualOsc { config },
+                &s,
+                options,
+            )
+        }
+        _ => {
+            let mut config = PlainOscConfig::new(&Puma560, KP, KV);
+            config.integral = integral;
+            simulate(
+                &Puma560,
+                &model,
+                controller,
+                &PlainOsc { config },
+                &s,
+                options,
+            )
+        }
+    }
+}
+
+/// Peak |joint rate| and |torque| while `sigma_min(J_r) < 0.02` (the singular region).
+fn near_singularity(run: &vjoint::experiments::run::Run) -> (f64, f64) {
+    let mut out = (0.0f64, 0.0f64);
+    for r in run.records.iter().filter(|r| r.sigma_min < 0.02) {
+        out.0 = r.qd.iter().fold(out.0, |m, v| m.max(v.abs()));
+        out.1 = r.tau.iter().fold(out.1, |m, v| m.max(v.abs()));
+    }
+    out
+}
+
+/// The table of the README (`cargo test --release --test model_error -- --ignored
+/// --nocapture`): ideal plant, model error, model error with the integral term.
+#[test]
+#[ignore = "measurement: prints the model-error table"]
+fn measure_model_error_with_and_without_the_integral() {
+    use vjoint_runtime::TaskIntegral;
+    let ki: f64 = std::env::var("KI")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(5000.0);
+    let on = TaskIntegral::new(ki, 2.0, 1e-3);
+    let scenarios: Vec<String> = std::env::var("SCENARIOS")
+        .unwrap_or("wrist,combined,yardstick".into())
+        .split(',')
+        .map(String::from)
+        .collect();
+    println!("ki = {ki} 1/s^3, clamp 2 m/s^2");
+    println!(
+        "scenario   controller   plant            max err (mm)  peak rate      peak tau  near-singular rate / tau  sat%"
+    );
+    for s in &scenarios {
+        for c in ["virtual-osc", "plain-osc"] {
+            let mut rows = vec![(
+                "ideal".to_string(),
+                PlantOptions::IDEAL,
+                TaskIntegral::off(),
+            )];
+            for seed in 1..=3 {
+                rows.push((
+                    format!("error {seed}"),
+                    PlantOptions::model_error(seed),
+                    TaskIntegral::off(),
+                ));
+                rows.push((
+                    format!("error {seed} + I"),
+                    PlantOptions::model_error(seed),
+                    on,
+                ));
+            }
+            rows.push(("ideal + I".to_string(), PlantOptions::IDEAL, on));
+            for (label, options, integral) in rows {
+                let run = run_with_integral(s, c, integral, options);
+                let sum = summarize(&run);
+                let worst = sum.max_error_mm.iter().fold(0.0f64, |m, &x| m.max(x));
+                let (nr, nt) = near_singularity(&run);
+                let t_max = run
+                    .records
+                    .iter()
+                    .map(|r| {
+                        let e: f64 = (0..3).map(|i| (r.desired[i] - r.actual[i]).powi(2)).sum();
+                        (e, r.t)
+                    })
+                    .fold((0.0, 0.0), |m, x| if x.0 > m.0 { x } else { m })
+                    .1;
+                println!(
+                    "{s:10} {c:12} {label:14} {worst:10.3} {:8.2} ({}) {:8.1}  {nr:8.2} / {nt:6.1}  {:5.1}  t={t_max:.2}  {}",
+                    sum.peak_rate_max.0,
+                    sum.peak_rate_max.1,
+                    sum.peak_torque,
+                    100.0 * sum.saturated_fraction,
+                    if sum.completed { "" } else { &sum.status }
+                );
+            }
+        }
+    }
+}

@@ -58,7 +58,7 @@ const KP: f64 = 400.0;
 const KV: f64 = 40.0;
 const DT: f64 = 1e-3;
 /// The integral gain of the experiments (1/s^3) and its clamp (m/s^2, rad/s^2).
-const KI: f64 = 2000.0;
+const KI: f64 = 5000.0;
 const CLAMP: f64 = 2.0;
 
 fn vosc(integral: TaskIntegral<6>) -> VirtualOsc<6, 10, 6> {
@@ -243,7 +243,9 @@ fn on_a_biased_plant_the_integral_removes_the_static_offset() {
     let (_, v_off, _) = hold(&vosc(TaskIntegral::off()), &plant, q0, 2.0);
     let (_, v_on, _) = hold(&vosc(on), &plant, q0, 3.0);
     assert!(norm(&v_off) > 1e-4, "{v_off:?}");
-    assert!(norm(&v_on) < 0.01 * norm(&v_off), "{v_on:?} vs {v_off:?}");
+    // It integrates the error its law acts on, `e - J q_v`: the virtual joints keep a small
+    // static share of the term's force (`J q_v`), about 1 % of the offset here.
+    assert!(norm(&v_on) < 0.03 * norm(&v_off), "{v_on:?} vs {v_off:?}");
 }
 
 /// Left singular vectors of the reference `J_r` (faer SVD) with `sigma < 2 * lost`, and the
@@ -285,7 +287,8 @@ fn at_a_singular_configuration_the_term_has_no_component_along_the_lost_directio
         );
         let e = gains.pose_error(&Puma560.pose(&q), &target);
         let mut ist = IntegralState::default();
-        let steps = 200;
+        // Few enough steps that no row reaches the clamp (the formula below is unclamped).
+        let steps = 50;
         let mut t = target;
         for _ in 0..steps {
             t = integral.target::<_, 6, 10>(
@@ -294,6 +297,7 @@ fn at_a_singular_configuration_the_term_has_no_component_along_the_lost_directio
                 &gains,
                 &mut ist,
                 &state,
+                &[0.0; 10],
                 &target,
             );
         }
@@ -367,7 +371,15 @@ fn the_clamp_bounds_the_state_under_a_persistent_error_and_saturation_freezes_it
     let mut ist = IntegralState::default();
     let mut at_clamp = 0;
     for _ in 0..20_000 {
-        integral.target::<_, 6, 10>(&Puma560, &real_index, &gains, &mut ist, &state, &target);
+        integral.target::<_, 6, 10>(
+            &Puma560,
+            &real_index,
+            &gains,
+            &mut ist,
+            &state,
+            &[0.0; 10],
+            &target,
+        );
         for i in 0..6 {
             let kz = (KI * ist.z[i]).abs();
             assert!(
@@ -390,10 +402,26 @@ fn the_clamp_bounds_the_state_under_a_persistent_error_and_saturation_freezes_it
         fault: None,
     };
     let mut ist = IntegralState::default();
-    integral.target::<_, 6, 10>(&Puma560, &real_index, &gains, &mut ist, &state, &target);
+    integral.target::<_, 6, 10>(
+        &Puma560,
+        &real_index,
+        &gains,
+        &mut ist,
+        &state,
+        &[0.0; 10],
+        &target,
+    );
     integral.observe(&mut ist, &saturated);
     let frozen = ist.z;
-    integral.target::<_, 6, 10>(&Puma560, &real_index, &gains, &mut ist, &state, &target);
+    integral.target::<_, 6, 10>(
+        &Puma560,
+        &real_index,
+        &gains,
+        &mut ist,
+        &state,
+        &[0.0; 10],
+        &target,
+    );
     assert_eq!(ist.z, frozen);
     let faulted = ControlOutput {
         saturated: [false; 6],
@@ -401,7 +429,15 @@ fn the_clamp_bounds_the_state_under_a_persistent_error_and_saturation_freezes_it
         ..saturated
     };
     integral.observe(&mut ist, &faulted);
-    integral.target::<_, 6, 10>(&Puma560, &real_index, &gains, &mut ist, &state, &target);
+    integral.target::<_, 6, 10>(
+        &Puma560,
+        &real_index,
+        &gains,
+        &mut ist,
+        &state,
+        &[0.0; 10],
+        &target,
+    );
     assert_eq!(ist.z, frozen);
     integral.observe(
         &mut ist,
@@ -410,7 +446,15 @@ fn the_clamp_bounds_the_state_under_a_persistent_error_and_saturation_freezes_it
             ..faulted
         },
     );
-    integral.target::<_, 6, 10>(&Puma560, &real_index, &gains, &mut ist, &state, &target);
+    integral.target::<_, 6, 10>(
+        &Puma560,
+        &real_index,
+        &gains,
+        &mut ist,
+        &state,
+        &[0.0; 10],
+        &target,
+    );
     assert_ne!(ist.z, frozen);
 }
 

@@ -8,7 +8,10 @@
 //! `target.acceleration` (the feed-forward of the operational-space law, motion rows only), so
 //! the law behind it is untouched, whatever computes it. With `f* = xdd_d + kv (xd_d - xd) +
 //! kp e`, the added `a_I = ki z` turns PD into PID on each row: `z` is the integral of the
-//! pose error `e = [p_d - p; log(R_d R^T)]`.
+//! error the law acts on, the pose error `e = [p_d - p; log(R_d R^T)]` less the virtual
+//! displacement `J q_v` for [`crate::VirtualOsc`] (integrating the raw pose error instead, the
+//! term winds up along the weak direction while the virtual joints absorb the unreachable
+//! error there: 3.7 mm on the wrist path with a perfect plant, against 0.11 mm without it).
 //!
 //! # Not along a lost direction
 //!
@@ -19,7 +22,8 @@
 //! `2 sigma_lost` on, a smooth cubic between (so that the term does not jump as a direction is
 //! lost). Both the integration and the output go through it: `z += dt P e` and
 //! `a_I = P (ki z)`. At a singular configuration the output has no component along the lost
-//! direction `u_k`; what was integrated along it before the singularity is kept and acts again
+//! direction `u_k` (the per-row clamp below can leave a share of `z` along it; the output's
+//! projection removes that too); what was integrated along it before the singularity is kept and acts again
 //! once the direction is regained. The eigenvectors are warm-started from the last step's
 //! (kept in [`IntegralState::basis`]): the sweeps run on `U^T (J_r J_r^T) U`, nearly diagonal
 //! already, so one or two sweeps suffice instead of six or more.
@@ -51,7 +55,7 @@ pub struct TaskIntegral<const M: usize> {
     pub enabled: bool,
     /// Integral gain per task row (1/s^3: an acceleration per unit of integrated error,
     /// m/s^2 per m s). With `kp = 400`, `kv = 40` the closed loop `s^3 + kv s^2 + kp s + ki`
-    /// is stable for `ki < kv kp = 16000`; `ki = 2000` puts the integral pole near 5 1/s.
+    /// is stable for `ki < kv kp = 16000`; `ki = 5000` (the experiments) keeps a margin of 3.2.
     pub ki: [f64; M],
     /// Clamp of the term per task row (m/s^2 or rad/s^2): `|ki_i z_i| <= max_acceleration_i`.
     pub max_acceleration: [f64; M],
@@ -185,7 +189,12 @@ impl<const M: usize> TaskIntegral<M> {
     /// The target with the integral's task acceleration added (motion rows of `gains`), after
     /// updating `ist` from the measured `state`; `target` itself (a copy) when off or when the
     /// term cannot be computed (see the module docs). `real_index`: the chain index of each
-    /// real joint, as in the controllers' configurations.
+    /// real joint, as in the controllers' configurations. `virtual_q`: the controller's
+    /// virtual displacement by chain index (zero on real rows; all zero for [`crate::PlainOsc`]):
+    /// the integrated error is the one the law acts on, `e - J q_v` (see
+    /// [`crate::VirtualOsc`]), so that the term does not fight the virtual joints while they
+    /// absorb an unreachable error; at rest `q_v` returns to 0 and it is the pose error.
+    #[allow(clippy::too_many_arguments)]
     pub fn target<R, const N: usize, const D: usize>(
         &self,
         robot: &R,
@@ -193,6 +202,7 @@ impl<const M: usize> TaskIntegral<M> {
         gains: &TaskGains<M>,
         ist: &mut IntegralState<M>,
         state: &ArmState<N>,
+        virtual_q: &[f64; D],
         target: &TaskTarget,
     ) -> TaskTarget
     where
@@ -209,8 +219,13 @@ impl<const M: usize> TaskIntegral<M> {
             *ist = IntegralState::default();
         }
         let pose = robot.pose(&state.q);
-        let j_r = control::real_columns(real_index, &robot.jacobian(&state.q));
-        let error = gains.pose_error(&pose, target);
+        let j = robot.jacobian(&state.q);
+        let j_r = control::real_columns(real_index, &j);
+        let mut error = gains.pose_error(&pose, target);
+        let jq_v = linalg::mat_vec(&j, virtual_q);
+        for (e, d) in error.iter_mut().zip(jq_v.iter()) {
+            *e -= d;
+        }
         let Some((basis, w)) = self.directions(&j_r, &ist.basis) else {
             *ist = IntegralState {
                 fault: Some(Fault::NonFiniteOutput),

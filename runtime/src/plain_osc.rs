@@ -110,12 +110,14 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Pla
         if !c.integral.enabled {
             return self.core_step(robot, ws, state, target);
         }
+        let qv = [0.0; D];
         let t = (c.integral).target(
             robot,
             &c.real_index,
             &c.gains,
             &mut ws.integral,
             state,
+            &qv,
             target,
         );
         let out = self.core_step(robot, ws, state, &t);
