@@ -357,6 +357,73 @@ fn run_with_integral(
     }
 }
 
+/// The largest position error on any axis (mm) after the start-up transient (t >= 0.5 s: at
+/// t = 0 the biased plant sags until the loop catches it): the offset the term is for.
+fn settled_mm(run: &vjoint::experiments::run::Run) -> f64 {
+    run.records
+        .iter()
+        .filter(|r| r.t >= 0.5)
+        .flat_map(|r| (0..3).map(|i| (r.desired[i] - r.actual[i]).abs() * 1e3))
+        .fold(0.0f64, f64::max)
+}
+
+fn worst_mm(s: &vjoint::experiments::report::Summary) -> f64 {
+    s.max_error_mm.iter().fold(0.0f64, |m, &x| m.max(x))
+}
+
+#[test]
+fn with_model_error_the_virtual_joints_still_pass_the_wrist_and_plain_osc_still_flips_q4() {
+    use vjoint_generated::puma560::VELOCITY_LIMIT;
+    let puma = shipped::load("puma560");
+    let s = scenario("wrist").unwrap();
+    for seed in 1..=3 {
+        let options = PlantOptions::model_error(seed);
+        let v = summarize(&run_named(&Puma560, &puma, "virtual-osc", &s, options).unwrap());
+        assert!(v.completed, "{}", v.status);
+        assert!(worst_mm(&v) < 0.5, "seed {seed}: {} mm", worst_mm(&v));
+        for j in [3, 5] {
+            assert!(
+                v.peak_rate[j] < VELOCITY_LIMIT[j],
+                "seed {seed}: {:?}",
+                v.peak_rate
+            );
+        }
+        assert!(v.peak_acceleration < 20.0, "{}", v.peak_acceleration);
+        let p = summarize(&run_named(&Puma560, &puma, "plain-osc", &s, options).unwrap());
+        let over = [3, 5]
+            .iter()
+            .any(|&j| p.peak_rate[j] > 2.0 * VELOCITY_LIMIT[j]);
+        assert!(
+            over,
+            "seed {seed}: plain OSC should flip the wrist: {:?}",
+            p.peak_rate
+        );
+    }
+}
+
+#[test]
+fn the_integral_term_removes_most_of_the_model_error_offset() {
+    use vjoint_runtime::TaskIntegral;
+    let on = TaskIntegral::new(5000.0, 2.0, 1e-3);
+    let off = TaskIntegral::off();
+    // Seed 2: the largest offset of the three.
+    let options = PlantOptions::model_error(2);
+    for c in ["virtual-osc", "plain-osc"] {
+        let a = settled_mm(&run_with_integral("yardstick", c, off, options));
+        let b = settled_mm(&run_with_integral("yardstick", c, on, options));
+        assert!(a > 0.2 && b < 0.2 * a, "{c}: {a} mm -> {b} mm");
+    }
+    // Through the wrist singularity: the offset goes, the pass stays as smooth.
+    let a = run_with_integral("wrist", "virtual-osc", off, options);
+    let b = run_with_integral("wrist", "virtual-osc", on, options);
+    let (sa, sb) = (settled_mm(&a), settled_mm(&b));
+    assert!(sb < 0.5 * sa, "{sa} mm -> {sb} mm");
+    let (ra, ta) = near_singularity(&a);
+    let (rb, tb) = near_singularity(&b);
+    assert!(ra > 0.0 && (rb - ra).abs() < 0.1 * ra, "rates {ra} -> {rb}");
+    assert!((tb - ta).abs() < 0.1 * ta, "torques {ta} -> {tb}");
+}
+
 /// Peak |joint rate| and |torque| while `sigma_min(J_r) < 0.02` (the singular region).
 fn near_singularity(run: &vjoint::experiments::run::Run) -> (f64, f64) {
     let mut out = (0.0f64, 0.0f64);
@@ -385,7 +452,7 @@ fn measure_model_error_with_and_without_the_integral() {
         .collect();
     println!("ki = {ki} 1/s^3, clamp 2 m/s^2");
     println!(
-        "scenario   controller   plant            max err (mm)  peak rate      peak tau  near-singular rate / tau  sat%"
+        "scenario   controller   plant          max|e| (mm) t>0.5s  rms   peak rate      peak tau  near-singular rate / tau  sat%"
     );
     for s in &scenarios {
         for c in ["virtual-osc", "plain-osc"] {
@@ -407,11 +474,18 @@ fn measure_model_error_with_and_without_the_integral() {
                 ));
             }
             rows.push(("ideal + I".to_string(), PlantOptions::IDEAL, on));
+            rows.push((
+                "noisy".to_string(),
+                PlantOptions::realistic(),
+                TaskIntegral::off(),
+            ));
+            rows.push(("noisy + I".to_string(), PlantOptions::realistic(), on));
             for (label, options, integral) in rows {
                 let run = run_with_integral(s, c, integral, options);
                 let sum = summarize(&run);
                 let worst = sum.max_error_mm.iter().fold(0.0f64, |m, &x| m.max(x));
                 let (nr, nt) = near_singularity(&run);
+                let settled = settled_mm(&run);
                 let t_max = run
                     .records
                     .iter()
@@ -422,7 +496,8 @@ fn measure_model_error_with_and_without_the_integral() {
                     .fold((0.0, 0.0), |m, x| if x.0 > m.0 { x } else { m })
                     .1;
                 println!(
-                    "{s:10} {c:12} {label:14} {worst:10.3} {:8.2} ({}) {:8.1}  {nr:8.2} / {nt:6.1}  {:5.1}  t={t_max:.2}  {}",
+                    "{s:10} {c:12} {label:14} {worst:10.3} {settled:7.3} {:6.3} {:8.2} ({}) {:8.1}  {nr:8.2} / {nt:6.1}  {:5.1}  t={t_max:.2}  {}",
+                    sum.rms_error_mm.iter().map(|x| x * x).sum::<f64>().sqrt(),
                     sum.peak_rate_max.0,
                     sum.peak_rate_max.1,
                     sum.peak_torque,
@@ -431,5 +506,41 @@ fn measure_model_error_with_and_without_the_integral() {
                 );
             }
         }
+    }
+}
+
+/// Jacobi sweeps per step of the integral term along the wrist and combined paths, warm-started
+/// (the term's own basis) against a cold start (identity every step).
+#[test]
+#[ignore = "measurement: prints the sweep counts"]
+fn measure_integral_sweeps() {
+    use vjoint_runtime::{ArmState, IntegralState, Robot, TaskGains, TaskIntegral};
+    let on = TaskIntegral::new(5000.0, 2.0, 1e-3);
+    let gains = TaskGains::uniform(Puma560.info(), 400.0, 40.0);
+    let ri = Puma560.info().real_index;
+    for s in ["wrist", "combined"] {
+        let run = run_with_integral(s, "virtual-osc", on, PlantOptions::IDEAL);
+        let sc = scenario(s).unwrap();
+        let (mut warm, mut cold) = (IntegralState::default(), IntegralState::default());
+        let (mut sw, mut sc_) = (0usize, 0usize);
+        let (mut max_w, mut max_c) = (0usize, 0usize);
+        for r in &run.records {
+            let q: [f64; 6] = std::array::from_fn(|i| r.q[i]);
+            let st = ArmState::at_rest(q);
+            let t = sc.target(r.t);
+            on.target(&Puma560, &ri, &gains, &mut warm, &st, &[0.0; 10], &t);
+            cold.basis = IntegralState::<6>::default().basis;
+            on.target(&Puma560, &ri, &gains, &mut cold, &st, &[0.0; 10], &t);
+            sw += warm.sweeps;
+            sc_ += cold.sweeps;
+            max_w = max_w.max(warm.sweeps);
+            max_c = max_c.max(cold.sweeps);
+        }
+        let n = run.records.len() as f64;
+        println!(
+            "{s}: sweeps per step warm {:.2} (max {max_w}), cold {:.2} (max {max_c})",
+            sw as f64 / n,
+            sc_ as f64 / n
+        );
     }
 }

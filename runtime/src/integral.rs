@@ -109,6 +109,8 @@ pub struct IntegralState<const M: usize> {
     pub basis: [[f64; M]; M],
     /// The weight `w(sigma_k)` of each column of `basis` at the last step.
     pub weight: [f64; M],
+    /// Jacobi sweeps the last step's eigen-decomposition made (warm-started: typically 1-2).
+    pub sweeps: usize,
     /// Why the last step added nothing, if it could not compute the term.
     pub fault: Option<Fault>,
 }
@@ -121,6 +123,7 @@ impl<const M: usize> Default for IntegralState<M> {
             frozen: false,
             basis: identity(),
             weight: [0.0; M],
+            sweeps: 0,
             fault: None,
         }
     }
@@ -168,7 +171,7 @@ impl<const M: usize> TaskIntegral<M> {
         &self,
         j_r: &[[f64; N]; M],
         basis: &[[f64; M]; M],
-    ) -> Option<([[f64; M]; M], [f64; M])> {
+    ) -> Option<([[f64; M]; M], [f64; M], usize)> {
         let a = linalg::mat_mat_t(j_r);
         let start = if linalg::all_finite_mat(basis) {
             *basis
@@ -176,14 +179,21 @@ impl<const M: usize> TaskIntegral<M> {
             identity()
         };
         // B = U^T A U, nearly diagonal when U is the last step's eigenbasis.
-        let b = linalg::mat_mul(&linalg::transpose(&start), &linalg::mat_mul(&a, &start));
-        let (lambda, w) = linalg::jacobi_eigen(&b);
+        let mut b = linalg::mat_mul(&linalg::transpose(&start), &linalg::mat_mul(&a, &start));
+        let mut w = [[0.0; M]; M];
+        // Both slices hold M * M entries: the shape check cannot fail.
+        let sweeps = linalg::jacobi_eigen_in_place(M, b.as_flattened_mut(), w.as_flattened_mut())
+            .unwrap_or(linalg::JACOBI_MAX_SWEEPS);
+        let mut lambda = [0.0; M];
+        for (k, l) in lambda.iter_mut().enumerate() {
+            *l = b[k][k];
+        }
         let u = linalg::mat_mul(&start, &w);
         let mut weights = [0.0; M];
         for (wk, &l) in weights.iter_mut().zip(lambda.iter()) {
             *wk = weight(libm::sqrt(l.max(0.0)), self.lost_sigma);
         }
-        (linalg::all_finite_mat(&u) && linalg::all_finite(&lambda)).then_some((u, weights))
+        (linalg::all_finite_mat(&u) && linalg::all_finite(&lambda)).then_some((u, weights, sweeps))
     }
 
     /// The target with the integral's task acceleration added (motion rows of `gains`), after
@@ -226,7 +236,7 @@ impl<const M: usize> TaskIntegral<M> {
         for (e, d) in error.iter_mut().zip(jq_v.iter()) {
             *e -= d;
         }
-        let Some((basis, w)) = self.directions(&j_r, &ist.basis) else {
+        let Some((basis, w, sweeps)) = self.directions(&j_r, &ist.basis) else {
             *ist = IntegralState {
                 fault: Some(Fault::NonFiniteOutput),
                 ..IntegralState::default()
@@ -274,6 +284,7 @@ impl<const M: usize> TaskIntegral<M> {
             frozen: ist.frozen,
             basis,
             weight: w,
+            sweeps,
             fault: None,
         };
         let mut out = *target;
@@ -322,10 +333,10 @@ mod tests {
         let (cr, sr) = (libm::cos(0.4), libm::sin(0.4));
         let j: [[f64; 3]; 2] = [[cr, -0.03 * sr, 0.0], [sr, 0.03 * cr, 0.0]];
         let t = TaskIntegral::<2>::new(1.0, 1.0, 1e-3);
-        let (u0, w0) = t.directions(&j, &identity()).unwrap();
+        let (u0, w0, _) = t.directions(&j, &identity()).unwrap();
         // A slightly rotated start.
         let (c, s) = (libm::cos(0.1), libm::sin(0.1));
-        let (u1, w1) = t.directions(&j, &[[c, -s], [s, c]]).unwrap();
+        let (u1, w1, _) = t.directions(&j, &[[c, -s], [s, c]]).unwrap();
         let p = |u: &[[f64; 2]; 2], w: &[f64; 2], v: [f64; 2]| project(u, w, &v);
         for v in [[1.0, 0.0], [0.3, -2.0]] {
             let (a, b) = (p(&u0, &w0, v), p(&u1, &w1, v));
