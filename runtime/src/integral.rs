@@ -24,9 +24,11 @@
 //! `a_I = P (ki z)`. At a singular configuration the output has no component along the lost
 //! direction `u_k` (the per-row clamp below can leave a share of `z` along it; the output's
 //! projection removes that too); what was integrated along it before the singularity is kept and acts again
-//! once the direction is regained. The eigenvectors are warm-started from the last step's
-//! (kept in [`IntegralState::basis`]): the sweeps run on `U^T (J_r J_r^T) U`, nearly diagonal
-//! already, so one or two sweeps suffice instead of six or more.
+//! once the direction is regained. Away from singularities (every `sigma_k >= 2 sigma_lost`,
+//! tested by an `L D L^T` of `J_r J_r^T - 4 sigma_lost^2 1`, about 100 operations) `P = 1`
+//! and no eigen-decomposition runs. Otherwise the eigenvectors are warm-started from the last
+//! step's (kept in [`IntegralState::basis`]): the sweeps run on `U^T (J_r J_r^T) U`, nearly
+//! diagonal already, so about two sweeps suffice instead of five.
 //!
 //! # Anti-windup
 //!
@@ -46,7 +48,7 @@
 
 use crate::Robot;
 use crate::control::{self, ArmState, ControlOutput, Fault, TaskGains, TaskTarget};
-use crate::linalg;
+use crate::linalg::{self, Ldlt};
 
 /// Configuration of the task-space integral term (off by default: see [`TaskIntegral::off`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -109,7 +111,8 @@ pub struct IntegralState<const M: usize> {
     pub basis: [[f64; M]; M],
     /// The weight `w(sigma_k)` of each column of `basis` at the last step.
     pub weight: [f64; M],
-    /// Jacobi sweeps the last step's eigen-decomposition made (warm-started: typically 1-2).
+    /// Jacobi sweeps the last step's eigen-decomposition made (0: the fast path away from
+    /// singularities; warm-started, about 2).
     pub sweeps: usize,
     /// Why the last step added nothing, if it could not compute the term.
     pub fault: Option<Fault>,
@@ -166,18 +169,32 @@ fn project<const M: usize>(basis: &[[f64; M]; M], w: &[f64; M], v: &[f64; M]) ->
 
 impl<const M: usize> TaskIntegral<M> {
     /// The projector's eigenvectors and weights at `J_r` (`M x N`), warm-started from
-    /// `basis`; `None` if anything is non-finite.
+    /// `basis`, and the sweeps made; `None` if anything is non-finite. Fast path: when
+    /// `J_r J_r^T - (2 sigma_lost)^2 1` has an `L D L^T` with positive pivots, every singular
+    /// value is above `2 sigma_lost`, every weight is 1 and no eigen-decomposition is needed
+    /// (`P = U U^T = 1` for the kept orthonormal `basis`).
     fn directions<const N: usize>(
         &self,
         j_r: &[[f64; N]; M],
         basis: &[[f64; M]; M],
     ) -> Option<([[f64; M]; M], [f64; M], usize)> {
         let a = linalg::mat_mat_t(j_r);
+        if !linalg::all_finite_mat(&a) {
+            return None;
+        }
         let start = if linalg::all_finite_mat(basis) {
             *basis
         } else {
             identity()
         };
+        let full = 4.0 * self.lost_sigma * self.lost_sigma;
+        let mut shifted = a;
+        for (k, row) in shifted.iter_mut().enumerate() {
+            row[k] -= full;
+        }
+        if Ldlt::factor(&shifted, 0.0).is_ok() {
+            return Some((start, [1.0; M], 0));
+        }
         // B = U^T A U, nearly diagonal when U is the last step's eigenbasis.
         let mut b = linalg::mat_mul(&linalg::transpose(&start), &linalg::mat_mul(&a, &start));
         let mut w = [[0.0; M]; M];
@@ -324,6 +341,21 @@ mod tests {
             assert!(w >= last && w - last < 2e-3, "monotone, continuous");
             last = w;
         }
+    }
+
+    #[test]
+    fn away_from_singularities_the_fast_path_keeps_every_direction() {
+        // sigma = 1 and 0.05 > 2 * 0.02: the fast path; sigma = 0.039 < 0.04: the sweeps.
+        let t = TaskIntegral::<2>::new(1.0, 1.0, 1e-3);
+        let (cr, sr) = (libm::cos(0.4), libm::sin(0.4));
+        let j = |s2: f64| -> [[f64; 3]; 2] { [[cr, -s2 * sr, 0.0], [sr, s2 * cr, 0.0]] };
+        let (u, w, sweeps) = t.directions(&j(0.05), &identity()).unwrap();
+        assert_eq!((u, w, sweeps), (identity(), [1.0; 2], 0));
+        let (_, w, sweeps) = t.directions(&j(0.039), &identity()).unwrap();
+        assert!(sweeps > 0);
+        let mut w = w;
+        w.sort_by(f64::total_cmp);
+        assert!(w[0] > 0.9 && w[0] < 1.0 && w[1] == 1.0, "{w:?}");
     }
 
     #[test]
