@@ -143,9 +143,20 @@ fn check(model: &Model) -> usize {
 
 #[test]
 fn named_constants_of_the_shipped_robots_are_what_their_labels_say() {
+    // Every shipped spec (the folder, so a new robot is covered without editing this list).
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots");
+    let mut names: Vec<String> = std::fs::read_dir(&dir)
+        .expect("generated/robots")
+        .filter_map(|e| {
+            let p = e.ok()?.path();
+            (p.extension()? == "toml").then(|| p.file_stem()?.to_str().map(str::to_owned))?
+        })
+        .collect();
+    names.sort();
+    assert!(names.len() >= 3, "{names:?}");
     let mut counts = Vec::new();
-    for name in ["puma560_plain", "puma560", "planar2"] {
-        counts.push((name, check(&shipped(name))));
+    for name in &names {
+        counts.push((name.clone(), check(&shipped(name))));
     }
     eprintln!("named constants per robot: {counts:?}");
     // The plain PUMA's folds the issue quotes get names.
