@@ -1,23 +1,25 @@
 //! `vjoint simulate SCENARIO [--controller NAME]... [--out DIR] [--json] [--plant P]
-//! [--plant-model reference|generated|both]`, and the flagship demo that `vjoint` runs without
-//! arguments.
+//! [--plant-model reference|generated|both]`, where SCENARIO is a shipped name or a scenario
+//! file, and the flagship demo that `vjoint` runs without arguments.
 
 use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
 use super::CliError;
-use crate::experiments::controllers::{self, run_named};
+use crate::experiments::controllers::{self, ControllerSpec};
 use crate::experiments::report::{Summary, summarize, table};
+use crate::experiments::robots::Kernels;
 use crate::experiments::run::{PlantModel, PlantOptions, Run};
-use crate::experiments::scenarios::{self, Arm, Scenario};
+use crate::experiments::scenarios::{self, PlantRuns, Scenario};
 
 /// Which plants to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PlantChoice {
     /// A perfect plant.
     Ideal,
-    /// Sensor noise, a 1 ms command delay and viscous friction.
+    /// The scenario's plant: by default sensor noise, a 1 ms command delay and viscous
+    /// friction.
     Realistic,
     /// Both, one after the other.
     Both,
@@ -28,8 +30,8 @@ pub enum PlantChoice {
 pub enum PlantModelChoice {
     /// The faer reference, independent of the controller's generated kernels (default).
     Reference,
-    /// The generated forward dynamics of the arm without virtual joints (PUMA scenarios;
-    /// the planar arm has none and runs on the reference).
+    /// The generated forward dynamics of the arm without virtual joints (arms whose plain
+    /// counterpart is compiled, such as the PUMA; the others run on the reference).
     Generated,
     /// Both, one after the other, with the wall time of each and the speed-up.
     Both,
@@ -48,10 +50,12 @@ impl PlantModelChoice {
 /// Arguments of `vjoint simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Scenario: wrist, combined, planar2 or yardstick.
+    /// Scenario: a shipped one (wrist, combined, planar2, yardstick) or a scenario file
+    /// (FILE.toml; format in scenarios/example.toml).
     pub scenario: String,
-    /// Controller(s) to run (repeat the flag); default all: virtual-osc, virtual-rrc,
-    /// plain-osc, dls, dls-adaptive, sdr.
+    /// Controller(s) to run (repeat the flag); default the scenario's list (all six unless it
+    /// says otherwise: virtual-osc, virtual-rrc, plain-osc, dls, dls-adaptive, sdr). A
+    /// controller the scenario lists runs with its gain overrides.
     #[arg(long = "controller", value_name = "NAME")]
     pub controllers: Vec<String>,
     /// Write CSV time series and plots (SVG and PNG) here.
@@ -60,115 +64,107 @@ pub struct SimulateArgs {
     /// Print the table as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Plant: ideal, realistic (noise, delay, friction) or both.
-    #[arg(long, value_enum, default_value_t = PlantChoice::Both)]
-    pub plant: PlantChoice,
+    /// Plant: ideal, realistic (the scenario's plant: noise, delay, friction) or both;
+    /// default the scenario's `[plant] runs` (both).
+    #[arg(long, value_enum)]
+    pub plant: Option<PlantChoice>,
     /// Code that integrates the arm: the faer reference (independent of the controller's
-    /// kernels), the generated forward dynamics (faster; PUMA scenarios only, the planar arm
-    /// stays on the reference) or both, timed. With `both`, `--out` gets the reference runs.
-    #[arg(long, value_enum, default_value_t = PlantModelChoice::Reference)]
-    pub plant_model: PlantModelChoice,
+    /// kernels), the generated forward dynamics (faster; arms whose plain counterpart is
+    /// compiled, the others stay on the reference) or both, timed; default the scenario's
+    /// `[plant] model` (reference). With `both`, `--out` gets the reference runs.
+    #[arg(long, value_enum)]
+    pub plant_model: Option<PlantModelChoice>,
 }
 
-/// A shipped robot's model, from the spec compiled into the program (so that it runs from any
-/// directory) and checked as any spec is.
-fn shipped_model(name: &str) -> Result<vjoint_model::Model, CliError> {
-    let (file, src) = match name {
-        "puma560" => (
-            "generated/robots/puma560.toml",
-            include_str!("../../generated/robots/puma560.toml"),
-        ),
-        "planar2" => (
-            "generated/robots/planar2.toml",
-            include_str!("../../generated/robots/planar2.toml"),
-        ),
-        other => return Err(CliError::failure(format!("no shipped spec for {other:?}"))),
-    };
-    Ok(vjoint_model::from_toml_str(src, file)?.model)
+/// The plants of `choice` for `scenario`, integrated by `model`.
+fn plants(scenario: &Scenario, choice: PlantChoice, model: PlantModel) -> Vec<PlantOptions> {
+    let ideal = PlantOptions::IDEAL.with_model(model);
+    let real = scenario.plant.realistic.with_model(model);
+    match choice {
+        PlantChoice::Ideal => vec![ideal],
+        PlantChoice::Realistic => vec![real],
+        PlantChoice::Both => vec![ideal, real],
+    }
 }
 
-/// Run one scenario with the given controllers and plants.
+fn default_plants(scenario: &Scenario) -> PlantChoice {
+    match scenario.plant.runs {
+        PlantRuns::Ideal => PlantChoice::Ideal,
+        PlantRuns::Realistic => PlantChoice::Realistic,
+        PlantRuns::Both => PlantChoice::Both,
+    }
+}
+
+/// The line that says which kernels the controllers ran on, when they are not generated.
+fn kernels_note(scenario: &Scenario, kernels: Kernels) -> Option<String> {
+    match kernels {
+        Kernels::Generated(_) => None,
+        Kernels::Reference => Some(format!(
+            "note: {} ({}) is not among the compiled robots: the controllers run on the reference kernels (vjoint_sim::ReferenceRobot, the faer reference), much slower than generated ones",
+            scenario.model.name, scenario.spec_file
+        )),
+    }
+}
+
+/// Run one scenario with the given controllers and plants: the runs and the kernels they
+/// used.
 pub fn run_scenario(
     scenario: &Scenario,
-    names: &[String],
+    specs: &[ControllerSpec],
     plants: &[PlantOptions],
-) -> Result<Vec<Run>, CliError> {
-    let mut runs = Vec::new();
-    for &plant in plants {
-        for name in names {
-            let run = match scenario.arm {
-                Arm::Puma560 => {
-                    let model = shipped_model("puma560")?;
-                    run_named(
-                        &vjoint_generated::puma560::Puma560,
-                        &model,
-                        name,
-                        scenario,
-                        plant,
-                    )
-                }
-                Arm::Planar2 => {
-                    let model = shipped_model("planar2")?;
-                    run_named(
-                        &vjoint_generated::planar2::Planar2,
-                        &model,
-                        name,
-                        scenario,
-                        plant,
-                    )
-                }
-            };
-            runs.push(run.ok_or_else(|| {
-                CliError::bad_input(format!(
-                    "--controller: unknown controller {name:?} (known: {})",
-                    controllers::NAMES.join(", ")
-                ))
-            })?);
-        }
+) -> Result<(Vec<Run>, Kernels), CliError> {
+    if scenario.plant.model_error.is_some() {
+        eprintln!(
+            "note: {}: [plant] model_error is validated but not applied in this build (the plant's model-error option is not merged yet)",
+            scenario.file
+        );
     }
-    Ok(runs)
+    controllers::run_scenario(scenario, specs, plants)
+        .map_err(|m| CliError::bad_input(format!("{}: error: {m}", scenario.file)))
 }
 
-fn plants(choice: PlantChoice) -> Vec<PlantOptions> {
-    match choice {
-        PlantChoice::Ideal => vec![PlantOptions::IDEAL],
-        PlantChoice::Realistic => vec![PlantOptions::realistic()],
-        PlantChoice::Both => vec![PlantOptions::IDEAL, PlantOptions::realistic()],
+/// The controllers to run: `names` (each with the scenario's overrides if it lists it), or
+/// the scenario's list.
+fn selected(scenario: &Scenario, names: &[String]) -> Result<Vec<ControllerSpec>, CliError> {
+    if names.is_empty() {
+        return Ok(scenario.controllers.clone());
     }
+    names
+        .iter()
+        .map(|n| {
+            if !controllers::NAMES.contains(&n.as_str()) {
+                return Err(CliError::bad_input(format!(
+                    "--controller: unknown controller {n:?} (known: {})",
+                    controllers::NAMES.join(", ")
+                )));
+            }
+            Ok(scenario
+                .controllers
+                .iter()
+                .find(|c| &c.name == n)
+                .cloned()
+                .unwrap_or_else(|| ControllerSpec::named(n)))
+        })
+        .collect()
 }
 
 /// Run `vjoint simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
-    let scenario = scenarios::scenario(&args.scenario).ok_or_else(|| {
-        CliError::bad_input(format!(
-            "unknown scenario {:?} (known: {})",
-            args.scenario,
-            scenarios::NAMES.join(", ")
-        ))
-    })?;
-    let names: Vec<String> = if args.controllers.is_empty() {
-        controllers::NAMES.iter().map(|s| s.to_string()).collect()
-    } else {
-        args.controllers.clone()
+    let scenario = scenarios::resolve(&args.scenario)?;
+    let specs = selected(&scenario, &args.controllers)?;
+    let models = match args.plant_model {
+        Some(choice) => choice.models(),
+        None => vec![scenario.plant.model],
     };
-    for n in &names {
-        if !controllers::NAMES.contains(&n.as_str()) {
-            return Err(CliError::bad_input(format!(
-                "--controller: unknown controller {n:?} (known: {})",
-                controllers::NAMES.join(", ")
-            )));
-        }
-    }
-    let models = args.plant_model.models();
+    let choice = args.plant.unwrap_or(default_plants(&scenario));
     // Per plant model: what actually ran, the summaries and the wall time of the runs.
     let mut results: Vec<(PlantModel, Vec<Summary>, f64)> = Vec::new();
+    let mut kernels = scenario.kernels;
     for (i, &model) in models.iter().enumerate() {
-        let options: Vec<PlantOptions> = plants(args.plant)
-            .into_iter()
-            .map(|p| p.with_model(model))
-            .collect();
+        let options = plants(&scenario, choice, model);
         let start = std::time::Instant::now();
-        let runs = run_scenario(&scenario, &names, &options)?;
+        let (runs, k) = run_scenario(&scenario, &specs, &options)?;
+        kernels = k;
         let wall = start.elapsed().as_secs_f64();
         if i == 0
             && let Some(dir) = &args.out
@@ -176,18 +172,22 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             crate::experiments::output::write_all(dir, &scenario, &runs)
                 .map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
         }
-        // The planar arm has no generated plant and falls back: report what ran.
+        // An arm without a generated plant falls back: report what ran.
         let ran = runs.first().map_or(model, |r| r.plant_model);
         if ran != model {
             eprintln!(
-                "note: {} has no generated plant (its shipped kernels carry virtual joints); the {} plant ran instead",
+                "note: {} has no generated plant (no compiled kernels of its arm without virtual joints); the {} plant ran instead",
                 scenario.name,
                 ran.name()
             );
         }
         results.push((ran, runs.iter().map(summarize).collect(), wall));
     }
+    let note = kernels_note(&scenario, kernels);
     if args.json {
+        if let Some(n) = &note {
+            eprintln!("{n}");
+        }
         let json = if let [(_, summaries, _)] = results.as_slice() {
             serde_json::to_string_pretty(summaries)
         } else {
@@ -207,6 +207,9 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     } else {
         println!("{}: {}", scenario.name, scenario.title);
         println!("  {}", scenario.description);
+        if let Some(n) = &note {
+            println!("{n}");
+        }
         for (model, summaries, wall) in &results {
             if results.len() > 1 || *model != PlantModel::Reference {
                 println!(
@@ -229,20 +232,22 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     Ok(())
 }
 
-/// The flagship demo: every scenario, every controller, both plants; the table on stdout, the
-/// CSV files, plots and `summary.json` in `out`.
+/// The flagship demo: every shipped scenario, every controller, both plants; the table on
+/// stdout, the CSV files, plots and `summary.json` in `out`.
 pub fn demo(out: &std::path::Path) -> Result<(), CliError> {
     let start = std::time::Instant::now();
-    let names: Vec<String> = controllers::NAMES.iter().map(|s| s.to_string()).collect();
     let mut all = Vec::new();
     for name in scenarios::NAMES {
-        let scenario = scenarios::scenario(name)
-            .ok_or_else(|| CliError::failure(format!("scenario {name} is missing")))?;
-        let runs = run_scenario(&scenario, &names, &plants(PlantChoice::Both))?;
+        let scenario = scenarios::shipped(name)?;
+        let options = plants(&scenario, PlantChoice::Both, scenario.plant.model);
+        let (runs, kernels) = run_scenario(&scenario, &scenario.controllers, &options)?;
         crate::experiments::output::write_all(out, &scenario, &runs)
             .map_err(|e| CliError::failure(format!("{}: {e}", out.display())))?;
         println!("{}: {}", scenario.name, scenario.title);
         println!("  {}", scenario.description);
+        if let Some(n) = kernels_note(&scenario, kernels) {
+            println!("{n}");
+        }
         let summaries: Vec<Summary> = runs.iter().map(summarize).collect();
         print!("{}", table(&summaries));
         println!();

@@ -8,6 +8,7 @@ use vjoint_runtime::{
     VirtualRrcConfig,
 };
 
+use super::robots::{Kernels, RobotJob, with_robot};
 use super::run::{PlantOptions, Run, simulate};
 use super::scenarios::Scenario;
 
@@ -51,7 +52,80 @@ pub const RRC_VIRTUAL_RETURN: f64 = 500.0;
 /// Controller period (s): 1 kHz.
 pub const DT: f64 = 1e-3;
 
-/// Run the controller called `name` on `scenario`; `None` for an unknown name.
+/// An optional task-space integral term of a torque controller (`integral = { ... }` in a
+/// scenario file): `ki` (1/s, per unit of the proportional gain) on the integrated task error,
+/// each row of the integral clamped to `limit` (anti-windup; m or rad as the task rows are).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct IntegralGains {
+    /// Integral gain (1/s).
+    pub ki: f64,
+    /// Largest |integrated error| per task row (m s or rad s).
+    pub limit: f64,
+}
+
+/// Gain overrides of one controller (`None`: the default constant of this module).
+#[derive(Clone, Copy, Debug, PartialEq, Default)]
+pub struct Gains {
+    /// Task stiffness of the torque controllers (1/s^2, default [`KP`]).
+    pub kp: Option<f64>,
+    /// Task damping of the torque controllers (1/s, default [`KV`]).
+    pub kv: Option<f64>,
+    /// Closed-loop gain of the rate controllers (1/s, default [`K_RATE`]).
+    pub k_rate: Option<f64>,
+    /// Bandwidth of the joint velocity loop behind the rate controllers (rad/s, default
+    /// [`VELOCITY_LOOP`]).
+    pub velocity_loop: Option<f64>,
+    /// Null-space damping of `virtual-osc` on a six-joint arm's wrist (N m s/rad, default
+    /// [`NULL_SPACE_DAMPING`]).
+    pub null_space_damping: Option<f64>,
+    /// Virtual-state return rate of `virtual-rrc` (1/s, default [`RRC_VIRTUAL_RETURN`]).
+    pub virtual_return: Option<f64>,
+    /// Fixed damping of `dls` (default 0.04).
+    pub damping: Option<f64>,
+    /// Largest damping of `dls-adaptive` (default 0.08).
+    pub lambda_max: Option<f64>,
+    /// Where `dls-adaptive` starts damping, in `sigma_min` (default 0.08).
+    pub epsilon: Option<f64>,
+    /// Switching region of `sdr`, in `sigma_min` (default 0.04).
+    pub threshold: Option<f64>,
+    /// The task-space integral term of `virtual-osc` and `plain-osc` (default off).
+    pub integral: Option<IntegralGains>,
+}
+
+/// The gain names each controller takes (scenario files refuse the others).
+pub fn gain_names(controller: &str) -> &'static [&'static str] {
+    match controller {
+        "virtual-osc" => &["kp", "kv", "null_space_damping", "integral"],
+        "plain-osc" => &["kp", "kv", "integral"],
+        "virtual-rrc" => &["k_rate", "velocity_loop", "virtual_return"],
+        "dls" => &["k_rate", "velocity_loop", "damping"],
+        "dls-adaptive" => &["k_rate", "velocity_loop", "lambda_max", "epsilon"],
+        "sdr" => &["k_rate", "velocity_loop", "threshold"],
+        _ => &[],
+    }
+}
+
+/// A controller to run: its name (one of [`NAMES`]) and gain overrides.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ControllerSpec {
+    /// One of [`NAMES`].
+    pub name: String,
+    /// Overrides of the default gains.
+    pub gains: Gains,
+}
+
+impl ControllerSpec {
+    /// `name` with the default gains.
+    pub fn named(name: &str) -> ControllerSpec {
+        ControllerSpec {
+            name: name.to_string(),
+            gains: Gains::default(),
+        }
+    }
+}
+
+/// Run the controller called `name` on `scenario` with the default gains; `None` for an
+/// unknown name.
 pub fn run_named<R, const N: usize, const D: usize, const M: usize>(
     robot: &R,
     model: &vjoint_model::Model,
@@ -62,26 +136,46 @@ pub fn run_named<R, const N: usize, const D: usize, const M: usize>(
 where
     R: Robot<N, D, M>,
 {
-    let inner = JointVelocityLoop::new(robot, VELOCITY_LOOP, DT);
+    run_configured(robot, model, &ControllerSpec::named(name), scenario, options)
+}
+
+/// Run `spec` (a controller and its gain overrides) on `scenario`; `None` for an unknown
+/// controller name.
+pub fn run_configured<R, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    model: &vjoint_model::Model,
+    spec: &ControllerSpec,
+    scenario: &Scenario,
+    options: PlantOptions,
+) -> Option<Run>
+where
+    R: Robot<N, D, M>,
+{
+    let name = spec.name.as_str();
+    let g = &spec.gains;
+    let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
+    let k_rate = g.k_rate.unwrap_or(K_RATE);
+    let inner = JointVelocityLoop::new(robot, g.velocity_loop.unwrap_or(VELOCITY_LOOP), DT);
     let run = match name {
         "virtual-osc" => {
-            let mut config = VirtualOscConfig::new(robot, KP, KV, DT);
+            let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
             // Damp the wrist's self-motion in the null space: near q5 = 0, q4 turning against
             // q6 moves nothing, so nothing else damps it and it rings after the pass. Only on a
             // six-joint arm's wrist (the last three joints).
             if N == 6 {
                 for k in 3..N {
-                    config.real_null.kd_posture[k] = NULL_SPACE_DAMPING;
+                    config.real_null.kd_posture[k] =
+                        g.null_space_damping.unwrap_or(NULL_SPACE_DAMPING);
                 }
             }
             let c = VirtualOsc { config };
             simulate(robot, model, name, &c, scenario, options)
         }
         "virtual-rrc" => {
-            let mut config = VirtualRrcConfig::new(robot, K_RATE, DT);
-            for (g, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
+            let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
+            for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
-                    *g = RRC_VIRTUAL_RETURN;
+                    *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);
                 }
             }
             let c = VelocityToTorque {
@@ -92,22 +186,22 @@ where
         }
         "plain-osc" => {
             let c = PlainOsc {
-                config: PlainOscConfig::new(robot, KP, KV),
+                config: PlainOscConfig::new(robot, kp, kv),
             };
             simulate(robot, model, name, &c, scenario, options)
         }
         "dls" | "dls-adaptive" => {
             let damping = if name == "dls" {
-                Damping::Fixed(0.04)
+                Damping::Fixed(g.damping.unwrap_or(0.04))
             } else {
                 Damping::Adaptive {
-                    lambda_max: 0.08,
-                    epsilon: 0.08,
+                    lambda_max: g.lambda_max.unwrap_or(0.08),
+                    epsilon: g.epsilon.unwrap_or(0.08),
                 }
             };
             let c = VelocityToTorque {
                 outer: Dls {
-                    config: DlsConfig::new(robot, K_RATE, damping),
+                    config: DlsConfig::new(robot, k_rate, damping),
                 },
                 inner,
             };
@@ -116,7 +210,7 @@ where
         "sdr" => {
             let c = VelocityToTorque {
                 outer: SingularDirectionRemoval {
-                    config: SdrConfig::new(robot, K_RATE, 0.04),
+                    config: SdrConfig::new(robot, k_rate, g.threshold.unwrap_or(0.04)),
                 },
                 inner,
             };
@@ -125,4 +219,58 @@ where
         _ => return None,
     };
     Some(run)
+}
+
+/// Every controller of `controllers` on every plant of `plants` (in that order: plants
+/// outer), on the kernels of `scenario.model` (generated if compiled, else the reference).
+///
+/// # Errors
+/// An unknown controller name, or a spec whose dimensions the reference kernels are not
+/// built for ([`super::robots::REFERENCE_DIMENSIONS`]).
+pub fn run_scenario(
+    scenario: &Scenario,
+    controllers: &[ControllerSpec],
+    plants: &[PlantOptions],
+) -> Result<(Vec<Run>, Kernels), String> {
+    if let Some(c) = controllers.iter().find(|c| !NAMES.contains(&c.name.as_str())) {
+        return Err(format!(
+            "unknown controller {:?} (known: {})",
+            c.name,
+            NAMES.join(", ")
+        ));
+    }
+    let job = RunAll {
+        scenario,
+        controllers,
+        plants,
+    };
+    with_robot(&scenario.model, job)
+}
+
+struct RunAll<'a> {
+    scenario: &'a Scenario,
+    controllers: &'a [ControllerSpec],
+    plants: &'a [PlantOptions],
+}
+
+impl RobotJob for RunAll<'_> {
+    type Output = Vec<Run>;
+    fn run<R, const N: usize, const D: usize, const M: usize>(self, robot: &R) -> Vec<Run>
+    where
+        R: Robot<N, D, M>,
+    {
+        let mut runs = Vec::new();
+        for &plant in self.plants {
+            for c in self.controllers {
+                runs.extend(run_configured(
+                    robot,
+                    &self.scenario.model,
+                    c,
+                    self.scenario,
+                    plant,
+                ));
+            }
+        }
+        runs
+    }
 }

@@ -1,10 +1,13 @@
-//! The paper's experiments in simulation: named scenarios, every controller on the same loop,
-//! tables, CSV and plots (`vjoint simulate`, and the flagship demo of `cargo run --release`).
+//! The paper's experiments in simulation: scenarios read from scenario files (the shipped ones
+//! by name), every controller on the same loop, tables, CSV and plots (`vjoint simulate`, and
+//! the flagship demo of `cargo run --release`).
 
 pub mod controllers;
 pub mod output;
 pub mod plot;
 pub mod report;
+pub mod robots;
 pub mod run;
+pub mod scenario_file;
 pub mod scenarios;
 pub mod trajectory;

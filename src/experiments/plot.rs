@@ -190,7 +190,7 @@ fn draw_run<DB: DrawingBackend>(
     let t_end = scenario.duration();
     let axes = ["x", "y", "z"];
     let errors: Vec<(String, Vec<(f64, f64)>)> = (0..3)
-        .filter(|&i| scenario.arm == super::scenarios::Arm::Puma560 || i < 2)
+        .filter(|&i| scenario.controls_z() || i < 2)
         .map(|i| {
             (
                 format!("e_{}", axes[i]),

@@ -6,9 +6,9 @@ use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
-use vjoint_sim::{GeneratedPlant, Plant, ReferencePlant, SensorNoise, Simulator};
+use vjoint_sim::{Plant, ReferencePlant, SensorNoise, Simulator};
 
-use super::scenarios::{Arm, Scenario};
+use super::scenarios::Scenario;
 
 /// Which code integrates the simulated real arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -17,11 +17,12 @@ pub enum PlantModel {
     /// joints: independent of the controller's generated kernels. The default.
     #[default]
     Reference,
-    /// The generated forward dynamics of the arm without virtual joints
-    /// (`vjoint_generated::puma560_plain` for the PUMA scenarios): one straight-line kernel
-    /// per evaluation, much faster, but the same generator as the controller's kernels. Arms
-    /// without such a generated module (the planar arm, whose shipped kernels carry a virtual
-    /// joint) fall back to the reference; [`Run::plant_model`] records which one ran.
+    /// The generated forward dynamics of the arm without virtual joints (its compiled plain
+    /// counterpart, `vjoint_generated::puma560_plain` for the PUMA scenarios, see
+    /// [`super::robots::generated_plant`]): one straight-line kernel per evaluation, much
+    /// faster, but the same generator as the controller's kernels. Arms without such a
+    /// generated module (the planar arm, whose shipped kernels carry a virtual joint) fall
+    /// back to the reference; [`Run::plant_model`] records which one ran.
     Generated,
 }
 
@@ -268,20 +269,33 @@ pub const RUNAWAY_RATE: f64 = 100.0;
 /// A position error above this (m) means the run has run away.
 pub const RUNAWAY_ERROR: f64 = 0.5;
 
-/// The generated plant of a scenario's arm, if it has one with `N` joints: the PUMA's
-/// `puma560_plain` kernels through their forward dynamics.
-fn generated_plant<const N: usize>(arm: Arm) -> Option<Box<dyn Plant<N>>> {
-    let plant: Box<dyn std::any::Any> = match arm {
-        Arm::Puma560 => {
-            let p: Box<dyn Plant<6>> = Box::new(GeneratedPlant::<_, 6>(
-                vjoint_generated::puma560_plain::Puma560Plain,
-            ));
-            Box::new(p)
-        }
-        Arm::Planar2 => return None,
-    };
-    // `N` is generic here: the downcast succeeds exactly when the arm has `N` joints.
-    plant.downcast::<Box<dyn Plant<N>>>().ok().map(|b| *b)
+/// A run that could not start (the model does not fit the robot): no records, diverged at 0.
+fn failed_run<R, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    controller_name: &str,
+    scenario: &Scenario,
+    options: PlantOptions,
+    reason: String,
+) -> Run
+where
+    R: Robot<N, D, M>,
+{
+    let info = robot.info();
+    Run {
+        scenario: scenario.name.clone(),
+        controller: controller_name.to_string(),
+        realistic: !options.is_ideal(),
+        joint_names: info
+            .real_index
+            .iter()
+            .map(|&c| info.joint_names[c].to_string())
+            .collect(),
+        task_rows: info.task_rows.iter().map(|s| s.to_string()).collect(),
+        real_index: info.real_index.to_vec(),
+        records: Vec::new(),
+        outcome: Outcome::Diverged { t: 0.0, reason },
+        plant_model: PlantModel::Reference,
+    }
 }
 
 /// Simulate `controller` on `scenario` with the robot's generated kernels in the controller
@@ -307,7 +321,7 @@ where
         *o = x;
     }
     let generated = match options.model {
-        PlantModel::Generated => generated_plant::<N>(scenario.arm),
+        PlantModel::Generated => super::robots::generated_plant::<N>(model).map(|(p, _)| p),
         PlantModel::Reference => None,
     };
     let plant_model = if generated.is_some() {
@@ -317,7 +331,10 @@ where
     };
     let plant: Box<dyn Plant<N>> = match generated {
         Some(p) => p,
-        None => Box::new(ReferencePlant::<N>::new(model).expect("scenario arm matches the model")),
+        None => match ReferencePlant::<N>::new(model) {
+            Ok(p) => Box::new(p),
+            Err(e) => return failed_run(robot, controller_name, scenario, options, e.to_string()),
+        },
     };
     let mut sim = Simulator::new(plant, q0);
     if let Some(noise) = options.noise {
@@ -398,7 +415,7 @@ where
         }
     }
     Run {
-        scenario: scenario.name.to_string(),
+        scenario: scenario.name.clone(),
         controller: controller_name.to_string(),
         realistic: !options.is_ideal(),
         joint_names: info

@@ -1,268 +1,278 @@
-//! The named scenarios: the paper's two PUMA 560 experiments (its Figures 5-7), the planar arm
-//! of its Figure 1, and a non-singular yardstick of the same length and speed as `wrist`.
+//! Scenarios: a robot spec, a start configuration, a task-space path, the controllers and the
+//! plant, read from a scenario file (`vjoint simulate FILE.toml`, format in
+//! [`super::scenario_file`] and `scenarios/example.toml`).
 //!
-//! Every target moves the control point (the wrist centre for the PUMA, the tip for the planar
-//! arm) along a smooth path with quintic timing, zero velocity at both ends, constant
-//! orientation, and exact feed-forward velocity and acceleration.
+//! The shipped scenarios are files in `scenarios/` compiled into the program (so that
+//! `vjoint simulate wrist` runs from any directory): the paper's two PUMA 560 experiments (its
+//! Figures 5-7), the planar arm of its Figure 1 and a non-singular yardstick of the same length
+//! and speed as `wrist`. Every target moves the control point along segments with quintic
+//! timing, zero velocity at both ends, and exact feed-forward velocity and acceleration.
 
-use vjoint_generated::{planar2, puma560};
+use std::path::Path;
+
+use vjoint_model::SpecError;
 use vjoint_runtime::TaskTarget;
 
-use super::trajectory::Path;
+use super::controllers::ControllerSpec;
+use super::robots::Kernels;
+use super::run::{PlantModel, PlantOptions};
+use super::trajectory::TaskPath;
 
-/// Which arm a scenario runs on.
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Arm {
-    /// The PUMA 560 (6 real joints; `puma560` kernels with the paper's virtual joints).
-    Puma560,
-    /// The two-link planar arm (2 real joints, task rows x y).
-    Planar2,
+/// Which plants a scenario runs on by default (`--plant` overrides).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
+pub enum PlantRuns {
+    /// The perfect plant only.
+    Ideal,
+    /// The scenario's plant (noise, delay, friction, model error) only.
+    Realistic,
+    /// Both, the perfect one first.
+    #[default]
+    Both,
 }
 
-/// A scenario: where the arm starts and the task it has to follow.
+/// Seeded model error of the plant (`[plant] model_error`): the plant's link masses and
+/// inertias scaled by up to `1 +- mass` and `1 +- inertia`, centres of mass shifted by up to
+/// `com` metres per axis, rotor inertias scaled by up to `1 +- rotor`, one plant per seed,
+/// while the controller keeps the nominal kernels.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ModelErrorSpec {
+    /// Relative mass error bound.
+    pub mass: f64,
+    /// Relative inertia error bound.
+    pub inertia: f64,
+    /// Centre-of-mass shift bound per axis (m).
+    pub com: f64,
+    /// Relative rotor inertia error bound.
+    pub rotor: f64,
+    /// One perturbed plant per seed.
+    pub seeds: Vec<u64>,
+}
+
+/// The plant options of a scenario.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ScenarioPlant {
+    /// The scenario's non-ideal plant (noise, delay, friction); default
+    /// [`PlantOptions::realistic`].
+    pub realistic: PlantOptions,
+    /// The code that integrates the arm, on every run (`--plant-model` overrides).
+    pub model: PlantModel,
+    /// Which plants run by default.
+    pub runs: PlantRuns,
+    /// Seeded model error of the scenario's plant, if any.
+    pub model_error: Option<ModelErrorSpec>,
+}
+
+impl Default for ScenarioPlant {
+    fn default() -> Self {
+        ScenarioPlant {
+            realistic: PlantOptions::realistic(),
+            model: PlantModel::Reference,
+            runs: PlantRuns::Both,
+            model_error: None,
+        }
+    }
+}
+
+/// A scenario: the arm, where it starts, the task it has to follow, what runs it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Scenario {
-    /// Short name (`wrist`, `combined`, `planar2`, `yardstick`).
-    pub name: &'static str,
+    /// Short name (the file's `name`, default its stem: `wrist`, `combined`, ...).
+    pub name: String,
     /// One line for tables and plot titles.
-    pub title: &'static str,
-    /// What it shows, start pose, length and speed.
+    pub title: String,
+    /// What it shows, with the start configuration, the path's length, duration and speed.
     pub description: String,
-    /// The arm.
-    pub arm: Arm,
+    /// The scenario file (as given, or `scenarios/<name>.toml` for a shipped one).
+    pub file: String,
+    /// The robot spec's file.
+    pub spec_file: String,
+    /// The validated robot model.
+    pub model: vjoint_model::Model,
+    /// The kernels the controllers run on (generated for a compiled robot, else the
+    /// reference).
+    pub kernels: Kernels,
     /// Start configuration (real joints), on the path's first point.
     pub q0: Vec<f64>,
-    /// The control point's path.
-    pub path: Path,
-    /// The constant orientation target (ignored by position-only tasks).
-    pub rotation: [[f64; 3]; 3],
+    /// The control point's path (position and orientation).
+    pub path: TaskPath,
     /// Time simulated after the path ends (s), to see the arm settle.
     pub settle: f64,
+    /// The controllers to run, in order, with their gain overrides.
+    pub controllers: Vec<ControllerSpec>,
+    /// The plant options.
+    pub plant: ScenarioPlant,
 }
 
 impl Scenario {
     /// The target at time `t`.
     pub fn target(&self, t: f64) -> TaskTarget {
-        self.path.target(t, self.rotation)
+        self.path.target(t)
     }
 
     /// Total simulated time (s).
     pub fn duration(&self) -> f64 {
         self.path.duration() + self.settle
     }
+
+    /// Whether the task controls the position along base z (the plots draw `e_z` then).
+    pub fn controls_z(&self) -> bool {
+        self.model
+            .task_rows
+            .iter()
+            .any(|r| r.twist_index() == vjoint_model::TaskRow::Z.twist_index())
+    }
 }
 
-/// All scenario names, in presentation order.
+/// The shipped scenarios, in presentation order: `(name, file, contents)`.
+pub const SHIPPED: [(&str, &str, &str); 4] = [
+    (
+        "wrist",
+        "scenarios/wrist.toml",
+        include_str!("../../scenarios/wrist.toml"),
+    ),
+    (
+        "combined",
+        "scenarios/combined.toml",
+        include_str!("../../scenarios/combined.toml"),
+    ),
+    (
+        "planar2",
+        "scenarios/planar2.toml",
+        include_str!("../../scenarios/planar2.toml"),
+    ),
+    (
+        "yardstick",
+        "scenarios/yardstick.toml",
+        include_str!("../../scenarios/yardstick.toml"),
+    ),
+];
+
+/// The shipped specs the shipped scenarios name, compiled in: `(file, contents)`.
+pub const SHIPPED_SPECS: [(&str, &str); 3] = [
+    (
+        "generated/robots/puma560.toml",
+        include_str!("../../generated/robots/puma560.toml"),
+    ),
+    (
+        "generated/robots/puma560_plain.toml",
+        include_str!("../../generated/robots/puma560_plain.toml"),
+    ),
+    (
+        "generated/robots/planar2.toml",
+        include_str!("../../generated/robots/planar2.toml"),
+    ),
+];
+
+/// All shipped scenario names, in presentation order.
 pub const NAMES: [&str; 4] = ["wrist", "combined", "planar2", "yardstick"];
 
-fn position(pose: &[[f64; 4]; 4]) -> [f64; 3] {
-    [pose[0][3], pose[1][3], pose[2][3]]
-}
-
-fn rotation(pose: &[[f64; 4]; 4]) -> [[f64; 3]; 3] {
-    let mut r = [[0.0; 3]; 3];
-    for i in 0..3 {
-        r[i].copy_from_slice(&pose[i][..3]);
+/// Load a shipped scenario by name (from the copy compiled into the program).
+///
+/// # Errors
+/// An unknown name (one line listing the known ones), or a shipped file that no longer
+/// validates.
+pub fn shipped(name: &str) -> Result<Scenario, SpecError> {
+    match SHIPPED.iter().find(|(n, _, _)| *n == name) {
+        Some((_, file, src)) => super::scenario_file::from_str(src, file, &shipped_spec),
+        None => Err(super::scenario_file::error(
+            name,
+            "",
+            format!(
+                "unknown scenario {name:?} (shipped: {}; or give a scenario file, FILE.toml)",
+                NAMES.join(", ")
+            ),
+        )),
     }
-    r
 }
 
-/// PUMA wrist-singularity start: the elbow bent (q3 = 0.5, about 1.1 rad from straight), the
-/// wrist centre 0.48 m out from axis 1, the wrist bent 0.07 rad with its axes in the arm's
-/// plane. Rising at constant orientation straightens the elbow to about q3 = 1.0 and swings
-/// q5 through 0 near the middle of the path.
-pub const WRIST_Q0: [f64; 6] = [0.0, -0.3, 0.5, 0.0, 0.07, 0.0];
-/// The yardstick's start: the same arm pose, the wrist bent 0.9 rad (far from `q5 = 0`).
-pub const YARDSTICK_Q0: [f64; 6] = [0.0, -0.3, 0.5, 0.0, 0.9, 0.0];
-/// Vertical travel of the wrist paths (m).
-pub const WRIST_RISE: f64 = 0.12;
-/// How far the tool axis is tilted out of the arm's plane (rad).
-pub const WRIST_TILT: f64 = 0.005;
-/// Duration of the wrist paths (s).
-pub const WRIST_DURATION: f64 = 3.0;
-
-/// The PUMA's arm-straight-up configuration: `q2 = -pi/2`, the elbow straight
-/// (`d4 c3 - a3 s3 = 0`), the wrist straight (`q5 = 0`); the wrist centre is then in the
-/// plane of axis 1 as well (head singularity). Wrist, elbow and head singular at once.
-pub fn straight_up() -> [f64; 6] {
-    let (a3, d4) = (-0.0203f64, 0.4331f64);
-    [
-        0.0,
-        -std::f64::consts::FRAC_PI_2,
-        d4.atan2(a3),
-        0.0,
-        0.0,
-        0.0,
-    ]
-}
-
-/// Damped Newton inverse kinematics on the plain PUMA's kernels: the real configuration
-/// nearest `guess` whose control point has position `p` and rotation `r`.
-pub fn puma_ik(p: [f64; 3], r: &[[f64; 3]; 3], guess: [f64; 6]) -> [f64; 6] {
-    use vjoint_generated::puma560_plain as plain;
-    let mut q = guess;
-    let target = TaskTarget {
-        position: p,
-        rotation: *r,
-        velocity: [0.0; 6],
-        acceleration: [0.0; 6],
-        wrench: [0.0; 6],
-    };
-    for _ in 0..200 {
-        let pose = plain::pose(&q);
-        let mut e = [0.0; 6];
-        for i in 0..3 {
-            e[i] = p[i] - pose[i][3];
-        }
-        let eo = vjoint_runtime::linalg::orientation_error(&target.rotation, &rotation(&pose));
-        e[3..].copy_from_slice(&eo);
-        if e.iter().map(|x| x * x).sum::<f64>().sqrt() < 1e-13 {
-            break;
-        }
-        let j = plain::jacobian(&q);
-        // dq = J^T (J J^T + lambda^2 I)^-1 e
-        let mut a = vjoint_runtime::linalg::mat_mat_t(&j);
-        for (i, row) in a.iter_mut().enumerate() {
-            row[i] += 1e-8;
-        }
-        let Ok(f) = vjoint_runtime::linalg::Ldlt::factor(&a, 0.0) else {
-            break;
-        };
-        let y = f.solve(&e);
-        let dq = vjoint_runtime::linalg::mat_t_vec(&j, &y);
-        for i in 0..6 {
-            q[i] += dq[i];
-        }
-    }
-    q
-}
-
-/// Build a scenario by name.
+/// A shipped scenario by name; `None` for an unknown name or a file that does not validate.
 pub fn scenario(name: &str) -> Option<Scenario> {
-    use vjoint_runtime::Robot;
-    match name {
-        "wrist" | "yardstick" => {
-            let guess = if name == "wrist" {
-                WRIST_Q0
-            } else {
-                YARDSTICK_Q0
-            };
-            // The tool axis tilted WRIST_TILT out of the arm's plane: q5 can then only pass 0
-            // if the wrist gives up that tilt for an instant (the lost rotation about x4), or
-            // the arm flips q4 by half a turn to keep it exactly.
-            let pose0 = puma560::Puma560.pose(&guess);
-            let r = vjoint_runtime::linalg::mat3_mul(
-                &vjoint_runtime::linalg::rotation_about([1.0, 0.0, 0.0], WRIST_TILT),
-                &rotation(&pose0),
-            );
-            let from = position(&pose0);
-            let q0 = puma_ik(from, &r, guess);
-            let to = [from[0], from[1], from[2] + WRIST_RISE];
-            let path = Path::Line {
-                from,
-                to,
-                duration: WRIST_DURATION,
-            };
-            let (title, what) = if name == "wrist" {
-                (
-                    "PUMA 560 through the wrist singularity (paper, Fig. 6)",
-                    "the wrist centre rises vertically (constant x, y) with constant orientation; the forearm axis sweeps past the tool axis, so q5 runs through 0 while the elbow and shoulder stay regular",
-                )
-            } else {
-                (
-                    "PUMA 560 non-singular yardstick",
-                    "the same vertical path (length and timing) from a pose whose wrist stays bent (q5 near 0.9 rad)",
-                )
-            };
-            Some(Scenario {
-                name: if name == "wrist" {
-                    "wrist"
+    shipped(name).ok()
+}
+
+/// Load a scenario file from disk; its spec path is relative to the file.
+///
+/// # Errors
+/// Every problem of the file (or of its spec), one diagnostic each, naming the file, the line
+/// where TOML gives one, and the field.
+pub fn load(path: impl AsRef<Path>) -> Result<Scenario, SpecError> {
+    let path = path.as_ref();
+    let file = path.display().to_string();
+    match std::fs::read_to_string(path) {
+        Ok(src) => super::scenario_file::from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
+        Err(e) => Err(super::scenario_file::error(
+            &file,
+            "",
+            format!("cannot read the scenario: {e}"),
+        )),
+    }
+}
+
+/// A scenario by name (a shipped one) or by file (anything ending in `.toml` or holding a
+/// path separator).
+///
+/// # Errors
+/// As [`shipped`] and [`load`].
+pub fn resolve(name_or_file: &str) -> Result<Scenario, SpecError> {
+    if name_or_file.ends_with(".toml") || name_or_file.contains(['/', '\\']) {
+        load(name_or_file)
+    } else {
+        shipped(name_or_file)
+    }
+}
+
+/// `a/b/../c` -> `a/c`, `./a` -> `a`: a path with its `.` and `..` steps resolved lexically.
+fn normalize(path: &Path) -> String {
+    let mut parts: Vec<String> = Vec::new();
+    for c in path.components() {
+        match c {
+            std::path::Component::CurDir => {}
+            std::path::Component::ParentDir => {
+                if parts.last().is_some_and(|p| p != "..") {
+                    parts.pop();
                 } else {
-                    "yardstick"
-                },
-                title,
-                description: format!(
-                    "{what}. Start q = [{}] rad, wrist centre at [{:.4}, {:.4}, {:.4}] m, tool axis {WRIST_TILT} rad out of the arm's plane; rise {WRIST_RISE} m in {WRIST_DURATION} s (quintic, peak speed {:.3} m/s).",
-                    q0.iter()
-                        .map(|x| format!("{x:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(", "),
-                    from[0],
-                    from[1],
-                    from[2],
-                    path.peak_speed()
-                ),
-                arm: Arm::Puma560,
-                q0: q0.to_vec(),
-                path,
-                rotation: r,
-                settle: 0.5,
-            })
+                    parts.push("..".into());
+                }
+            }
+            other => parts.push(other.as_os_str().to_string_lossy().into_owned()),
         }
-        "combined" => {
-            let up = straight_up();
-            let pose = puma560::Puma560.pose(&up);
-            let apex = position(&pose);
-            let r = rotation(&pose);
-            let path = Path::Parabola {
-                apex,
-                along: [1.0, 0.0, 0.0],
-                half_width: 0.2,
-                curvature: 1.5,
-                duration: 6.0,
-            };
-            let start = path.sample(0.0).0;
-            // Start leaning back (x < 0): IK from a guess on that side.
-            let q0 = puma_ik(start, &r, [0.0, -1.9, 1.3, 0.0, 0.2, 0.0]);
-            Some(Scenario {
-                name: "combined",
-                title: "PUMA 560 into and out of the arm-straight-up configuration (paper, Figs. 5, 7)",
-                description: format!(
-                    "the wrist centre follows a parabola in the x-z plane (y = {:.4} m) through the straight-up configuration q = [0, -pi/2, {:.4}, 0, 0, 0], where wrist, elbow and head singularities coincide; horizontal at the apex [{:.4}, {:.4}, {:.4}] m, 0.4 m wide, 6 cm below the apex at its ends; 6 s (quintic, peak speed {:.3} m/s), constant orientation (the straight-up one). Start q = [{}] rad.",
-                    apex[1],
-                    up[2],
-                    apex[0],
-                    apex[1],
-                    apex[2],
-                    path.peak_speed(),
-                    q0.iter()
-                        .map(|x| format!("{x:.4}"))
-                        .collect::<Vec<_>>()
-                        .join(", ")
-                ),
-                arm: Arm::Puma560,
-                q0: q0.to_vec(),
-                path,
-                rotation: r,
-                settle: 0.5,
-            })
+    }
+    parts.join("/")
+}
+
+/// The spec of a shipped scenario, from the copies compiled in.
+fn shipped_spec(path: &Path) -> Result<vjoint_model::Checked, SpecError> {
+    let key = normalize(path);
+    match SHIPPED_SPECS.iter().find(|(f, _)| *f == key) {
+        Some((file, src)) => vjoint_model::from_toml_str(src, file),
+        None => Err(super::scenario_file::error(
+            &key,
+            "",
+            "not a shipped spec (a shipped scenario names one of generated/robots/)".to_string(),
+        )),
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn paths_normalize_lexically() {
+        assert_eq!(
+            normalize(Path::new("scenarios/../generated/robots/puma560.toml")),
+            "generated/robots/puma560.toml"
+        );
+        assert_eq!(normalize(Path::new("./a/./b/../c")), "a/c");
+        assert_eq!(normalize(Path::new("../x")), "../x");
+    }
+
+    #[test]
+    fn every_shipped_scenario_loads() {
+        for name in NAMES {
+            let s = shipped(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+            assert_eq!(s.name, name);
         }
-        "planar2" => {
-            let q0 = [0.3, 1.2];
-            let pose = planar2::Planar2.pose(&q0);
-            let from = position(&pose);
-            let reach = 0.9; // l1 + l2
-            let rr = (from[0] * from[0] + from[1] * from[1]).sqrt();
-            let to = [from[0] * reach / rr, from[1] * reach / rr, 0.0];
-            let path = Path::OutAndBack {
-                from,
-                to,
-                duration: 4.0,
-            };
-            Some(Scenario {
-                name: "planar2",
-                title: "Two-link planar arm to full stretch and back (paper, Fig. 1)",
-                description: format!(
-                    "the tip moves radially from r = {rr:.4} m to the boundary r = {reach} m (the arm straight, q2 = 0: a boundary singularity) and back, 4 s (quintic each way, peak speed {:.3} m/s). Start q = {q0:?} rad.",
-                    path.peak_speed()
-                ),
-                arm: Arm::Planar2,
-                q0: q0.to_vec(),
-                path,
-                rotation: rotation(&pose),
-                settle: 0.5,
-            })
-        }
-        _ => None,
+        assert!(shipped("elbow").is_err());
     }
 }
