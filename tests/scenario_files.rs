@@ -125,3 +125,93 @@ fn print_literals() {
     };
     println!("TO = {to:?}");
 }
+
+fn max_error_mm(s: &vjoint::experiments::report::Summary) -> f64 {
+    s.max_error_mm.iter().fold(0.0, |a, &b| f64::max(a, b))
+}
+
+/// The shipped files give the built-in scenarios: the same start configuration and the same
+/// target at every control step.
+#[test]
+fn shipped_files_reproduce_the_built_in_scenarios() {
+    for name in ["wrist", "combined", "planar2", "yardstick"] {
+        let s = shipped(name).unwrap();
+        let (q0, path, r) = built_in(name);
+        assert_eq!(s.q0, q0, "{name}: start configuration");
+        assert_eq!(s.settle, 0.5);
+        assert_eq!(s.path.duration(), path.duration(), "{name}");
+        let steps = (s.duration() / 1e-3).round() as usize;
+        let mut worst = 0.0f64;
+        for k in 0..steps {
+            let t = k as f64 * 1e-3;
+            let a = s.target(t);
+            let b = path.target(t, r);
+            for i in 0..3 {
+                worst = worst.max((a.position[i] - b.position[i]).abs());
+                for j in 0..3 {
+                    worst = worst.max((a.rotation[i][j] - b.rotation[i][j]).abs());
+                }
+            }
+            for i in 0..6 {
+                worst = worst.max((a.velocity[i] - b.velocity[i]).abs());
+                worst = worst.max((a.acceleration[i] - b.acceleration[i]).abs());
+            }
+        }
+        assert!(worst <= 1e-15, "{name}: targets differ by {worst}");
+        assert_eq!(
+            s.kernels,
+            Kernels::Generated(if name == "planar2" { "planar2" } else { "puma560" })
+        );
+    }
+}
+
+/// File-driven runs equal the built-in runs: every controller, both plants, same max error
+/// and peak rate to 1e-12.
+#[test]
+fn shipped_file_runs_equal_the_built_in_runs() {
+    let puma = vjoint_model::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/generated/robots/puma560.toml"
+    ))
+    .unwrap()
+    .model;
+    let planar = vjoint_model::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/generated/robots/planar2.toml"
+    ))
+    .unwrap()
+    .model;
+    for name in ["wrist", "combined", "planar2", "yardstick"] {
+        let file = shipped(name).unwrap();
+        let (q0, path, r) = built_in(name);
+        let old = Scenario {
+            q0,
+            path: TaskPath::constant(path, r),
+            ..file.clone()
+        };
+        for plant in [PlantOptions::IDEAL, PlantOptions::realistic()] {
+            for c in controllers::NAMES {
+                let (a, b) = if name == "planar2" {
+                    (
+                        run_named(&planar2::Planar2, &planar, c, &file, plant).unwrap(),
+                        run_named(&planar2::Planar2, &planar, c, &old, plant).unwrap(),
+                    )
+                } else {
+                    (
+                        run_named(&puma560::Puma560, &puma, c, &file, plant).unwrap(),
+                        run_named(&puma560::Puma560, &puma, c, &old, plant).unwrap(),
+                    )
+                };
+                let (sa, sb) = (summarize(&a), summarize(&b));
+                assert!(
+                    (max_error_mm(&sa) - max_error_mm(&sb)).abs() < 1e-12
+                        && (sa.peak_rate_max.0 - sb.peak_rate_max.0).abs() < 1e-12,
+                    "{name} {c}: {} vs {} mm",
+                    max_error_mm(&sa),
+                    max_error_mm(&sb)
+                );
+                assert_eq!(a.records.len(), b.records.len());
+            }
+        }
+    }
+}
