@@ -23,7 +23,14 @@ pub enum PlantChoice {
     Realistic,
     /// Both, one after the other.
     Both,
+    /// An otherwise ideal plant whose masses, inertias and rotor inertias are off by up to
+    /// 10 % and centres of mass by up to 5 mm, three seeds (1, 2, 3) one after the other; the
+    /// controller keeps the nominal kernels. Always on the reference plant.
+    ModelError,
 }
+
+/// The seeds of `--plant model-error`.
+pub const MODEL_ERROR_SEEDS: [u64; 3] = [1, 2, 3];
 
 /// Which code integrates the simulated arm (`--plant-model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -64,8 +71,10 @@ pub struct SimulateArgs {
     /// Print the table as JSON.
     #[arg(long)]
     pub json: bool,
-    /// Plant: ideal, realistic (the scenario's plant: noise, delay, friction) or both;
-    /// default the scenario's `[plant] runs` (both).
+    /// Plant: ideal, realistic (the scenario's plant: noise, delay, friction, its model error
+    /// if it has one), both, or model-error (an otherwise ideal plant with the scenario's
+    /// model error, or 10 % inertial error and 5 mm COM shifts, seeds 1, 2, 3); default the
+    /// scenario's `[plant] runs` (both).
     #[arg(long, value_enum)]
     pub plant: Option<PlantChoice>,
     /// Code that integrates the arm: the faer reference (independent of the controller's
@@ -76,14 +85,37 @@ pub struct SimulateArgs {
     pub plant_model: Option<PlantModelChoice>,
 }
 
-/// The plants of `choice` for `scenario`, integrated by `model`.
+/// The plants of `choice` for `scenario`, integrated by `model`: the scenario's plant once
+/// per model-error seed if it has model error.
 fn plants(scenario: &Scenario, choice: PlantChoice, model: PlantModel) -> Vec<PlantOptions> {
     let ideal = PlantOptions::IDEAL.with_model(model);
     let real = scenario.plant.realistic.with_model(model);
+    let errors = scenario.plant.model_errors();
+    let with_errors = |base: PlantOptions| -> Vec<PlantOptions> {
+        if errors.is_empty() {
+            vec![base]
+        } else {
+            errors.iter().map(|&e| base.with_model_error(e)).collect()
+        }
+    };
     match choice {
         PlantChoice::Ideal => vec![ideal],
-        PlantChoice::Realistic => vec![real],
-        PlantChoice::Both => vec![ideal, real],
+        PlantChoice::Realistic => with_errors(real),
+        PlantChoice::Both => {
+            let mut v = vec![ideal];
+            v.extend(with_errors(real));
+            v
+        }
+        PlantChoice::ModelError => {
+            if errors.is_empty() {
+                MODEL_ERROR_SEEDS
+                    .iter()
+                    .map(|&seed| PlantOptions::model_error(seed).with_model(model))
+                    .collect()
+            } else {
+                errors.iter().map(|&e| ideal.with_model_error(e)).collect()
+            }
+        }
     }
 }
 
@@ -113,12 +145,6 @@ pub fn run_scenario(
     specs: &[ControllerSpec],
     plants: &[PlantOptions],
 ) -> Result<(Vec<Run>, Kernels), CliError> {
-    if scenario.plant.model_error.is_some() {
-        eprintln!(
-            "note: {}: [plant] model_error is validated but not applied in this build (the plant's model-error option is not merged yet)",
-            scenario.file
-        );
-    }
     controllers::run_scenario(scenario, specs, plants)
         .map_err(|m| CliError::bad_input(format!("{}: error: {m}", scenario.file)))
 }
@@ -172,13 +198,29 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             crate::experiments::output::write_all(dir, &scenario, &runs)
                 .map_err(|e| CliError::failure(format!("{}: {e}", dir.display())))?;
         }
-        // An arm without a generated plant falls back: report what ran.
-        let ran = runs.first().map_or(model, |r| r.plant_model);
+        // An arm without a generated plant falls back: report what ran (model error always
+        // runs on the reference plant and says so below).
+        let ran = runs
+            .iter()
+            .find(|r| r.model_error.is_none())
+            .map_or(model, |r| r.plant_model);
         if ran != model {
             eprintln!(
                 "note: {} has no generated plant (no compiled kernels of its arm without virtual joints); the {} plant ran instead",
                 scenario.name,
                 ran.name()
+            );
+        }
+        if let Some(e) = runs.iter().find_map(|r| r.model_error) {
+            let mut seeds: Vec<u64> = runs.iter().filter_map(|r| r.model_error.map(|e| e.seed)).collect();
+            seeds.dedup();
+            eprintln!(
+                "note: model error (masses {} %, inertias {} %, rotor inertias {} %, COM shifts up to {} mm) on the reference plant, the controllers on the nominal kernels; seeds {seeds:?} (plant column `me<seed>`), {} controller(s) per seed",
+                100.0 * e.mass,
+                100.0 * e.inertia,
+                100.0 * e.rotor_inertia,
+                1e3 * e.com,
+                specs.len()
             );
         }
         results.push((ran, runs.iter().map(summarize).collect(), wall));

@@ -4,7 +4,7 @@
 
 use vjoint_runtime::{
     Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc,
+    SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc,
     VirtualRrcConfig,
 };
 
@@ -53,14 +53,29 @@ pub const RRC_VIRTUAL_RETURN: f64 = 500.0;
 pub const DT: f64 = 1e-3;
 
 /// An optional task-space integral term of a torque controller (`integral = { ... }` in a
-/// scenario file): `ki` (1/s, per unit of the proportional gain) on the integrated task error,
-/// each row of the integral clamped to `limit` (anti-windup; m or rad as the task rows are).
+/// scenario file; [`vjoint_runtime::TaskIntegral`]): the gain `ki` (1/s^3) on every task row,
+/// the term clamped to `max_acceleration` per row (m/s^2 or rad/s^2, anti-windup with
+/// conditional integration), nothing along the real Jacobian's directions with a singular
+/// value below `lost_sigma`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegralGains {
-    /// Integral gain (1/s).
+    /// Integral gain (1/s^3); stable below `kv kp` (16000 with the default gains).
     pub ki: f64,
-    /// Largest |integrated error| per task row (m s or rad s).
-    pub limit: f64,
+    /// Clamp of the term per task row (m/s^2 or rad/s^2).
+    pub max_acceleration: f64,
+    /// Lost-direction threshold in `sigma_min` (default
+    /// [`vjoint_runtime::DEFAULT_LOST_SIGMA`] if `None`).
+    pub lost_sigma: Option<f64>,
+}
+
+impl IntegralGains {
+    fn config<const M: usize>(&self) -> TaskIntegral<M> {
+        let mut t = TaskIntegral::new(self.ki, self.max_acceleration, DT);
+        if let Some(s) = self.lost_sigma {
+            t.lost_sigma = s;
+        }
+        t
+    }
 }
 
 /// Gain overrides of one controller (`None`: the default constant of this module).
@@ -168,6 +183,9 @@ where
                         g.null_space_damping.unwrap_or(NULL_SPACE_DAMPING);
                 }
             }
+            if let Some(i) = &g.integral {
+                config.integral = i.config();
+            }
             let c = VirtualOsc { config };
             simulate(robot, model, name, &c, scenario, options)
         }
@@ -185,9 +203,11 @@ where
             simulate(robot, model, name, &c, scenario, options)
         }
         "plain-osc" => {
-            let c = PlainOsc {
-                config: PlainOscConfig::new(robot, kp, kv),
-            };
+            let mut config = PlainOscConfig::new(robot, kp, kv);
+            if let Some(i) = &g.integral {
+                config.integral = i.config();
+            }
+            let c = PlainOsc { config };
             simulate(robot, model, name, &c, scenario, options)
         }
         "dls" | "dls-adaptive" => {

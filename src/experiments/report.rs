@@ -20,6 +20,8 @@ pub struct Summary {
     pub controller: String,
     /// Whether the plant had noise, delay and friction.
     pub realistic: bool,
+    /// The seed of the plant's model error, if it had one.
+    pub model_error_seed: Option<u64>,
     /// `completed`, or `diverged at t = ... s: reason`.
     pub status: String,
     /// Whether the run completed.
@@ -130,6 +132,7 @@ pub fn summarize(run: &Run) -> Summary {
         scenario: run.scenario.clone(),
         controller: run.controller.clone(),
         realistic: run.realistic,
+        model_error_seed: run.model_error.map(|e| e.seed),
         status,
         completed,
         max_error_mm: max_e,
@@ -149,12 +152,24 @@ pub fn summarize(run: &Run) -> Summary {
     }
 }
 
+/// The plant column: `ideal` or `noisy`, `+me<seed>` with model error.
+fn plant_label(r: &Summary) -> String {
+    let base = if r.realistic { "noisy" } else { "ideal" };
+    match r.model_error_seed {
+        Some(seed) => format!("{base}+me{seed}"),
+        None => base.to_string(),
+    }
+}
+
 /// The text table of several summaries.
 pub fn table(rows: &[Summary]) -> String {
     let mut s = String::new();
+    // Columns as wide as the longest scenario name and plant label (at least 10 and 5).
+    let sw = rows.iter().map(|r| r.scenario.len()).fold(10, usize::max);
+    let pw = rows.iter().map(|r| plant_label(r).len()).fold(5, usize::max);
     let _ = writeln!(
         s,
-        "{:<10} {:<13} {:<5} {:>22} {:>8} {:>9} {:>9} {:>14} {:>9} {:>8} {:>5}  status",
+        "{:<sw$} {:<13} {:<pw$} {:>22} {:>8} {:>9} {:>9} {:>14} {:>9} {:>8} {:>5}  status",
         "scenario",
         "controller",
         "plant",
@@ -171,10 +186,10 @@ pub fn table(rows: &[Summary]) -> String {
         let rms = (r.rms_error_mm.iter().map(|x| x * x).sum::<f64>()).sqrt();
         let _ = writeln!(
             s,
-            "{:<10} {:<13} {:<5} {:>22} {:>8.3} {:>9.2e} {:>9.2e} {:>14} {:>9.1} {:>8.1} {:>5.1}  {}",
+            "{:<sw$} {:<13} {:<pw$} {:>22} {:>8.3} {:>9.2e} {:>9.2e} {:>14} {:>9.1} {:>8.1} {:>5.1}  {}",
             r.scenario,
             r.controller,
-            if r.realistic { "noisy" } else { "ideal" },
+            plant_label(r),
             format!(
                 "{:.3}/{:.3}/{:.3}",
                 r.max_error_mm[0], r.max_error_mm[1], r.max_error_mm[2]

@@ -107,7 +107,8 @@ struct ControllerEntry {
 #[serde(deny_unknown_fields)]
 struct IntegralSpec {
     ki: f64,
-    limit: f64,
+    max_acceleration: f64,
+    lost_sigma: Option<f64>,
 }
 
 #[derive(Debug, Deserialize)]
@@ -697,8 +698,11 @@ fn check_controllers(p: &mut Problems<'_>, entries: Option<&[ControllerEntry]>) 
                     ),
                 );
             }
-            p.non_negative(&f("integral.ki"), i.ki);
-            p.positive(&f("integral.limit"), i.limit);
+            p.positive(&f("integral.ki"), i.ki);
+            p.positive(&f("integral.max_acceleration"), i.max_acceleration);
+            if let Some(s) = i.lost_sigma {
+                p.positive(&f("integral.lost_sigma"), s);
+            }
         }
         out.push(ControllerSpec {
             name: e.name.clone(),
@@ -715,7 +719,8 @@ fn check_controllers(p: &mut Problems<'_>, entries: Option<&[ControllerEntry]>) 
                 threshold: e.threshold,
                 integral: e.integral.as_ref().map(|i| IntegralGains {
                     ki: i.ki,
-                    limit: i.limit,
+                    max_acceleration: i.max_acceleration,
+                    lost_sigma: i.lost_sigma,
                 }),
             },
         });

@@ -62,6 +62,24 @@ pub struct ScenarioPlant {
     pub model_error: Option<ModelErrorSpec>,
 }
 
+impl ScenarioPlant {
+    /// The model error of the scenario's plant, one per seed (empty without model error).
+    pub fn model_errors(&self) -> Vec<vjoint_sim::ModelError> {
+        self.model_error.as_ref().map_or(Vec::new(), |e| {
+            e.seeds
+                .iter()
+                .map(|&seed| vjoint_sim::ModelError {
+                    mass: e.mass,
+                    inertia: e.inertia,
+                    com: e.com,
+                    rotor_inertia: e.rotor,
+                    seed,
+                })
+                .collect()
+        })
+    }
+}
+
 impl Default for ScenarioPlant {
     fn default() -> Self {
         ScenarioPlant {
