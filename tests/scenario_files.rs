@@ -10,7 +10,7 @@ use vjoint::experiments::run::PlantOptions;
 use vjoint::experiments::scenarios::{Scenario, shipped};
 use vjoint::experiments::trajectory::{Path, TaskPath};
 use vjoint_generated::{planar2, puma560};
-use vjoint_runtime::{Robot, TaskTarget};
+use vjoint_runtime::Robot;
 
 fn rotation(pose: &[[f64; 4]; 4]) -> [[f64; 3]; 3] {
     let mut r = [[0.0; 3]; 3];
@@ -214,4 +214,298 @@ fn shipped_file_runs_equal_the_built_in_runs() {
             }
         }
     }
+}
+
+fn tmp(dir: &str) -> std::path::PathBuf {
+    let d = std::path::Path::new(env!("CARGO_TARGET_TMPDIR")).join(dir);
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+const PUMA_SPEC: &str = concat!(env!("CARGO_MANIFEST_DIR"), "/generated/robots/puma560.toml");
+
+/// A scenario on the PUMA with `body` after the spec line (the wrist start unless `body`
+/// has its own `[start]`).
+fn puma_scenario(body: &str) -> String {
+    format!("spec = {PUMA_SPEC:?}\n{body}")
+}
+
+const START: &str = "[start]\nq = [0.0, -0.3, 0.5, 0.0, 0.6, 0.0]\n";
+const LINE: &str = "[[path]]\nkind = \"line\"\noffset = [0.0, 0.0, 0.05]\nduration = 1.0\n";
+
+/// The first error of loading `text` as `name.toml` in a fresh folder.
+fn load_error(name: &str, text: &str) -> String {
+    let d = tmp(&format!("bad-{name}"));
+    let f = d.join(format!("{name}.toml"));
+    std::fs::write(&f, text).unwrap();
+    match vjoint::experiments::scenarios::load(&f) {
+        Ok(_) => panic!("{name}: accepted"),
+        Err(e) => {
+            let msg = e.to_string();
+            assert!(msg.contains(&format!("{name}.toml")), "{name}: names no file: {msg}");
+            msg
+        }
+    }
+}
+
+#[test]
+fn bad_files_are_refused_with_file_field_and_problem() {
+    let cases: Vec<(&str, String, &str)> = vec![
+        ("syntax", puma_scenario("settle = = 1\n"), ".toml:2: error:"),
+        (
+            "unknown-field",
+            puma_scenario(&format!("speed = 1.0\n{START}{LINE}")),
+            "unknown field `speed`",
+        ),
+        (
+            "unknown-segment-field",
+            puma_scenario(&format!("{START}{LINE}radius = 0.1\n")),
+            "unknown field `radius`",
+        ),
+        (
+            "short-q",
+            puma_scenario(&format!("[start]\nq = [0.0, 0.1]\n{LINE}")),
+            "error: start.q: 2 values, but puma560 has 6 real joints",
+        ),
+        (
+            "line-without-target",
+            puma_scenario(&format!("{START}[[path]]\nkind = \"line\"\nduration = 1.0\n")),
+            "error: path[0].to: a line segment needs exactly one of to, to_at, offset, to_start",
+        ),
+        (
+            "field-of-another-kind",
+            puma_scenario(&format!("{START}{LINE}angle = 1.0\n")),
+            "error: path[0].angle: not a field of a line segment",
+        ),
+        (
+            "duration",
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"hold\"\nduration = -1.0\n"
+            )),
+            "error: path[0].duration: must be a finite number > 0, got -1",
+        ),
+        (
+            "no-path",
+            puma_scenario(START),
+            "error: path: needs at least one segment",
+        ),
+        (
+            "unknown-kind",
+            puma_scenario(&format!("{START}[[path]]\nkind = \"spiral\"\nduration = 1.0\n")),
+            "unknown variant `spiral`",
+        ),
+        (
+            "unknown-controller",
+            puma_scenario(&format!("{START}{LINE}[[controllers]]\nname = \"pid\"\n")),
+            "error: controllers[0].name: unknown controller \"pid\"",
+        ),
+        (
+            "foreign-gain",
+            puma_scenario(&format!("{START}{LINE}[[controllers]]\nname = \"dls\"\nkp = 100.0\n")),
+            "error: controllers[0].kp: dls has no such gain (it takes k_rate, velocity_loop, damping)",
+        ),
+        (
+            "integral-on-a-rate-controller",
+            puma_scenario(&format!(
+                "{START}{LINE}[[controllers]]\nname = \"sdr\"\nintegral = {{ ki = 1.0, max_acceleration = 1.0 }}\n"
+            )),
+            "error: controllers[0].integral: sdr has no integral term",
+        ),
+        (
+            "model-error",
+            puma_scenario(&format!(
+                "{START}{LINE}[plant]\nmodel_error = {{ mass = 1.5, seeds = [1] }}\n"
+            )),
+            "error: plant.model_error.mass: must be >= 0 and < 1, got 1.5",
+        ),
+        (
+            "missing-spec",
+            format!("spec = \"nowhere.toml\"\n{START}{LINE}"),
+            "error: spec: the spec",
+        ),
+        (
+            "parabola-gap",
+            puma_scenario(&format!(
+                "{START}{LINE}[[path]]\nkind = \"parabola\"\napex = [0.3, 0.1, 0.9]\nalong = [1.0, 0.0, 0.0]\nhalf_width = 0.1\ncurvature = 1.0\nduration = 1.0\n"
+            )),
+            "error: path[1]: the parabola starts at",
+        ),
+        (
+            "unreachable-start",
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"parabola\"\napex = [3.0, 0.0, 0.5]\nalong = [1.0, 0.0, 0.0]\nhalf_width = 0.1\ncurvature = 1.0\nduration = 1.0\n"
+            )),
+            "error: start.q: no configuration near q reaches the start pose",
+        ),
+        (
+            "orientation-on-a-planar-arm",
+            format!(
+                "spec = {:?}\n[start]\nq = [0.3, 1.2]\n[[path]]\nkind = \"hold\"\nduration = 1.0\nrpy = [0.0, 0.0, 0.1]\n",
+                concat!(env!("CARGO_MANIFEST_DIR"), "/generated/robots/planar2.toml")
+            ),
+            "error: path[0]: planar2's task has no orientation rows (x, y)",
+        ),
+    ];
+    for (name, text, expected) in cases {
+        let msg = load_error(name, &text);
+        assert!(msg.contains(expected), "{name}: {msg}");
+    }
+    // Every problem of a file at once, one line each.
+    let msg = load_error(
+        "several",
+        &puma_scenario(&format!(
+            "settle = -1.0\n[start]\nq = [0.0]\n[[path]]\nkind = \"hold\"\nduration = 0.0\n"
+        )),
+    );
+    assert_eq!(msg.lines().count(), 3, "{msg}");
+    // The command line: exit status 2 and the message, no panic.
+    let d = tmp("bad-cli");
+    let f = d.join("cli.toml");
+    std::fs::write(&f, puma_scenario(&format!("{START}{LINE}speed = 1\n"))).unwrap();
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .arg("simulate")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(err.contains("cli.toml:") && err.contains("unknown field `speed`"), "{err}");
+    assert!(!err.contains("panicked"), "{err}");
+}
+
+/// Write a copy of the shipped PUMA spec with `edit` applied, and a wrist-like scenario on
+/// it; returns the scenario file.
+fn copied_puma(dir: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf {
+    let d = tmp(dir);
+    let spec = edit(std::fs::read_to_string(PUMA_SPEC).unwrap());
+    std::fs::write(d.join("arm.toml"), spec).unwrap();
+    let wrist = shipped("wrist").unwrap();
+    let _ = wrist;
+    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/wrist.toml"))
+        .unwrap()
+        .replace("../generated/robots/puma560.toml", "arm.toml")
+        .replace("name = \"wrist\"", "name = \"copy\"");
+    let f = d.join("copy.toml");
+    std::fs::write(&f, text).unwrap();
+    f
+}
+
+/// The same spec under another name is not compiled: it runs on the reference kernels and
+/// gives the generated kernels' run (an independent route to the same numbers).
+#[test]
+fn an_uncompiled_spec_runs_on_the_reference_kernels_with_the_same_result() {
+    let f = copied_puma("renamed", |s| s.replace("name = \"puma560\"", "name = \"puma560_copy\""));
+    let copy = vjoint::experiments::scenarios::load(&f).unwrap();
+    assert_eq!(copy.kernels, Kernels::Reference);
+    let wrist = shipped("wrist").unwrap();
+    for (a, b) in copy.q0.iter().zip(&wrist.q0) {
+        assert!((a - b).abs() < 1e-12, "{:?} vs {:?}", copy.q0, wrist.q0);
+    }
+    let specs = [controllers::ControllerSpec::named("virtual-osc")];
+    let (runs, k) = controllers::run_scenario(&copy, &specs, &[PlantOptions::IDEAL]).unwrap();
+    assert_eq!(k, Kernels::Reference);
+    let (gen_runs, gk) = controllers::run_scenario(&wrist, &specs, &[PlantOptions::IDEAL]).unwrap();
+    assert_eq!(gk, Kernels::Generated("puma560"));
+    let (a, b) = (summarize(&runs[0]), summarize(&gen_runs[0]));
+    assert!(a.completed && b.completed);
+    assert!(
+        (max_error_mm(&a) - max_error_mm(&b)).abs() < 1e-6,
+        "{} vs {} mm",
+        max_error_mm(&a),
+        max_error_mm(&b)
+    );
+    for (x, y) in a.peak_rate.iter().zip(&b.peak_rate) {
+        assert!((x - y).abs() < 1e-6, "{:?} vs {:?}", a.peak_rate, b.peak_rate);
+    }
+}
+
+/// A spec with a changed mass is not the compiled PUMA although it has its name: it runs on
+/// the reference kernels, and `vjoint simulate` says so.
+#[test]
+fn a_changed_spec_runs_on_the_reference_kernels_and_says_so() {
+    let f = copied_puma("heavier", |s| s.replacen("mass = 17.4", "mass = 19.0", 1));
+    let s = vjoint::experiments::scenarios::load(&f).unwrap();
+    assert_eq!(s.model.name, "puma560");
+    assert_eq!(s.kernels, Kernels::Reference);
+    assert!(s.description.contains("on the reference kernels"), "{}", s.description);
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .arg("simulate")
+        .arg(&f)
+        .args(["--controller", "virtual-osc", "--plant", "ideal"])
+        .output()
+        .unwrap();
+    assert!(o.status.success(), "{o:?}");
+    let out = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        out.contains("is not among the compiled robots: the controllers run on the reference kernels"),
+        "{out}"
+    );
+    let row = out.lines().find(|l| l.starts_with("copy ")).unwrap();
+    assert!(row.ends_with("completed"), "{row}");
+}
+
+/// Dimensions the reference kernels are not built for: a clear error, exit status 2.
+#[test]
+fn a_spec_of_unsupported_dimensions_is_refused() {
+    let d = tmp("four-links");
+    let mut spec = String::from("name = \"planar4\"\ndh = \"standard\"\ngravity = [0.0, -9.81, 0.0]\n");
+    for k in 1..=4 {
+        spec.push_str(&format!(
+            "[[joints]]\nname = \"q{k}\"\nkind = \"revolute\"\na = 0.3\n[joints.link]\nmass = 1.0\ncom = [-0.15, 0.0, 0.0]\ninertia = {{ yy = 0.0075, zz = 0.0075 }}\n"
+        ));
+    }
+    spec.push_str("[control_point]\nframe = \"q4\"\n[task]\nrows = [\"x\", \"y\"]\n");
+    std::fs::write(d.join("planar4.toml"), spec).unwrap();
+    let f = d.join("reach.toml");
+    std::fs::write(
+        &f,
+        "spec = \"planar4.toml\"\n[start]\nq = [0.3, 0.5, 0.5, 0.5]\n[[path]]\nkind = \"hold\"\nduration = 1.0\n",
+    )
+    .unwrap();
+    let e = vjoint::experiments::scenarios::load(&f).unwrap_err().to_string();
+    assert!(
+        e.contains("reach.toml: error: spec: planar4 is not among the compiled robots")
+            && e.contains("(2, 2, 2), (2, 3, 2)")
+            && e.contains("it has (4, 4, 2)"),
+        "{e}"
+    );
+    let o = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
+        .arg("simulate")
+        .arg(&f)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2), "{o:?}");
+}
+
+/// The commented example loads, and its features do what they say: a segment's turn, an arc
+/// back to its start height, gain overrides, model error per seed.
+#[test]
+fn the_example_file_loads_and_means_what_it_says() {
+    let s = vjoint::experiments::scenarios::load(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/example.toml"
+    ))
+    .unwrap();
+    assert_eq!(s.path.segments.len(), 4);
+    let names: Vec<&str> = s.controllers.iter().map(|c| c.name.as_str()).collect();
+    assert_eq!(names, ["virtual-osc", "plain-osc", "dls-adaptive"]);
+    assert_eq!(s.controllers[2].gains.lambda_max, Some(0.1));
+    assert!(s.controllers[0].gains.integral.is_some());
+    let errors = s.plant.model_errors();
+    assert_eq!(errors.iter().map(|e| e.seed).collect::<Vec<_>>(), [1, 2]);
+    assert_eq!(errors[0].rotor_inertia, 0.1);
+    // The path ends where it started (to_start), turned 0.2 rad about z by the arc segment.
+    let start = s.target(0.0);
+    let end = s.target(s.duration());
+    for i in 0..3 {
+        assert!((start.position[i] - end.position[i]).abs() < 1e-15);
+    }
+    let e = vjoint_runtime::linalg::orientation_error(&end.rotation, &start.rotation);
+    assert!((e[2] - 0.2).abs() < 1e-12 && e[0].abs() < 1e-12 && e[1].abs() < 1e-12, "{e:?}");
+    // Half a turn of the arc about x through a centre 5 cm above: 10 cm higher at its end.
+    let after_arc = s.target(3.0).position;
+    let after_line = s.target(1.0).position;
+    assert!((after_arc[2] - after_line[2] - 0.1).abs() < 1e-12);
+    assert!((after_arc[1] - after_line[1]).abs() < 1e-12);
 }
