@@ -54,9 +54,13 @@ pub enum Command {
     ///
     /// Example: vjoint suggest generated/robots/puma560_plain.toml -o puma560_suggested.toml
     Suggest(suggest::SuggestArgs),
-    /// Simulate a scenario with every controller (or the chosen ones): table, CSV, plots.
+    /// Simulate a scenario (a shipped one by name, or a scenario file) with its controllers
+    /// (or the chosen ones): table, CSV, plots. A spec that is not among the compiled robots
+    /// runs on the reference kernels, and the output says so.
     ///
     /// Example: vjoint simulate wrist --controller virtual-osc --controller plain-osc --out out
+    ///
+    /// Example: vjoint simulate scenarios/example.toml --plant ideal
     Simulate(simulate::SimulateArgs),
     /// The flagship demo (what `vjoint` runs without arguments): the paper's two PUMA
     /// experiments, the planar arm and the non-singular yardstick, every controller, ideal and

@@ -215,7 +215,7 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             let mut seeds: Vec<u64> = runs.iter().filter_map(|r| r.model_error.map(|e| e.seed)).collect();
             seeds.dedup();
             eprintln!(
-                "note: model error (masses {} %, inertias {} %, rotor inertias {} %, COM shifts up to {} mm) on the reference plant, the controllers on the nominal kernels; seeds {seeds:?} (plant column `me<seed>`), {} controller(s) per seed",
+                "note: model error (masses {} %, inertias {} %, rotor inertias {} %, COM shifts up to {} mm) on the reference plant, the controllers on the nominal kernels; rows in seed order {seeds:?} (plant column `+me<seed>`), {} per seed",
                 100.0 * e.mass,
                 100.0 * e.inertia,
                 100.0 * e.rotor_inertia,
