@@ -509,3 +509,48 @@ fn the_example_file_loads_and_means_what_it_says() {
     assert!((after_arc[2] - after_line[2] - 0.1).abs() < 1e-12);
     assert!((after_arc[1] - after_line[1]).abs() < 1e-12);
 }
+
+/// `[plant] model_error` and a controller's `integral` reach the run: one plant per seed
+/// (different plants, the seed recorded), and on the yardstick the integral term takes the
+/// steady offset that model error leaves (RMS error at most half of the run without it).
+#[test]
+fn model_error_and_the_integral_term_reach_the_runs() {
+    let d = tmp("integral");
+    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/yardstick.toml"))
+        .unwrap()
+        .replace("../generated/robots/puma560.toml", PUMA_SPEC);
+    let plant = "[plant]\nruns = \"realistic\"\nnoise = { q_std = 0.0, qd_std = 0.0 }\ndelay_steps = 0\nfriction = 0.0\nmodel_error = { mass = 0.1, inertia = 0.1, com = 0.005, rotor = 0.1, seeds = [1, 2, 3] }\n";
+    let mut rms = Vec::new();
+    for integral in ["", "integral = { ki = 2000.0, max_acceleration = 2.0 }\n"] {
+        let f = d.join("y.toml");
+        std::fs::write(
+            &f,
+            format!("{base}\n[[controllers]]\nname = \"virtual-osc\"\n{integral}{plant}"),
+        )
+        .unwrap();
+        let s = vjoint::experiments::scenarios::load(&f).unwrap();
+        let plants: Vec<PlantOptions> = s
+            .plant
+            .model_errors()
+            .into_iter()
+            .map(|e| s.plant.realistic.with_model_error(e))
+            .collect();
+        assert!(plants.iter().all(|p| p.noise.is_none() && p.delay_steps == 0));
+        let (runs, _) = controllers::run_scenario(&s, &s.controllers, &plants).unwrap();
+        let seeds: Vec<u64> = runs.iter().map(|r| r.model_error.unwrap().seed).collect();
+        assert_eq!(seeds, [1, 2, 3]);
+        let r: Vec<f64> = runs
+            .iter()
+            .map(|r| {
+                let s = summarize(r);
+                assert!(s.completed, "{}", s.status);
+                s.rms_error_mm.iter().map(|x| x * x).sum::<f64>().sqrt()
+            })
+            .collect();
+        assert!(r[0] != r[1] && r[1] != r[2], "{r:?}");
+        rms.push(r);
+    }
+    for k in 0..3 {
+        assert!(rms[1][k] < 0.5 * rms[0][k], "seed {}: {} vs {} mm", k + 1, rms[1][k], rms[0][k]);
+    }
+}
