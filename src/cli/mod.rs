@@ -63,8 +63,9 @@ pub enum Command {
     /// Example: vjoint simulate scenarios/example.toml --plant ideal
     Simulate(simulate::SimulateArgs),
     /// The flagship demo (what `vjoint` runs without arguments): the paper's two PUMA
-    /// experiments, the planar arm and the non-singular yardstick, every controller, ideal and
-    /// noisy plant; prints the comparison table and writes CSV and plots.
+    /// experiments, the planar arm, the non-singular yardstick, the UR5e's wrist pass and the
+    /// Panda's stretched elbow, every controller, ideal and noisy plant; prints the
+    /// comparison table and writes CSV and plots.
     ///
     /// Example: vjoint demo --out out
     Demo {

@@ -57,7 +57,8 @@ impl PlantModelChoice {
 /// Arguments of `vjoint simulate`.
 #[derive(Debug, Args)]
 pub struct SimulateArgs {
-    /// Scenario: a shipped one (wrist, combined, planar2, yardstick) or a scenario file
+    /// Scenario: a shipped one (wrist, combined, planar2, yardstick, ur5e_wrist,
+    /// panda_elbow) or a scenario file
     /// (FILE.toml; format in scenarios/example.toml).
     pub scenario: String,
     /// Controller(s) to run (repeat the flag); default the scenario's list (all six unless it

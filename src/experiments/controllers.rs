@@ -79,7 +79,7 @@ impl IntegralGains {
 }
 
 /// Gain overrides of one controller (`None`: the default constant of this module).
-#[derive(Clone, Copy, Debug, PartialEq, Default)]
+#[derive(Clone, Debug, PartialEq, Default)]
 pub struct Gains {
     /// Task stiffness of the torque controllers (1/s^2, default [`KP`]).
     pub kp: Option<f64>,
@@ -90,9 +90,13 @@ pub struct Gains {
     /// Bandwidth of the joint velocity loop behind the rate controllers (rad/s, default
     /// [`VELOCITY_LOOP`]).
     pub velocity_loop: Option<f64>,
-    /// Null-space damping of `virtual-osc` on a six-joint arm's wrist (N m s/rad, default
-    /// [`NULL_SPACE_DAMPING`]).
+    /// Null-space joint damping of the torque controllers (N m s/rad) on [`Gains::damped_joints`]
+    /// (default: `virtual-osc` [`NULL_SPACE_DAMPING`] on a six-joint arm's wrist, none
+    /// otherwise).
     pub null_space_damping: Option<f64>,
+    /// The real joints (indices in spec order) that `null_space_damping` acts on (default: the
+    /// last three of a six-joint arm, none otherwise).
+    pub damped_joints: Option<Vec<usize>>,
     /// Virtual-state return rate of `virtual-rrc` (1/s, default [`RRC_VIRTUAL_RETURN`]).
     pub virtual_return: Option<f64>,
     /// Fixed damping of `dls` (default 0.04).
@@ -110,8 +114,8 @@ pub struct Gains {
 /// The gain names each controller takes (scenario files refuse the others).
 pub fn gain_names(controller: &str) -> &'static [&'static str] {
     match controller {
-        "virtual-osc" => &["kp", "kv", "null_space_damping", "integral"],
-        "plain-osc" => &["kp", "kv", "integral"],
+        "virtual-osc" => &["kp", "kv", "null_space_damping", "damped_joints", "integral"],
+        "plain-osc" => &["kp", "kv", "null_space_damping", "damped_joints", "integral"],
         "virtual-rrc" => &["k_rate", "velocity_loop", "virtual_return"],
         "dls" => &["k_rate", "velocity_loop", "damping"],
         "dls-adaptive" => &["k_rate", "velocity_loop", "lambda_max", "epsilon"],
@@ -154,6 +158,27 @@ where
     run_configured(robot, model, &ControllerSpec::named(name), scenario, options)
 }
 
+/// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
+/// (else the last three joints of a six-joint arm).
+fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
+    let value = g.null_space_damping.unwrap_or(default);
+    match &g.damped_joints {
+        Some(joints) => {
+            for &j in joints {
+                if let Some(k) = kd.get_mut(j) {
+                    *k = value;
+                }
+            }
+        }
+        None if N == 6 => {
+            for k in kd.iter_mut().skip(3) {
+                *k = value;
+            }
+        }
+        None => {}
+    }
+}
+
 /// Run `spec` (a controller and its gain overrides) on `scenario`; `None` for an unknown
 /// controller name.
 pub fn run_configured<R, const N: usize, const D: usize, const M: usize>(
@@ -175,14 +200,9 @@ where
         "virtual-osc" => {
             let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
             // Damp the wrist's self-motion in the null space: near q5 = 0, q4 turning against
-            // q6 moves nothing, so nothing else damps it and it rings after the pass. Only on a
-            // six-joint arm's wrist (the last three joints).
-            if N == 6 {
-                for k in 3..N {
-                    config.real_null.kd_posture[k] =
-                        g.null_space_damping.unwrap_or(NULL_SPACE_DAMPING);
-                }
-            }
+            // q6 moves nothing, so nothing else damps it and it rings after the pass. By
+            // default only on a six-joint arm's wrist (the last three joints).
+            damp(&mut config.real_null.kd_posture, g, NULL_SPACE_DAMPING);
             if let Some(i) = &g.integral {
                 config.integral = i.config();
             }
@@ -204,6 +224,7 @@ where
         }
         "plain-osc" => {
             let mut config = PlainOscConfig::new(robot, kp, kv);
+            damp(&mut config.real_null.kd_posture, g, 0.0);
             if let Some(i) = &g.integral {
                 config.integral = i.config();
             }

@@ -97,6 +97,18 @@ pub fn compiled() -> Vec<(&'static str, u64, usize)> {
             g::planar2::SPEC_FINGERPRINT,
             g::planar2::N_VIRTUAL,
         ),
+        (g::ur5e::NAME, g::ur5e::SPEC_FINGERPRINT, g::ur5e::N_VIRTUAL),
+        (
+            g::ur5e_plain::NAME,
+            g::ur5e_plain::SPEC_FINGERPRINT,
+            g::ur5e_plain::N_VIRTUAL,
+        ),
+        (g::panda::NAME, g::panda::SPEC_FINGERPRINT, g::panda::N_VIRTUAL),
+        (
+            g::panda_plain::NAME,
+            g::panda_plain::SPEC_FINGERPRINT,
+            g::panda_plain::N_VIRTUAL,
+        ),
     ]
 }
 
@@ -153,6 +165,16 @@ pub fn with_robot<J: RobotJob>(model: &Model, job: J) -> Result<(J::Output, Kern
             Kernels::Generated("puma560_plain"),
         )),
         Some("planar2") => Ok((job.run(&g::planar2::Planar2), Kernels::Generated("planar2"))),
+        Some("ur5e") => Ok((job.run(&g::ur5e::Ur5e), Kernels::Generated("ur5e"))),
+        Some("ur5e_plain") => Ok((
+            job.run(&g::ur5e_plain::Ur5ePlain),
+            Kernels::Generated("ur5e_plain"),
+        )),
+        Some("panda") => Ok((job.run(&g::panda::Panda), Kernels::Generated("panda"))),
+        Some("panda_plain") => Ok((
+            job.run(&g::panda_plain::PandaPlain),
+            Kernels::Generated("panda_plain"),
+        )),
         _ => {
             let out = reference_dimensions!(reference_dispatch!(model, job;))?;
             Ok((out, Kernels::Reference))
@@ -188,6 +210,14 @@ pub fn generated_plant<const N: usize>(model: &Model) -> Option<(Box<dyn Plant<N
     let plant: Box<dyn std::any::Any> = match name {
         "puma560_plain" => {
             let p: Box<dyn Plant<6>> = Box::new(GeneratedPlant::<_, 6>(g::puma560_plain::Puma560Plain));
+            Box::new(p)
+        }
+        "ur5e_plain" => {
+            let p: Box<dyn Plant<6>> = Box::new(GeneratedPlant::<_, 6>(g::ur5e_plain::Ur5ePlain));
+            Box::new(p)
+        }
+        "panda_plain" => {
+            let p: Box<dyn Plant<7>> = Box::new(GeneratedPlant::<_, 6>(g::panda_plain::PandaPlain));
             Box::new(p)
         }
         _ => return None,

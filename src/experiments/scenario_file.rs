@@ -95,6 +95,7 @@ struct ControllerEntry {
     k_rate: Option<f64>,
     velocity_loop: Option<f64>,
     null_space_damping: Option<f64>,
+    damped_joints: Option<Vec<String>>,
     virtual_return: Option<f64>,
     damping: Option<f64>,
     lambda_max: Option<f64>,
@@ -352,7 +353,7 @@ pub fn from_str(
             ),
         );
     }
-    let controllers = check_controllers(&mut p, raw.controllers.as_deref());
+    let controllers = check_controllers(&mut p, raw.controllers.as_deref(), &model);
     let plant = check_plant(&mut p, raw.plant.as_ref());
     if !p.errors.is_empty() {
         return Err(SpecError {
@@ -635,7 +636,11 @@ fn check_segment(
     let _ = index;
 }
 
-fn check_controllers(p: &mut Problems<'_>, entries: Option<&[ControllerEntry]>) -> Vec<ControllerSpec> {
+fn check_controllers(
+    p: &mut Problems<'_>,
+    entries: Option<&[ControllerEntry]>,
+    model: &Model,
+) -> Vec<ControllerSpec> {
     let Some(entries) = entries else {
         return controllers::NAMES
             .iter()
@@ -688,6 +693,35 @@ fn check_controllers(p: &mut Problems<'_>, entries: Option<&[ControllerEntry]>) 
                 p.positive(&f(name), v);
             }
         }
+        let mut damped = None;
+        if let Some(names) = &e.damped_joints {
+            if !takes.contains(&"damped_joints") {
+                p.add(
+                    f("damped_joints"),
+                    format!("{} has no such gain (it takes {})", e.name, takes.join(", ")),
+                );
+            }
+            let mut idx = Vec::new();
+            for (jn, n) in names.iter().enumerate() {
+                match model.joints.iter().position(|j| &j.name == n) {
+                    Some(i) => idx.push(i),
+                    None => p.add(
+                        f(&format!("damped_joints[{jn}]")),
+                        format!(
+                            "names no real joint of {}: {n:?} (expected one of {})",
+                            model.name,
+                            model
+                                .joints
+                                .iter()
+                                .map(|j| j.name.as_str())
+                                .collect::<Vec<_>>()
+                                .join(", ")
+                        ),
+                    ),
+                }
+            }
+            damped = Some(idx);
+        }
         if let Some(i) = &e.integral {
             if !takes.contains(&"integral") {
                 p.add(
@@ -712,6 +746,7 @@ fn check_controllers(p: &mut Problems<'_>, entries: Option<&[ControllerEntry]>) 
                 k_rate: e.k_rate,
                 velocity_loop: e.velocity_loop,
                 null_space_damping: e.null_space_damping,
+                damped_joints: damped,
                 virtual_return: e.virtual_return,
                 damping: e.damping,
                 lambda_max: e.lambda_max,

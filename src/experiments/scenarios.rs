@@ -5,7 +5,8 @@
 //! The shipped scenarios are files in `scenarios/` compiled into the program (so that
 //! `vjoint simulate wrist` runs from any directory): the paper's two PUMA 560 experiments (its
 //! Figures 5-7), the planar arm of its Figure 1 and a non-singular yardstick of the same length
-//! and speed as `wrist`. Every target moves the control point along segments with quintic
+//! and speed as `wrist`, and the modern arms: the UR5e through its wrist singularity and the
+//! Franka Panda out to its stretched elbow. Every target moves the control point along segments with quintic
 //! timing, zero velocity at both ends, and exact feed-forward velocity and acceleration.
 
 use std::path::Path;
@@ -142,7 +143,7 @@ impl Scenario {
 }
 
 /// The shipped scenarios, in presentation order: `(name, file, contents)`.
-pub const SHIPPED: [(&str, &str, &str); 4] = [
+pub const SHIPPED: [(&str, &str, &str); 6] = [
     (
         "wrist",
         "scenarios/wrist.toml",
@@ -163,10 +164,20 @@ pub const SHIPPED: [(&str, &str, &str); 4] = [
         "scenarios/yardstick.toml",
         include_str!("../../scenarios/yardstick.toml"),
     ),
+    (
+        "ur5e_wrist",
+        "scenarios/ur5e_wrist.toml",
+        include_str!("../../scenarios/ur5e_wrist.toml"),
+    ),
+    (
+        "panda_elbow",
+        "scenarios/panda_elbow.toml",
+        include_str!("../../scenarios/panda_elbow.toml"),
+    ),
 ];
 
 /// The shipped specs the shipped scenarios name, compiled in: `(file, contents)`.
-pub const SHIPPED_SPECS: [(&str, &str); 3] = [
+pub const SHIPPED_SPECS: [(&str, &str); 7] = [
     (
         "generated/robots/puma560.toml",
         include_str!("../../generated/robots/puma560.toml"),
@@ -179,10 +190,33 @@ pub const SHIPPED_SPECS: [(&str, &str); 3] = [
         "generated/robots/planar2.toml",
         include_str!("../../generated/robots/planar2.toml"),
     ),
+    (
+        "generated/robots/ur5e.toml",
+        include_str!("../../generated/robots/ur5e.toml"),
+    ),
+    (
+        "generated/robots/ur5e_plain.toml",
+        include_str!("../../generated/robots/ur5e_plain.toml"),
+    ),
+    (
+        "generated/robots/panda.toml",
+        include_str!("../../generated/robots/panda.toml"),
+    ),
+    (
+        "generated/robots/panda_plain.toml",
+        include_str!("../../generated/robots/panda_plain.toml"),
+    ),
 ];
 
 /// All shipped scenario names, in presentation order.
-pub const NAMES: [&str; 4] = ["wrist", "combined", "planar2", "yardstick"];
+pub const NAMES: [&str; 6] = [
+    "wrist",
+    "combined",
+    "planar2",
+    "yardstick",
+    "ur5e_wrist",
+    "panda_elbow",
+];
 
 /// Load a shipped scenario by name (from the copy compiled into the program).
 ///
