@@ -65,7 +65,11 @@ fn ur5e_wrist_virtual_joints_pass_within_the_limits_and_plain_osc_does_not() {
         assert_eq!(v.faults, 0);
     }
     for (_, p) in runs(&s, "plain-osc") {
-        let over = p.peak_rate.iter().zip(&limit).any(|(&peak, &lim)| peak > lim);
+        let over = p
+            .peak_rate
+            .iter()
+            .zip(&limit)
+            .any(|(&peak, &lim)| peak > lim);
         assert!(
             over || !p.completed || p.faults > 0,
             "{}: plain OSC should exceed the rate limits: {:?}",
@@ -93,12 +97,22 @@ fn panda_stretched_elbow_as_measured() {
     for (r, v) in runs(&s, "virtual-rrc") {
         assert!(v.completed, "{}", v.status);
         assert!(v.min_sigma < 0.01, "{}: reaches the boundary", plant(&v));
-        assert!(max_error_mm(&v) < 1.0, "{}: {} mm", plant(&v), max_error_mm(&v));
+        assert!(
+            max_error_mm(&v) < 1.0,
+            "{}: {} mm",
+            plant(&v),
+            max_error_mm(&v)
+        );
         for (j, (&peak, &lim)) in v.peak_rate.iter().zip(&limit).enumerate() {
             assert!(peak < lim, "{}: q{} at {peak} rad/s", plant(&v), j + 1);
         }
         assert!(v.peak_acceleration < 20.0, "{}", v.peak_acceleration);
-        assert!(q4_max(&r) < q4_upper, "{}: q4 up to {}", plant(&v), q4_max(&r));
+        assert!(
+            q4_max(&r) < q4_upper,
+            "{}: q4 up to {}",
+            plant(&v),
+            q4_max(&r)
+        );
         rrc_acc = rrc_acc.max(v.peak_acceleration);
     }
     let plain = runs(&s, "plain-osc");
@@ -116,7 +130,17 @@ fn panda_stretched_elbow_as_measured() {
     );
     for (r, v) in runs(&s, "virtual-osc") {
         assert!(v.completed, "{}", v.status);
-        assert!(q4_max(&r) < q4_upper, "{}: q4 up to {}", plant(&v), q4_max(&r));
-        assert!(max_error_mm(&v) < 10.0, "{}: {} mm", plant(&v), max_error_mm(&v));
+        assert!(
+            q4_max(&r) < q4_upper,
+            "{}: q4 up to {}",
+            plant(&v),
+            q4_max(&r)
+        );
+        assert!(
+            max_error_mm(&v) < 10.0,
+            "{}: {} mm",
+            plant(&v),
+            max_error_mm(&v)
+        );
     }
 }

@@ -83,7 +83,14 @@ fn built_in(name: &str) -> (Vec<f64>, Path, [[f64; 3]; 3]) {
         }
         "combined" => {
             let (a3, d4) = (-0.0203f64, 0.4331f64);
-            let up = [0.0, -std::f64::consts::FRAC_PI_2, d4.atan2(a3), 0.0, 0.0, 0.0];
+            let up = [
+                0.0,
+                -std::f64::consts::FRAC_PI_2,
+                d4.atan2(a3),
+                0.0,
+                0.0,
+                0.0,
+            ];
             let pose = puma560::Puma560.pose(&up);
             let r = rotation(&pose);
             let path = Path::Parabola {
@@ -160,7 +167,11 @@ fn shipped_files_reproduce_the_built_in_scenarios() {
         assert!(worst <= 1e-15, "{name}: targets differ by {worst}");
         assert_eq!(
             s.kernels,
-            Kernels::Generated(if name == "planar2" { "planar2" } else { "puma560" })
+            Kernels::Generated(if name == "planar2" {
+                "planar2"
+            } else {
+                "puma560"
+            })
         );
     }
 }
@@ -243,7 +254,10 @@ fn load_error(name: &str, text: &str) -> String {
         Ok(_) => panic!("{name}: accepted"),
         Err(e) => {
             let msg = e.to_string();
-            assert!(msg.contains(&format!("{name}.toml")), "{name}: names no file: {msg}");
+            assert!(
+                msg.contains(&format!("{name}.toml")),
+                "{name}: names no file: {msg}"
+            );
             msg
         }
     }
@@ -270,7 +284,9 @@ fn bad_files_are_refused_with_file_field_and_problem() {
         ),
         (
             "line-without-target",
-            puma_scenario(&format!("{START}[[path]]\nkind = \"line\"\nduration = 1.0\n")),
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"line\"\nduration = 1.0\n"
+            )),
             "error: path[0].to: a line segment needs exactly one of to, to_at, offset, to_start",
         ),
         (
@@ -292,7 +308,9 @@ fn bad_files_are_refused_with_file_field_and_problem() {
         ),
         (
             "unknown-kind",
-            puma_scenario(&format!("{START}[[path]]\nkind = \"spiral\"\nduration = 1.0\n")),
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"spiral\"\nduration = 1.0\n"
+            )),
             "unknown variant `spiral`",
         ),
         (
@@ -302,7 +320,9 @@ fn bad_files_are_refused_with_file_field_and_problem() {
         ),
         (
             "foreign-gain",
-            puma_scenario(&format!("{START}{LINE}[[controllers]]\nname = \"dls\"\nkp = 100.0\n")),
+            puma_scenario(&format!(
+                "{START}{LINE}[[controllers]]\nname = \"dls\"\nkp = 100.0\n"
+            )),
             "error: controllers[0].kp: dls has no such gain (it takes k_rate, velocity_loop, damping)",
         ),
         (
@@ -354,9 +374,9 @@ fn bad_files_are_refused_with_file_field_and_problem() {
     // Every problem of a file at once, one line each.
     let msg = load_error(
         "several",
-        &puma_scenario(&format!(
-            "settle = -1.0\n[start]\nq = [0.0]\n[[path]]\nkind = \"hold\"\nduration = 0.0\n"
-        )),
+        &puma_scenario(
+            "settle = -1.0\n[start]\nq = [0.0]\n[[path]]\nkind = \"hold\"\nduration = 0.0\n",
+        ),
     );
     assert_eq!(msg.lines().count(), 3, "{msg}");
     // The command line: exit status 2 and the message, no panic.
@@ -370,7 +390,10 @@ fn bad_files_are_refused_with_file_field_and_problem() {
         .unwrap();
     assert_eq!(o.status.code(), Some(2), "{o:?}");
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("cli.toml:") && err.contains("unknown field `speed`"), "{err}");
+    assert!(
+        err.contains("cli.toml:") && err.contains("unknown field `speed`"),
+        "{err}"
+    );
     assert!(!err.contains("panicked"), "{err}");
 }
 
@@ -382,10 +405,11 @@ fn copied_puma(dir: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf
     std::fs::write(d.join("arm.toml"), spec).unwrap();
     let wrist = shipped("wrist").unwrap();
     let _ = wrist;
-    let text = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/wrist.toml"))
-        .unwrap()
-        .replace("../generated/robots/puma560.toml", "arm.toml")
-        .replace("name = \"wrist\"", "name = \"copy\"");
+    let text =
+        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/wrist.toml"))
+            .unwrap()
+            .replace("../generated/robots/puma560.toml", "arm.toml")
+            .replace("name = \"wrist\"", "name = \"copy\"");
     let f = d.join("copy.toml");
     std::fs::write(&f, text).unwrap();
     f
@@ -395,7 +419,9 @@ fn copied_puma(dir: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf
 /// gives the generated kernels' run (an independent route to the same numbers).
 #[test]
 fn an_uncompiled_spec_runs_on_the_reference_kernels_with_the_same_result() {
-    let f = copied_puma("renamed", |s| s.replace("name = \"puma560\"", "name = \"puma560_copy\""));
+    let f = copied_puma("renamed", |s| {
+        s.replace("name = \"puma560\"", "name = \"puma560_copy\"")
+    });
     let copy = vjoint::experiments::scenarios::load(&f).unwrap();
     assert_eq!(copy.kernels, Kernels::Reference);
     let wrist = shipped("wrist").unwrap();
@@ -416,7 +442,12 @@ fn an_uncompiled_spec_runs_on_the_reference_kernels_with_the_same_result() {
         max_error_mm(&b)
     );
     for (x, y) in a.peak_rate.iter().zip(&b.peak_rate) {
-        assert!((x - y).abs() < 1e-6, "{:?} vs {:?}", a.peak_rate, b.peak_rate);
+        assert!(
+            (x - y).abs() < 1e-6,
+            "{:?} vs {:?}",
+            a.peak_rate,
+            b.peak_rate
+        );
     }
 }
 
@@ -428,7 +459,11 @@ fn a_changed_spec_runs_on_the_reference_kernels_and_says_so() {
     let s = vjoint::experiments::scenarios::load(&f).unwrap();
     assert_eq!(s.model.name, "puma560");
     assert_eq!(s.kernels, Kernels::Reference);
-    assert!(s.description.contains("on the reference kernels"), "{}", s.description);
+    assert!(
+        s.description.contains("on the reference kernels"),
+        "{}",
+        s.description
+    );
     let o = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
         .arg("simulate")
         .arg(&f)
@@ -438,7 +473,9 @@ fn a_changed_spec_runs_on_the_reference_kernels_and_says_so() {
     assert!(o.status.success(), "{o:?}");
     let out = String::from_utf8_lossy(&o.stdout);
     assert!(
-        out.contains("is not among the compiled robots: the controllers run on the reference kernels"),
+        out.contains(
+            "is not among the compiled robots: the controllers run on the reference kernels"
+        ),
         "{out}"
     );
     let row = out.lines().find(|l| l.starts_with("copy ")).unwrap();
@@ -449,7 +486,8 @@ fn a_changed_spec_runs_on_the_reference_kernels_and_says_so() {
 #[test]
 fn a_spec_of_unsupported_dimensions_is_refused() {
     let d = tmp("four-links");
-    let mut spec = String::from("name = \"planar4\"\ndh = \"standard\"\ngravity = [0.0, -9.81, 0.0]\n");
+    let mut spec =
+        String::from("name = \"planar4\"\ndh = \"standard\"\ngravity = [0.0, -9.81, 0.0]\n");
     for k in 1..=4 {
         spec.push_str(&format!(
             "[[joints]]\nname = \"q{k}\"\nkind = \"revolute\"\na = 0.3\n[joints.link]\nmass = 1.0\ncom = [-0.15, 0.0, 0.0]\ninertia = {{ yy = 0.0075, zz = 0.0075 }}\n"
@@ -463,7 +501,9 @@ fn a_spec_of_unsupported_dimensions_is_refused() {
         "spec = \"planar4.toml\"\n[start]\nq = [0.3, 0.5, 0.5, 0.5]\n[[path]]\nkind = \"hold\"\nduration = 1.0\n",
     )
     .unwrap();
-    let e = vjoint::experiments::scenarios::load(&f).unwrap_err().to_string();
+    let e = vjoint::experiments::scenarios::load(&f)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("reach.toml: error: spec: planar4 is not among the compiled robots")
             && e.contains("(2, 2, 2), (2, 3, 2)")
@@ -502,7 +542,10 @@ fn the_example_file_loads_and_means_what_it_says() {
         assert!((start.position[i] - end.position[i]).abs() < 1e-15);
     }
     let e = vjoint_runtime::linalg::orientation_error(&end.rotation, &start.rotation);
-    assert!((e[2] - 0.2).abs() < 1e-12 && e[0].abs() < 1e-12 && e[1].abs() < 1e-12, "{e:?}");
+    assert!(
+        (e[2] - 0.2).abs() < 1e-12 && e[0].abs() < 1e-12 && e[1].abs() < 1e-12,
+        "{e:?}"
+    );
     // Half a turn of the arc about x through a centre 5 cm above: 10 cm higher at its end.
     let after_arc = s.target(3.0).position;
     let after_line = s.target(1.0).position;
@@ -516,9 +559,12 @@ fn the_example_file_loads_and_means_what_it_says() {
 #[test]
 fn model_error_and_the_integral_term_reach_the_runs() {
     let d = tmp("integral");
-    let base = std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/yardstick.toml"))
-        .unwrap()
-        .replace("../generated/robots/puma560.toml", PUMA_SPEC);
+    let base = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/scenarios/yardstick.toml"
+    ))
+    .unwrap()
+    .replace("../generated/robots/puma560.toml", PUMA_SPEC);
     let plant = "[plant]\nruns = \"realistic\"\nnoise = { q_std = 0.0, qd_std = 0.0 }\ndelay_steps = 0\nfriction = 0.0\nmodel_error = { mass = 0.1, inertia = 0.1, com = 0.005, rotor = 0.1, seeds = [1, 2, 3] }\n";
     let mut rms = Vec::new();
     for integral in ["", "integral = { ki = 2000.0, max_acceleration = 2.0 }\n"] {
@@ -535,7 +581,11 @@ fn model_error_and_the_integral_term_reach_the_runs() {
             .into_iter()
             .map(|e| s.plant.realistic.with_model_error(e))
             .collect();
-        assert!(plants.iter().all(|p| p.noise.is_none() && p.delay_steps == 0));
+        assert!(
+            plants
+                .iter()
+                .all(|p| p.noise.is_none() && p.delay_steps == 0)
+        );
         let (runs, _) = controllers::run_scenario(&s, &s.controllers, &plants).unwrap();
         let seeds: Vec<u64> = runs.iter().map(|r| r.model_error.unwrap().seed).collect();
         assert_eq!(seeds, [1, 2, 3]);
@@ -550,7 +600,11 @@ fn model_error_and_the_integral_term_reach_the_runs() {
         assert!(r[0] != r[1] && r[1] != r[2], "{r:?}");
         rms.push(r);
     }
-    for k in 0..3 {
-        assert!(rms[1][k] < 0.5 * rms[0][k], "seed {}: {} vs {} mm", k + 1, rms[1][k], rms[0][k]);
+    for (k, (with, without)) in rms[1].iter().zip(&rms[0]).enumerate() {
+        assert!(
+            *with < 0.5 * without,
+            "seed {}: {with} vs {without} mm",
+            k + 1
+        );
     }
 }

@@ -213,7 +213,10 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
             );
         }
         if let Some(e) = runs.iter().find_map(|r| r.model_error) {
-            let mut seeds: Vec<u64> = runs.iter().filter_map(|r| r.model_error.map(|e| e.seed)).collect();
+            let mut seeds: Vec<u64> = runs
+                .iter()
+                .filter_map(|r| r.model_error.map(|e| e.seed))
+                .collect();
             seeds.dedup();
             eprintln!(
                 "note: model error (masses {} %, inertias {} %, rotor inertias {} %, COM shifts up to {} mm) on the reference plant, the controllers on the nominal kernels; rows in seed order {seeds:?} (plant column `+me<seed>`), {} per seed",

@@ -4,8 +4,8 @@
 
 use vjoint_runtime::{
     Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc,
-    VirtualRrcConfig,
+    SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc, VirtualOscConfig,
+    VirtualRrc, VirtualRrcConfig,
 };
 
 use super::robots::{Kernels, RobotJob, with_robot};
@@ -114,8 +114,20 @@ pub struct Gains {
 /// The gain names each controller takes (scenario files refuse the others).
 pub fn gain_names(controller: &str) -> &'static [&'static str] {
     match controller {
-        "virtual-osc" => &["kp", "kv", "null_space_damping", "damped_joints", "integral"],
-        "plain-osc" => &["kp", "kv", "null_space_damping", "damped_joints", "integral"],
+        "virtual-osc" => &[
+            "kp",
+            "kv",
+            "null_space_damping",
+            "damped_joints",
+            "integral",
+        ],
+        "plain-osc" => &[
+            "kp",
+            "kv",
+            "null_space_damping",
+            "damped_joints",
+            "integral",
+        ],
         "virtual-rrc" => &["k_rate", "velocity_loop", "virtual_return"],
         "dls" => &["k_rate", "velocity_loop", "damping"],
         "dls-adaptive" => &["k_rate", "velocity_loop", "lambda_max", "epsilon"],
@@ -155,7 +167,13 @@ pub fn run_named<R, const N: usize, const D: usize, const M: usize>(
 where
     R: Robot<N, D, M>,
 {
-    run_configured(robot, model, &ControllerSpec::named(name), scenario, options)
+    run_configured(
+        robot,
+        model,
+        &ControllerSpec::named(name),
+        scenario,
+        options,
+    )
 }
 
 /// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
@@ -273,7 +291,10 @@ pub fn run_scenario(
     controllers: &[ControllerSpec],
     plants: &[PlantOptions],
 ) -> Result<(Vec<Run>, Kernels), String> {
-    if let Some(c) = controllers.iter().find(|c| !NAMES.contains(&c.name.as_str())) {
+    if let Some(c) = controllers
+        .iter()
+        .find(|c| !NAMES.contains(&c.name.as_str()))
+    {
         return Err(format!(
             "unknown controller {:?} (known: {})",
             c.name,

@@ -166,7 +166,10 @@ pub fn table(rows: &[Summary]) -> String {
     let mut s = String::new();
     // Columns as wide as the longest scenario name and plant label (at least 10 and 5).
     let sw = rows.iter().map(|r| r.scenario.len()).fold(10, usize::max);
-    let pw = rows.iter().map(|r| plant_label(r).len()).fold(5, usize::max);
+    let pw = rows
+        .iter()
+        .map(|r| plant_label(r).len())
+        .fold(5, usize::max);
     let _ = writeln!(
         s,
         "{:<sw$} {:<13} {:<pw$} {:>22} {:>8} {:>9} {:>9} {:>14} {:>9} {:>8} {:>5}  status",

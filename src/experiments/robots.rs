@@ -76,7 +76,8 @@ macro_rules! dimension_list {
 /// run on the reference kernels: planar arms with 2-3 joints and position tasks, spatial
 /// three-joint position arms, and six- and seven-joint arms with the full six-row task, each
 /// without and with up to four or five virtual joints.
-pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 13] = reference_dimensions!(dimension_list!());
+pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 13] =
+    reference_dimensions!(dimension_list!());
 
 /// The compiled robots: `(module name, fingerprint, N_VIRTUAL)`.
 pub fn compiled() -> Vec<(&'static str, u64, usize)> {
@@ -103,7 +104,11 @@ pub fn compiled() -> Vec<(&'static str, u64, usize)> {
             g::ur5e_plain::SPEC_FINGERPRINT,
             g::ur5e_plain::N_VIRTUAL,
         ),
-        (g::panda::NAME, g::panda::SPEC_FINGERPRINT, g::panda::N_VIRTUAL),
+        (
+            g::panda::NAME,
+            g::panda::SPEC_FINGERPRINT,
+            g::panda::N_VIRTUAL,
+        ),
         (
             g::panda_plain::NAME,
             g::panda_plain::SPEC_FINGERPRINT,
@@ -209,7 +214,8 @@ pub fn generated_plant<const N: usize>(model: &Model) -> Option<(Box<dyn Plant<N
     let name = compiled_name(&real_arm(model))?;
     let plant: Box<dyn std::any::Any> = match name {
         "puma560_plain" => {
-            let p: Box<dyn Plant<6>> = Box::new(GeneratedPlant::<_, 6>(g::puma560_plain::Puma560Plain));
+            let p: Box<dyn Plant<6>> =
+                Box::new(GeneratedPlant::<_, 6>(g::puma560_plain::Puma560Plain));
             Box::new(p)
         }
         "ur5e_plain" => {

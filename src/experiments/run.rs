@@ -361,9 +361,7 @@ where
     // A generated plant has its parameters compiled in: model error needs the reference.
     let model_error = options.model_error.filter(|e| !e.is_none());
     let generated = match (options.model, model_error) {
-        (PlantModel::Generated, None) => {
-            super::robots::generated_plant::<N>(model).map(|(p, _)| p)
-        }
+        (PlantModel::Generated, None) => super::robots::generated_plant::<N>(model).map(|(p, _)| p),
         _ => None,
     };
     let plant_model = if generated.is_some() {

@@ -324,7 +324,11 @@ pub fn from_str(
             .map(|s| s.to_string_lossy().into_owned())
             .unwrap_or_else(|| "scenario".into())
     });
-    if name.is_empty() || !name.chars().all(|c| c.is_ascii_alphanumeric() || "-_".contains(c)) {
+    if name.is_empty()
+        || !name
+            .chars()
+            .all(|c| c.is_ascii_alphanumeric() || "-_".contains(c))
+    {
         p.add(
             "name",
             format!("must be letters, digits, - and _ (it names the output files), got {name:?}"),
@@ -365,9 +369,9 @@ pub fn from_str(
     // Poses and the path on the kernels the scenario runs on, then the start configuration
     // by inverse kinematics on the real arm.
     let build = BuildPath { raw: &raw };
-    let (built, kernels) =
-        robots::with_robot(&model, build).map_err(|m| error(file, "spec", m))?;
-    let (path, start_position, start_rotation) = built.map_err(|(field, m)| error(file, &field, m))?;
+    let (built, kernels) = robots::with_robot(&model, build).map_err(|m| error(file, "spec", m))?;
+    let (path, start_position, start_rotation) =
+        built.map_err(|(field, m)| error(file, &field, m))?;
     let ik = StartIk {
         position: start_position,
         rotation: start_rotation,
@@ -458,7 +462,10 @@ fn check_start(p: &mut Problems<'_>, s: &StartSpec, model: &Model) {
     p.configuration("start.q", &s.q, model);
     p.at_most_one(
         "start.",
-        &[("rpy", s.rpy.is_some()), ("rotation_at", s.rotation_at.is_some())],
+        &[
+            ("rpy", s.rpy.is_some()),
+            ("rotation_at", s.rotation_at.is_some()),
+        ],
     );
     if let Some(r) = &s.rpy {
         p.vector("start.rpy", r);
@@ -592,17 +599,26 @@ fn check_segment(
                         p.add(f("along"), format!("must be horizontal (z = 0), got {a:?}"));
                     }
                 }
-                None => p.add(f("along"), "a parabola segment needs its direction of travel"),
+                None => p.add(
+                    f("along"),
+                    "a parabola segment needs its direction of travel",
+                ),
             }
             match s.half_width {
                 Some(w) => p.positive(&f("half_width"), w),
-                None => p.add(f("half_width"), "a parabola segment needs its half width (m)"),
+                None => p.add(
+                    f("half_width"),
+                    "a parabola segment needs its half width (m)",
+                ),
             }
             match s.curvature {
                 Some(c) => {
                     p.finite(&f("curvature"), c);
                 }
-                None => p.add(f("curvature"), "a parabola segment needs its curvature (1/m)"),
+                None => p.add(
+                    f("curvature"),
+                    "a parabola segment needs its curvature (1/m)",
+                ),
             }
         }
     }
@@ -648,7 +664,10 @@ fn check_controllers(
             .collect();
     };
     if entries.is_empty() {
-        p.add("controllers", "lists no controller (leave it out to run all)");
+        p.add(
+            "controllers",
+            "lists no controller (leave it out to run all)",
+        );
     }
     let mut out = Vec::new();
     for (k, e) in entries.iter().enumerate() {
@@ -685,7 +704,11 @@ fn check_controllers(
             if !takes.contains(&name) {
                 p.add(
                     f(name),
-                    format!("{} has no such gain (it takes {})", e.name, takes.join(", ")),
+                    format!(
+                        "{} has no such gain (it takes {})",
+                        e.name,
+                        takes.join(", ")
+                    ),
                 );
             } else if name == "null_space_damping" {
                 p.non_negative(&f(name), v);
@@ -698,7 +721,11 @@ fn check_controllers(
             if !takes.contains(&"damped_joints") {
                 p.add(
                     f("damped_joints"),
-                    format!("{} has no such gain (it takes {})", e.name, takes.join(", ")),
+                    format!(
+                        "{} has no such gain (it takes {})",
+                        e.name,
+                        takes.join(", ")
+                    ),
                 );
             }
             let mut idx = Vec::new();
