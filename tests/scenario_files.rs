@@ -403,8 +403,6 @@ fn copied_puma(dir: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf
     let d = tmp(dir);
     let spec = edit(std::fs::read_to_string(PUMA_SPEC).unwrap());
     std::fs::write(d.join("arm.toml"), spec).unwrap();
-    let wrist = shipped("wrist").unwrap();
-    let _ = wrist;
     let text =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/wrist.toml"))
             .unwrap()

@@ -345,7 +345,7 @@ pub fn from_str(
     }
     let rotating = model.task_rows.iter().any(|r| r.twist_index() >= 3);
     for (k, seg) in raw.path.iter().enumerate() {
-        check_segment(&mut p, &format!("path[{k}]."), k, seg, &model, rotating);
+        check_segment(&mut p, &format!("path[{k}]."), seg, &model, rotating);
     }
     if !rotating && (raw.start.rpy.is_some() || raw.start.turn.is_some()) {
         p.add(
@@ -481,7 +481,6 @@ fn check_start(p: &mut Problems<'_>, s: &StartSpec, model: &Model) {
 fn check_segment(
     p: &mut Problems<'_>,
     prefix: &str,
-    index: usize,
     s: &SegmentSpec,
     model: &Model,
     rotating: bool,
@@ -649,7 +648,6 @@ fn check_segment(
             ),
         );
     }
-    let _ = index;
 }
 
 fn check_controllers(
