@@ -8,7 +8,10 @@
 //! `target.acceleration` (the feed-forward of the operational-space law, motion rows only), so
 //! the law behind it is untouched, whatever computes it. With `f* = xdd_d + kv (xd_d - xd) +
 //! kp e`, the added `a_I = ki z` turns PD into PID on each row: `z` is the integral of the
-//! pose error `e = [p_d - p; log(R_d R^T)]`.
+//! error the law acts on, the pose error `e = [p_d - p; log(R_d R^T)]` less the virtual
+//! displacement `J q_v` for [`crate::VirtualOsc`] (integrating the raw pose error instead, the
+//! term winds up along the weak direction while the virtual joints absorb the unreachable
+//! error there: 3.7 mm on the wrist path with a perfect plant, against 0.11 mm without it).
 //!
 //! # Not along a lost direction
 //!
@@ -19,10 +22,13 @@
 //! `2 sigma_lost` on, a smooth cubic between (so that the term does not jump as a direction is
 //! lost). Both the integration and the output go through it: `z += dt P e` and
 //! `a_I = P (ki z)`. At a singular configuration the output has no component along the lost
-//! direction `u_k`; what was integrated along it before the singularity is kept and acts again
-//! once the direction is regained. The eigenvectors are warm-started from the last step's
-//! (kept in [`IntegralState::basis`]): the sweeps run on `U^T (J_r J_r^T) U`, nearly diagonal
-//! already, so one or two sweeps suffice instead of six or more.
+//! direction `u_k` (the per-row clamp below can leave a share of `z` along it; the output's
+//! projection removes that too); what was integrated along it before the singularity is kept and acts again
+//! once the direction is regained. Away from singularities (every `sigma_k >= 2 sigma_lost`,
+//! tested by an `L D L^T` of `J_r J_r^T - 4 sigma_lost^2 1`, about 100 operations) `P = 1`
+//! and no eigen-decomposition runs. Otherwise the eigenvectors are warm-started from the last
+//! step's (kept in [`IntegralState::basis`]): the sweeps run on `U^T (J_r J_r^T) U`, nearly
+//! diagonal already, so about two sweeps suffice instead of five.
 //!
 //! # Anti-windup
 //!
@@ -42,7 +48,7 @@
 
 use crate::Robot;
 use crate::control::{self, ArmState, ControlOutput, Fault, TaskGains, TaskTarget};
-use crate::linalg;
+use crate::linalg::{self, Ldlt};
 
 /// Configuration of the task-space integral term (off by default: see [`TaskIntegral::off`]).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -51,7 +57,7 @@ pub struct TaskIntegral<const M: usize> {
     pub enabled: bool,
     /// Integral gain per task row (1/s^3: an acceleration per unit of integrated error,
     /// m/s^2 per m s). With `kp = 400`, `kv = 40` the closed loop `s^3 + kv s^2 + kp s + ki`
-    /// is stable for `ki < kv kp = 16000`; `ki = 2000` puts the integral pole near 5 1/s.
+    /// is stable for `ki < kv kp = 16000`; `ki = 5000` (the experiments) keeps a margin of 3.2.
     pub ki: [f64; M],
     /// Clamp of the term per task row (m/s^2 or rad/s^2): `|ki_i z_i| <= max_acceleration_i`.
     pub max_acceleration: [f64; M],
@@ -105,6 +111,9 @@ pub struct IntegralState<const M: usize> {
     pub basis: [[f64; M]; M],
     /// The weight `w(sigma_k)` of each column of `basis` at the last step.
     pub weight: [f64; M],
+    /// Jacobi sweeps the last step's eigen-decomposition made (0: the fast path away from
+    /// singularities; warm-started, about 2).
+    pub sweeps: usize,
     /// Why the last step added nothing, if it could not compute the term.
     pub fault: Option<Fault>,
 }
@@ -117,6 +126,7 @@ impl<const M: usize> Default for IntegralState<M> {
             frozen: false,
             basis: identity(),
             weight: [0.0; M],
+            sweeps: 0,
             fault: None,
         }
     }
@@ -159,33 +169,59 @@ fn project<const M: usize>(basis: &[[f64; M]; M], w: &[f64; M], v: &[f64; M]) ->
 
 impl<const M: usize> TaskIntegral<M> {
     /// The projector's eigenvectors and weights at `J_r` (`M x N`), warm-started from
-    /// `basis`; `None` if anything is non-finite.
+    /// `basis`, and the sweeps made; `None` if anything is non-finite. Fast path: when
+    /// `J_r J_r^T - (2 sigma_lost)^2 1` has an `L D L^T` with positive pivots, every singular
+    /// value is above `2 sigma_lost`, every weight is 1 and no eigen-decomposition is needed
+    /// (`P = U U^T = 1` for the kept orthonormal `basis`).
     fn directions<const N: usize>(
         &self,
         j_r: &[[f64; N]; M],
         basis: &[[f64; M]; M],
-    ) -> Option<([[f64; M]; M], [f64; M])> {
+    ) -> Option<([[f64; M]; M], [f64; M], usize)> {
         let a = linalg::mat_mat_t(j_r);
+        if !linalg::all_finite_mat(&a) {
+            return None;
+        }
         let start = if linalg::all_finite_mat(basis) {
             *basis
         } else {
             identity()
         };
+        let full = 4.0 * self.lost_sigma * self.lost_sigma;
+        let mut shifted = a;
+        for (k, row) in shifted.iter_mut().enumerate() {
+            row[k] -= full;
+        }
+        if Ldlt::factor(&shifted, 0.0).is_ok() {
+            return Some((start, [1.0; M], 0));
+        }
         // B = U^T A U, nearly diagonal when U is the last step's eigenbasis.
-        let b = linalg::mat_mul(&linalg::transpose(&start), &linalg::mat_mul(&a, &start));
-        let (lambda, w) = linalg::jacobi_eigen(&b);
+        let mut b = linalg::mat_mul(&linalg::transpose(&start), &linalg::mat_mul(&a, &start));
+        let mut w = [[0.0; M]; M];
+        // Both slices hold M * M entries: the shape check cannot fail.
+        let sweeps = linalg::jacobi_eigen_in_place(M, b.as_flattened_mut(), w.as_flattened_mut())
+            .unwrap_or(linalg::JACOBI_MAX_SWEEPS);
+        let mut lambda = [0.0; M];
+        for (k, l) in lambda.iter_mut().enumerate() {
+            *l = b[k][k];
+        }
         let u = linalg::mat_mul(&start, &w);
         let mut weights = [0.0; M];
         for (wk, &l) in weights.iter_mut().zip(lambda.iter()) {
             *wk = weight(libm::sqrt(l.max(0.0)), self.lost_sigma);
         }
-        (linalg::all_finite_mat(&u) && linalg::all_finite(&lambda)).then_some((u, weights))
+        (linalg::all_finite_mat(&u) && linalg::all_finite(&lambda)).then_some((u, weights, sweeps))
     }
 
     /// The target with the integral's task acceleration added (motion rows of `gains`), after
     /// updating `ist` from the measured `state`; `target` itself (a copy) when off or when the
     /// term cannot be computed (see the module docs). `real_index`: the chain index of each
-    /// real joint, as in the controllers' configurations.
+    /// real joint, as in the controllers' configurations. `virtual_q`: the controller's
+    /// virtual displacement by chain index (zero on real rows; all zero for [`crate::PlainOsc`]):
+    /// the integrated error is the one the law acts on, `e - J q_v` (see
+    /// [`crate::VirtualOsc`]), so that the term does not fight the virtual joints while they
+    /// absorb an unreachable error; at rest `q_v` returns to 0 and it is the pose error.
+    #[allow(clippy::too_many_arguments)]
     pub fn target<R, const N: usize, const D: usize>(
         &self,
         robot: &R,
@@ -193,6 +229,7 @@ impl<const M: usize> TaskIntegral<M> {
         gains: &TaskGains<M>,
         ist: &mut IntegralState<M>,
         state: &ArmState<N>,
+        virtual_q: &[f64; D],
         target: &TaskTarget,
     ) -> TaskTarget
     where
@@ -209,9 +246,14 @@ impl<const M: usize> TaskIntegral<M> {
             *ist = IntegralState::default();
         }
         let pose = robot.pose(&state.q);
-        let j_r = control::real_columns(real_index, &robot.jacobian(&state.q));
-        let error = gains.pose_error(&pose, target);
-        let Some((basis, w)) = self.directions(&j_r, &ist.basis) else {
+        let j = robot.jacobian(&state.q);
+        let j_r = control::real_columns(real_index, &j);
+        let mut error = gains.pose_error(&pose, target);
+        let jq_v = linalg::mat_vec(&j, virtual_q);
+        for (e, d) in error.iter_mut().zip(jq_v.iter()) {
+            *e -= d;
+        }
+        let Some((basis, w, sweeps)) = self.directions(&j_r, &ist.basis) else {
             *ist = IntegralState {
                 fault: Some(Fault::NonFiniteOutput),
                 ..IntegralState::default()
@@ -259,6 +301,7 @@ impl<const M: usize> TaskIntegral<M> {
             frozen: ist.frozen,
             basis,
             weight: w,
+            sweeps,
             fault: None,
         };
         let mut out = *target;
@@ -301,16 +344,31 @@ mod tests {
     }
 
     #[test]
+    fn away_from_singularities_the_fast_path_keeps_every_direction() {
+        // sigma = 1 and 0.05 > 2 * 0.02: the fast path; sigma = 0.039 < 0.04: the sweeps.
+        let t = TaskIntegral::<2>::new(1.0, 1.0, 1e-3);
+        let (cr, sr) = (libm::cos(0.4), libm::sin(0.4));
+        let j = |s2: f64| -> [[f64; 3]; 2] { [[cr, -s2 * sr, 0.0], [sr, s2 * cr, 0.0]] };
+        let (u, w, sweeps) = t.directions(&j(0.05), &identity()).unwrap();
+        assert_eq!((u, w, sweeps), (identity(), [1.0; 2], 0));
+        let (_, w, sweeps) = t.directions(&j(0.039), &identity()).unwrap();
+        assert!(sweeps > 0);
+        let mut w = w;
+        w.sort_by(f64::total_cmp);
+        assert!(w[0] > 0.9 && w[0] < 1.0 && w[1] == 1.0, "{w:?}");
+    }
+
+    #[test]
     fn the_warm_start_gives_the_cold_eigenvalues() {
         // J = R diag(1, 0.03) (columns 1, 2), R a rotation by 0.4: sigma = 1 and 0.03, the
         // second direction half-weighted (w(0.03) = 0.5 at the default threshold).
         let (cr, sr) = (libm::cos(0.4), libm::sin(0.4));
         let j: [[f64; 3]; 2] = [[cr, -0.03 * sr, 0.0], [sr, 0.03 * cr, 0.0]];
         let t = TaskIntegral::<2>::new(1.0, 1.0, 1e-3);
-        let (u0, w0) = t.directions(&j, &identity()).unwrap();
+        let (u0, w0, _) = t.directions(&j, &identity()).unwrap();
         // A slightly rotated start.
         let (c, s) = (libm::cos(0.1), libm::sin(0.1));
-        let (u1, w1) = t.directions(&j, &[[c, -s], [s, c]]).unwrap();
+        let (u1, w1, _) = t.directions(&j, &[[c, -s], [s, c]]).unwrap();
         let p = |u: &[[f64; 2]; 2], w: &[f64; 2], v: [f64; 2]| project(u, w, &v);
         for v in [[1.0, 0.0], [0.3, -2.0]] {
             let (a, b) = (p(&u0, &w0, v), p(&u1, &w1, v));
