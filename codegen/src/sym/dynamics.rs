@@ -7,9 +7,9 @@
 //! (`k+1 ..`): it sees their composite inertia `B_k`, while real joint `r` sees
 //! `A_r = I_r + B_r`. At `q_v = 0` virtual joints do not displace any frame.
 
-use vjoint_model::ChainJoint;
+use vjoint_model::{ChainJoint, JointKind};
 
-use super::robot::SymRobot;
+use super::robot::{SymJoint, SymRobot};
 use super::spatial::*;
 use crate::expr::{ExprId, Graph};
 
@@ -154,76 +154,222 @@ pub fn mass_matrix(g: &mut Graph, robot: &SymRobot, comp: &Composites) -> Vec<Ve
     m
 }
 
-/// Inverse dynamics with `qdd = 0` by recursive Newton-Euler.
-///
-/// `gravity = true, with_velocity = false` gives `g(q)` (the torque that holds the arm still);
-/// `gravity = false, with_velocity = true` gives `b(q, qd)`. Also returns the spatial velocity
-/// and acceleration of the control point's body (after the virtual joints riding on it) for
-/// `Jdot qd`.
-pub fn newton_euler(
+/// The classical motion of a body frame, in the body's own coordinates: angular velocity `w`,
+/// angular acceleration `wd` and the linear acceleration `vd` of the frame's origin (the base
+/// accelerated against gravity where gravity is on). Linear velocities are never needed.
+#[derive(Clone, Copy, Debug)]
+pub struct Motion {
+    /// Angular velocity.
+    pub w: V3,
+    /// Angular acceleration.
+    pub wd: V3,
+    /// Linear acceleration of the frame origin.
+    pub vd: V3,
+}
+
+impl Motion {
+    /// `U p = wd x p + w x (w x p)`: the acceleration of a body point at `p` relative to the
+    /// origin's, as the matrix `U = wd^ + w^ w^` (Khalil & Kleinfinger's `U_j`) applied to `p`,
+    /// so that the products `w_x w_y`, `w_y^2`, ... are shared by every point of the body.
+    pub fn relative_acceleration(&self, g: &mut Graph, p: V3) -> V3 {
+        let [wx, wy, wz] = self.w;
+        let [ax, ay, az] = self.wd;
+        let xx = g.mul(wx, wx);
+        let yy = g.mul(wy, wy);
+        let zz = g.mul(wz, wz);
+        let xy = g.mul(wx, wy);
+        let xz = g.mul(wx, wz);
+        let yz = g.mul(wy, wz);
+        let d0 = {
+            let s = g.add(yy, zz);
+            g.neg(s)
+        };
+        let d1 = {
+            let s = g.add(xx, zz);
+            g.neg(s)
+        };
+        let d2 = {
+            let s = g.add(xx, yy);
+            g.neg(s)
+        };
+        let u = [
+            [d0, g.sub(xy, az), g.add(xz, ay)],
+            [g.add(xy, az), d1, g.sub(yz, ax)],
+            [g.sub(xz, ay), g.add(yz, ax), d2],
+        ];
+        [0, 1, 2].map(|i| g.dot(&u[i], &p))
+    }
+
+    /// The motion expressed in a frame rotated by `R^T` (`rot` maps the new coordinates to
+    /// these), without moving the origin.
+    fn rotated(&self, g: &mut Graph, rot: &JointRot) -> Motion {
+        Motion {
+            w: rot.apply_t(g, self.w),
+            wd: rot.apply_t(g, self.wd),
+            vd: rot.apply_t(g, self.vd),
+        }
+    }
+}
+
+/// Which terms a Newton-Euler pass keeps.
+#[derive(Clone, Copy, Debug)]
+pub struct NewtonEulerTerms<'a> {
+    /// The base accelerated against gravity (`g(q)`).
+    pub gravity: bool,
+    /// The joint rates (`b(q, qd)`).
+    pub velocity: bool,
+    /// The joint accelerations (`M(q) qdd` without the joints' own inertias), n+v nodes in
+    /// chain order.
+    pub qdd: Option<&'a [ExprId]>,
+}
+
+/// A link's inertial force and moment about its frame origin from its classical motion
+/// (Khalil & Dombre, *Modeling, Identification and Control of Robots*, 2002, eq. 9.89-9.90):
+/// `F = m vd + U h`, `N = I_O wd + w x (I_O w) + h x vd`, with `h` the first moment of mass
+/// and `I_O` the inertia about the origin. About the centre of mass instead
+/// (`F = m (vd + U c)`, `N = I_c wd + w x (I_c w) + c x F`) where `com` is given.
+fn link_force(g: &mut Graph, joint: &SymJoint, m: &Motion, com: bool) -> Spatial {
+    let inertia = &joint.inertia;
+    if com {
+        let c = vconst(g, joint.com);
+        let ic = Sym3 {
+            xx: g.constant(joint.ic[0][0]),
+            yy: g.constant(joint.ic[1][1]),
+            zz: g.constant(joint.ic[2][2]),
+            xy: g.constant(joint.ic[0][1]),
+            xz: g.constant(joint.ic[0][2]),
+            yz: g.constant(joint.ic[1][2]),
+        };
+        let uc = m.relative_acceleration(g, c);
+        let ac = vadd(g, m.vd, uc);
+        let f = vscale(g, inertia.m, ac);
+        let iwd = ic.mul_vec(g, m.wd);
+        let iw = ic.mul_vec(g, m.w);
+        let gyro = cross(g, m.w, iw);
+        let cf = cross(g, c, f);
+        let n = vadd(g, iwd, gyro);
+        (vadd(g, n, cf), f)
+    } else {
+        let mvd = vscale(g, inertia.m, m.vd);
+        let uh = m.relative_acceleration(g, inertia.h);
+        let f = vadd(g, mvd, uh);
+        let iwd = inertia.i.mul_vec(g, m.wd);
+        let iw = inertia.i.mul_vec(g, m.w);
+        let gyro = cross(g, m.w, iw);
+        let hv = cross(g, inertia.h, m.vd);
+        let n = vadd(g, iwd, gyro);
+        (vadd(g, n, hv), f)
+    }
+}
+
+/// Recursive Newton-Euler on the classical motion, in local body frames (Luh, Walker & Paul
+/// 1980; Khalil & Kleinfinger 1987): outward, each body's `w`, `wd` and origin acceleration
+/// `vd` in its own frame (a joint rotation is `K Rz(q)`, so a DH right angle costs nothing),
+/// then each link's force and moment about its origin; inward, the forces carried to the
+/// parent and projected on the joint axes. Returns the torques (without the joints' own
+/// inertias) and the motion of the control point's body after the virtual joints riding on it.
+pub fn newton_euler_terms(
     g: &mut Graph,
     robot: &SymRobot,
-    gravity: bool,
-    with_velocity: bool,
-) -> (Vec<ExprId>, Spatial, Spatial) {
+    terms: NewtonEulerTerms<'_>,
+) -> (Vec<ExprId>, Motion) {
     let dof = robot.dof();
     let n = robot.joints.len();
     let zero = vzero(g);
-    let mut vel: Spatial = (zero, zero);
-    // Gravity as a fictitious upward acceleration of the base.
-    let mut acc: Spatial = if gravity {
-        let a0 = vconst(g, robot.gravity.map(|x| -x));
-        (zero, a0)
-    } else {
-        (zero, zero)
+    let mut m = Motion {
+        w: zero,
+        wd: zero,
+        vd: if terms.gravity {
+            vconst(g, robot.gravity.map(|x| -x))
+        } else {
+            zero
+        },
     };
-    let mut link_force: Vec<Spatial> = vec![(zero, zero); n];
-    let mut cp_state = (vel, acc);
-    let mut frame: Option<usize> = None;
-    if robot.cp_body.is_none() {
-        cp_state = (vel, acc);
-    }
+    let rate = |g: &mut Graph, k: usize| {
+        if terms.velocity {
+            robot.qd[k]
+        } else {
+            g.zero()
+        }
+    };
+    let accel = |g: &mut Graph, k: usize| match terms.qdd {
+        Some(a) => a[k],
+        None => g.zero(),
+    };
+    let mut link: Vec<Spatial> = vec![(zero, zero); n];
+    let mut cp = m;
     for k in 0..dof {
-        let (body, ang, lin) = robot.motion_subspace(k);
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            vel = motion_to_child(g, robot, r, &vel);
-            acc = motion_to_child(g, robot, r, &acc);
-            frame = Some(r);
-        }
-        debug_assert_eq!(frame, body);
-        if with_velocity {
-            let sw = vconst(g, ang);
-            let sv = vconst(g, lin);
-            let sqd = (vscale(g, robot.qd[k], sw), vscale(g, robot.qd[k], sv));
-            vel = (vadd(g, vel.0, sqd.0), vadd(g, vel.1, sqd.1));
-            // a += v x_m (S qd) = (w x sw, w x sv + v x sw)
-            let c0 = cross(g, vel.0, sqd.0);
-            let c1a = cross(g, vel.0, sqd.1);
-            let c1b = cross(g, vel.1, sqd.0);
-            let c1 = vadd(g, c1a, c1b);
-            acc = (vadd(g, acc.0, c0), vadd(g, acc.1, c1));
-        }
-        if let ChainJoint::Real(r) = robot.chain[k]
-            && with_velocity
-        {
-            // Spatial velocities read as `w3_z`, `v3_x` in the kernels.
-            name_v3(g, vel.0, &format!("w{}", r + 1));
-            name_v3(g, vel.1, &format!("v{}", r + 1));
-        }
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            // f = I a + v x_f (I v)
-            let inertia = &robot.joints[r].inertia;
-            let ia = inertia.mul_motion(g, acc.0, acc.1);
-            let (hn, hf) = inertia.mul_motion(g, vel.0, vel.1);
-            // v x_f h = (w x hn + v x hf, w x hf)
-            let t0a = cross(g, vel.0, hn);
-            let t0b = cross(g, vel.1, hf);
-            let t0 = vadd(g, t0a, t0b);
-            let t1 = cross(g, vel.0, hf);
-            link_force[r] = (vadd(g, ia.0, t0), vadd(g, ia.1, t1));
+        let (qd, qdd) = (rate(g, k), accel(g, k));
+        match robot.chain[k] {
+            ChainJoint::Real(r) => {
+                let j = &robot.joints[r];
+                // the origin of body r, in the parent: its acceleration there, then rotated
+                let p = robot.joint_offset(g, r);
+                let up = m.relative_acceleration(g, p);
+                let vd = vadd(g, m.vd, up);
+                m = Motion { vd, ..m }.rotated(g, &robot.joint_rot(r));
+                let z = vconst(g, [0.0, 0.0, 1.0]);
+                match j.kind {
+                    JointKind::Revolute => {
+                        // w += qd z, wd += qdd z + w x qd z
+                        let wz = vscale(g, qd, z);
+                        let cor = cross(g, m.w, wz);
+                        let az = vscale(g, qdd, z);
+                        let wd = vadd(g, m.wd, az);
+                        m.wd = vadd(g, wd, cor);
+                        m.w = vadd(g, m.w, wz);
+                    }
+                    JointKind::Prismatic => {
+                        // vd += qdd z + 2 w x qd z
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let vz = vscale(g, tqd, z);
+                        let cor = cross(g, m.w, vz);
+                        let az = vscale(g, qdd, z);
+                        let vd = vadd(g, m.vd, az);
+                        m.vd = vadd(g, vd, cor);
+                    }
+                }
+                // Classical motions read as `w3_z`, `wd3_x`, `vd3_y` in the kernels.
+                let b = r + 1;
+                name_v3(g, m.w, &format!("w{b}"));
+                name_v3(g, m.wd, &format!("wd{b}"));
+                name_v3(g, m.vd, &format!("vd{b}"));
+                link[r] = link_force(g, j, &m, false);
+            }
+            ChainJoint::Virtual(v) => {
+                let vj = &robot.virtuals[v];
+                let a = vconst(g, vj.axis);
+                match vj.kind {
+                    JointKind::Revolute => {
+                        // about the axis through `origin`: that point keeps its acceleration,
+                        // the frame origin turns about it.
+                        let o = vconst(g, vj.origin);
+                        let before = m.relative_acceleration(g, o);
+                        let wa = vscale(g, qd, a);
+                        let cor = cross(g, m.w, wa);
+                        let aa = vscale(g, qdd, a);
+                        let wd = vadd(g, m.wd, aa);
+                        m.wd = vadd(g, wd, cor);
+                        m.w = vadd(g, m.w, wa);
+                        let after = m.relative_acceleration(g, o);
+                        let vd = vadd(g, m.vd, before);
+                        m.vd = vsub(g, vd, after);
+                    }
+                    JointKind::Prismatic => {
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let va = vscale(g, tqd, a);
+                        let cor = cross(g, m.w, va);
+                        let aa = vscale(g, qdd, a);
+                        let vd = vadd(g, m.vd, aa);
+                        m.vd = vadd(g, vd, cor);
+                    }
+                }
+            }
         }
         if robot.cp_last_chain_index == Some(k) {
-            cp_state = (vel, acc);
+            cp = m;
         }
     }
     let mut tau = vec![g.zero(); dof];
@@ -233,7 +379,7 @@ pub fn newton_euler(
         match robot.chain[k] {
             ChainJoint::Virtual(_) => tau[k] = project(g, ang, lin, &f),
             ChainJoint::Real(r) => {
-                f = (vadd(g, f.0, link_force[r].0), vadd(g, f.1, link_force[r].1));
+                f = (vadd(g, f.0, link[r].0), vadd(g, f.1, link[r].1));
                 // Spatial forces read as `n5_x` (moment), `f5_x` (force) in the kernels.
                 name_v3(g, f.0, &format!("n{}", r + 1));
                 name_v3(g, f.1, &format!("f{}", r + 1));
@@ -242,5 +388,27 @@ pub fn newton_euler(
             }
         }
     }
-    (tau, cp_state.0, cp_state.1)
+    (tau, cp)
+}
+
+/// Inverse dynamics with `qdd = 0` by recursive Newton-Euler ([`newton_euler_terms`]).
+///
+/// `gravity = true, with_velocity = false` gives `g(q)` (the torque that holds the arm still);
+/// `gravity = false, with_velocity = true` gives `b(q, qd)`. Also returns the classical motion
+/// of the control point's body (after the virtual joints riding on it) for `Jdot qd`.
+pub fn newton_euler(
+    g: &mut Graph,
+    robot: &SymRobot,
+    gravity: bool,
+    with_velocity: bool,
+) -> (Vec<ExprId>, Motion) {
+    newton_euler_terms(
+        g,
+        robot,
+        NewtonEulerTerms {
+            gravity,
+            velocity: with_velocity,
+            qdd: None,
+        },
+    )
 }

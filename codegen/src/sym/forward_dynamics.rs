@@ -19,22 +19,10 @@
 //! The ABA was not built and measured; `vjoint generate` prints the op counts of this route
 //! (plain PUMA: `M^-1` 464, forward dynamics 1023 operations, generator 0.1.0).
 
-use vjoint_model::ChainJoint;
-
-use super::dynamics::{Spatial, force_to_parent, motion_to_child};
+use super::dynamics::{NewtonEulerTerms, newton_euler_terms};
 use super::factor::Ldl;
 use super::robot::SymRobot;
-use super::spatial::*;
 use crate::expr::{ExprId, Graph};
-
-/// `S . F` for a constant motion subspace `(ang, lin)` and a force.
-fn project(g: &mut Graph, ang: [f64; 3], lin: [f64; 3], f: &Spatial) -> ExprId {
-    let a = vconst(g, ang);
-    let l = vconst(g, lin);
-    let x = dot(g, a, f.0);
-    let y = dot(g, l, f.1);
-    g.add(x, y)
-}
 
 /// `tau = M(q) qdd + b(q, qd) + g(q)` by one Newton-Euler pass with accelerations `qdd` (n+v
 /// nodes, chain order; constant zeros give `b + g`).
@@ -44,60 +32,20 @@ fn project(g: &mut Graph, ang: [f64; 3], lin: [f64; 3], f: &Spatial) -> ExprId {
 /// `tau_k = S_k . sum f + d_k qdd_k` with `d_k` the joint's own inertia, as in the reference's
 /// `rnea_with_gravity` and in the mass matrix's diagonal.
 pub fn inverse_dynamics(g: &mut Graph, robot: &SymRobot, qdd: &[ExprId]) -> Vec<ExprId> {
-    let dof = robot.dof();
-    let n = robot.joints.len();
-    let zero = vzero(g);
-    let mut vel: Spatial = (zero, zero);
-    let a0 = vconst(g, robot.gravity.map(|x| -x));
-    let mut acc: Spatial = (zero, a0);
-    let mut link_force: Vec<Spatial> = vec![(zero, zero); n];
-    for k in 0..dof {
-        let (_, ang, lin) = robot.motion_subspace(k);
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            vel = motion_to_child(g, robot, r, &vel);
-            acc = motion_to_child(g, robot, r, &acc);
-        }
-        let sw = vconst(g, ang);
-        let sv = vconst(g, lin);
-        let sqd = (vscale(g, robot.qd[k], sw), vscale(g, robot.qd[k], sv));
-        vel = (vadd(g, vel.0, sqd.0), vadd(g, vel.1, sqd.1));
-        // a += S qdd + v x_m (S qd) = S qdd + (w x sw qd, w x sv qd + v x sw qd)
-        let sqdd = (vscale(g, qdd[k], sw), vscale(g, qdd[k], sv));
-        let c0 = cross(g, vel.0, sqd.0);
-        let c1a = cross(g, vel.0, sqd.1);
-        let c1b = cross(g, vel.1, sqd.0);
-        let c1 = vadd(g, c1a, c1b);
-        let a_ang = vadd(g, acc.0, sqdd.0);
-        let a_lin = vadd(g, acc.1, sqdd.1);
-        acc = (vadd(g, a_ang, c0), vadd(g, a_lin, c1));
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            // f = I a + v x_f (I v)
-            let inertia = &robot.joints[r].inertia;
-            let ia = inertia.mul_motion(g, acc.0, acc.1);
-            let (hn, hf) = inertia.mul_motion(g, vel.0, vel.1);
-            let t0a = cross(g, vel.0, hn);
-            let t0b = cross(g, vel.1, hf);
-            let t0 = vadd(g, t0a, t0b);
-            let t1 = cross(g, vel.0, hf);
-            link_force[r] = (vadd(g, ia.0, t0), vadd(g, ia.1, t1));
-        }
-    }
-    let mut tau = vec![g.zero(); dof];
-    let mut f: Spatial = (zero, zero);
-    for k in (0..dof).rev() {
-        let (_, ang, lin) = robot.motion_subspace(k);
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            f = (vadd(g, f.0, link_force[r].0), vadd(g, f.1, link_force[r].1));
-        }
-        let s = project(g, ang, lin, &f);
-        let own = g.constant(robot.own_inertia(k));
-        let d = g.mul(own, qdd[k]);
-        tau[k] = g.add(s, d);
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            f = force_to_parent(g, robot, r, &f);
-        }
-    }
-    tau
+    let terms = NewtonEulerTerms {
+        gravity: true,
+        velocity: true,
+        qdd: Some(qdd),
+    };
+    let (tau, _) = newton_euler_terms(g, robot, terms);
+    tau.iter()
+        .enumerate()
+        .map(|(k, &t)| {
+            let own = g.constant(robot.own_inertia(k));
+            let d = g.mul(own, qdd[k]);
+            g.add(t, d)
+        })
+        .collect()
 }
 
 /// `M^-1` from the factors of `M = L D L^T`.

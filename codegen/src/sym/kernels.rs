@@ -154,22 +154,16 @@ impl Kernels {
             })
             .collect();
 
-        let (gravity, _, _) = newton_euler(&mut g, &robot, true, false);
-        let (bias, (w, v), (aw, av)) = newton_euler(&mut g, &robot, false, true);
+        let (gravity, _) = newton_euler(&mut g, &robot, true, false);
+        let (bias, cp) = newton_euler(&mut g, &robot, false, true);
 
         // Jdot qd: classical acceleration of the control point with qdd = 0.
         let off = vconst(&mut g, robot.cp_offset);
-        let wr = cross(&mut g, w, off);
-        let vp = vadd(&mut g, v, wr);
-        let awr = cross(&mut g, aw, off);
-        let wvp = cross(&mut g, w, vp);
-        let ap = {
-            let t = vadd(&mut g, av, awr);
-            vadd(&mut g, t, wvp)
-        };
+        let rel = cp.relative_acceleration(&mut g, off);
+        let ap = vadd(&mut g, cp.vd, rel);
         let (rot, _) = fk.frame(&mut g, robot.cp_body);
         let ap0 = mat_vec(&mut g, &rot, ap);
-        let aw0 = mat_vec(&mut g, &rot, aw);
+        let aw0 = mat_vec(&mut g, &rot, cp.wd);
         let full = [ap0[0], ap0[1], ap0[2], aw0[0], aw0[1], aw0[2]];
         let jdot_qdot = model
             .task_rows

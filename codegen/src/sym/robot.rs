@@ -53,6 +53,10 @@ pub struct SymJoint {
     pub angle: ExprId,
     /// Link inertia in the body frame (constant).
     pub inertia: BodyInertia,
+    /// The link's centre of mass in the body frame.
+    pub com: [f64; 3],
+    /// The link's rotational inertia about its centre of mass, in body axes.
+    pub ic: C3,
     /// Reflected rotor inertia on the diagonal.
     pub rotor: f64,
     /// Index of this joint in the augmented chain.
@@ -414,6 +418,8 @@ impl SymRobot {
                 dz,
                 angle,
                 inertia,
+                com,
+                ic,
                 rotor: j.rotor_inertia,
                 chain_index: real_index[r],
             });
