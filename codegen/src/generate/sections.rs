@@ -139,7 +139,7 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
             "tau",
         ),
         Kernel::MassMatrixInverse => vec![
-            mass_pivots(k),
+            mass_pivots(&k.mass_inverse_pivots),
             Section {
                 title: Some("M^-1 = L^-T D^-1 L^-1, upper triangle".to_owned()),
                 values: Values::Upper(&k.mass_inverse),
@@ -148,7 +148,7 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
             },
         ],
         Kernel::ForwardDynamics => vec![
-            mass_pivots(k),
+            mass_pivots(&k.forward_dynamics_pivots),
             Section {
                 title: Some("qdd = L^-T D^-1 L^-1 (tau - b - g), b + g by Newton-Euler".to_owned()),
                 values: Values::Vector(&k.forward_dynamics),
@@ -161,10 +161,10 @@ pub(super) fn sections(kernel: Kernel, k: &Kernels) -> Vec<Section<'_>> {
 
 /// The pivots of `M = L D L^T` (the section that opens the `M^-1` and forward-dynamics
 /// kernels).
-fn mass_pivots(k: &Kernels) -> Section<'_> {
+fn mass_pivots(pivots: &[ExprId]) -> Section<'_> {
     Section {
         title: Some("M = L D L^T: the pivots of the mass matrix".to_owned()),
-        values: Values::Vector(&k.mass_pivots),
+        values: Values::Vector(pivots),
         local: "mass_pivots",
         fused: "mass_pivots",
     }

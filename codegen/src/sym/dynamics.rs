@@ -268,10 +268,45 @@ fn link_force(g: &mut Graph, joint: &SymJoint, m: &Motion, com: bool) -> Spatial
 /// then each link's force and moment about its origin; inward, the forces carried to the
 /// parent and projected on the joint axes. Returns the torques (without the joints' own
 /// inertias) and the motion of the control point's body after the virtual joints riding on it.
+///
+/// Each link's force is taken about its origin or about its centre of mass, whichever makes
+/// the pass cheaper: chosen link by link, base to tip, by the operation count of trial passes
+/// (built without names; their nodes stay unreachable from the outputs).
 pub fn newton_euler_terms(
     g: &mut Graph,
     robot: &SymRobot,
     terms: NewtonEulerTerms<'_>,
+) -> (Vec<ExprId>, Motion) {
+    let n = robot.joints.len();
+    let mut about_com = vec![false; n];
+    let mut best = {
+        let (tau, _) = newton_euler_pass(g, robot, terms, &about_com, false);
+        g.op_count(&tau).arithmetic()
+    };
+    for r in 0..n {
+        // the centre of mass of a massless link is undefined
+        if robot.joints[r].mass > 0.0 {
+            about_com[r] = true;
+            let (tau, _) = newton_euler_pass(g, robot, terms, &about_com, false);
+            let cost = g.op_count(&tau).arithmetic();
+            if cost < best {
+                best = cost;
+            } else {
+                about_com[r] = false;
+            }
+        }
+    }
+    newton_euler_pass(g, robot, terms, &about_com, true)
+}
+
+/// One Newton-Euler pass with the given force reference per link (see [`link_force`]);
+/// `named`: name the motions and forces for the emitter.
+fn newton_euler_pass(
+    g: &mut Graph,
+    robot: &SymRobot,
+    terms: NewtonEulerTerms<'_>,
+    about_com: &[bool],
+    named: bool,
 ) -> (Vec<ExprId>, Motion) {
     let dof = robot.dof();
     let n = robot.joints.len();
@@ -330,12 +365,17 @@ pub fn newton_euler_terms(
                         m.vd = vadd(g, vd, cor);
                     }
                 }
-                // Classical motions read as `w3_z`, `wd3_x`, `vd3_y` in the kernels.
+                // Classical motions read as `w3_z`, `wd3_x`, `vd3_y` in the kernels: the
+                // accelerations only in the full pass (elsewhere they are partial sums).
                 let b = r + 1;
-                name_v3(g, m.w, &format!("w{b}"));
-                name_v3(g, m.wd, &format!("wd{b}"));
-                name_v3(g, m.vd, &format!("vd{b}"));
-                link[r] = link_force(g, j, &m, false);
+                if named && terms.velocity {
+                    name_v3(g, m.w, &format!("w{b}"));
+                }
+                if named && terms.velocity && terms.gravity && terms.qdd.is_some() {
+                    name_v3(g, m.wd, &format!("wd{b}"));
+                    name_v3(g, m.vd, &format!("vd{b}"));
+                }
+                link[r] = link_force(g, j, &m, about_com[r]);
             }
             ChainJoint::Virtual(v) => {
                 let vj = &robot.virtuals[v];
@@ -380,9 +420,11 @@ pub fn newton_euler_terms(
             ChainJoint::Virtual(_) => tau[k] = project(g, ang, lin, &f),
             ChainJoint::Real(r) => {
                 f = (vadd(g, f.0, link[r].0), vadd(g, f.1, link[r].1));
-                // Spatial forces read as `n5_x` (moment), `f5_x` (force) in the kernels.
-                name_v3(g, f.0, &format!("n{}", r + 1));
-                name_v3(g, f.1, &format!("f{}", r + 1));
+                if named {
+                    // Spatial forces read as `n5_x` (moment), `f5_x` (force) in the kernels.
+                    name_v3(g, f.0, &format!("n{}", r + 1));
+                    name_v3(g, f.1, &format!("f{}", r + 1));
+                }
                 tau[k] = project(g, ang, lin, &f);
                 f = force_to_parent(g, robot, r, &f);
             }

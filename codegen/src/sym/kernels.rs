@@ -42,8 +42,13 @@ pub struct Kernels {
     pub jdot_qdot: Vec<ExprId>,
     /// Lambda, m x m, full.
     pub lambda: Vec<Vec<ExprId>>,
-    /// Pivots of `M = L D L^T` (n+v).
+    /// Pivots of `M = L D L^T` (n+v), as the Lambda kernel computes them.
     pub mass_pivots: Vec<ExprId>,
+    /// The same pivots as the `M^-1` kernel computes them (the same values; the linear pass
+    /// may write each kernel's differently).
+    pub mass_inverse_pivots: Vec<ExprId>,
+    /// The same pivots as the forward-dynamics kernel computes them.
+    pub forward_dynamics_pivots: Vec<ExprId>,
     /// Pivots of `J M^-1 J^T = L D L^T` (m).
     pub task_pivots: Vec<ExprId>,
     /// Diagonal of `J M^-1 J^T` (m), the scale of the rank test.
@@ -230,6 +235,8 @@ impl Kernels {
             bias,
             jdot_qdot,
             lambda,
+            mass_inverse_pivots: os.mass_pivots.clone(),
+            forward_dynamics_pivots: os.mass_pivots.clone(),
             mass_pivots: os.mass_pivots,
             task_pivots: os.task_pivots,
             task_diagonal: os.task_diagonal,
@@ -244,193 +251,88 @@ impl Kernels {
         k
     }
 
-    /// Every output node, in one list (see [`Kernels::set_all_outputs`]).
-    fn all_outputs(&self) -> Vec<ExprId> {
-        let mut v = Vec::new();
-        for m in [
-            &self.pose,
-            &self.jacobian,
-            &self.mass,
-            &self.lambda,
-            &self.mass_inverse,
-        ] {
-            v.extend(m.concat());
+    /// The linear pass over every kernel, each kept in its cheapest form: the pass over all
+    /// outputs at once ([`Graph::cancel_sums`] reuses the sums built for one kernel in the
+    /// next), the pass over the kernel alone, or neither; then common factors pulled out where
+    /// that saves operations, and one constant per written sum.
+    fn cancel_sums(&mut self) {
+        let all: Vec<ExprId> = Kernel::ALL.iter().flat_map(|&kn| self.outputs(kn)).collect();
+        let global = self.graph.cancel_sums(&all);
+        let mut offset = 0;
+        for kn in Kernel::ALL {
+            let outs = self.outputs(kn);
+            let mut best = outs.clone();
+            let mut cost = self.graph.op_count(&outs).arithmetic();
+            let together = global[offset..offset + outs.len()].to_vec();
+            offset += outs.len();
+            let alone = self.graph.cancel_sums(&outs);
+            for cand in [together, alone] {
+                let c = self.graph.op_count(&cand).arithmetic();
+                if c < cost {
+                    (best, cost) = (cand, c);
+                }
+            }
+            // Common factors (a product is used once or not within one kernel).
+            let factored = self.graph.factor_sums(&best);
+            let factored = self.graph.cancel_sums(&factored);
+            if self.graph.op_count(&factored).arithmetic() < cost {
+                best = factored;
+            }
+            // One constant per written sum (a reused sum written inline brings its own).
+            let best = self.graph.merge_inline_constants(&best);
+            self.set_outputs(kn, &best);
         }
-        for x in [
-            &self.gravity,
-            &self.bias,
-            &self.jdot_qdot,
-            &self.mass_pivots,
-            &self.task_pivots,
-            &self.task_diagonal,
-            &self.inverse_dynamics,
-            &self.forward_dynamics,
-        ] {
-            v.extend(x);
-        }
-        v
     }
 
-    /// Replace every output node, in the order of [`Kernels::all_outputs`], keeping the old
-    /// node of a kernel whose new nodes cost more operations.
-    fn set_all_outputs(&mut self, new: &[ExprId]) {
+    /// Replace the outputs of one kernel, given in the order of [`Kernels::outputs`].
+    fn set_outputs(&mut self, kernel: Kernel, new: &[ExprId]) {
         let mut it = new.iter().copied();
-        let mut next = |m: &mut Vec<ExprId>| {
-            for e in m.iter_mut() {
+        let mut vector = |v: &mut Vec<ExprId>| {
+            for e in v.iter_mut() {
                 *e = it.next().unwrap_or(*e);
             }
         };
-        let mut mats = [
-            std::mem::take(&mut self.pose),
-            std::mem::take(&mut self.jacobian),
-            std::mem::take(&mut self.mass),
-            std::mem::take(&mut self.lambda),
-            std::mem::take(&mut self.mass_inverse),
-        ];
-        for m in &mut mats {
+        let full = |m: &mut Vec<Vec<ExprId>>, next: &mut dyn FnMut(&mut Vec<ExprId>)| {
             for row in m.iter_mut() {
                 next(row);
             }
-        }
-        [
-            self.pose,
-            self.jacobian,
-            self.mass,
-            self.lambda,
-            self.mass_inverse,
-        ] = mats;
-        next(&mut self.gravity);
-        next(&mut self.bias);
-        next(&mut self.jdot_qdot);
-        next(&mut self.mass_pivots);
-        next(&mut self.task_pivots);
-        next(&mut self.task_diagonal);
-        next(&mut self.inverse_dynamics);
-        next(&mut self.forward_dynamics);
-    }
-
-    /// The linear pass ([`Graph::cancel_sums`]) over every output, kernel by kernel kept only
-    /// where it does not cost operations.
-    fn cancel_sums(&mut self) {
-        let before: Vec<OpCount> = Kernel::ALL.iter().map(|&kn| self.op_count(kn)).collect();
-        let old = self.all_outputs();
-        let new = self.graph.cancel_sums(&old);
-        let saved = self.clone_outputs();
-        self.set_all_outputs(&new);
-        let after: Vec<OpCount> = Kernel::ALL.iter().map(|&kn| self.op_count(kn)).collect();
-        for (i, &kn) in Kernel::ALL.iter().enumerate() {
-            if after[i].arithmetic() > before[i].arithmetic() {
-                self.restore(kn, &saved);
-            }
-        }
-        // Common factors, kernel by kernel (a product is used once or not within one kernel).
-        for kn in Kernel::ALL {
-            let outs = self.outputs(kn);
-            let before = self.op_count(kn).arithmetic();
-            let new = self.graph.factor_sums(&outs);
-            let new = self.graph.cancel_sums(&new);
-            let after = self.graph.op_count(&new).arithmetic();
-            if after < before {
-                let map: std::collections::HashMap<ExprId, ExprId> =
-                    outs.iter().copied().zip(new).collect();
-                self.remap(kn, &map);
-            }
-        }
-        // One constant per written sum (a reused sum written inline brings its own).
-        for kn in Kernel::ALL {
-            let outs = self.outputs(kn);
-            let new = self.graph.merge_inline_constants(&outs);
-            let map: std::collections::HashMap<ExprId, ExprId> =
-                outs.iter().copied().zip(new).collect();
-            self.remap(kn, &map);
-        }
-    }
-
-    /// Replace the output nodes of one kernel through `map`.
-    fn remap(&mut self, kernel: Kernel, map: &std::collections::HashMap<ExprId, ExprId>) {
-        let f = |v: &mut Vec<ExprId>| {
-            for e in v.iter_mut() {
-                if let Some(&n) = map.get(e) {
-                    *e = n;
+        };
+        // a symmetric matrix: the upper triangle, mirrored
+        fn symmetric(m: &mut [Vec<ExprId>], next: &mut dyn FnMut(&mut Vec<ExprId>)) {
+            let n = m.len();
+            let mut upper: Vec<ExprId> = (0..n).flat_map(|i| m[i][i..].to_vec()).collect();
+            next(&mut upper);
+            let mut it = upper.into_iter();
+            for i in 0..n {
+                for j in i..n {
+                    if let Some(e) = it.next() {
+                        m[i][j] = e;
+                        m[j][i] = e;
+                    }
                 }
             }
-        };
-        let fm = |m: &mut Vec<Vec<ExprId>>| m.iter_mut().for_each(f);
+        }
         match kernel {
-            Kernel::Pose => fm(&mut self.pose),
-            Kernel::Jacobian => fm(&mut self.jacobian),
-            Kernel::MassMatrix => fm(&mut self.mass),
-            Kernel::Gravity => f(&mut self.gravity),
-            Kernel::Bias => f(&mut self.bias),
-            Kernel::JdotQdot => f(&mut self.jdot_qdot),
+            Kernel::Pose => full(&mut self.pose, &mut vector),
+            Kernel::Jacobian => full(&mut self.jacobian, &mut vector),
+            Kernel::MassMatrix => symmetric(&mut self.mass, &mut vector),
+            Kernel::Gravity => vector(&mut self.gravity),
+            Kernel::Bias => vector(&mut self.bias),
+            Kernel::JdotQdot => vector(&mut self.jdot_qdot),
             Kernel::OperationalSpaceInertia => {
-                fm(&mut self.lambda);
-                f(&mut self.mass_pivots);
-                f(&mut self.task_pivots);
-                f(&mut self.task_diagonal);
+                symmetric(&mut self.lambda, &mut vector);
+                vector(&mut self.mass_pivots);
+                vector(&mut self.task_pivots);
+                vector(&mut self.task_diagonal);
             }
-            Kernel::InverseDynamics => f(&mut self.inverse_dynamics),
+            Kernel::InverseDynamics => vector(&mut self.inverse_dynamics),
             Kernel::MassMatrixInverse => {
-                fm(&mut self.mass_inverse);
-                f(&mut self.mass_pivots);
+                symmetric(&mut self.mass_inverse, &mut vector);
+                vector(&mut self.mass_inverse_pivots);
             }
             Kernel::ForwardDynamics => {
-                f(&mut self.forward_dynamics);
-                f(&mut self.mass_pivots);
-            }
-        }
-    }
-
-    fn clone_outputs(&self) -> Kernels {
-        Kernels {
-            graph: Graph::new(),
-            n_real: self.n_real,
-            dof: self.dof,
-            task_dim: self.task_dim,
-            joint_names: Vec::new(),
-            q: Vec::new(),
-            qd: Vec::new(),
-            pose: self.pose.clone(),
-            jacobian: self.jacobian.clone(),
-            mass: self.mass.clone(),
-            gravity: self.gravity.clone(),
-            bias: self.bias.clone(),
-            jdot_qdot: self.jdot_qdot.clone(),
-            lambda: self.lambda.clone(),
-            mass_pivots: self.mass_pivots.clone(),
-            task_pivots: self.task_pivots.clone(),
-            task_diagonal: self.task_diagonal.clone(),
-            qdd: Vec::new(),
-            tau: Vec::new(),
-            inverse_dynamics: self.inverse_dynamics.clone(),
-            mass_inverse: self.mass_inverse.clone(),
-            nonlinear: self.nonlinear.clone(),
-            forward_dynamics: self.forward_dynamics.clone(),
-        }
-    }
-
-    fn restore(&mut self, kernel: Kernel, saved: &Kernels) {
-        match kernel {
-            Kernel::Pose => self.pose = saved.pose.clone(),
-            Kernel::Jacobian => self.jacobian = saved.jacobian.clone(),
-            Kernel::MassMatrix => self.mass = saved.mass.clone(),
-            Kernel::Gravity => self.gravity = saved.gravity.clone(),
-            Kernel::Bias => self.bias = saved.bias.clone(),
-            Kernel::JdotQdot => self.jdot_qdot = saved.jdot_qdot.clone(),
-            Kernel::OperationalSpaceInertia => {
-                self.lambda = saved.lambda.clone();
-                self.mass_pivots = saved.mass_pivots.clone();
-                self.task_pivots = saved.task_pivots.clone();
-                self.task_diagonal = saved.task_diagonal.clone();
-            }
-            Kernel::InverseDynamics => self.inverse_dynamics = saved.inverse_dynamics.clone(),
-            Kernel::MassMatrixInverse => {
-                self.mass_inverse = saved.mass_inverse.clone();
-                self.mass_pivots = saved.mass_pivots.clone();
-            }
-            Kernel::ForwardDynamics => {
-                self.forward_dynamics = saved.forward_dynamics.clone();
-                self.mass_pivots = saved.mass_pivots.clone();
+                vector(&mut self.forward_dynamics);
+                vector(&mut self.forward_dynamics_pivots);
             }
         }
     }
@@ -454,12 +356,12 @@ impl Kernels {
             Kernel::InverseDynamics => self.inverse_dynamics.clone(),
             Kernel::MassMatrixInverse => {
                 let mut v = upper(&self.mass_inverse);
-                v.extend(&self.mass_pivots);
+                v.extend(&self.mass_inverse_pivots);
                 v
             }
             Kernel::ForwardDynamics => {
                 let mut v = self.forward_dynamics.clone();
-                v.extend(&self.mass_pivots);
+                v.extend(&self.forward_dynamics_pivots);
                 v
             }
         }

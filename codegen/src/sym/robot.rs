@@ -53,6 +53,8 @@ pub struct SymJoint {
     pub angle: ExprId,
     /// Link inertia in the body frame (constant).
     pub inertia: BodyInertia,
+    /// The link's mass.
+    pub mass: f64,
     /// The link's centre of mass in the body frame.
     pub com: [f64; 3],
     /// The link's rotational inertia about its centre of mass, in body axes.
@@ -418,6 +420,7 @@ impl SymRobot {
                 dz,
                 angle,
                 inertia,
+                mass: j.link.mass,
                 com,
                 ic,
                 rotor: j.rotor_inertia,
