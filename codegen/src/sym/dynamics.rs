@@ -9,7 +9,8 @@
 
 use vjoint_model::{ChainJoint, JointKind};
 
-use super::robot::{SymJoint, SymRobot};
+use super::regroup::{LinkParams, regrouped};
+use super::robot::SymRobot;
 use super::spatial::*;
 use crate::expr::{ExprId, Graph};
 
@@ -228,37 +229,39 @@ pub struct NewtonEulerTerms<'a> {
 /// `F = m vd + U h`, `N = I_O wd + w x (I_O w) + h x vd`, with `h` the first moment of mass
 /// and `I_O` the inertia about the origin. About the centre of mass instead
 /// (`F = m (vd + U c)`, `N = I_c wd + w x (I_c w) + c x F`) where `com` is given.
-fn link_force(g: &mut Graph, joint: &SymJoint, m: &Motion, com: bool) -> Spatial {
-    let inertia = &joint.inertia;
-    if com {
-        let c = vconst(g, joint.com);
-        let ic = Sym3 {
-            xx: g.constant(joint.ic[0][0]),
-            yy: g.constant(joint.ic[1][1]),
-            zz: g.constant(joint.ic[2][2]),
-            xy: g.constant(joint.ic[0][1]),
-            xz: g.constant(joint.ic[0][2]),
-            yz: g.constant(joint.ic[1][2]),
-        };
-        let uc = m.relative_acceleration(g, c);
-        let ac = vadd(g, m.vd, uc);
-        let f = vscale(g, inertia.m, ac);
-        let iwd = ic.mul_vec(g, m.wd);
-        let iw = ic.mul_vec(g, m.w);
-        let gyro = cross(g, m.w, iw);
-        let cf = cross(g, c, f);
-        let n = vadd(g, iwd, gyro);
-        (vadd(g, n, cf), f)
-    } else {
-        let mvd = vscale(g, inertia.m, m.vd);
-        let uh = m.relative_acceleration(g, inertia.h);
-        let f = vadd(g, mvd, uh);
-        let iwd = inertia.i.mul_vec(g, m.wd);
-        let iw = inertia.i.mul_vec(g, m.w);
-        let gyro = cross(g, m.w, iw);
-        let hv = cross(g, inertia.h, m.vd);
-        let n = vadd(g, iwd, gyro);
-        (vadd(g, n, hv), f)
+fn link_force(g: &mut Graph, link: &LinkParams, m: &Motion, com: bool) -> Spatial {
+    let sym3 = |g: &mut Graph, i: &C3| {
+        let full = i.map(|row| row.map(|x| g.constant(x)));
+        Sym3::from_full(&full)
+    };
+    let mass = g.constant(link.m);
+    match link.about_com().filter(|_| com) {
+        Some((c, ic)) => {
+            let c = vconst(g, c);
+            let ic = sym3(g, &ic);
+            let uc = m.relative_acceleration(g, c);
+            let ac = vadd(g, m.vd, uc);
+            let f = vscale(g, mass, ac);
+            let iwd = ic.mul_vec(g, m.wd);
+            let iw = ic.mul_vec(g, m.w);
+            let gyro = cross(g, m.w, iw);
+            let cf = cross(g, c, f);
+            let n = vadd(g, iwd, gyro);
+            (vadd(g, n, cf), f)
+        }
+        None => {
+            let h = vconst(g, link.h);
+            let io = sym3(g, &link.io);
+            let mvd = vscale(g, mass, m.vd);
+            let uh = m.relative_acceleration(g, h);
+            let f = vadd(g, mvd, uh);
+            let iwd = io.mul_vec(g, m.wd);
+            let iw = io.mul_vec(g, m.w);
+            let gyro = cross(g, m.w, iw);
+            let hv = cross(g, h, m.vd);
+            let n = vadd(g, iwd, gyro);
+            (vadd(g, n, hv), f)
+        }
     }
 }
 
@@ -278,16 +281,17 @@ pub fn newton_euler_terms(
     terms: NewtonEulerTerms<'_>,
 ) -> (Vec<ExprId>, Motion) {
     let n = robot.joints.len();
+    let links = regrouped(g, robot);
     let mut about_com = vec![false; n];
     let mut best = {
-        let (tau, _) = newton_euler_pass(g, robot, terms, &about_com, false);
+        let (tau, _) = newton_euler_pass(g, robot, terms, &links, &about_com, false);
         g.op_count(&tau).arithmetic()
     };
     for r in 0..n {
         // the centre of mass of a massless link is undefined
-        if robot.joints[r].mass > 0.0 {
+        if links[r].m > 0.0 {
             about_com[r] = true;
-            let (tau, _) = newton_euler_pass(g, robot, terms, &about_com, false);
+            let (tau, _) = newton_euler_pass(g, robot, terms, &links, &about_com, false);
             let cost = g.op_count(&tau).arithmetic();
             if cost < best {
                 best = cost;
@@ -296,7 +300,7 @@ pub fn newton_euler_terms(
             }
         }
     }
-    newton_euler_pass(g, robot, terms, &about_com, true)
+    newton_euler_pass(g, robot, terms, &links, &about_com, true)
 }
 
 /// One Newton-Euler pass with the given force reference per link (see [`link_force`]);
@@ -305,6 +309,7 @@ fn newton_euler_pass(
     g: &mut Graph,
     robot: &SymRobot,
     terms: NewtonEulerTerms<'_>,
+    links: &[LinkParams],
     about_com: &[bool],
     named: bool,
 ) -> (Vec<ExprId>, Motion) {
@@ -375,7 +380,7 @@ fn newton_euler_pass(
                     name_v3(g, m.wd, &format!("wd{b}"));
                     name_v3(g, m.vd, &format!("vd{b}"));
                 }
-                link[r] = link_force(g, j, &m, about_com[r]);
+                link[r] = link_force(g, &links[r], &m, about_com[r]);
             }
             ChainJoint::Virtual(v) => {
                 let vj = &robot.virtuals[v];

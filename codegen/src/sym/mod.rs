@@ -16,6 +16,7 @@ pub mod factor;
 pub mod forward_dynamics;
 pub mod kernels;
 pub mod kinematics;
+pub mod regroup;
 pub mod robot;
 pub mod spatial;
 
