@@ -32,15 +32,17 @@ const BEFORE: [[usize; 10]; 3] = [
     [7, 7, 4, 16, 22, 22, 49, 44, 12, 52],
 ];
 
-/// No kernel costs more than before the pass, the plain PUMA mass matrix takes at most 225
-/// operations (from 250) and the total drops by 3 % (the 10 % is not reached yet: the
-/// rest is in the algorithms' structure, not in sums that cancel).
+/// No kernel costs more than before, the plain PUMA mass matrix takes at most 225 operations
+/// (from 250), its inverse dynamics at most 400 (from 666) and the total drops by at least
+/// 10 % (the linear pass, the Newton-Euler passes on the classical motion with regrouped
+/// inertial parameters).
 #[test]
 fn the_linear_pass_saves_operations() {
     let mut before_total = 0;
     let mut after_total = 0;
     let mut worse = false;
     let mut plain_mass = 0;
+    let mut plain_id = 0;
     for (r, name) in ROBOTS.iter().enumerate() {
         let k = Kernels::build(&load(name));
         for (i, &kn) in Kernel::ALL.iter().enumerate() {
@@ -57,6 +59,9 @@ fn the_linear_pass_saves_operations() {
             if r == 0 && kn == Kernel::MassMatrix {
                 plain_mass = after;
             }
+            if r == 0 && kn == Kernel::InverseDynamics {
+                plain_id = after;
+            }
         }
     }
     eprintln!("total {before_total} -> {after_total}");
@@ -66,8 +71,12 @@ fn the_linear_pass_saves_operations() {
         "plain PUMA mass matrix: {plain_mass} operations"
     );
     assert!(
-        after_total * 100 <= before_total * 98,
-        "{before_total} -> {after_total}: less than 2 % saved"
+        plain_id <= 400,
+        "plain PUMA inverse dynamics: {plain_id} operations"
+    );
+    assert!(
+        after_total * 100 <= before_total * 90,
+        "{before_total} -> {after_total}: less than 10 % saved"
     );
 }
 

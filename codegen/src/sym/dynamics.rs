@@ -338,6 +338,12 @@ fn newton_euler_pass(
     };
     let mut link: Vec<Spatial> = vec![(zero, zero); n];
     let mut cp = m;
+    // the full pass (`tau = M qdd + b + g`): its accelerations are the bodies' own
+    let full = terms.velocity
+        && terms.gravity
+        && terms
+            .qdd
+            .is_some_and(|a| a.iter().any(|&x| g.as_const(x).is_none()));
     for k in 0..dof {
         let (qd, qdd) = (rate(g, k), accel(g, k));
         match robot.chain[k] {
@@ -376,7 +382,7 @@ fn newton_euler_pass(
                 if named && terms.velocity {
                     name_v3(g, m.w, &format!("w{b}"));
                 }
-                if named && terms.velocity && terms.gravity && terms.qdd.is_some() {
+                if named && full {
                     name_v3(g, m.wd, &format!("wd{b}"));
                     name_v3(g, m.vd, &format!("vd{b}"));
                 }
@@ -449,7 +455,7 @@ pub fn newton_euler(
     gravity: bool,
     with_velocity: bool,
 ) -> (Vec<ExprId>, Motion) {
-    newton_euler_terms(
+    let (mut tau, cp) = newton_euler_terms(
         g,
         robot,
         NewtonEulerTerms {
@@ -457,5 +463,24 @@ pub fn newton_euler(
             velocity: with_velocity,
             qdd: None,
         },
-    )
+    );
+    // Gravity alone does no work on a first revolute joint whose axis is vertical (the
+    // potential energy does not depend on its angle): its torque is exactly zero, where the
+    // pass would compute moments that cancel.
+    if !with_velocity
+        && let (Some(ChainJoint::Real(0)), Some(j)) = (robot.chain.first(), robot.joints.first())
+        && j.kind == JointKind::Revolute
+    {
+        let axis = [j.k[0][2], j.k[1][2], j.k[2][2]];
+        let gr = robot.gravity;
+        let cross = [
+            axis[1] * gr[2] - axis[2] * gr[1],
+            axis[2] * gr[0] - axis[0] * gr[2],
+            axis[0] * gr[1] - axis[1] * gr[0],
+        ];
+        if cross == [0.0; 3] {
+            tau[0] = g.zero();
+        }
+    }
+    (tau, cp)
 }
