@@ -303,18 +303,14 @@ pub fn newton_euler_terms(
     newton_euler_pass(g, robot, terms, &links, &about_com, true)
 }
 
-/// One Newton-Euler pass with the given force reference per link (see [`link_force`]);
-/// `named`: name the motions and forces for the emitter.
-fn newton_euler_pass(
+/// The outward half of a Newton-Euler pass: the classical motion after each element of the
+/// augmented chain, in its body's frame (`[0]`: the base; `[k + 1]`: after chain element `k`).
+fn outward(
     g: &mut Graph,
     robot: &SymRobot,
     terms: NewtonEulerTerms<'_>,
-    links: &[LinkParams],
-    about_com: &[bool],
     named: bool,
-) -> (Vec<ExprId>, Motion) {
-    let dof = robot.dof();
-    let n = robot.joints.len();
+) -> Vec<Motion> {
     let zero = vzero(g);
     let mut m = Motion {
         w: zero,
@@ -336,15 +332,15 @@ fn newton_euler_pass(
         Some(a) => a[k],
         None => g.zero(),
     };
-    let mut link: Vec<Spatial> = vec![(zero, zero); n];
-    let mut cp = m;
     // the full pass (`tau = M qdd + b + g`): its accelerations are the bodies' own
     let full = terms.velocity
         && terms.gravity
         && terms
             .qdd
             .is_some_and(|a| a.iter().any(|&x| g.as_const(x).is_none()));
-    for k in 0..dof {
+    let mut motions = Vec::with_capacity(robot.dof() + 1);
+    motions.push(m);
+    for k in 0..robot.dof() {
         let (qd, qdd) = (rate(g, k), accel(g, k));
         match robot.chain[k] {
             ChainJoint::Real(r) => {
@@ -386,7 +382,6 @@ fn newton_euler_pass(
                     name_v3(g, m.wd, &format!("wd{b}"));
                     name_v3(g, m.vd, &format!("vd{b}"));
                 }
-                link[r] = link_force(g, &links[r], &m, about_com[r]);
             }
             ChainJoint::Virtual(v) => {
                 let vj = &robot.virtuals[v];
@@ -419,10 +414,113 @@ fn newton_euler_pass(
                 }
             }
         }
-        if robot.cp_last_chain_index == Some(k) {
-            cp = m;
+        motions.push(m);
+    }
+    motions
+}
+
+/// `Jdot qd`: the classical acceleration of the control point with `qdd = 0`, linear and
+/// angular, in the base frame.
+///
+/// The outward pass gives each body's `w` and `wd` in its own frame; the control point's
+/// acceleration is then summed from the tip inward, each joint's contribution added in the
+/// parent frame where it is cheapest (`R_r vd_r = vd_{r-1} + U_{r-1} p_r`,
+/// `R_r wd_r = wd_{r-1} + w_{r-1} x qd_r K_r e_z`), so nothing is rotated out to the tip and
+/// back and the base-frame rotation of the tip is never formed.
+pub fn control_point_acceleration(g: &mut Graph, robot: &SymRobot) -> (V3, V3) {
+    let terms = NewtonEulerTerms {
+        gravity: false,
+        velocity: true,
+        qdd: None,
+    };
+    let motions = outward(g, robot, terms, false);
+    let zero = vzero(g);
+    let Some(last) = robot.cp_last_chain_index else {
+        return (zero, zero);
+    };
+    let off = vconst(g, robot.cp_offset);
+    // linear and angular parts in the current frame, from the elements after the current one
+    let mut lin = motions[last + 1].relative_acceleration(g, off);
+    let mut ang = zero;
+    for k in (0..=last).rev() {
+        let before = motions[k];
+        let qd = robot.qd[k];
+        match robot.chain[k] {
+            ChainJoint::Real(r) => {
+                let j = &robot.joints[r];
+                let rot = robot.joint_rot(r);
+                lin = rot.apply(g, lin);
+                ang = rot.apply(g, ang);
+                let p = robot.joint_offset(g, r);
+                let up = before.relative_acceleration(g, p);
+                lin = vadd(g, lin, up);
+                let axis = vconst(g, [j.k[0][2], j.k[1][2], j.k[2][2]]);
+                match j.kind {
+                    JointKind::Revolute => {
+                        let wa = vscale(g, qd, axis);
+                        let cor = cross(g, before.w, wa);
+                        ang = vadd(g, ang, cor);
+                    }
+                    JointKind::Prismatic => {
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let va = vscale(g, tqd, axis);
+                        let cor = cross(g, before.w, va);
+                        lin = vadd(g, lin, cor);
+                    }
+                }
+            }
+            ChainJoint::Virtual(v) => {
+                let vj = &robot.virtuals[v];
+                let a = vconst(g, vj.axis);
+                match vj.kind {
+                    JointKind::Revolute => {
+                        let wa = vscale(g, qd, a);
+                        let cor = cross(g, before.w, wa);
+                        ang = vadd(g, ang, cor);
+                        let o = vconst(g, vj.origin);
+                        let ub = before.relative_acceleration(g, o);
+                        let ua = motions[k + 1].relative_acceleration(g, o);
+                        let d = vsub(g, ub, ua);
+                        lin = vadd(g, lin, d);
+                    }
+                    JointKind::Prismatic => {
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let va = vscale(g, tqd, a);
+                        let cor = cross(g, before.w, va);
+                        lin = vadd(g, lin, cor);
+                    }
+                }
+            }
         }
     }
+    (lin, ang)
+}
+
+/// One Newton-Euler pass with the given force reference per link (see [`link_force`]);
+/// `named`: name the motions and forces for the emitter.
+fn newton_euler_pass(
+    g: &mut Graph,
+    robot: &SymRobot,
+    terms: NewtonEulerTerms<'_>,
+    links: &[LinkParams],
+    about_com: &[bool],
+    named: bool,
+) -> (Vec<ExprId>, Motion) {
+    let dof = robot.dof();
+    let zero = vzero(g);
+    let motions = outward(g, robot, terms, named);
+    let cp = match robot.cp_last_chain_index {
+        Some(k) => motions[k + 1],
+        None => motions[0],
+    };
+    let link: Vec<Spatial> = robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(r, j)| link_force(g, &links[r], &motions[j.chain_index + 1], about_com[r]))
+        .collect();
     let mut tau = vec![g.zero(); dof];
     let mut f: Spatial = (zero, zero);
     for k in (0..dof).rev() {

@@ -4,12 +4,12 @@
 
 use vjoint_model::Model;
 
-use super::dynamics::{Composites, mass_matrix, newton_euler};
+use super::dynamics::{Composites, control_point_acceleration, mass_matrix, newton_euler};
 use super::factor::{Ldl, operational_space_inertia};
 use super::forward_dynamics::{self, MassInverse};
 use super::kinematics::{ForwardKinematics, mat_vec};
+use super::spatial::{vadd, vconst};
 use super::robot::SymRobot;
-use super::spatial::*;
 use crate::expr::{ExprId, Graph, OpCount};
 
 /// The symbolic kernels of one robot.
@@ -162,19 +162,32 @@ impl Kernels {
         let (gravity, _) = newton_euler(&mut g, &robot, true, false);
         let (bias, cp) = newton_euler(&mut g, &robot, false, true);
 
-        // Jdot qd: classical acceleration of the control point with qdd = 0.
-        let off = vconst(&mut g, robot.cp_offset);
-        let rel = cp.relative_acceleration(&mut g, off);
-        let ap = vadd(&mut g, cp.vd, rel);
-        let (rot, _) = fk.frame(&mut g, robot.cp_body);
-        let ap0 = mat_vec(&mut g, &rot, ap);
-        let aw0 = mat_vec(&mut g, &rot, cp.wd);
-        let full = [ap0[0], ap0[1], ap0[2], aw0[0], aw0[1], aw0[2]];
-        let jdot_qdot = model
-            .task_rows
-            .iter()
-            .map(|row| full[row.twist_index()])
-            .collect();
+        // Jdot qd: the control point's classical acceleration with qdd = 0, summed inward in
+        // the joints' own frames, or (where that is cheaper, as on a short chain) at the tip
+        // and turned into the base frame by the forward kinematics' rotation.
+        let rows = |full: [ExprId; 6]| -> Vec<ExprId> {
+            model
+                .task_rows
+                .iter()
+                .map(|row| full[row.twist_index()])
+                .collect()
+        };
+        let (lin, ang) = control_point_acceleration(&mut g, &robot);
+        let inward = rows([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]);
+        let at_tip = {
+            let off = vconst(&mut g, robot.cp_offset);
+            let rel = cp.relative_acceleration(&mut g, off);
+            let ap = vadd(&mut g, cp.vd, rel);
+            let (rot, _) = fk.frame(&mut g, robot.cp_body);
+            let lin = mat_vec(&mut g, &rot, ap);
+            let ang = mat_vec(&mut g, &rot, cp.wd);
+            rows([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]])
+        };
+        let jdot_qdot = if g.op_count(&at_tip).arithmetic() < g.op_count(&inward).arithmetic() {
+            at_tip
+        } else {
+            inward
+        };
 
         let os = operational_space_inertia(&mut g, &upper_m, &jacobian);
         let m = model.task_dim();
