@@ -6,6 +6,11 @@
 //! itself. Division by a constant pivot is a multiplication by its reciprocal; each symbolic
 //! pivot is inverted once.
 //!
+//! The rows and columns of `M` may be taken in any elimination order
+//! ([`operational_space_inertia_ordered`], [`permuted`]): tip first keeps the zeros of
+//! `L^-T J^T` where the wrist's columns of `J` have no linear part. The pivots are returned in
+//! chain order (pivot `k` is the one of chain joint `k`, whatever the order).
+//!
 //! Steps, with `L` unit lower triangular and `D` diagonal:
 //! 1. `M = L D L^T` (the pivots `d_i` are returned so the kernel can check them);
 //! 2. `Y = L^-1 J^T` by forward substitution ((n+v) x m);
@@ -98,18 +103,51 @@ pub struct OperationalInertia {
     pub lambda: Vec<Vec<ExprId>>,
 }
 
+/// The upper triangle of a symmetric matrix (given by its upper triangle) with rows and
+/// columns taken in `order`: entry `(i, j)` is `a[order[i]][order[j]]`.
+pub fn permuted(a: &[Vec<ExprId>], order: &[usize]) -> Vec<Vec<ExprId>> {
+    let n = order.len();
+    (0..n)
+        .map(|i| (0..n).map(|j| sym(a, order[i], order[j])).collect())
+        .collect()
+}
+
+/// Candidate elimination orders for `M = L D L^T`: the chain's own (base first); reversed
+/// (tip first, Featherstone's `L^T D L`, whose `L^-T J^T` keeps the zeros of a wrist's
+/// columns with no linear part); and the first `lead` joints (virtual joints on the base,
+/// whose block of `M` is constant) first, the rest tip first.
+pub fn elimination_orders(n: usize, lead: usize) -> Vec<Vec<usize>> {
+    let mut orders = vec![(0..n).collect(), (0..n).rev().collect()];
+    if lead > 0 && lead < n {
+        orders.push((0..lead).chain((lead..n).rev()).collect());
+    }
+    orders
+}
+
 /// `Lambda = (J M^-1 J^T)^-1` from `M` (upper triangle) and the task Jacobian `jac[row][col]`.
 pub fn operational_space_inertia(
     g: &mut Graph,
     mass: &[Vec<ExprId>],
     jac: &[Vec<ExprId>],
 ) -> OperationalInertia {
+    let order: Vec<usize> = (0..mass.len()).collect();
+    operational_space_inertia_ordered(g, mass, jac, &order)
+}
+
+/// [`operational_space_inertia`] with `M` factored in the elimination `order` (a permutation
+/// of the chain indices); the mass pivots are returned in chain order.
+pub fn operational_space_inertia_ordered(
+    g: &mut Graph,
+    mass: &[Vec<ExprId>],
+    jac: &[Vec<ExprId>],
+    order: &[usize],
+) -> OperationalInertia {
     let m = jac.len();
-    let ldl = Ldl::new(g, mass);
+    let ldl = Ldl::new(g, &permuted(mass, order));
     let n = mass.len();
-    // J^T as n x m
+    // J^T as n x m, its rows in elimination order
     let jt: Vec<Vec<ExprId>> = (0..n)
-        .map(|i| (0..m).map(|r| jac[r][i]).collect())
+        .map(|i| (0..m).map(|r| jac[r][order[i]]).collect())
         .collect();
     let y = ldl.forward(g, &jt);
     // A = Y^T D^-1 Y
@@ -151,8 +189,12 @@ pub fn operational_space_inertia(
             lambda[r][c] = s;
         }
     }
+    let mut mass_pivots = ldl.d.clone();
+    for (i, &k) in order.iter().enumerate() {
+        mass_pivots[k] = ldl.d[i];
+    }
     OperationalInertia {
-        mass_pivots: ldl.d,
+        mass_pivots,
         task_pivots: la.d,
         task_diagonal,
         lambda,

@@ -1,13 +1,15 @@
 //! Full inverse dynamics, the inverse mass matrix and forward dynamics on the graph.
 //!
 //! - [`inverse_dynamics`]: one recursive Newton-Euler pass with the joint accelerations
-//!   (Featherstone, *Rigid Body Dynamics Algorithms*, 2008, section 5.3, table 5.1), over the
-//!   augmented chain in local body frames, plus each joint's own inertia (rotor or virtual)
+//!   ([`super::dynamics::newton_euler_terms`]: the classical motion in local body frames, the
+//!   links' regrouped inertial parameters), plus each joint's own inertia (rotor or virtual)
 //!   times its acceleration: `tau = M(q) qdd + b(q, qd) + g(q)` in one pass that shares the
 //!   forward kinematics and the joint sines with every other kernel.
 //! - [`MassInverse`]: `M^-1 = L^-T D^-1 L^-1` from the unrolled `M = L D L^T` of
-//!   [`super::factor::Ldl`] (the same nodes as the Lambda kernel's factorisation); exact
-//!   zeros of `M` stay zeros, so the factorisation skips their fill-in.
+//!   [`super::factor::Ldl`]; exact zeros of `M` stay zeros, so the factorisation skips their
+//!   fill-in. The kernels factor `M` with its rows and columns in the elimination order that
+//!   costs least ([`super::factor::elimination_orders`]: base first, tip first, or the
+//!   virtual joints on the base first and then tip first).
 //! - [`forward_dynamics`]: `qdd = M^-1 (tau - b - g)` by a forward substitution, the pivots and
 //!   a back substitution on the same factors, with `b + g` from one Newton-Euler pass at
 //!   `qdd = 0`.
@@ -17,7 +19,7 @@
 //! 6..10-joint chain is a few hundred more, all straight-line; the ABA needs a 6 x 6 articulated
 //! inertia per body and a division per joint in the same pass, and gives no `M^-1` on the way.
 //! The ABA was not built and measured; `vjoint generate` prints the op counts of this route
-//! (plain PUMA: `M^-1` 464, forward dynamics 1023 operations, generator 0.1.0).
+//! (plain PUMA: `M^-1` 385, forward dynamics 675 operations).
 
 use super::dynamics::{NewtonEulerTerms, newton_euler_terms};
 use super::factor::Ldl;

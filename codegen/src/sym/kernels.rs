@@ -2,10 +2,10 @@
 //! shared by the pose, the Jacobian, `Jdot qd` and Lambda; the composite inertias by M and
 //! Lambda.
 
-use vjoint_model::Model;
+use vjoint_model::{ChainJoint, Model};
 
 use super::dynamics::{Composites, control_point_acceleration, mass_matrix, newton_euler};
-use super::factor::{Ldl, operational_space_inertia};
+use super::factor::{Ldl, elimination_orders, operational_space_inertia_ordered, permuted};
 use super::forward_dynamics::{self, MassInverse};
 use super::kinematics::{ForwardKinematics, mat_vec};
 use super::spatial::{vadd, vconst};
@@ -124,6 +124,27 @@ impl Kernel {
     }
 }
 
+/// Values computed in an elimination `order` back in chain order.
+fn unpermute(v: &[ExprId], order: &[usize]) -> Vec<ExprId> {
+    let mut out = v.to_vec();
+    for (i, &k) in order.iter().enumerate() {
+        out[k] = v[i];
+    }
+    out
+}
+
+/// The candidate whose outputs take the fewest operations (the first of equals).
+fn cheapest<T>(g: &Graph, cands: Vec<T>, outputs: impl Fn(&T) -> Vec<ExprId>) -> T {
+    let mut best: Option<(usize, T)> = None;
+    for c in cands {
+        let cost = g.op_count(&outputs(&c)).arithmetic();
+        if best.as_ref().is_none_or(|(b, _)| cost < *b) {
+            best = Some((cost, c));
+        }
+    }
+    best.map(|(_, c)| c).expect("at least one candidate")
+}
+
 fn upper(m: &[Vec<ExprId>]) -> Vec<ExprId> {
     let n = m.len();
     (0..n).flat_map(|i| (i..n).map(move |j| m[i][j])).collect()
@@ -189,7 +210,25 @@ impl Kernels {
             inward
         };
 
-        let os = operational_space_inertia(&mut g, &upper_m, &jacobian);
+        // M = L D L^T in the elimination order that makes each kernel cheapest.
+        let on_base = robot
+            .chain
+            .iter()
+            .take_while(|j| matches!(j, ChainJoint::Virtual(v) if robot.virtuals[*v].body.is_none()))
+            .count();
+        let orders = elimination_orders(dof, on_base);
+        let os = {
+            let cands: Vec<_> = orders
+                .iter()
+                .map(|o| operational_space_inertia_ordered(&mut g, &upper_m, &jacobian, o))
+                .collect();
+            cheapest(&g, cands, |os| {
+                let mut v = os.lambda.concat();
+                v.extend(&os.mass_pivots);
+                v.extend(&os.task_pivots);
+                v
+            })
+        };
         let m = model.task_dim();
         let lambda = (0..m)
             .map(|i| {
@@ -212,22 +251,48 @@ impl Kernels {
         let inverse_dynamics = forward_dynamics::inverse_dynamics(&mut g, &robot, &qdd);
         let zeros = vec![g.zero(); dof];
         let nonlinear = forward_dynamics::inverse_dynamics(&mut g, &robot, &zeros);
-        let ldl = Ldl::new(&mut g, &upper_m);
-        let inv = MassInverse::new(&mut g, &ldl);
-        let mass_inverse = (0..dof)
-            .map(|i| {
-                (0..dof)
-                    .map(|j| {
-                        if i <= j {
-                            inv.inverse[i][j]
-                        } else {
-                            inv.inverse[j][i]
-                        }
-                    })
-                    .collect()
+        let (inverse_pivots, mass_inverse) = {
+            let cands: Vec<_> = orders
+                .iter()
+                .map(|o| {
+                    let ldl = Ldl::new(&mut g, &permuted(&upper_m, o));
+                    let inv = MassInverse::new(&mut g, &ldl);
+                    let mut pos = vec![0; dof];
+                    for (i, &k) in o.iter().enumerate() {
+                        pos[k] = i;
+                    }
+                    let at = |i: usize, j: usize| {
+                        let (a, b) = (pos[i].min(pos[j]), pos[i].max(pos[j]));
+                        inv.inverse[a][b]
+                    };
+                    let full: Vec<Vec<ExprId>> =
+                        (0..dof).map(|i| (0..dof).map(|j| at(i, j)).collect()).collect();
+                    (unpermute(&ldl.d, o), full)
+                })
+                .collect();
+            cheapest(&g, cands, |(p, m)| {
+                let mut v = upper(m);
+                v.extend(p);
+                v
             })
-            .collect();
-        let fd = forward_dynamics::forward_dynamics(&mut g, &ldl, &tau, &nonlinear);
+        };
+        let (forward_pivots, fd) = {
+            let cands: Vec<_> = orders
+                .iter()
+                .map(|o| {
+                    let ldl = Ldl::new(&mut g, &permuted(&upper_m, o));
+                    let tau_p: Vec<ExprId> = o.iter().map(|&k| tau[k]).collect();
+                    let h_p: Vec<ExprId> = o.iter().map(|&k| nonlinear[k]).collect();
+                    let x = forward_dynamics::forward_dynamics(&mut g, &ldl, &tau_p, &h_p);
+                    (unpermute(&ldl.d, o), unpermute(&x, o))
+                })
+                .collect();
+            cheapest(&g, cands, |(p, x)| {
+                let mut v = x.clone();
+                v.extend(p);
+                v
+            })
+        };
 
         let mut k = Kernels {
             graph: g,
@@ -248,8 +313,8 @@ impl Kernels {
             bias,
             jdot_qdot,
             lambda,
-            mass_inverse_pivots: os.mass_pivots.clone(),
-            forward_dynamics_pivots: os.mass_pivots.clone(),
+            mass_inverse_pivots: inverse_pivots,
+            forward_dynamics_pivots: forward_pivots,
             mass_pivots: os.mass_pivots,
             task_pivots: os.task_pivots,
             task_diagonal: os.task_diagonal,
