@@ -178,3 +178,58 @@ pub fn regrouped(g: &Graph, robot: &SymRobot) -> Vec<LinkParams> {
     }
     p
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::sym::spatial::{BodyInertia, rot_x};
+
+    fn close(a: f64, b: f64) -> bool {
+        (a - b).abs() <= 1e-15 * (1.0 + a.abs().max(b.abs()))
+    }
+
+    /// The parallel-axis theorem there and back: about the origin, then about the centre of
+    /// mass again.
+    #[test]
+    fn the_centre_of_mass_form_round_trips() {
+        let ic = [[0.13, 0.01, -0.02], [0.01, 0.524, 0.003], [-0.02, 0.003, 0.539]];
+        let com = [0.068, 0.006, -0.016];
+        let p = LinkParams::from_com(17.4, com, &ic);
+        assert!(close(p.h[0], 17.4 * 0.068));
+        let (c, back) = p.about_com().unwrap();
+        for a in 0..3 {
+            assert!(close(c[a], com[a]), "{c:?}");
+            for b in 0..3 {
+                assert!(close(back[a][b], ic[a][b]), "{back:?}");
+            }
+        }
+        assert!(LinkParams::ZERO.about_com().is_none());
+    }
+
+    /// Translating and rotating numerically agree with the symbolic inertia's rules on
+    /// constants (the route the composite inertias take).
+    #[test]
+    fn moving_parameters_matches_the_symbolic_inertia() {
+        let ic = [[0.066, 0.0, 0.0], [0.0, 0.0125, 0.0], [0.0, 0.0, 0.066]];
+        let com = [0.0, -0.07, 0.014];
+        let k = rot_x(-std::f64::consts::FRAC_PI_2);
+        let p = [0.4318, 0.0, -0.0934];
+        let moved = LinkParams::from_com(4.8, com, &ic).rotated(&k).translated(p);
+        let mut g = Graph::new();
+        let b = BodyInertia::constant(&mut g, 4.8, com, &ic);
+        let b = b.rotate_const(&mut g, &k);
+        let pv = p.map(|x| g.constant(x));
+        let b = b.translate(&mut g, pv);
+        let value = |e| g.as_const(e).unwrap();
+        assert!(close(value(b.m), moved.m));
+        for i in 0..3 {
+            assert!(close(value(b.h[i]), moved.h[i]));
+        }
+        let full = b.i.full();
+        for a in 0..3 {
+            for c in 0..3 {
+                assert!(close(value(full[a][c]), moved.io[a][c]), "{a} {c}");
+            }
+        }
+    }
+}
