@@ -8,8 +8,8 @@ use super::dynamics::{Composites, control_point_acceleration, mass_matrix, newto
 use super::factor::{Ldl, elimination_orders, operational_space_inertia_ordered, permuted};
 use super::forward_dynamics::{self, MassInverse};
 use super::kinematics::{ForwardKinematics, mat_vec};
-use super::spatial::{vadd, vconst};
 use super::robot::SymRobot;
+use super::spatial::{vadd, vconst};
 use crate::expr::{ExprId, Graph, OpCount};
 
 /// The symbolic kernels of one robot.
@@ -214,7 +214,9 @@ impl Kernels {
         let on_base = robot
             .chain
             .iter()
-            .take_while(|j| matches!(j, ChainJoint::Virtual(v) if robot.virtuals[*v].body.is_none()))
+            .take_while(
+                |j| matches!(j, ChainJoint::Virtual(v) if robot.virtuals[*v].body.is_none()),
+            )
             .count();
         let orders = elimination_orders(dof, on_base);
         let os = {
@@ -265,8 +267,9 @@ impl Kernels {
                         let (a, b) = (pos[i].min(pos[j]), pos[i].max(pos[j]));
                         inv.inverse[a][b]
                     };
-                    let full: Vec<Vec<ExprId>> =
-                        (0..dof).map(|i| (0..dof).map(|j| at(i, j)).collect()).collect();
+                    let full: Vec<Vec<ExprId>> = (0..dof)
+                        .map(|i| (0..dof).map(|j| at(i, j)).collect())
+                        .collect();
                     (unpermute(&ldl.d, o), full)
                 })
                 .collect();
@@ -334,7 +337,10 @@ impl Kernels {
     /// next), the pass over the kernel alone, or neither; then common factors pulled out where
     /// that saves operations, and one constant per written sum.
     fn cancel_sums(&mut self) {
-        let all: Vec<ExprId> = Kernel::ALL.iter().flat_map(|&kn| self.outputs(kn)).collect();
+        let all: Vec<ExprId> = Kernel::ALL
+            .iter()
+            .flat_map(|&kn| self.outputs(kn))
+            .collect();
         let global = self.graph.cancel_sums(&all);
         let mut offset = 0;
         for kn in Kernel::ALL {

@@ -18,8 +18,8 @@
 //! drops out.
 
 use super::robot::SymRobot;
-use crate::expr::Graph;
 use super::spatial::{C3, cmatmul, cmatvec, transpose};
+use crate::expr::Graph;
 use vjoint_model::JointKind;
 
 /// A link's inertial parameters as numbers, in its body frame: mass, first moment of mass
@@ -192,7 +192,11 @@ mod tests {
     /// mass again.
     #[test]
     fn the_centre_of_mass_form_round_trips() {
-        let ic = [[0.13, 0.01, -0.02], [0.01, 0.524, 0.003], [-0.02, 0.003, 0.539]];
+        let ic = [
+            [0.13, 0.01, -0.02],
+            [0.01, 0.524, 0.003],
+            [-0.02, 0.003, 0.539],
+        ];
         let com = [0.068, 0.006, -0.016];
         let p = LinkParams::from_com(17.4, com, &ic);
         assert!(close(p.h[0], 17.4 * 0.068));
@@ -214,7 +218,9 @@ mod tests {
         let com = [0.0, -0.07, 0.014];
         let k = rot_x(-std::f64::consts::FRAC_PI_2);
         let p = [0.4318, 0.0, -0.0934];
-        let moved = LinkParams::from_com(4.8, com, &ic).rotated(&k).translated(p);
+        let moved = LinkParams::from_com(4.8, com, &ic)
+            .rotated(&k)
+            .translated(p);
         let mut g = Graph::new();
         let b = BodyInertia::constant(&mut g, 4.8, com, &ic);
         let b = b.rotate_const(&mut g, &k);
