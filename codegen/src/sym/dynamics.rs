@@ -7,8 +7,9 @@
 //! (`k+1 ..`): it sees their composite inertia `B_k`, while real joint `r` sees
 //! `A_r = I_r + B_r`. At `q_v = 0` virtual joints do not displace any frame.
 
-use vjoint_model::ChainJoint;
+use vjoint_model::{ChainJoint, JointKind};
 
+use super::regroup::{LinkParams, regrouped};
 use super::robot::SymRobot;
 use super::spatial::*;
 use crate::expr::{ExprId, Graph};
@@ -154,78 +155,372 @@ pub fn mass_matrix(g: &mut Graph, robot: &SymRobot, comp: &Composites) -> Vec<Ve
     m
 }
 
-/// Inverse dynamics with `qdd = 0` by recursive Newton-Euler.
+/// The classical motion of a body frame, in the body's own coordinates: angular velocity `w`,
+/// angular acceleration `wd` and the linear acceleration `vd` of the frame's origin (the base
+/// accelerated against gravity where gravity is on). Linear velocities are never needed.
+#[derive(Clone, Copy, Debug)]
+pub struct Motion {
+    /// Angular velocity.
+    pub w: V3,
+    /// Angular acceleration.
+    pub wd: V3,
+    /// Linear acceleration of the frame origin.
+    pub vd: V3,
+}
+
+impl Motion {
+    /// `U p = wd x p + w x (w x p)`: the acceleration of a body point at `p` relative to the
+    /// origin's, as the matrix `U = wd^ + w^ w^` (Khalil & Kleinfinger's `U_j`) applied to `p`,
+    /// so that the products `w_x w_y`, `w_y^2`, ... are shared by every point of the body.
+    pub fn relative_acceleration(&self, g: &mut Graph, p: V3) -> V3 {
+        let [wx, wy, wz] = self.w;
+        let [ax, ay, az] = self.wd;
+        let xx = g.mul(wx, wx);
+        let yy = g.mul(wy, wy);
+        let zz = g.mul(wz, wz);
+        let xy = g.mul(wx, wy);
+        let xz = g.mul(wx, wz);
+        let yz = g.mul(wy, wz);
+        let d0 = {
+            let s = g.add(yy, zz);
+            g.neg(s)
+        };
+        let d1 = {
+            let s = g.add(xx, zz);
+            g.neg(s)
+        };
+        let d2 = {
+            let s = g.add(xx, yy);
+            g.neg(s)
+        };
+        let u = [
+            [d0, g.sub(xy, az), g.add(xz, ay)],
+            [g.add(xy, az), d1, g.sub(yz, ax)],
+            [g.sub(xz, ay), g.add(yz, ax), d2],
+        ];
+        [0, 1, 2].map(|i| g.dot(&u[i], &p))
+    }
+
+    /// The motion expressed in a frame rotated by `R^T` (`rot` maps the new coordinates to
+    /// these), without moving the origin.
+    fn rotated(&self, g: &mut Graph, rot: &JointRot) -> Motion {
+        Motion {
+            w: rot.apply_t(g, self.w),
+            wd: rot.apply_t(g, self.wd),
+            vd: rot.apply_t(g, self.vd),
+        }
+    }
+}
+
+/// Which terms a Newton-Euler pass keeps.
+#[derive(Clone, Copy, Debug)]
+pub struct NewtonEulerTerms<'a> {
+    /// The base accelerated against gravity (`g(q)`).
+    pub gravity: bool,
+    /// The joint rates (`b(q, qd)`).
+    pub velocity: bool,
+    /// The joint accelerations (`M(q) qdd` without the joints' own inertias), n+v nodes in
+    /// chain order.
+    pub qdd: Option<&'a [ExprId]>,
+}
+
+/// A link's inertial force and moment about its frame origin from its classical motion
+/// (Khalil & Dombre, *Modeling, Identification and Control of Robots*, 2002, eq. 9.89-9.90):
+/// `F = m vd + U h`, `N = I_O wd + w x (I_O w) + h x vd`, with `h` the first moment of mass
+/// and `I_O` the inertia about the origin. About the centre of mass instead
+/// (`F = m (vd + U c)`, `N = I_c wd + w x (I_c w) + c x F`) where `com` is given.
+fn link_force(g: &mut Graph, link: &LinkParams, m: &Motion, com: bool) -> Spatial {
+    let sym3 = |g: &mut Graph, i: &C3| {
+        let full = i.map(|row| row.map(|x| g.constant(x)));
+        Sym3::from_full(&full)
+    };
+    let mass = g.constant(link.m);
+    match link.about_com().filter(|_| com) {
+        Some((c, ic)) => {
+            let c = vconst(g, c);
+            let ic = sym3(g, &ic);
+            let uc = m.relative_acceleration(g, c);
+            let ac = vadd(g, m.vd, uc);
+            let f = vscale(g, mass, ac);
+            let iwd = ic.mul_vec(g, m.wd);
+            let iw = ic.mul_vec(g, m.w);
+            let gyro = cross(g, m.w, iw);
+            let cf = cross(g, c, f);
+            let n = vadd(g, iwd, gyro);
+            (vadd(g, n, cf), f)
+        }
+        None => {
+            let h = vconst(g, link.h);
+            let io = sym3(g, &link.io);
+            let mvd = vscale(g, mass, m.vd);
+            let uh = m.relative_acceleration(g, h);
+            let f = vadd(g, mvd, uh);
+            let iwd = io.mul_vec(g, m.wd);
+            let iw = io.mul_vec(g, m.w);
+            let gyro = cross(g, m.w, iw);
+            let hv = cross(g, h, m.vd);
+            let n = vadd(g, iwd, gyro);
+            (vadd(g, n, hv), f)
+        }
+    }
+}
+
+/// Recursive Newton-Euler on the classical motion, in local body frames (Luh, Walker & Paul
+/// 1980; Khalil & Kleinfinger 1987): outward, each body's `w`, `wd` and origin acceleration
+/// `vd` in its own frame (a joint rotation is `K Rz(q)`, so a DH right angle costs nothing),
+/// then each link's force and moment about its origin; inward, the forces carried to the
+/// parent and projected on the joint axes. Returns the torques (without the joints' own
+/// inertias) and the motion of the control point's body after the virtual joints riding on it.
 ///
-/// `gravity = true, with_velocity = false` gives `g(q)` (the torque that holds the arm still);
-/// `gravity = false, with_velocity = true` gives `b(q, qd)`. Also returns the spatial velocity
-/// and acceleration of the control point's body (after the virtual joints riding on it) for
-/// `Jdot qd`.
-pub fn newton_euler(
+/// Each link's force is taken about its origin or about its centre of mass, whichever makes
+/// the pass cheaper: chosen link by link, base to tip, by the operation count of trial passes
+/// (built without names; their nodes stay unreachable from the outputs).
+pub fn newton_euler_terms(
     g: &mut Graph,
     robot: &SymRobot,
-    gravity: bool,
-    with_velocity: bool,
-) -> (Vec<ExprId>, Spatial, Spatial) {
-    let dof = robot.dof();
+    terms: NewtonEulerTerms<'_>,
+) -> (Vec<ExprId>, Motion) {
     let n = robot.joints.len();
-    let zero = vzero(g);
-    let mut vel: Spatial = (zero, zero);
-    // Gravity as a fictitious upward acceleration of the base.
-    let mut acc: Spatial = if gravity {
-        let a0 = vconst(g, robot.gravity.map(|x| -x));
-        (zero, a0)
-    } else {
-        (zero, zero)
+    let links = regrouped(g, robot);
+    let mut about_com = vec![false; n];
+    let mut best = {
+        let (tau, _) = newton_euler_pass(g, robot, terms, &links, &about_com, false);
+        g.op_count(&tau).arithmetic()
     };
-    let mut link_force: Vec<Spatial> = vec![(zero, zero); n];
-    let mut cp_state = (vel, acc);
-    let mut frame: Option<usize> = None;
-    if robot.cp_body.is_none() {
-        cp_state = (vel, acc);
-    }
-    for k in 0..dof {
-        let (body, ang, lin) = robot.motion_subspace(k);
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            vel = motion_to_child(g, robot, r, &vel);
-            acc = motion_to_child(g, robot, r, &acc);
-            frame = Some(r);
-        }
-        debug_assert_eq!(frame, body);
-        if with_velocity {
-            let sw = vconst(g, ang);
-            let sv = vconst(g, lin);
-            let sqd = (vscale(g, robot.qd[k], sw), vscale(g, robot.qd[k], sv));
-            vel = (vadd(g, vel.0, sqd.0), vadd(g, vel.1, sqd.1));
-            // a += v x_m (S qd) = (w x sw, w x sv + v x sw)
-            let c0 = cross(g, vel.0, sqd.0);
-            let c1a = cross(g, vel.0, sqd.1);
-            let c1b = cross(g, vel.1, sqd.0);
-            let c1 = vadd(g, c1a, c1b);
-            acc = (vadd(g, acc.0, c0), vadd(g, acc.1, c1));
-        }
-        if let ChainJoint::Real(r) = robot.chain[k]
-            && with_velocity
-        {
-            // Spatial velocities read as `w3_z`, `v3_x` in the kernels.
-            name_v3(g, vel.0, &format!("w{}", r + 1));
-            name_v3(g, vel.1, &format!("v{}", r + 1));
-        }
-        if let ChainJoint::Real(r) = robot.chain[k] {
-            // f = I a + v x_f (I v)
-            let inertia = &robot.joints[r].inertia;
-            let ia = inertia.mul_motion(g, acc.0, acc.1);
-            let (hn, hf) = inertia.mul_motion(g, vel.0, vel.1);
-            // v x_f h = (w x hn + v x hf, w x hf)
-            let t0a = cross(g, vel.0, hn);
-            let t0b = cross(g, vel.1, hf);
-            let t0 = vadd(g, t0a, t0b);
-            let t1 = cross(g, vel.0, hf);
-            link_force[r] = (vadd(g, ia.0, t0), vadd(g, ia.1, t1));
-        }
-        if robot.cp_last_chain_index == Some(k) {
-            cp_state = (vel, acc);
+    for r in 0..n {
+        // the centre of mass of a massless link is undefined
+        if links[r].m > 0.0 {
+            about_com[r] = true;
+            let (tau, _) = newton_euler_pass(g, robot, terms, &links, &about_com, false);
+            let cost = g.op_count(&tau).arithmetic();
+            if cost < best {
+                best = cost;
+            } else {
+                about_com[r] = false;
+            }
         }
     }
+    newton_euler_pass(g, robot, terms, &links, &about_com, true)
+}
+
+/// The outward half of a Newton-Euler pass: the classical motion after each element of the
+/// augmented chain, in its body's frame (`[0]`: the base; `[k + 1]`: after chain element `k`).
+fn outward(
+    g: &mut Graph,
+    robot: &SymRobot,
+    terms: NewtonEulerTerms<'_>,
+    named: bool,
+) -> Vec<Motion> {
+    let zero = vzero(g);
+    let mut m = Motion {
+        w: zero,
+        wd: zero,
+        vd: if terms.gravity {
+            vconst(g, robot.gravity.map(|x| -x))
+        } else {
+            zero
+        },
+    };
+    let rate = |g: &mut Graph, k: usize| {
+        if terms.velocity {
+            robot.qd[k]
+        } else {
+            g.zero()
+        }
+    };
+    let accel = |g: &mut Graph, k: usize| match terms.qdd {
+        Some(a) => a[k],
+        None => g.zero(),
+    };
+    // the full pass (`tau = M qdd + b + g`): its accelerations are the bodies' own
+    let full = terms.velocity
+        && terms.gravity
+        && terms
+            .qdd
+            .is_some_and(|a| a.iter().any(|&x| g.as_const(x).is_none()));
+    let mut motions = Vec::with_capacity(robot.dof() + 1);
+    motions.push(m);
+    for k in 0..robot.dof() {
+        let (qd, qdd) = (rate(g, k), accel(g, k));
+        match robot.chain[k] {
+            ChainJoint::Real(r) => {
+                let j = &robot.joints[r];
+                // the origin of body r, in the parent: its acceleration there, then rotated
+                let p = robot.joint_offset(g, r);
+                let up = m.relative_acceleration(g, p);
+                let vd = vadd(g, m.vd, up);
+                m = Motion { vd, ..m }.rotated(g, &robot.joint_rot(r));
+                let z = vconst(g, [0.0, 0.0, 1.0]);
+                match j.kind {
+                    JointKind::Revolute => {
+                        // w += qd z, wd += qdd z + w x qd z
+                        let wz = vscale(g, qd, z);
+                        let cor = cross(g, m.w, wz);
+                        let az = vscale(g, qdd, z);
+                        let wd = vadd(g, m.wd, az);
+                        m.wd = vadd(g, wd, cor);
+                        m.w = vadd(g, m.w, wz);
+                    }
+                    JointKind::Prismatic => {
+                        // vd += qdd z + 2 w x qd z
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let vz = vscale(g, tqd, z);
+                        let cor = cross(g, m.w, vz);
+                        let az = vscale(g, qdd, z);
+                        let vd = vadd(g, m.vd, az);
+                        m.vd = vadd(g, vd, cor);
+                    }
+                }
+                // Classical motions read as `w3_z`, `wd3_x`, `vd3_y` in the kernels: the
+                // accelerations only in the full pass (elsewhere they are partial sums).
+                let b = r + 1;
+                if named && terms.velocity {
+                    name_v3(g, m.w, &format!("w{b}"));
+                }
+                if named && full {
+                    name_v3(g, m.wd, &format!("wd{b}"));
+                    name_v3(g, m.vd, &format!("vd{b}"));
+                }
+            }
+            ChainJoint::Virtual(v) => {
+                let vj = &robot.virtuals[v];
+                let a = vconst(g, vj.axis);
+                match vj.kind {
+                    JointKind::Revolute => {
+                        // about the axis through `origin`: that point keeps its acceleration,
+                        // the frame origin turns about it.
+                        let o = vconst(g, vj.origin);
+                        let before = m.relative_acceleration(g, o);
+                        let wa = vscale(g, qd, a);
+                        let cor = cross(g, m.w, wa);
+                        let aa = vscale(g, qdd, a);
+                        let wd = vadd(g, m.wd, aa);
+                        m.wd = vadd(g, wd, cor);
+                        m.w = vadd(g, m.w, wa);
+                        let after = m.relative_acceleration(g, o);
+                        let vd = vadd(g, m.vd, before);
+                        m.vd = vsub(g, vd, after);
+                    }
+                    JointKind::Prismatic => {
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let va = vscale(g, tqd, a);
+                        let cor = cross(g, m.w, va);
+                        let aa = vscale(g, qdd, a);
+                        let vd = vadd(g, m.vd, aa);
+                        m.vd = vadd(g, vd, cor);
+                    }
+                }
+            }
+        }
+        motions.push(m);
+    }
+    motions
+}
+
+/// `Jdot qd`: the classical acceleration of the control point with `qdd = 0`, linear and
+/// angular, in the base frame.
+///
+/// The outward pass gives each body's `w` and `wd` in its own frame; the control point's
+/// acceleration is then summed from the tip inward, each joint's contribution added in the
+/// parent frame where it is cheapest (`R_r vd_r = vd_{r-1} + U_{r-1} p_r`,
+/// `R_r wd_r = wd_{r-1} + w_{r-1} x qd_r K_r e_z`), so nothing is rotated out to the tip and
+/// back and the base-frame rotation of the tip is never formed.
+pub fn control_point_acceleration(g: &mut Graph, robot: &SymRobot) -> (V3, V3) {
+    let terms = NewtonEulerTerms {
+        gravity: false,
+        velocity: true,
+        qdd: None,
+    };
+    let motions = outward(g, robot, terms, false);
+    let zero = vzero(g);
+    let Some(last) = robot.cp_last_chain_index else {
+        return (zero, zero);
+    };
+    let off = vconst(g, robot.cp_offset);
+    // linear and angular parts in the current frame, from the elements after the current one
+    let mut lin = motions[last + 1].relative_acceleration(g, off);
+    let mut ang = zero;
+    for k in (0..=last).rev() {
+        let before = motions[k];
+        let qd = robot.qd[k];
+        match robot.chain[k] {
+            ChainJoint::Real(r) => {
+                let j = &robot.joints[r];
+                let rot = robot.joint_rot(r);
+                lin = rot.apply(g, lin);
+                ang = rot.apply(g, ang);
+                let p = robot.joint_offset(g, r);
+                let up = before.relative_acceleration(g, p);
+                lin = vadd(g, lin, up);
+                let axis = vconst(g, [j.k[0][2], j.k[1][2], j.k[2][2]]);
+                match j.kind {
+                    JointKind::Revolute => {
+                        let wa = vscale(g, qd, axis);
+                        let cor = cross(g, before.w, wa);
+                        ang = vadd(g, ang, cor);
+                    }
+                    JointKind::Prismatic => {
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let va = vscale(g, tqd, axis);
+                        let cor = cross(g, before.w, va);
+                        lin = vadd(g, lin, cor);
+                    }
+                }
+            }
+            ChainJoint::Virtual(v) => {
+                let vj = &robot.virtuals[v];
+                let a = vconst(g, vj.axis);
+                match vj.kind {
+                    JointKind::Revolute => {
+                        let wa = vscale(g, qd, a);
+                        let cor = cross(g, before.w, wa);
+                        ang = vadd(g, ang, cor);
+                        let o = vconst(g, vj.origin);
+                        let ub = before.relative_acceleration(g, o);
+                        let ua = motions[k + 1].relative_acceleration(g, o);
+                        let d = vsub(g, ub, ua);
+                        lin = vadd(g, lin, d);
+                    }
+                    JointKind::Prismatic => {
+                        let two = g.constant(2.0);
+                        let tqd = g.mul(two, qd);
+                        let va = vscale(g, tqd, a);
+                        let cor = cross(g, before.w, va);
+                        lin = vadd(g, lin, cor);
+                    }
+                }
+            }
+        }
+    }
+    (lin, ang)
+}
+
+/// One Newton-Euler pass with the given force reference per link (see [`link_force`]);
+/// `named`: name the motions and forces for the emitter.
+fn newton_euler_pass(
+    g: &mut Graph,
+    robot: &SymRobot,
+    terms: NewtonEulerTerms<'_>,
+    links: &[LinkParams],
+    about_com: &[bool],
+    named: bool,
+) -> (Vec<ExprId>, Motion) {
+    let dof = robot.dof();
+    let zero = vzero(g);
+    let motions = outward(g, robot, terms, named);
+    let cp = match robot.cp_last_chain_index {
+        Some(k) => motions[k + 1],
+        None => motions[0],
+    };
+    let link: Vec<Spatial> = robot
+        .joints
+        .iter()
+        .enumerate()
+        .map(|(r, j)| link_force(g, &links[r], &motions[j.chain_index + 1], about_com[r]))
+        .collect();
     let mut tau = vec![g.zero(); dof];
     let mut f: Spatial = (zero, zero);
     for k in (0..dof).rev() {
@@ -233,14 +528,57 @@ pub fn newton_euler(
         match robot.chain[k] {
             ChainJoint::Virtual(_) => tau[k] = project(g, ang, lin, &f),
             ChainJoint::Real(r) => {
-                f = (vadd(g, f.0, link_force[r].0), vadd(g, f.1, link_force[r].1));
-                // Spatial forces read as `n5_x` (moment), `f5_x` (force) in the kernels.
-                name_v3(g, f.0, &format!("n{}", r + 1));
-                name_v3(g, f.1, &format!("f{}", r + 1));
+                f = (vadd(g, f.0, link[r].0), vadd(g, f.1, link[r].1));
+                if named {
+                    // Spatial forces read as `n5_x` (moment), `f5_x` (force) in the kernels.
+                    name_v3(g, f.0, &format!("n{}", r + 1));
+                    name_v3(g, f.1, &format!("f{}", r + 1));
+                }
                 tau[k] = project(g, ang, lin, &f);
                 f = force_to_parent(g, robot, r, &f);
             }
         }
     }
-    (tau, cp_state.0, cp_state.1)
+    (tau, cp)
+}
+
+/// Inverse dynamics with `qdd = 0` by recursive Newton-Euler ([`newton_euler_terms`]).
+///
+/// `gravity = true, with_velocity = false` gives `g(q)` (the torque that holds the arm still);
+/// `gravity = false, with_velocity = true` gives `b(q, qd)`. Also returns the classical motion
+/// of the control point's body (after the virtual joints riding on it) for `Jdot qd`.
+pub fn newton_euler(
+    g: &mut Graph,
+    robot: &SymRobot,
+    gravity: bool,
+    with_velocity: bool,
+) -> (Vec<ExprId>, Motion) {
+    let (mut tau, cp) = newton_euler_terms(
+        g,
+        robot,
+        NewtonEulerTerms {
+            gravity,
+            velocity: with_velocity,
+            qdd: None,
+        },
+    );
+    // Gravity alone does no work on a first revolute joint whose axis is vertical (the
+    // potential energy does not depend on its angle): its torque is exactly zero, where the
+    // pass would compute moments that cancel.
+    if !with_velocity
+        && let (Some(ChainJoint::Real(0)), Some(j)) = (robot.chain.first(), robot.joints.first())
+        && j.kind == JointKind::Revolute
+    {
+        let axis = [j.k[0][2], j.k[1][2], j.k[2][2]];
+        let gr = robot.gravity;
+        let cross = [
+            axis[1] * gr[2] - axis[2] * gr[1],
+            axis[2] * gr[0] - axis[0] * gr[2],
+            axis[0] * gr[1] - axis[1] * gr[0],
+        ];
+        if cross == [0.0; 3] {
+            tau[0] = g.zero();
+        }
+    }
+    (tau, cp)
 }

@@ -17,9 +17,9 @@
 //! Phase 2 (with `Lambda = L_A^-T D_A^-1 L_A^-1` and `y0 = L^-1 Gamma_0` from the same factors):
 //! 4. `Jbar^T Gamma_0 = Lambda J M^-1 Gamma_0 = Lambda Z^T y0`, so `f_net = Lambda (f* - Jdot qd
 //!    - Z^T y0) + F_force` is one product with Lambda, never `Jbar` itself;
-//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`, `b + g` and `Jdot qd` by one Newton-Euler pass
-//!    at `qdd = 0` with gravity (`nonlinear_and_jdot`; fewer operations than the `b`, `g`
-//!    and `Jdot qd` kernels' three passes): Khatib's law with full compensation, as
+//! 5. `Gamma = J^T f_net + Gamma_0 + (b + g)`, `b + g` by one Newton-Euler pass at `qdd = 0`
+//!    with gravity and `Jdot qd` on its outward half (`nonlinear_and_jdot`; fewer operations
+//!    than the `b`, `g` and `Jdot qd` kernels' passes): Khatib's law with full compensation, as
 //!    `vjoint_runtime::osc` (`Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0`, `F = Lambda (f* -
 //!    Jdot qd) + F_force`, `+ b + g`);
 //! 6. virtual step: `qdd = M^-1 (Gamma - b - g) = L^-T (Z f_net + D^-1 L^-1 Gamma_0)`, its
@@ -33,44 +33,22 @@ use std::collections::HashMap;
 
 use vjoint_model::{ChainJoint, Model};
 
-use super::dynamics::newton_euler;
+use super::dynamics::{control_point_acceleration, newton_euler};
 use super::factor::Ldl;
 use super::kernels::Kernels;
-use super::kinematics::{ForwardKinematics, mat_vec};
 use super::robot::SymRobot;
-use super::spatial::{cross, vadd, vconst};
 use crate::expr::{ExprId, Graph, Node, OpCount};
 
-/// `b + g` and `Jdot qd` from ONE Newton-Euler pass with gravity and velocities: the pass's
-/// control-point acceleration is `Jdot qd` plus the base's fictitious upward acceleration
-/// `a0 = -gravity` (a uniform translational field adds `a0` to every point's classical
-/// acceleration), so `Jdot qd = [R a_p - a0; R a_w]` shares the outward pass with `b + g`
-/// instead of a second one without gravity. (`SymRobot` and the forward kinematics are rebuilt
-/// on the kernels' graph: hash-consing gives back their nodes.)
+/// `b + g` and `Jdot qd` from one Newton-Euler pass with gravity and velocities: `Jdot qd`
+/// ([`control_point_acceleration`]) reads only the pass's angular velocities and
+/// accelerations, which gravity does not touch, so it shares the outward pass with `b + g`.
+/// (`SymRobot` is rebuilt on the kernels' graph: hash-consing gives back its nodes.)
 fn nonlinear_and_jdot(k: &mut Kernels, model: &Model) -> (Vec<ExprId>, Vec<ExprId>) {
     let g = &mut k.graph;
     let robot = SymRobot::new(g, model);
-    let fk = ForwardKinematics::new(g, &robot);
-    let (h, (w, v), (aw, av)) = newton_euler(g, &robot, true, true);
-    let off = vconst(g, robot.cp_offset);
-    let wr = cross(g, w, off);
-    let vp = vadd(g, v, wr);
-    let awr = cross(g, aw, off);
-    let wvp = cross(g, w, vp);
-    let ap = {
-        let t = vadd(g, av, awr);
-        vadd(g, t, wvp)
-    };
-    let (rot, _) = fk.frame(g, robot.cp_body);
-    let ap0 = mat_vec(g, &rot, ap);
-    let aw0 = mat_vec(g, &rot, aw);
-    let lin: Vec<ExprId> = (0..3)
-        .map(|i| {
-            let a0 = g.constant(-robot.gravity[i]);
-            g.sub(ap0[i], a0)
-        })
-        .collect();
-    let full = [lin[0], lin[1], lin[2], aw0[0], aw0[1], aw0[2]];
+    let (h, _) = newton_euler(g, &robot, true, true);
+    let (lin, ang) = control_point_acceleration(g, &robot);
+    let full = [lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]];
     let jdot = model
         .task_rows
         .iter()
