@@ -325,8 +325,10 @@ fn svg(rows: &[Row], path: &Path) -> std::io::Result<()> {
     let (y0, y1) = (1f64.ln(), (ymax * 1.5).log10().ceil() * 10f64.ln());
     let px = |n: f64| l + (n.ln() - x0) / (x1 - x0) * (w - l - r);
     let py = |y: f64| h - b - (y.max(1.0).ln() - y0) / (y1 - y0) * (h - t - b);
-    let colors = [
-        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2",
+    // One colour per kernel, in `Kernel::ALL` order (the ten kernels).
+    let colors: [&str; Kernel::ALL.len()] = [
+        "#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f",
+        "#bcbd22", "#17becf",
     ];
     let mut s = format!(
         "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{w}\" height=\"{h}\" \
@@ -399,7 +401,7 @@ fn svg(rows: &[Row], path: &Path) -> std::io::Result<()> {
             colors[k],
             w - r + 40.0,
             y + 4.0,
-            ["pose", "J", "M", "g", "b", "Jdot qd", "Lambda"][k]
+            SHORT[k]
         )
         .ok();
         let _ = kernel;
@@ -453,7 +455,7 @@ fn trig_study(spec: &Path, work: &Path) {
                 .replace("libm::cos(", "core::hint::black_box("),
         ),
     ];
-    let short = ["pose", "J", "M", "g", "b", "Jdot qd", "Lambda"];
+    let short = SHORT;
     println!(
         "{}: run time per kernel (ns, best of 5 rounds over 1024 random q)\n\n| variant | {} |\n|---|{}",
         model.name,
@@ -659,7 +661,9 @@ fn measure(n: usize, v: usize, compile: &[(usize, usize)], out_dir: &Path, work:
 }
 
 /// Short kernel names for the table headers, in `Kernel::ALL` order.
-const SHORT: [&str; 7] = ["pose", "J", "M", "g", "b", "Jdot qd", "Lambda"];
+const SHORT: [&str; Kernel::ALL.len()] = [
+    "pose", "J", "M", "g", "b", "Jdot qd", "Lambda", "ID", "M^-1", "FD",
+];
 
 /// `scaling.md`: the op-count table, the fitted growth orders, the source size per kernel and
 /// the compiled subset.
