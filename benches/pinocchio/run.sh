@@ -93,7 +93,7 @@ done
 echo "== vjoint: criterion, the matching kernels of puma560_plain (${pin[*]:-not pinned})"
 since=$(date +%s)
 "${pin[@]}" cargo bench --bench kernels --quiet -- \
-    '^puma560_plain/(mass_matrix|jacobian|gravity|inverse_dynamics|forward_dynamics|mass_matrix_inverse|step_plain_osc)/generated$' \
+    '^puma560_plain/((mass_matrix|jacobian|gravity|inverse_dynamics|forward_dynamics|mass_matrix_inverse)/generated|step_plain_osc/generated_step)$' \
     2>&1 | grep -E '^(puma560_plain/|time:)' || true
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 

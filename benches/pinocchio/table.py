@@ -15,13 +15,13 @@ import sys
 
 # (row, Pinocchio kernel of the harness, criterion group of benches/kernels.rs)
 ROWS = [
-    ("mass matrix (Pinocchio: crba)", "crba", "mass_matrix"),
-    ("Jacobian (computeJointJacobians + getJointJacobian, or getFrameJacobian at an offset)", "jacobian", "jacobian"),
-    ("gravity (computeGeneralizedGravity)", "gravity", "gravity"),
-    ("inverse dynamics (rnea)", "rnea", "inverse_dynamics"),
-    ("forward dynamics (aba)", "aba", "forward_dynamics"),
-    ("M^-1 (computeMinverse)", "computeMinverse", "mass_matrix_inverse"),
-    ("OSC step (Pinocchio: FK + computeAllTerms + computeMinverse + LLT; vjoint: PlainOsc)", "osc_step", "step_plain_osc"),
+    ("mass matrix (Pinocchio: crba)", "crba", "mass_matrix", "generated"),
+    ("Jacobian (computeJointJacobians + getJointJacobian, or getFrameJacobian at an offset)", "jacobian", "jacobian", "generated"),
+    ("gravity (computeGeneralizedGravity)", "gravity", "gravity", "generated"),
+    ("inverse dynamics (rnea)", "rnea", "inverse_dynamics", "generated"),
+    ("forward dynamics (aba)", "aba", "forward_dynamics", "generated"),
+    ("M^-1 (computeMinverse)", "computeMinverse", "mass_matrix_inverse", "generated"),
+    ("OSC step (Pinocchio: FK + computeAllTerms + computeMinverse + LLT; vjoint: PlainOsc on the generated step)", "osc_step", "step_plain_osc", "generated_step"),
 ]
 BEGIN, END = "<!-- pinocchio:begin -->", "<!-- pinocchio:end -->"
 
@@ -96,9 +96,9 @@ def main():
         vj = model == "puma560_plain"
         lines.append(f"| {model} | vjoint (generated) | Pinocchio | vjoint / Pinocchio | Pinocchio / vjoint |")
         lines.append("| --- | ---: | ---: | ---: | ---: |")
-        for row, pk, group in ROWS:
+        for row, pk, group, entry in ROWS:
             p = times.get(pk)
-            v = crit.get((f"puma560_plain/{group}", "generated")) if vj else None
+            v = crit.get((f"puma560_plain/{group}", entry)) if vj else None
             pc = f"{ns(p[0])} ({ns(p[1])})" if p else "—"
             vc = f"{ns(v[0])} ({ns(v[1])})" if v else "—"
             r1 = f"{v[0] / p[0]:.2f}" if v and p else ""
