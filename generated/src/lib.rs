@@ -27,3 +27,36 @@
 #![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
+
+/// The shipped specs these kernels were generated from, as `(path in the repository, TOML
+/// text)`, for programs that show or rerun them (the `vjoint` CLI's shipped scenarios).
+pub const SPECS: [(&str, &str); 7] = [
+    (
+        "generated/robots/puma560.toml",
+        include_str!("../robots/puma560.toml"),
+    ),
+    (
+        "generated/robots/puma560_plain.toml",
+        include_str!("../robots/puma560_plain.toml"),
+    ),
+    (
+        "generated/robots/planar2.toml",
+        include_str!("../robots/planar2.toml"),
+    ),
+    (
+        "generated/robots/ur5e.toml",
+        include_str!("../robots/ur5e.toml"),
+    ),
+    (
+        "generated/robots/ur5e_plain.toml",
+        include_str!("../robots/ur5e_plain.toml"),
+    ),
+    (
+        "generated/robots/panda.toml",
+        include_str!("../robots/panda.toml"),
+    ),
+    (
+        "generated/robots/panda_plain.toml",
+        include_str!("../robots/panda_plain.toml"),
+    ),
+];

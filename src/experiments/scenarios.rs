@@ -176,37 +176,10 @@ pub const SHIPPED: [(&str, &str, &str); 6] = [
     ),
 ];
 
-/// The shipped specs the shipped scenarios name, compiled in: `(file, contents)`.
-pub const SHIPPED_SPECS: [(&str, &str); 7] = [
-    (
-        "generated/robots/puma560.toml",
-        include_str!("../../generated/robots/puma560.toml"),
-    ),
-    (
-        "generated/robots/puma560_plain.toml",
-        include_str!("../../generated/robots/puma560_plain.toml"),
-    ),
-    (
-        "generated/robots/planar2.toml",
-        include_str!("../../generated/robots/planar2.toml"),
-    ),
-    (
-        "generated/robots/ur5e.toml",
-        include_str!("../../generated/robots/ur5e.toml"),
-    ),
-    (
-        "generated/robots/ur5e_plain.toml",
-        include_str!("../../generated/robots/ur5e_plain.toml"),
-    ),
-    (
-        "generated/robots/panda.toml",
-        include_str!("../../generated/robots/panda.toml"),
-    ),
-    (
-        "generated/robots/panda_plain.toml",
-        include_str!("../../generated/robots/panda_plain.toml"),
-    ),
-];
+/// The shipped specs the shipped scenarios name, compiled in: `(file, contents)`. They come
+/// from the `vjoint-generated` crate, whose package holds them (a path into another package
+/// would break `cargo package`).
+pub const SHIPPED_SPECS: [(&str, &str); 7] = vjoint_generated::SPECS;
 
 /// All shipped scenario names, in presentation order.
 pub const NAMES: [&str; 6] = [
