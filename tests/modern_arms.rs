@@ -1,4 +1,4 @@
-//! The modern arms' scenarios (`scenarios/ur5e_wrist.toml`, `scenarios/panda_elbow.toml`), as
+//! The modern arms' scenarios (`experiments/scenarios/ur5e_wrist.toml`, `experiments/scenarios/panda_elbow.toml`), as
 //! measured: generated kernels in the controller, the faer reference as the plant, every
 //! claim on both plants (perfect, and noise + 1 ms delay + friction).
 

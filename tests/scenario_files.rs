@@ -403,11 +403,13 @@ fn copied_puma(dir: &str, edit: impl Fn(String) -> String) -> std::path::PathBuf
     let d = tmp(dir);
     let spec = edit(std::fs::read_to_string(PUMA_SPEC).unwrap());
     std::fs::write(d.join("arm.toml"), spec).unwrap();
-    let text =
-        std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/scenarios/wrist.toml"))
-            .unwrap()
-            .replace("../generated/robots/puma560.toml", "arm.toml")
-            .replace("name = \"wrist\"", "name = \"copy\"");
+    let text = std::fs::read_to_string(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/experiments/scenarios/wrist.toml"
+    ))
+    .unwrap()
+    .replace("../../generated/robots/puma560.toml", "arm.toml")
+    .replace("name = \"wrist\"", "name = \"copy\"");
     let f = d.join("copy.toml");
     std::fs::write(&f, text).unwrap();
     f
@@ -522,7 +524,7 @@ fn a_spec_of_unsupported_dimensions_is_refused() {
 fn the_example_file_loads_and_means_what_it_says() {
     let s = vjoint::experiments::scenarios::load(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/example.toml"
+        "/experiments/scenarios/example.toml"
     ))
     .unwrap();
     assert_eq!(s.path.segments.len(), 4);
@@ -559,10 +561,10 @@ fn model_error_and_the_integral_term_reach_the_runs() {
     let d = tmp("integral");
     let base = std::fs::read_to_string(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/scenarios/yardstick.toml"
+        "/experiments/scenarios/yardstick.toml"
     ))
     .unwrap()
-    .replace("../generated/robots/puma560.toml", PUMA_SPEC);
+    .replace("../../generated/robots/puma560.toml", PUMA_SPEC);
     let plant = "[plant]\nruns = \"realistic\"\nnoise = { q_std = 0.0, qd_std = 0.0 }\ndelay_steps = 0\nfriction = 0.0\nmodel_error = { mass = 0.1, inertia = 0.1, com = 0.005, rotor = 0.1, seeds = [1, 2, 3] }\n";
     let mut rms = Vec::new();
     for integral in ["", "integral = { ki = 2000.0, max_acceleration = 2.0 }\n"] {

@@ -60,7 +60,7 @@ pub enum Command {
     ///
     /// Example: vjoint simulate wrist --controller virtual-osc --controller plain-osc --out out
     ///
-    /// Example: vjoint simulate scenarios/example.toml --plant ideal
+    /// Example: vjoint simulate experiments/scenarios/example.toml --plant ideal
     Simulate(simulate::SimulateArgs),
     /// The flagship demo (what `vjoint` runs without arguments): the paper's two PUMA
     /// experiments, the planar arm, the non-singular yardstick, the UR5e's wrist pass and the

@@ -59,7 +59,7 @@ impl PlantModelChoice {
 pub struct SimulateArgs {
     /// Scenario: a shipped one (wrist, combined, planar2, yardstick, ur5e_wrist,
     /// panda_elbow) or a scenario file
-    /// (FILE.toml; format in scenarios/example.toml).
+    /// (FILE.toml; format in experiments/scenarios/example.toml).
     pub scenario: String,
     /// Controller(s) to run (repeat the flag); default the scenario's list (all six unless it
     /// says otherwise: virtual-osc, virtual-rrc, plain-osc, dls, dls-adaptive, sdr). A

@@ -5,7 +5,7 @@ use std::fmt::Write as _;
 
 use serde::Serialize;
 
-use super::run::{Outcome, Run};
+use crate::run::{Outcome, Run};
 
 /// Inside this smallest singular value of the real Jacobian a sample counts as "in the
 /// singular region" for the lost-direction statistics.

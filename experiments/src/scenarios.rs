@@ -1,6 +1,6 @@
 //! Scenarios: a robot spec, a start configuration, a task-space path, the controllers and the
 //! plant, read from a scenario file (`vjoint simulate FILE.toml`, format in
-//! [`super::scenario_file`] and `scenarios/example.toml`).
+//! [`crate::scenario_file`] and `scenarios/example.toml`).
 //!
 //! The shipped scenarios are files in `scenarios/` compiled into the program (so that
 //! `vjoint simulate wrist` runs from any directory): the paper's two PUMA 560 experiments (its
@@ -14,10 +14,10 @@ use std::path::Path;
 use vjoint_model::SpecError;
 use vjoint_runtime::TaskTarget;
 
-use super::controllers::ControllerSpec;
-use super::robots::Kernels;
-use super::run::{PlantModel, PlantOptions};
-use super::trajectory::TaskPath;
+use crate::controllers::ControllerSpec;
+use crate::robots::Kernels;
+use crate::run::{PlantModel, PlantOptions};
+use crate::trajectory::TaskPath;
 
 /// Which plants a scenario runs on by default (`--plant` overrides).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -146,33 +146,33 @@ impl Scenario {
 pub const SHIPPED: [(&str, &str, &str); 6] = [
     (
         "wrist",
-        "scenarios/wrist.toml",
-        include_str!("../../scenarios/wrist.toml"),
+        "experiments/scenarios/wrist.toml",
+        include_str!("../scenarios/wrist.toml"),
     ),
     (
         "combined",
-        "scenarios/combined.toml",
-        include_str!("../../scenarios/combined.toml"),
+        "experiments/scenarios/combined.toml",
+        include_str!("../scenarios/combined.toml"),
     ),
     (
         "planar2",
-        "scenarios/planar2.toml",
-        include_str!("../../scenarios/planar2.toml"),
+        "experiments/scenarios/planar2.toml",
+        include_str!("../scenarios/planar2.toml"),
     ),
     (
         "yardstick",
-        "scenarios/yardstick.toml",
-        include_str!("../../scenarios/yardstick.toml"),
+        "experiments/scenarios/yardstick.toml",
+        include_str!("../scenarios/yardstick.toml"),
     ),
     (
         "ur5e_wrist",
-        "scenarios/ur5e_wrist.toml",
-        include_str!("../../scenarios/ur5e_wrist.toml"),
+        "experiments/scenarios/ur5e_wrist.toml",
+        include_str!("../scenarios/ur5e_wrist.toml"),
     ),
     (
         "panda_elbow",
-        "scenarios/panda_elbow.toml",
-        include_str!("../../scenarios/panda_elbow.toml"),
+        "experiments/scenarios/panda_elbow.toml",
+        include_str!("../scenarios/panda_elbow.toml"),
     ),
 ];
 
@@ -198,8 +198,8 @@ pub const NAMES: [&str; 6] = [
 /// validates.
 pub fn shipped(name: &str) -> Result<Scenario, SpecError> {
     match SHIPPED.iter().find(|(n, _, _)| *n == name) {
-        Some((_, file, src)) => super::scenario_file::from_str(src, file, &shipped_spec),
-        None => Err(super::scenario_file::error(
+        Some((_, file, src)) => crate::scenario_file::from_str(src, file, &shipped_spec),
+        None => Err(crate::scenario_file::error(
             name,
             "",
             format!(
@@ -224,8 +224,8 @@ pub fn load(path: impl AsRef<Path>) -> Result<Scenario, SpecError> {
     let path = path.as_ref();
     let file = path.display().to_string();
     match std::fs::read_to_string(path) {
-        Ok(src) => super::scenario_file::from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
-        Err(e) => Err(super::scenario_file::error(
+        Ok(src) => crate::scenario_file::from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
+        Err(e) => Err(crate::scenario_file::error(
             &file,
             "",
             format!("cannot read the scenario: {e}"),
@@ -270,7 +270,7 @@ fn shipped_spec(path: &Path) -> Result<vjoint_model::Checked, SpecError> {
     let key = normalize(path);
     match SHIPPED_SPECS.iter().find(|(f, _)| *f == key) {
         Some((file, src)) => vjoint_model::from_toml_str(src, file),
-        None => Err(super::scenario_file::error(
+        None => Err(crate::scenario_file::error(
             &key,
             "",
             "not a shipped spec (a shipped scenario names one of generated/robots/)".to_string(),
@@ -285,7 +285,9 @@ mod tests {
     #[test]
     fn paths_normalize_lexically() {
         assert_eq!(
-            normalize(Path::new("scenarios/../generated/robots/puma560.toml")),
+            normalize(Path::new(
+                "experiments/scenarios/../../generated/robots/puma560.toml"
+            )),
             "generated/robots/puma560.toml"
         );
         assert_eq!(normalize(Path::new("./a/./b/../c")), "a/c");

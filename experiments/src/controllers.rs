@@ -8,9 +8,9 @@ use vjoint_runtime::{
     VirtualRrc, VirtualRrcConfig,
 };
 
-use super::robots::{Kernels, RobotJob, with_robot};
-use super::run::{PlantOptions, Run, simulate};
-use super::scenarios::Scenario;
+use crate::robots::{Kernels, RobotJob, with_robot};
+use crate::run::{PlantOptions, Run, simulate};
+use crate::scenarios::Scenario;
 
 /// Every controller, in presentation order: the two virtual-joint controllers of the paper,
 /// then the baselines.
@@ -285,7 +285,7 @@ where
 ///
 /// # Errors
 /// An unknown controller name, or a spec whose dimensions the reference kernels are not
-/// built for ([`super::robots::REFERENCE_DIMENSIONS`]).
+/// built for ([`crate::robots::REFERENCE_DIMENSIONS`]).
 pub fn run_scenario(
     scenario: &Scenario,
     controllers: &[ControllerSpec],

@@ -13,10 +13,10 @@ use std::sync::Once;
 use plotters::coord::Shift;
 use plotters::prelude::*;
 
-use super::run::{Outcome, Run};
-use super::scenarios::Scenario;
+use crate::run::{Outcome, Run};
+use crate::scenarios::Scenario;
 
-const FONT: &[u8] = include_bytes!("../../assets/fonts/DejaVuSans.ttf");
+const FONT: &[u8] = include_bytes!("../assets/fonts/DejaVuSans.ttf");
 
 fn register_font() {
     static ONCE: Once = Once::new();

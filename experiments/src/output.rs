@@ -1,12 +1,12 @@
-//! Files of a scenario: one CSV time series per run, and the plots (drawn by [`super::plot`]).
+//! Files of a scenario: one CSV time series per run, and the plots (drawn by [`crate::plot`]).
 
 use std::fmt::Write as _;
 use std::io;
 use std::path::{Path, PathBuf};
 
-use super::plot::scenario_plots;
-use super::run::Run;
-use super::scenarios::Scenario;
+use crate::plot::scenario_plots;
+use crate::run::Run;
+use crate::scenarios::Scenario;
 
 /// The CSV of one run: time, desired and actual position, task errors, q, qd, torques, the
 /// real Jacobian's determinant and smallest singular value, the error split along the lost

@@ -1,6 +1,12 @@
 //! The paper's experiments in simulation: scenarios read from scenario files (the shipped ones
 //! by name), every controller on the same loop, tables, CSV and plots (`vjoint simulate`, and
 //! the flagship demo of `cargo run --release`).
+//!
+//! A library of its own, above the simulator, so that the command-line program, the Python
+//! package and a user's own harness run the same scenarios the same way.
+#![forbid(unsafe_code)]
+#![warn(missing_docs)]
+#![allow(clippy::needless_range_loop)]
 
 pub mod controllers;
 pub mod output;

@@ -1,5 +1,5 @@
 //! The scenario file (TOML): which spec, the start configuration, a task-space path of
-//! segments, the settle time, the controllers and the plant. `scenarios/example.toml` is the
+//! segments, the settle time, the controllers and the plant. `scenarios/example.toml` (in this package) is the
 //! commented reference; the shipped scenarios are in `scenarios/`.
 //!
 //! Unknown fields are errors; every problem is one line naming the file, the line where TOML
@@ -16,11 +16,11 @@ use vjoint_model::{Checked, Diagnostic, Model, Severity, SpecError, rpy_matrix};
 use vjoint_runtime::linalg::{mat3_mul, mat3_mul_t, rotation_about, rotation_vector};
 use vjoint_runtime::{Robot, TaskGains, TaskTarget};
 
-use super::controllers::{self, ControllerSpec, Gains, IntegralGains};
-use super::robots::{self, RobotJob};
-use super::run::{PlantModel, PlantOptions};
-use super::scenarios::{ModelErrorSpec, PlantRuns, Scenario, ScenarioPlant};
-use super::trajectory::{Path as Curve, Segment, TaskPath, Turn};
+use crate::controllers::{self, ControllerSpec, Gains, IntegralGains};
+use crate::robots::{self, RobotJob};
+use crate::run::{PlantModel, PlantOptions};
+use crate::scenarios::{ModelErrorSpec, PlantRuns, Scenario, ScenarioPlant};
+use crate::trajectory::{Path as Curve, Segment, TaskPath, Turn};
 
 /// The file as written.
 #[derive(Debug, Deserialize)]

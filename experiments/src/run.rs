@@ -8,7 +8,7 @@ use vjoint_runtime::{
 };
 use vjoint_sim::{ModelError, Plant, ReferencePlant, SensorNoise, Simulator};
 
-use super::scenarios::Scenario;
+use crate::scenarios::Scenario;
 
 /// Which code integrates the simulated real arm.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
@@ -19,7 +19,7 @@ pub enum PlantModel {
     Reference,
     /// The generated forward dynamics of the arm without virtual joints (its compiled plain
     /// counterpart, `vjoint_generated::puma560_plain` for the PUMA scenarios, see
-    /// [`super::robots::generated_plant`]): one straight-line kernel per evaluation, much
+    /// [`crate::robots::generated_plant`]): one straight-line kernel per evaluation, much
     /// faster, but the same generator as the controller's kernels. Arms without such a
     /// generated module (the planar arm, whose shipped kernels carry a virtual joint) fall
     /// back to the reference; [`Run::plant_model`] records which one ran.
@@ -270,7 +270,8 @@ fn determinant(a: &[Vec<f64>]) -> f64 {
 /// |e_other|)`.
 pub fn split_error(j_real: &[Vec<f64>], e: &[f64]) -> (f64, f64, f64) {
     let m = j_real.len();
-    let (values, vectors) = crate::spectrum::symmetric_eigen(&crate::spectrum::gram(j_real));
+    let (values, vectors) =
+        vjoint_analysis::spectrum::symmetric_eigen(&vjoint_analysis::spectrum::gram(j_real));
     let sigma_min = values.first().copied().unwrap_or(0.0).max(0.0).sqrt();
     let mut lost = vec![0.0; m];
     for (k, &v) in values.iter().enumerate() {
@@ -361,7 +362,7 @@ where
     // A generated plant has its parameters compiled in: model error needs the reference.
     let model_error = options.model_error.filter(|e| !e.is_none());
     let generated = match (options.model, model_error) {
-        (PlantModel::Generated, None) => super::robots::generated_plant::<N>(model).map(|(p, _)| p),
+        (PlantModel::Generated, None) => crate::robots::generated_plant::<N>(model).map(|(p, _)| p),
         _ => None,
     };
     let plant_model = if generated.is_some() {
