@@ -2,7 +2,7 @@
 //! measured: generated kernels in the controller, the faer reference as the plant, every
 //! claim on both plants (perfect, and noise + 1 ms delay + friction).
 
-use vjoint::experiments::controllers::{ControllerSpec, run_scenario};
+use vjoint::experiments::controllers::{ControllerSpec, run_specs};
 use vjoint::experiments::report::{Summary, summarize};
 use vjoint::experiments::robots::Kernels;
 use vjoint::experiments::run::Run;
@@ -19,7 +19,7 @@ fn runs(s: &Scenario, controller: &str) -> Vec<(Run, Summary)> {
         vjoint::experiments::run::PlantOptions::IDEAL,
         s.plant.realistic,
     ];
-    let (runs, _) = run_scenario(s, &[spec], &plants).unwrap();
+    let (runs, _) = run_specs(s, &[spec], &plants).unwrap();
     runs.into_iter()
         .map(|r| {
             let sum = summarize(&r);

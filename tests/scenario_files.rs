@@ -429,9 +429,9 @@ fn an_uncompiled_spec_runs_on_the_reference_kernels_with_the_same_result() {
         assert!((a - b).abs() < 1e-12, "{:?} vs {:?}", copy.q0, wrist.q0);
     }
     let specs = [controllers::ControllerSpec::named("virtual-osc")];
-    let (runs, k) = controllers::run_scenario(&copy, &specs, &[PlantOptions::IDEAL]).unwrap();
+    let (runs, k) = controllers::run_specs(&copy, &specs, &[PlantOptions::IDEAL]).unwrap();
     assert_eq!(k, Kernels::Reference);
-    let (gen_runs, gk) = controllers::run_scenario(&wrist, &specs, &[PlantOptions::IDEAL]).unwrap();
+    let (gen_runs, gk) = controllers::run_specs(&wrist, &specs, &[PlantOptions::IDEAL]).unwrap();
     assert_eq!(gk, Kernels::Generated("puma560"));
     let (a, b) = (summarize(&runs[0]), summarize(&gen_runs[0]));
     assert!(a.completed && b.completed);
@@ -586,7 +586,7 @@ fn model_error_and_the_integral_term_reach_the_runs() {
                 .iter()
                 .all(|p| p.noise.is_none() && p.delay_steps == 0)
         );
-        let (runs, _) = controllers::run_scenario(&s, &s.controllers, &plants).unwrap();
+        let (runs, _) = controllers::run_specs(&s, &s.controllers, &plants).unwrap();
         let seeds: Vec<u64> = runs.iter().map(|r| r.model_error.unwrap().seed).collect();
         assert_eq!(seeds, [1, 2, 3]);
         let r: Vec<f64> = runs

@@ -8,12 +8,25 @@
 #![warn(missing_docs)]
 #![allow(clippy::needless_range_loop)]
 
+// From the bottom up: plain data, parsing, the run loop and the registry, the one entry
+// point, then what reads the runs (reports, plots, files).
+pub mod gains;
+pub mod plant;
+pub mod robots;
+pub mod scenario;
+pub mod trajectory;
+
+pub mod scenario_file;
+pub mod scenarios;
+
 pub mod controllers;
+pub mod run;
+
+pub mod experiment;
+
 pub mod output;
 pub mod plot;
 pub mod report;
-pub mod robots;
-pub mod run;
-pub mod scenario_file;
-pub mod scenarios;
-pub mod trajectory;
+
+pub use experiment::{PlantChoice, RunError, RunOptions, run_scenario};
+pub use scenario::Scenario;

@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use crate::plot::scenario_plots;
 use crate::run::Run;
-use crate::scenarios::Scenario;
+use crate::scenario::Scenario;
 
 /// The CSV of one run: time, desired and actual position, task errors, q, qd, torques, the
 /// real Jacobian's determinant and smallest singular value, the error split along the lost

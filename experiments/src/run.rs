@@ -6,105 +6,10 @@ use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
-use vjoint_sim::{ModelError, Plant, ReferencePlant, SensorNoise, Simulator};
+use vjoint_sim::{ModelError, Plant, ReferencePlant, Simulator};
 
-use crate::scenarios::Scenario;
-
-/// Which code integrates the simulated real arm.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum PlantModel {
-    /// The faer reference (CRBA, RNEA, a runtime `L D L^T`) on the model without its virtual
-    /// joints: independent of the controller's generated kernels. The default.
-    #[default]
-    Reference,
-    /// The generated forward dynamics of the arm without virtual joints (its compiled plain
-    /// counterpart, `vjoint_generated::puma560_plain` for the PUMA scenarios, see
-    /// [`crate::robots::generated_plant`]): one straight-line kernel per evaluation, much
-    /// faster, but the same generator as the controller's kernels. Arms without such a
-    /// generated module (the planar arm, whose shipped kernels carry a virtual joint) fall
-    /// back to the reference; [`Run::plant_model`] records which one ran.
-    Generated,
-}
-
-impl PlantModel {
-    /// `reference` or `generated`.
-    pub fn name(self) -> &'static str {
-        match self {
-            PlantModel::Reference => "reference",
-            PlantModel::Generated => "generated",
-        }
-    }
-}
-
-/// Plant options: the paper scenarios run once on a perfect plant and once with these on.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PlantOptions {
-    /// Gaussian sensor noise, if any.
-    pub noise: Option<SensorNoise>,
-    /// Torque-command delay in plant steps (1 ms each).
-    pub delay_steps: usize,
-    /// Viscous friction on every joint (N m s/rad).
-    pub friction: f64,
-    /// The code that integrates the arm (default: the reference).
-    pub model: PlantModel,
-    /// A seeded perturbation of the plant's inertial parameters (`vjoint_sim::perturb`); the
-    /// controller keeps the nominal kernels. A generated plant cannot be perturbed (its
-    /// parameters are compiled in), so model error always runs on the reference plant
-    /// ([`Run::plant_model`] records it). `None`: the plant is the nominal model.
-    pub model_error: Option<ModelError>,
-}
-
-impl PlantOptions {
-    /// A perfect plant.
-    pub const IDEAL: PlantOptions = PlantOptions {
-        noise: None,
-        delay_steps: 0,
-        friction: 0.0,
-        model: PlantModel::Reference,
-        model_error: None,
-    };
-
-    /// Sensor noise (1e-5 rad on q, 1e-3 rad/s on qd), a 1 ms command delay and light viscous
-    /// friction: an encoder-grade real arm.
-    pub fn realistic() -> PlantOptions {
-        PlantOptions {
-            noise: Some(SensorNoise {
-                q_std: 1e-5,
-                qd_std: 1e-3,
-                seed: 0x5eed,
-            }),
-            delay_steps: 1,
-            friction: 0.05,
-            model: PlantModel::Reference,
-            model_error: None,
-        }
-    }
-
-    /// The same options with the arm integrated by `model`.
-    pub fn with_model(self, model: PlantModel) -> PlantOptions {
-        PlantOptions { model, ..self }
-    }
-
-    /// The same options with the plant's model perturbed by `error`.
-    pub fn with_model_error(self, error: ModelError) -> PlantOptions {
-        PlantOptions {
-            model_error: Some(error),
-            ..self
-        }
-    }
-
-    /// The model error: 10 % on masses, inertias and rotor inertias, centres of mass
-    /// shifted by up to 5 mm, on an otherwise ideal plant, with seed `seed`.
-    pub fn model_error(seed: u64) -> PlantOptions {
-        PlantOptions::IDEAL.with_model_error(ModelError::new(0.1, 0.005, seed))
-    }
-
-    /// Whether noise, delay or friction is switched on (model error is recorded apart, in
-    /// [`Run::model_error`]).
-    pub fn is_ideal(&self) -> bool {
-        self.noise.is_none() && self.delay_steps == 0 && self.friction == 0.0
-    }
-}
+pub use crate::plant::{PlantModel, PlantOptions};
+use crate::scenario::Scenario;
 
 /// The virtual joint state of a controller's workspace, for the record (`None` for controllers
 /// without one).

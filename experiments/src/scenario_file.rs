@@ -16,10 +16,10 @@ use vjoint_model::{Checked, Diagnostic, Model, Severity, SpecError, rpy_matrix};
 use vjoint_runtime::linalg::{mat3_mul, mat3_mul_t, rotation_about, rotation_vector};
 use vjoint_runtime::{Robot, TaskGains, TaskTarget};
 
-use crate::controllers::{self, ControllerSpec, Gains, IntegralGains};
+use crate::gains::{self, ControllerSpec, Gains, IntegralGains};
+use crate::plant::{ModelErrorSpec, PlantModel, PlantOptions, PlantRuns, ScenarioPlant};
 use crate::robots::{self, RobotJob};
-use crate::run::{PlantModel, PlantOptions};
-use crate::scenarios::{ModelErrorSpec, PlantRuns, Scenario, ScenarioPlant};
+use crate::scenario::Scenario;
 use crate::trajectory::{Path as Curve, Segment, TaskPath, Turn};
 
 /// The file as written.
@@ -656,7 +656,7 @@ fn check_controllers(
     model: &Model,
 ) -> Vec<ControllerSpec> {
     let Some(entries) = entries else {
-        return controllers::NAMES
+        return gains::NAMES
             .iter()
             .map(|n| ControllerSpec::named(n))
             .collect();
@@ -670,13 +670,13 @@ fn check_controllers(
     let mut out = Vec::new();
     for (k, e) in entries.iter().enumerate() {
         let f = |name: &str| format!("controllers[{k}].{name}");
-        if !controllers::NAMES.contains(&e.name.as_str()) {
+        if !gains::NAMES.contains(&e.name.as_str()) {
             p.add(
                 f("name"),
                 format!(
                     "unknown controller {:?} (known: {})",
                     e.name,
-                    controllers::NAMES.join(", ")
+                    gains::NAMES.join(", ")
                 ),
             );
             continue;
@@ -684,7 +684,7 @@ fn check_controllers(
         if entries[..k].iter().any(|o| o.name == e.name) {
             p.add(f("name"), format!("{} is listed twice", e.name));
         }
-        let takes = controllers::gain_names(&e.name);
+        let takes = gains::gain_names(&e.name);
         let values = [
             ("kp", e.kp),
             ("kv", e.kv),

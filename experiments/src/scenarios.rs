@@ -12,135 +12,10 @@
 use std::path::Path;
 
 use vjoint_model::SpecError;
-use vjoint_runtime::TaskTarget;
 
-use crate::controllers::ControllerSpec;
-use crate::robots::Kernels;
-use crate::run::{PlantModel, PlantOptions};
-use crate::trajectory::TaskPath;
-
-/// Which plants a scenario runs on by default (`--plant` overrides).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Default)]
-pub enum PlantRuns {
-    /// The perfect plant only.
-    Ideal,
-    /// The scenario's plant (noise, delay, friction, model error) only.
-    Realistic,
-    /// Both, the perfect one first.
-    #[default]
-    Both,
-}
-
-/// Seeded model error of the plant (`[plant] model_error`): the plant's link masses and
-/// inertias scaled by up to `1 +- mass` and `1 +- inertia`, centres of mass shifted by up to
-/// `com` metres per axis, rotor inertias scaled by up to `1 +- rotor`, one plant per seed,
-/// while the controller keeps the nominal kernels.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ModelErrorSpec {
-    /// Relative mass error bound.
-    pub mass: f64,
-    /// Relative inertia error bound.
-    pub inertia: f64,
-    /// Centre-of-mass shift bound per axis (m).
-    pub com: f64,
-    /// Relative rotor inertia error bound.
-    pub rotor: f64,
-    /// One perturbed plant per seed.
-    pub seeds: Vec<u64>,
-}
-
-/// The plant options of a scenario.
-#[derive(Clone, Debug, PartialEq)]
-pub struct ScenarioPlant {
-    /// The scenario's non-ideal plant (noise, delay, friction); default
-    /// [`PlantOptions::realistic`].
-    pub realistic: PlantOptions,
-    /// The code that integrates the arm, on every run (`--plant-model` overrides).
-    pub model: PlantModel,
-    /// Which plants run by default.
-    pub runs: PlantRuns,
-    /// Seeded model error of the scenario's plant, if any.
-    pub model_error: Option<ModelErrorSpec>,
-}
-
-impl ScenarioPlant {
-    /// The model error of the scenario's plant, one per seed (empty without model error).
-    pub fn model_errors(&self) -> Vec<vjoint_sim::ModelError> {
-        self.model_error.as_ref().map_or(Vec::new(), |e| {
-            e.seeds
-                .iter()
-                .map(|&seed| vjoint_sim::ModelError {
-                    mass: e.mass,
-                    inertia: e.inertia,
-                    com: e.com,
-                    rotor_inertia: e.rotor,
-                    seed,
-                })
-                .collect()
-        })
-    }
-}
-
-impl Default for ScenarioPlant {
-    fn default() -> Self {
-        ScenarioPlant {
-            realistic: PlantOptions::realistic(),
-            model: PlantModel::Reference,
-            runs: PlantRuns::Both,
-            model_error: None,
-        }
-    }
-}
-
-/// A scenario: the arm, where it starts, the task it has to follow, what runs it.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Scenario {
-    /// Short name (the file's `name`, default its stem: `wrist`, `combined`, ...).
-    pub name: String,
-    /// One line for tables and plot titles.
-    pub title: String,
-    /// What it shows, with the start configuration, the path's length, duration and speed.
-    pub description: String,
-    /// The scenario file (as given, or `scenarios/<name>.toml` for a shipped one).
-    pub file: String,
-    /// The robot spec's file.
-    pub spec_file: String,
-    /// The validated robot model.
-    pub model: vjoint_model::Model,
-    /// The kernels the controllers run on (generated for a compiled robot, else the
-    /// reference).
-    pub kernels: Kernels,
-    /// Start configuration (real joints), on the path's first point.
-    pub q0: Vec<f64>,
-    /// The control point's path (position and orientation).
-    pub path: TaskPath,
-    /// Time simulated after the path ends (s), to see the arm settle.
-    pub settle: f64,
-    /// The controllers to run, in order, with their gain overrides.
-    pub controllers: Vec<ControllerSpec>,
-    /// The plant options.
-    pub plant: ScenarioPlant,
-}
-
-impl Scenario {
-    /// The target at time `t`.
-    pub fn target(&self, t: f64) -> TaskTarget {
-        self.path.target(t)
-    }
-
-    /// Total simulated time (s).
-    pub fn duration(&self) -> f64 {
-        self.path.duration() + self.settle
-    }
-
-    /// Whether the task controls the position along base z (the plots draw `e_z` then).
-    pub fn controls_z(&self) -> bool {
-        self.model
-            .task_rows
-            .iter()
-            .any(|r| r.twist_index() == vjoint_model::TaskRow::Z.twist_index())
-    }
-}
+pub use crate::plant::{ModelErrorSpec, PlantRuns, ScenarioPlant};
+pub use crate::scenario::Scenario;
+use crate::scenario_file::{error, from_str};
 
 /// The shipped scenarios, in presentation order: `(name, file, contents)`.
 pub const SHIPPED: [(&str, &str, &str); 6] = [
@@ -198,8 +73,8 @@ pub const NAMES: [&str; 6] = [
 /// validates.
 pub fn shipped(name: &str) -> Result<Scenario, SpecError> {
     match SHIPPED.iter().find(|(n, _, _)| *n == name) {
-        Some((_, file, src)) => crate::scenario_file::from_str(src, file, &shipped_spec),
-        None => Err(crate::scenario_file::error(
+        Some((_, file, src)) => from_str(src, file, &shipped_spec),
+        None => Err(error(
             name,
             "",
             format!(
@@ -224,12 +99,8 @@ pub fn load(path: impl AsRef<Path>) -> Result<Scenario, SpecError> {
     let path = path.as_ref();
     let file = path.display().to_string();
     match std::fs::read_to_string(path) {
-        Ok(src) => crate::scenario_file::from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
-        Err(e) => Err(crate::scenario_file::error(
-            &file,
-            "",
-            format!("cannot read the scenario: {e}"),
-        )),
+        Ok(src) => from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
+        Err(e) => Err(error(&file, "", format!("cannot read the scenario: {e}"))),
     }
 }
 
@@ -270,7 +141,7 @@ fn shipped_spec(path: &Path) -> Result<vjoint_model::Checked, SpecError> {
     let key = normalize(path);
     match SHIPPED_SPECS.iter().find(|(f, _)| *f == key) {
         Some((file, src)) => vjoint_model::from_toml_str(src, file),
-        None => Err(crate::scenario_file::error(
+        None => Err(error(
             &key,
             "",
             "not a shipped spec (a shipped scenario names one of generated/robots/)".to_string(),

@@ -7,11 +7,11 @@ use std::path::PathBuf;
 use clap::{Args, ValueEnum};
 
 use super::CliError;
-use crate::experiments::controllers::{self, ControllerSpec};
 use crate::experiments::report::{Summary, summarize, table};
 use crate::experiments::robots::Kernels;
-use crate::experiments::run::{PlantModel, PlantOptions, Run};
-use crate::experiments::scenarios::{self, PlantRuns, Scenario};
+use crate::experiments::run::{PlantModel, Run};
+use crate::experiments::scenarios;
+use crate::experiments::{self as ex, RunError, RunOptions, Scenario};
 
 /// Which plants to run.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -29,8 +29,16 @@ pub enum PlantChoice {
     ModelError,
 }
 
-/// The seeds of `--plant model-error`.
-pub const MODEL_ERROR_SEEDS: [u64; 3] = [1, 2, 3];
+impl From<PlantChoice> for ex::PlantChoice {
+    fn from(choice: PlantChoice) -> ex::PlantChoice {
+        match choice {
+            PlantChoice::Ideal => ex::PlantChoice::Ideal,
+            PlantChoice::Realistic => ex::PlantChoice::Realistic,
+            PlantChoice::Both => ex::PlantChoice::Both,
+            PlantChoice::ModelError => ex::PlantChoice::ModelError,
+        }
+    }
+}
 
 /// Which code integrates the simulated arm (`--plant-model`).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -86,48 +94,6 @@ pub struct SimulateArgs {
     pub plant_model: Option<PlantModelChoice>,
 }
 
-/// The plants of `choice` for `scenario`, integrated by `model`: the scenario's plant once
-/// per model-error seed if it has model error.
-fn plants(scenario: &Scenario, choice: PlantChoice, model: PlantModel) -> Vec<PlantOptions> {
-    let ideal = PlantOptions::IDEAL.with_model(model);
-    let real = scenario.plant.realistic.with_model(model);
-    let errors = scenario.plant.model_errors();
-    let with_errors = |base: PlantOptions| -> Vec<PlantOptions> {
-        if errors.is_empty() {
-            vec![base]
-        } else {
-            errors.iter().map(|&e| base.with_model_error(e)).collect()
-        }
-    };
-    match choice {
-        PlantChoice::Ideal => vec![ideal],
-        PlantChoice::Realistic => with_errors(real),
-        PlantChoice::Both => {
-            let mut v = vec![ideal];
-            v.extend(with_errors(real));
-            v
-        }
-        PlantChoice::ModelError => {
-            if errors.is_empty() {
-                MODEL_ERROR_SEEDS
-                    .iter()
-                    .map(|&seed| PlantOptions::model_error(seed).with_model(model))
-                    .collect()
-            } else {
-                errors.iter().map(|&e| ideal.with_model_error(e)).collect()
-            }
-        }
-    }
-}
-
-fn default_plants(scenario: &Scenario) -> PlantChoice {
-    match scenario.plant.runs {
-        PlantRuns::Ideal => PlantChoice::Ideal,
-        PlantRuns::Realistic => PlantChoice::Realistic,
-        PlantRuns::Both => PlantChoice::Both,
-    }
-}
-
 /// The line that says which kernels the controllers ran on, when they are not generated.
 fn kernels_note(scenario: &Scenario, kernels: Kernels) -> Option<String> {
     match kernels {
@@ -139,59 +105,31 @@ fn kernels_note(scenario: &Scenario, kernels: Kernels) -> Option<String> {
     }
 }
 
-/// Run one scenario with the given controllers and plants: the runs and the kernels they
-/// used.
-pub fn run_scenario(
-    scenario: &Scenario,
-    specs: &[ControllerSpec],
-    plants: &[PlantOptions],
-) -> Result<(Vec<Run>, Kernels), CliError> {
-    controllers::run_scenario(scenario, specs, plants)
-        .map_err(|m| CliError::bad_input(format!("{}: error: {m}", scenario.file)))
-}
-
-/// The controllers to run: `names` (each with the scenario's overrides if it lists it), or
-/// the scenario's list.
-fn selected(scenario: &Scenario, names: &[String]) -> Result<Vec<ControllerSpec>, CliError> {
-    if names.is_empty() {
-        return Ok(scenario.controllers.clone());
-    }
-    names
-        .iter()
-        .map(|n| {
-            if !controllers::NAMES.contains(&n.as_str()) {
-                return Err(CliError::bad_input(format!(
-                    "--controller: unknown controller {n:?} (known: {})",
-                    controllers::NAMES.join(", ")
-                )));
-            }
-            Ok(scenario
-                .controllers
-                .iter()
-                .find(|c| &c.name == n)
-                .cloned()
-                .unwrap_or_else(|| ControllerSpec::named(n)))
-        })
-        .collect()
+/// Run `scenario` as `options` say ([`ex::run_scenario`]); its failures as one line.
+fn run_scenario(scenario: &Scenario, options: &RunOptions) -> Result<Vec<Run>, CliError> {
+    ex::run_scenario(scenario, options).map_err(|e| match e {
+        RunError::UnknownController(_) => CliError::bad_input(format!("--controller: {e}")),
+        RunError::Scenario(_) => CliError::bad_input(format!("{}: error: {e}", scenario.file)),
+    })
 }
 
 /// Run `vjoint simulate`.
 pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
     let scenario = scenarios::resolve(&args.scenario)?;
-    let specs = selected(&scenario, &args.controllers)?;
     let models = match args.plant_model {
         Some(choice) => choice.models(),
         None => vec![scenario.plant.model],
     };
-    let choice = args.plant.unwrap_or(default_plants(&scenario));
     // Per plant model: what actually ran, the summaries and the wall time of the runs.
     let mut results: Vec<(PlantModel, Vec<Summary>, f64)> = Vec::new();
-    let mut kernels = scenario.kernels;
     for (i, &model) in models.iter().enumerate() {
-        let options = plants(&scenario, choice, model);
+        let options = RunOptions {
+            controllers: args.controllers.clone(),
+            plants: args.plant.map(ex::PlantChoice::from),
+            plant_model: Some(model),
+        };
         let start = std::time::Instant::now();
-        let (runs, k) = run_scenario(&scenario, &specs, &options)?;
-        kernels = k;
+        let runs = run_scenario(&scenario, &options)?;
         let wall = start.elapsed().as_secs_f64();
         if i == 0
             && let Some(dir) = &args.out
@@ -218,18 +156,22 @@ pub fn run(args: &SimulateArgs) -> Result<(), CliError> {
                 .filter_map(|r| r.model_error.map(|e| e.seed))
                 .collect();
             seeds.dedup();
+            let per_seed = runs
+                .iter()
+                .filter(|r| r.model_error.map(|e| e.seed) == seeds.first().copied())
+                .count();
             eprintln!(
                 "note: model error (masses {} %, inertias {} %, rotor inertias {} %, COM shifts up to {} mm) on the reference plant, the controllers on the nominal kernels; rows in seed order {seeds:?} (plant column `+me<seed>`), {} per seed",
                 100.0 * e.mass,
                 100.0 * e.inertia,
                 100.0 * e.rotor_inertia,
                 1e3 * e.com,
-                specs.len()
+                per_seed
             );
         }
         results.push((ran, runs.iter().map(summarize).collect(), wall));
     }
-    let note = kernels_note(&scenario, kernels);
+    let note = kernels_note(&scenario, scenario.kernels);
     if args.json {
         if let Some(n) = &note {
             eprintln!("{n}");
@@ -285,13 +227,16 @@ pub fn demo(out: &std::path::Path) -> Result<(), CliError> {
     let mut all = Vec::new();
     for name in scenarios::NAMES {
         let scenario = scenarios::shipped(name)?;
-        let options = plants(&scenario, PlantChoice::Both, scenario.plant.model);
-        let (runs, kernels) = run_scenario(&scenario, &scenario.controllers, &options)?;
+        let options = RunOptions {
+            plants: Some(ex::PlantChoice::Both),
+            ..RunOptions::default()
+        };
+        let runs = run_scenario(&scenario, &options)?;
         crate::experiments::output::write_all(out, &scenario, &runs)
             .map_err(|e| CliError::failure(format!("{}: {e}", out.display())))?;
         println!("{}: {}", scenario.name, scenario.title);
         println!("  {}", scenario.description);
-        if let Some(n) = kernels_note(&scenario, kernels) {
+        if let Some(n) = kernels_note(&scenario, scenario.kernels) {
             println!("{n}");
         }
         let summaries: Vec<Summary> = runs.iter().map(summarize).collect();
