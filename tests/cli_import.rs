@@ -225,3 +225,54 @@ fn imported_ur5_checks_and_evaluates_to_the_urdfs_numbers() {
         assert!((g - w).abs() <= 1e-12, "pose {pose:?}\n vs URDF {want:?}");
     }
 }
+
+#[test]
+fn check_aligns_the_chain_table_for_long_urdf_joint_names() {
+    let out = Path::new(env!("CARGO_TARGET_TMPDIR")).join("ur5_check.toml");
+    let o = vjoint(&["import", UR5, "--tip", "tool0", "-o", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let o = vjoint(&["check", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let text = String::from_utf8_lossy(&o.stdout).into_owned();
+    let lines: Vec<&str> = text.lines().collect();
+    let head = lines
+        .iter()
+        .position(|l| l.trim_start().starts_with("# "))
+        .unwrap_or_else(|| panic!("no chain table header:\n{text}"));
+    let column = |line: &str, word: &str| line.find(word);
+    let (kind_at, role_at, details_at) = (
+        column(lines[head], "kind").unwrap(),
+        column(lines[head], "role").unwrap(),
+        column(lines[head], "details").unwrap(),
+    );
+    let rows: Vec<&str> = lines[head + 1..]
+        .iter()
+        .take_while(|l| !l.trim_start().starts_with("control point"))
+        .copied()
+        .collect();
+    assert_eq!(rows.len(), 6, "{text}");
+    // The UR5's URDF names (shoulder_pan_joint, ...) are longer than the old fixed column.
+    assert!(
+        rows.iter().any(|r| r.contains("shoulder_pan_joint")),
+        "{text}"
+    );
+    for row in rows {
+        let fields: Vec<(usize, &str)> = row
+            .match_indices(|c: char| c != ' ')
+            .fold(Vec::new(), |mut acc: Vec<(usize, String)>, (i, c)| {
+                match acc.last_mut() {
+                    Some((start, word)) if *start + word.len() == i => word.push_str(c),
+                    _ => acc.push((i, c.to_string())),
+                }
+                acc
+            })
+            .into_iter()
+            .map(|(i, w)| (i, &row[i..i + w.len()]))
+            .collect();
+        // index, name, kind, role, then the details.
+        assert_eq!(fields[2].0, kind_at, "kind column of {row:?}\n{text}");
+        assert_eq!(fields[3].0, role_at, "role column of {row:?}\n{text}");
+        assert_eq!(fields[4].0, details_at, "details column of {row:?}\n{text}");
+        assert_eq!(fields[3].1, "real");
+    }
+}

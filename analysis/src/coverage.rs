@@ -40,6 +40,28 @@ pub struct FamilyCoverage {
     pub covered: bool,
 }
 
+impl FamilyCoverage {
+    /// The smallest augmented singular value over the family's points (infinite without
+    /// points).
+    pub fn smallest_augmented_sigma(&self) -> f64 {
+        self.augmented_sigma
+            .iter()
+            .copied()
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    /// The family's point where the augmented Jacobian is weakest, with its smallest
+    /// singular value (the first point, at 0, if none was measured).
+    pub fn weakest_point(&self) -> (f64, &crate::singular::FamilyPoint) {
+        self.augmented_sigma
+            .iter()
+            .zip(&self.family.points)
+            .min_by(|a, b| a.0.total_cmp(b.0))
+            .map(|(s, p)| (*s, p))
+            .unwrap_or((0.0, &self.family.points[0]))
+    }
+}
+
 /// What the search found.
 #[derive(Clone, Debug, PartialEq)]
 pub struct CoverageReport {

@@ -135,6 +135,16 @@ pub enum Loss {
     Orientation,
 }
 
+impl Loss {
+    /// `a position` or `an orientation` (what the arm loses, for reports).
+    pub fn what(self) -> &'static str {
+        match self {
+            Loss::Position => "a position",
+            Loss::Orientation => "an orientation",
+        }
+    }
+}
+
 /// One singular family: configurations where the same condition holds.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Family {

@@ -74,6 +74,13 @@ pub struct Proposal {
     pub covered: Vec<bool>,
 }
 
+impl Proposal {
+    /// Whether the proposed layout restores rank at every family.
+    pub fn covers_all(&self) -> bool {
+        self.covered.iter().all(|&c| c)
+    }
+}
+
 type M3 = [[f64; 3]; 3];
 
 fn rot_t_mul(r: &M3, v: [f64; 3]) -> [f64; 3] {
@@ -500,8 +507,209 @@ fn push_joint(
     });
 }
 
+/// The joints of `so_far` (indices into it) a family they already cover is credited to: the
+/// joints that cover it alone, else those it needs (without which the rest fall below
+/// `margin`), else all of them.
+fn credit_shared(
+    plain: &Model,
+    family: &Family,
+    so_far: &[VirtualJoint],
+    margin: f64,
+) -> Vec<usize> {
+    let alone: Vec<usize> = (0..so_far.len())
+        .filter(|&k| score(plain, family, &so_far[k..=k]) >= margin)
+        .collect();
+    if !alone.is_empty() {
+        return alone;
+    }
+    let needed: Vec<usize> = (0..so_far.len())
+        .filter(|&k| {
+            let rest: Vec<VirtualJoint> = so_far
+                .iter()
+                .enumerate()
+                .filter(|&(i, _)| i != k)
+                .map(|(_, v)| v.clone())
+                .collect();
+            score(plain, family, &rest) < margin
+        })
+        .collect();
+    if !needed.is_empty() {
+        needed
+    } else {
+        (0..so_far.len()).collect()
+    }
+}
+
+/// Step 1 for family `fi`: credit it to the joints of its kind proposed so far if they
+/// already cover it well (fewest joints), else place a joint of its own (a frame that holds
+/// the lost axis fixed, or the best axis of a frame), else the paper's fallback of base
+/// prismatic joints along the principal lost directions.
+fn propose_for_family(
+    plain: &Model,
+    joints: &mut Vec<ProposedJoint>,
+    fi: usize,
+    family: &Family,
+    scale: f64,
+) {
+    let kind = match family.loss {
+        Loss::Position => JointKind::Prismatic,
+        Loss::Orientation => JointKind::Revolute,
+    };
+    let what = match kind {
+        JointKind::Prismatic => "position",
+        JointKind::Revolute => "orientation",
+    };
+    let margin = 1e-3 * scale;
+    // Fewest joints: a family that the joints of its kind proposed so far already cover
+    // well (smallest augmented singular value at least a tenth of the scale at every
+    // configuration found) gets none of its own.
+    let so_far: Vec<VirtualJoint> = joints
+        .iter()
+        .filter(|j| j.kind == kind)
+        .map(|j| candidate(j.kind, j.after, j.axis, j.origin))
+        .collect();
+    let shared = 0.1 * scale;
+    if !so_far.is_empty() && score(plain, family, &so_far) >= shared {
+        let index: Vec<usize> = (0..joints.len())
+            .filter(|&k| joints[k].kind == kind)
+            .collect();
+        for k in credit_shared(plain, family, &so_far, shared) {
+            joints[index[k]].families.push(fi);
+        }
+        return;
+    }
+    match placement(plain, family, kind, margin) {
+        Some((place, fixed)) => {
+            let after = place.after;
+            let reason = if fixed {
+                format!(
+                    "the lost {what} axis is fixed in the frame of {} at every configuration found",
+                    describe(plain, after)
+                )
+            } else {
+                format!(
+                    "no frame holds the lost {what} axis fixed; along this axis of {} it restores rank at every configuration found",
+                    describe(plain, after)
+                )
+            };
+            push_joint(plain, joints, fi, place, reason);
+        }
+        None => {
+            // The paper's fallback: base prismatic joints along the principal directions.
+            let ds: Vec<[f64; 3]> = family.points.iter().map(|p| p.lost_axis).collect();
+            for axis in principal(&ds) {
+                push_joint(
+                    plain,
+                    joints,
+                    fi,
+                    Place {
+                        kind: JointKind::Prismatic,
+                        after: Attachment::Base,
+                        axis,
+                        origin: [0.0; 3],
+                    },
+                    format!(
+                        "no single joint covers this family: a principal direction of its lost {what} axes"
+                    ),
+                );
+            }
+        }
+    }
+}
+
+/// The augmented spec a layout gives, loaded and checked.
+struct LayoutCheck {
+    spec: String,
+    model: Model,
+    augmented_sigma: Vec<f64>,
+    covered: Vec<bool>,
+}
+
+/// Step 2: write `joints` into the spec text, load it, and measure the augmented smallest
+/// singular value at every configuration of every family (covered: at least `zero`).
+fn check_layout(
+    plain: &Model,
+    src: &str,
+    file: &str,
+    joints: &[ProposedJoint],
+    analysis: &Analysis,
+) -> Result<LayoutCheck, String> {
+    let tables: Vec<String> = joints
+        .iter()
+        .map(|j| table(plain, j, &analysis.families))
+        .collect();
+    let spec = splice(src, &tables.join("\n"));
+    let checked = vjoint_model::from_toml_str(&spec, file).map_err(|e| {
+        let lines: Vec<String> = e.errors.iter().map(|d| d.to_string()).collect();
+        format!(
+            "{file}: error: suggest: the augmented spec does not load:\n{}",
+            lines.join("\n")
+        )
+    })?;
+    let augmented = checked.model;
+    let mut sigmas = Vec::new();
+    let mut covered = Vec::new();
+    for family in &analysis.families {
+        let s = family
+            .points
+            .iter()
+            .map(|p| {
+                let qa = augmented.augment(&p.q, 0.0);
+                let j =
+                    vjoint_reference::to_rows(&vjoint_reference::task_jacobian(&augmented, &qa));
+                smallest_singular(&j).0
+            })
+            .fold(f64::INFINITY, f64::min);
+        covered.push(s >= analysis.zero);
+        sigmas.push(s);
+    }
+    Ok(LayoutCheck {
+        spec,
+        model: augmented,
+        augmented_sigma: sigmas,
+        covered,
+    })
+}
+
+/// Step 3, for a family the first layout left rank deficient: joints along the principal
+/// lost axes in the frame that carries them (base prismatic for a position loss, revolute on
+/// the control point's frame for an orientation loss).
+fn repair_family(plain: &Model, joints: &mut Vec<ProposedJoint>, fi: usize, family: &Family) {
+    let (kind, after) = match family.loss {
+        Loss::Position => (JointKind::Prismatic, Attachment::Base),
+        Loss::Orientation => (JointKind::Revolute, plain.control_point.frame),
+    };
+    let mut ds = Vec::new();
+    let mut origin = [0.0; 3];
+    for (k, p) in family.points.iter().enumerate() {
+        let (r, t, cp) = frame(plain, after, &p.q);
+        ds.push(rot_t_mul(&r, p.lost_axis));
+        if k == 0 {
+            origin = rot_t_mul(&r, [cp[0] - t[0], cp[1] - t[1], cp[2] - t[2]]);
+        }
+    }
+    for axis in principal(&ds) {
+        push_joint(
+            plain,
+            joints,
+            fi,
+            Place {
+                kind,
+                after,
+                axis,
+                origin,
+            },
+            "the first placement left this family rank deficient: a principal lost axis"
+                .to_string(),
+        );
+    }
+}
+
 /// Propose a virtual layout for the real arm of `model` (spec text `src`, its file name
-/// `file` for messages) from the families of `analysis`.
+/// `file` for messages) from the families of `analysis`: a joint per family unless the ones
+/// so far cover it ([`propose_for_family`]), the augmented spec written and checked
+/// ([`check_layout`]), and one round of repair for a family left rank deficient
+/// ([`repair_family`]).
 pub fn suggest(
     model: &Model,
     src: &str,
@@ -511,171 +719,27 @@ pub fn suggest(
     let plain = model.without_virtual_joints();
     let mut joints: Vec<ProposedJoint> = Vec::new();
     for (fi, family) in analysis.families.iter().enumerate() {
-        let kind = match family.loss {
-            Loss::Position => JointKind::Prismatic,
-            Loss::Orientation => JointKind::Revolute,
-        };
-        let what = match kind {
-            JointKind::Prismatic => "position",
-            JointKind::Revolute => "orientation",
-        };
-        let margin = 1e-3 * analysis.scale;
-        // Fewest joints: a family that the joints of its kind proposed so far already cover
-        // well (smallest augmented singular value at least a tenth of the scale at every
-        // configuration found) gets none of its own.
-        let so_far: Vec<VirtualJoint> = joints
-            .iter()
-            .filter(|j| j.kind == kind)
-            .map(|j| candidate(j.kind, j.after, j.axis, j.origin))
-            .collect();
-        let shared = 0.1 * analysis.scale;
-        if !so_far.is_empty() && score(&plain, family, &so_far) >= shared {
-            let index: Vec<usize> = (0..joints.len())
-                .filter(|&k| joints[k].kind == kind)
-                .collect();
-            {
-                let margin = shared;
-                // Credited to the joints that cover it alone, else to those it needs (without
-                // which the rest fall below the margin), else to all of them.
-                let alone: Vec<usize> = (0..so_far.len())
-                    .filter(|&k| score(&plain, family, &so_far[k..=k]) >= margin)
-                    .collect();
-                let needed: Vec<usize> = (0..so_far.len())
-                    .filter(|&k| {
-                        let rest: Vec<VirtualJoint> = so_far
-                            .iter()
-                            .enumerate()
-                            .filter(|&(i, _)| i != k)
-                            .map(|(_, v)| v.clone())
-                            .collect();
-                        score(&plain, family, &rest) < margin
-                    })
-                    .collect();
-                let credit = if !alone.is_empty() {
-                    alone
-                } else if !needed.is_empty() {
-                    needed
-                } else {
-                    (0..so_far.len()).collect()
-                };
-                for k in credit {
-                    joints[index[k]].families.push(fi);
-                }
-                continue;
-            }
-        }
-        match placement(&plain, family, kind, margin) {
-            Some((place, fixed)) => {
-                let after = place.after;
-                let reason = if fixed {
-                    format!(
-                        "the lost {what} axis is fixed in the frame of {} at every configuration found",
-                        describe(&plain, after)
-                    )
-                } else {
-                    format!(
-                        "no frame holds the lost {what} axis fixed; along this axis of {} it restores rank at every configuration found",
-                        describe(&plain, after)
-                    )
-                };
-                push_joint(&plain, &mut joints, fi, place, reason);
-            }
-            None => {
-                // The paper's fallback: base prismatic joints along the principal directions.
-                let ds: Vec<[f64; 3]> = family.points.iter().map(|p| p.lost_axis).collect();
-                for axis in principal(&ds) {
-                    push_joint(
-                        &plain,
-                        &mut joints,
-                        fi,
-                        Place {
-                            kind: JointKind::Prismatic,
-                            after: Attachment::Base,
-                            axis,
-                            origin: [0.0; 3],
-                        },
-                        format!(
-                            "no single joint covers this family: a principal direction of its lost {what} axes"
-                        ),
-                    );
-                }
-            }
-        }
+        propose_for_family(&plain, &mut joints, fi, family, analysis.scale);
     }
     let mut round = 0;
     loop {
-        let tables: Vec<String> = joints
-            .iter()
-            .map(|j| table(&plain, j, &analysis.families))
+        let check = check_layout(&plain, src, file, &joints, &analysis)?;
+        let missing: Vec<usize> = (0..check.covered.len())
+            .filter(|&k| !check.covered[k])
             .collect();
-        let spec = splice(src, &tables.join("\n"));
-        let checked = vjoint_model::from_toml_str(&spec, file).map_err(|e| {
-            let lines: Vec<String> = e.errors.iter().map(|d| d.to_string()).collect();
-            format!(
-                "{file}: error: suggest: the augmented spec does not load:\n{}",
-                lines.join("\n")
-            )
-        })?;
-        let augmented = checked.model;
-        let mut sigmas = Vec::new();
-        let mut covered = Vec::new();
-        for family in &analysis.families {
-            let s = family
-                .points
-                .iter()
-                .map(|p| {
-                    let qa = augmented.augment(&p.q, 0.0);
-                    let j = vjoint_reference::to_rows(&vjoint_reference::task_jacobian(
-                        &augmented, &qa,
-                    ));
-                    smallest_singular(&j).0
-                })
-                .fold(f64::INFINITY, f64::min);
-            covered.push(s >= analysis.zero);
-            sigmas.push(s);
-        }
-        let missing: Vec<usize> = (0..covered.len()).filter(|&k| !covered[k]).collect();
         if missing.is_empty() || round >= 1 {
             return Ok(Proposal {
                 analysis,
                 joints,
-                spec,
-                model: augmented,
-                augmented_sigma: sigmas,
-                covered,
+                spec: check.spec,
+                model: check.model,
+                augmented_sigma: check.augmented_sigma,
+                covered: check.covered,
             });
         }
         round += 1;
         for fi in missing {
-            let family = &analysis.families[fi];
-            let (kind, after) = match family.loss {
-                Loss::Position => (JointKind::Prismatic, Attachment::Base),
-                Loss::Orientation => (JointKind::Revolute, plain.control_point.frame),
-            };
-            let mut ds = Vec::new();
-            let mut origin = [0.0; 3];
-            for (k, p) in family.points.iter().enumerate() {
-                let (r, t, cp) = frame(&plain, after, &p.q);
-                ds.push(rot_t_mul(&r, p.lost_axis));
-                if k == 0 {
-                    origin = rot_t_mul(&r, [cp[0] - t[0], cp[1] - t[1], cp[2] - t[2]]);
-                }
-            }
-            for axis in principal(&ds) {
-                push_joint(
-                    &plain,
-                    &mut joints,
-                    fi,
-                    Place {
-                        kind,
-                        after,
-                        axis,
-                        origin,
-                    },
-                    "the first placement left this family rank deficient: a principal lost axis"
-                        .to_string(),
-                );
-            }
+            repair_family(&plain, &mut joints, fi, &analysis.families[fi]);
         }
     }
 }

@@ -83,6 +83,27 @@ impl std::error::Error for RunError {}
 /// outer, controllers inner, both in order), on the scenario's kernels (generated if its spec
 /// is compiled, else the reference, [`Scenario::kernels`]).
 ///
+/// ```
+/// use vjoint_experiments::{PlantChoice, RunOptions, run_scenario, scenarios};
+///
+/// let scenario = scenarios::shipped("planar2").expect("a shipped scenario");
+/// let options = RunOptions {
+///     controllers: vec!["virtual-osc".into(), "dls".into()],
+///     plants: Some(PlantChoice::Ideal),
+///     ..RunOptions::default()
+/// };
+/// let runs = run_scenario(&scenario, &options).expect("known controllers");
+/// let names: Vec<&str> = runs.iter().map(|r| r.controller.as_str()).collect();
+/// assert_eq!(names, ["virtual-osc", "dls"]);
+/// assert!(runs.iter().all(|r| !r.realistic && r.model_error.is_none()));
+///
+/// let bad = RunOptions { controllers: vec!["pid".into()], ..RunOptions::default() };
+/// assert!(matches!(
+///     run_scenario(&scenario, &bad),
+///     Err(vjoint_experiments::RunError::UnknownController(name)) if name == "pid"
+/// ));
+/// ```
+///
 /// # Errors
 /// [`RunError::UnknownController`] for a name in `options.controllers` not in the registry
 /// ([`crate::gains::NAMES`]); [`RunError::Scenario`] for a scenario that cannot run.

@@ -1,6 +1,7 @@
 //! The controller registry's vocabulary as plain data: the controller names, the gains each
 //! takes, their defaults, and a controller with its overrides ([`ControllerSpec`]). A scenario
-//! file parses into these; [`crate::controllers`] builds and runs the controllers from them.
+//! file parses into these; the registry (`controllers`) builds and runs the controllers from
+//! them.
 
 /// Every controller, in presentation order: the two virtual-joint controllers of the paper,
 /// then the baselines.

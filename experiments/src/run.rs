@@ -239,6 +239,34 @@ fn real_joint_names<const N: usize, const D: usize, const M: usize>(
         .collect()
 }
 
+/// The plant of a run and the code that integrates it: the generated forward dynamics of the
+/// real arm if `asked` for, compiled, and without model error (its parameters are compiled
+/// in); else the faer reference of `model`, perturbed by `model_error` if given.
+///
+/// # Errors
+/// An invalid model error, or a model the reference plant cannot take (the reason).
+fn build_plant<const N: usize>(
+    model: &vjoint_model::Model,
+    asked: PlantModel,
+    model_error: Option<ModelError>,
+) -> Result<(Box<dyn Plant<N>>, PlantModel), String> {
+    let generated = match (asked, model_error) {
+        (PlantModel::Generated, None) => crate::robots::generated_plant::<N>(model).map(|(p, _)| p),
+        _ => None,
+    };
+    if let Some(p) = generated {
+        return Ok((p, PlantModel::Generated));
+    }
+    let perturbed = match model_error.map(|e| vjoint_sim::perturb(model, &e)) {
+        None => None,
+        Some(Ok(m)) => Some(m),
+        Some(Err(e)) => return Err(format!("invalid plant option: {e}")),
+    };
+    let plant =
+        ReferencePlant::<N>::new(perturbed.as_ref().unwrap_or(model)).map_err(|e| e.to_string())?;
+    Ok((Box::new(plant), PlantModel::Reference))
+}
+
 /// Simulate `controller` on `scenario` with the robot's generated kernels in the controller
 /// and, as the plant, the faer reference of `model` (default) or the generated forward
 /// dynamics of the real arm (`options.model`, see [`PlantModel`]); with
@@ -264,46 +292,19 @@ where
     for (o, &x) in q0.iter_mut().zip(&scenario.q0) {
         *o = x;
     }
-    // A generated plant has its parameters compiled in: model error needs the reference.
     let model_error = options.model_error.filter(|e| !e.is_none());
-    let generated = match (options.model, model_error) {
-        (PlantModel::Generated, None) => crate::robots::generated_plant::<N>(model).map(|(p, _)| p),
-        _ => None,
-    };
-    let plant_model = if generated.is_some() {
-        PlantModel::Generated
-    } else {
-        PlantModel::Reference
-    };
-    let perturbed = match model_error.map(|e| vjoint_sim::perturb(model, &e)) {
-        None => None,
-        Some(Ok(m)) => Some(m),
-        Some(Err(e)) => {
+    let (plant, plant_model) = match build_plant::<N>(model, options.model, model_error) {
+        Ok(built) => built,
+        Err(reason) => {
             return failed_run(
                 robot,
                 controller_name,
                 scenario,
                 options,
                 model_error,
-                format!("invalid plant option: {e}"),
+                reason,
             );
         }
-    };
-    let plant: Box<dyn Plant<N>> = match generated {
-        Some(p) => p,
-        None => match ReferencePlant::<N>::new(perturbed.as_ref().unwrap_or(model)) {
-            Ok(p) => Box::new(p),
-            Err(e) => {
-                return failed_run(
-                    robot,
-                    controller_name,
-                    scenario,
-                    options,
-                    model_error,
-                    e.to_string(),
-                );
-            }
-        },
     };
     let mut sim = Simulator::new(plant, q0);
     if let Some(noise) = options.noise {

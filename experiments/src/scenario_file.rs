@@ -478,6 +478,8 @@ fn check_start(p: &mut Problems<'_>, s: &StartSpec, model: &Model) {
     }
 }
 
+/// One `[[path]]` segment: its duration, the fields of its kind and no other, its
+/// orientation.
 fn check_segment(
     p: &mut Problems<'_>,
     prefix: &str,
@@ -485,8 +487,19 @@ fn check_segment(
     model: &Model,
     rotating: bool,
 ) {
-    let f = |name: &str| format!("{prefix}{name}");
-    p.positive(&f("duration"), s.duration);
+    p.positive(&format!("{prefix}duration"), s.duration);
+    check_segment_fields(p, prefix, s);
+    match s.kind {
+        SegmentKind::Line => check_line(p, prefix, s, model),
+        SegmentKind::Arc => check_arc(p, prefix, s),
+        SegmentKind::Hold => {}
+        SegmentKind::Parabola => check_parabola(p, prefix, s, model),
+    }
+    check_segment_orientation(p, prefix, s, model, rotating);
+}
+
+/// The fields given that the segment's kind does not take.
+fn check_segment_fields(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec) {
     let used: &[&str] = match s.kind {
         SegmentKind::Line => &["to", "to_at", "offset", "to_start"],
         SegmentKind::Arc => &["center", "center_offset", "axis", "angle"],
@@ -512,7 +525,7 @@ fn check_segment(
     for (name, set) in given {
         if set && !used.contains(&name) {
             p.add(
-                f(name),
+                format!("{prefix}{name}"),
                 format!(
                     "not a field of a {kind} segment (it takes duration{}{}, and rpy, rotation_at or turn)",
                     if used.is_empty() { "" } else { ", " },
@@ -521,106 +534,125 @@ fn check_segment(
             );
         }
     }
-    match s.kind {
-        SegmentKind::Line => {
-            let n = [
-                s.to.is_some(),
-                s.to_at.is_some(),
-                s.offset.is_some(),
-                s.to_start.is_some(),
-            ]
-            .iter()
-            .filter(|&&b| b)
-            .count();
-            if n != 1 {
-                p.add(
-                    f("to"),
-                    "a line segment needs exactly one of to, to_at, offset, to_start",
-                );
-            }
-            if let Some(v) = &s.to {
-                p.vector(&f("to"), v);
-            }
-            if let Some(v) = &s.offset {
-                p.vector(&f("offset"), v);
-            }
-            if let Some(q) = &s.to_at {
-                p.configuration(&f("to_at"), q, model);
-            }
-            if s.to_start == Some(false) {
-                p.add(f("to_start"), "only `to_start = true` means something");
-            }
-        }
-        SegmentKind::Arc => {
-            if s.center.is_some() == s.center_offset.is_some() {
-                p.add(
-                    f("center"),
-                    "an arc segment needs exactly one of center, center_offset",
-                );
-            }
-            for (name, v) in [("center", s.center), ("center_offset", s.center_offset)] {
-                if let Some(v) = v {
-                    p.vector(&f(name), &v);
-                }
-            }
-            match s.axis {
-                Some(a) => {
-                    p.direction(&f("axis"), a);
-                }
-                None => p.add(f("axis"), "an arc segment needs its axis"),
-            }
-            match s.angle {
-                Some(a) => {
-                    p.finite(&f("angle"), a);
-                }
-                None => p.add(f("angle"), "an arc segment needs its angle (rad)"),
-            }
-        }
-        SegmentKind::Hold => {}
-        SegmentKind::Parabola => {
-            if s.apex.is_some() == s.apex_at.is_some() {
-                p.add(
-                    f("apex"),
-                    "a parabola segment needs exactly one of apex, apex_at",
-                );
-            }
-            if let Some(v) = &s.apex {
-                p.vector(&f("apex"), v);
-            }
-            if let Some(q) = &s.apex_at {
-                p.configuration(&f("apex_at"), q, model);
-            }
-            match s.along {
-                Some(a) => {
-                    if let Some(u) = p.direction(&f("along"), a)
-                        && u[2].abs() > 1e-12
-                    {
-                        p.add(f("along"), format!("must be horizontal (z = 0), got {a:?}"));
-                    }
-                }
-                None => p.add(
-                    f("along"),
-                    "a parabola segment needs its direction of travel",
-                ),
-            }
-            match s.half_width {
-                Some(w) => p.positive(&f("half_width"), w),
-                None => p.add(
-                    f("half_width"),
-                    "a parabola segment needs its half width (m)",
-                ),
-            }
-            match s.curvature {
-                Some(c) => {
-                    p.finite(&f("curvature"), c);
-                }
-                None => p.add(
-                    f("curvature"),
-                    "a parabola segment needs its curvature (1/m)",
-                ),
-            }
+}
+
+/// A line: exactly one of `to`, `to_at`, `offset`, `to_start`, each well formed.
+fn check_line(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
+    let f = |name: &str| format!("{prefix}{name}");
+    let n = [
+        s.to.is_some(),
+        s.to_at.is_some(),
+        s.offset.is_some(),
+        s.to_start.is_some(),
+    ]
+    .iter()
+    .filter(|&&b| b)
+    .count();
+    if n != 1 {
+        p.add(
+            f("to"),
+            "a line segment needs exactly one of to, to_at, offset, to_start",
+        );
+    }
+    if let Some(v) = &s.to {
+        p.vector(&f("to"), v);
+    }
+    if let Some(v) = &s.offset {
+        p.vector(&f("offset"), v);
+    }
+    if let Some(q) = &s.to_at {
+        p.configuration(&f("to_at"), q, model);
+    }
+    if s.to_start == Some(false) {
+        p.add(f("to_start"), "only `to_start = true` means something");
+    }
+}
+
+/// An arc: exactly one of `center`, `center_offset`; an axis and an angle.
+fn check_arc(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec) {
+    let f = |name: &str| format!("{prefix}{name}");
+    if s.center.is_some() == s.center_offset.is_some() {
+        p.add(
+            f("center"),
+            "an arc segment needs exactly one of center, center_offset",
+        );
+    }
+    for (name, v) in [("center", s.center), ("center_offset", s.center_offset)] {
+        if let Some(v) = v {
+            p.vector(&f(name), &v);
         }
     }
+    match s.axis {
+        Some(a) => {
+            p.direction(&f("axis"), a);
+        }
+        None => p.add(f("axis"), "an arc segment needs its axis"),
+    }
+    match s.angle {
+        Some(a) => {
+            p.finite(&f("angle"), a);
+        }
+        None => p.add(f("angle"), "an arc segment needs its angle (rad)"),
+    }
+}
+
+/// A parabola: exactly one of `apex`, `apex_at`; a horizontal direction of travel, a half
+/// width and a curvature.
+fn check_parabola(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
+    let f = |name: &str| format!("{prefix}{name}");
+    if s.apex.is_some() == s.apex_at.is_some() {
+        p.add(
+            f("apex"),
+            "a parabola segment needs exactly one of apex, apex_at",
+        );
+    }
+    if let Some(v) = &s.apex {
+        p.vector(&f("apex"), v);
+    }
+    if let Some(q) = &s.apex_at {
+        p.configuration(&f("apex_at"), q, model);
+    }
+    match s.along {
+        Some(a) => {
+            if let Some(u) = p.direction(&f("along"), a)
+                && u[2].abs() > 1e-12
+            {
+                p.add(f("along"), format!("must be horizontal (z = 0), got {a:?}"));
+            }
+        }
+        None => p.add(
+            f("along"),
+            "a parabola segment needs its direction of travel",
+        ),
+    }
+    match s.half_width {
+        Some(w) => p.positive(&f("half_width"), w),
+        None => p.add(
+            f("half_width"),
+            "a parabola segment needs its half width (m)",
+        ),
+    }
+    match s.curvature {
+        Some(c) => {
+            p.finite(&f("curvature"), c);
+        }
+        None => p.add(
+            f("curvature"),
+            "a parabola segment needs its curvature (1/m)",
+        ),
+    }
+}
+
+/// At most one of `rpy`, `rotation_at`, `turn`, each well formed, and only on a task with
+/// orientation rows.
+fn check_segment_orientation(
+    p: &mut Problems<'_>,
+    prefix: &str,
+    s: &SegmentSpec,
+    model: &Model,
+    rotating: bool,
+) {
+    let f = |name: &str| format!("{prefix}{name}");
     p.at_most_one(
         prefix,
         &[

@@ -74,11 +74,7 @@ fn coverage(model: &Model, spec: &Path) {
         let status = if model.n_virtual() == 0 {
             "no virtual joints".to_string()
         } else {
-            let min = fc
-                .augmented_sigma
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
+            let min = fc.smallest_augmented_sigma();
             if fc.covered {
                 format!("covered, augmented smallest singular value >= {min:.3e}")
             } else {
@@ -98,10 +94,7 @@ fn coverage(model: &Model, spec: &Path) {
             .filter(|(_, v)| v.abs() > 1e-3)
             .map(|(r, v)| format!("{v:+.3} {r}"))
             .collect();
-        let kind = match f.loss {
-            crate::singular::Loss::Position => "a position",
-            crate::singular::Loss::Orientation => "an orientation",
-        };
+        let kind = f.loss.what();
         println!(
             "    {}: {} ({} point(s); {status})",
             f.label,
@@ -125,13 +118,7 @@ fn coverage(model: &Model, spec: &Path) {
         .filter(|f| !f.covered && model.n_virtual() > 0)
     {
         let f = &fc.family;
-        let (k, p) = fc
-            .augmented_sigma
-            .iter()
-            .zip(&f.points)
-            .min_by(|a, b| a.0.total_cmp(b.0))
-            .map(|(s, p)| (*s, p))
-            .unwrap_or((0.0, &f.points[0]));
+        let (k, p) = fc.weakest_point();
         let dir: Vec<String> = rows
             .iter()
             .zip(&p.lost_direction)
@@ -190,9 +177,17 @@ pub fn summary(model: &Model, spec: &Path) -> String {
     let total: f64 = model.joints.iter().map(|j| j.link.mass).sum();
     let _ = writeln!(s, "  total link mass {total} kg");
     let _ = writeln!(s, "  augmented chain:");
+    // Names as wide as the longest (URDF joint names run to 20 characters and more).
+    let width = model
+        .chain
+        .iter()
+        .map(|&j| model.joint_name(j).chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(8);
     let _ = writeln!(
         s,
-        "    {:>2}  {:<8} {:<9} {:<8} details",
+        "    {:>2}  {:<width$} {:<9} {:<8} details",
         "#", "name", "kind", "role"
     );
     for (k, &j) in model.chain.iter().enumerate() {
@@ -243,7 +238,7 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         };
         let _ = writeln!(
             s,
-            "    {k:>2}  {name:<8} {kind:<9} {role:<8} {}",
+            "    {k:>2}  {name:<width$} {kind:<9} {role:<8} {}",
             details.trim_end()
         );
     }

@@ -53,10 +53,7 @@ pub fn run(args: &SuggestArgs) -> Result<(), CliError> {
             f.label,
             f.condition,
             f.points.len(),
-            match f.loss {
-                crate::singular::Loss::Position => "a position",
-                crate::singular::Loss::Orientation => "an orientation",
-            },
+            f.loss.what(),
             fmt3(f.points[0].lost_axis)
         );
     }
@@ -120,7 +117,7 @@ pub fn run(args: &SuggestArgs) -> Result<(), CliError> {
             print!("{}", proposal.spec);
         }
     }
-    if proposal.covered.iter().all(|&c| c) {
+    if proposal.covers_all() {
         Ok(())
     } else {
         Err(CliError::failure(format!(
