@@ -707,9 +707,9 @@ fn repair_family(plain: &Model, joints: &mut Vec<ProposedJoint>, fi: usize, fami
 
 /// Propose a virtual layout for the real arm of `model` (spec text `src`, its file name
 /// `file` for messages) from the families of `analysis`: a joint per family unless the ones
-/// so far cover it ([`propose_for_family`]), the augmented spec written and checked
-/// ([`check_layout`]), and one round of repair for a family left rank deficient
-/// ([`repair_family`]).
+/// so far cover it (`propose_for_family`), the augmented spec written and checked
+/// (`check_layout`), and one round of repair for a family left rank deficient
+/// (`repair_family`).
 pub fn suggest(
     model: &Model,
     src: &str,
