@@ -188,7 +188,7 @@ fn header(s: &mut String, model: &Model) {
     let rows: Vec<String> = model
         .task_rows
         .iter()
-        .map(|r| r.twist_index().to_string())
+        .map(|r| r.index().to_string())
         .collect();
     let _ = writeln!(s, "task_rows {} {}", rows.len(), rows.join(" "));
     nums(s, "gains", [KP, KV]);

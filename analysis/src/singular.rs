@@ -757,16 +757,12 @@ fn dependency(arm: &mut Arm, q: &[f64], zero: f64) -> Vec<usize> {
 fn lost_axis(arm: &mut Arm, q: &[f64], zero: f64, joints: &[usize]) -> (Loss, [f64; 3]) {
     let j = arm.jacobian(q);
     let rows = &arm.plain.task_rows;
-    let lin: Vec<usize> = (0..rows.len())
-        .filter(|&r| rows[r].twist_index() < 3)
-        .collect();
-    let ang: Vec<usize> = (0..rows.len())
-        .filter(|&r| rows[r].twist_index() >= 3)
-        .collect();
+    let lin: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].index() < 3).collect();
+    let ang: Vec<usize> = (0..rows.len()).filter(|&r| rows[r].index() >= 3).collect();
     let to3 = |idx: &[usize], u: &[f64]| {
         let mut a = [0.0; 3];
         for (k, &r) in idx.iter().enumerate() {
-            a[rows[r].twist_index() % 3] = u[k];
+            a[rows[r].index() % 3] = u[k];
         }
         let n = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
         if n > 0.0 {

@@ -297,15 +297,15 @@ fn placement(
 ) -> Option<(Place, bool)> {
     let mut best: Option<(f64, Place)> = None;
     let lin: Vec<usize> = (0..plain.task_rows.len())
-        .filter(|&r| plain.task_rows[r].twist_index() < 3)
+        .filter(|&r| plain.task_rows[r].index() < 3)
         .collect();
     let ang: Vec<usize> = (0..plain.task_rows.len())
-        .filter(|&r| plain.task_rows[r].twist_index() >= 3)
+        .filter(|&r| plain.task_rows[r].index() >= 3)
         .collect();
     let part = |u: &[f64], rows: &[usize]| {
         let mut a = [0.0; 3];
         for &r in rows {
-            a[plain.task_rows[r].twist_index() % 3] = u[r];
+            a[plain.task_rows[r].index() % 3] = u[r];
         }
         a
     };

@@ -56,6 +56,6 @@ impl Scenario {
         self.model
             .task_rows
             .iter()
-            .any(|r| r.twist_index() == vjoint_model::TaskRow::Z.twist_index())
+            .any(|&r| r == vjoint_model::TwistRow::Z)
     }
 }

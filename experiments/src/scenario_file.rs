@@ -343,7 +343,7 @@ pub fn from_str(
             "needs at least one segment ([[path]] with kind and duration)",
         );
     }
-    let rotating = model.task_rows.iter().any(|r| r.twist_index() >= 3);
+    let rotating = model.task_rows.iter().any(|r| r.index() >= 3);
     for (k, seg) in raw.path.iter().enumerate() {
         check_segment(&mut p, &format!("path[{k}]."), seg, &model, rotating);
     }

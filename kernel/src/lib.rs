@@ -115,6 +115,20 @@ impl TwistRow {
             TwistRow::Rz => "rz",
         }
     }
+
+    /// The row a spec keyword names (`"ry"` gives [`TwistRow::Ry`]), the inverse of
+    /// [`TwistRow::name`]; `None` for anything else (exact, case-sensitive).
+    pub fn from_name(name: &str) -> Option<TwistRow> {
+        match name {
+            "x" => Some(TwistRow::X),
+            "y" => Some(TwistRow::Y),
+            "z" => Some(TwistRow::Z),
+            "rx" => Some(TwistRow::Rx),
+            "ry" => Some(TwistRow::Ry),
+            "rz" => Some(TwistRow::Rz),
+            _ => None,
+        }
+    }
 }
 
 impl fmt::Display for TwistRow {
@@ -319,5 +333,15 @@ mod tests {
         assert_eq!(TwistRow::from_index(6), None);
         let names: [&str; 6] = TwistRow::ALL.map(TwistRow::name);
         assert_eq!(names, ["x", "y", "z", "rx", "ry", "rz"]);
+    }
+
+    #[test]
+    fn twist_rows_round_trip_through_their_name() {
+        for r in TwistRow::ALL {
+            assert_eq!(TwistRow::from_name(r.name()), Some(r));
+        }
+        for bad in ["", "w", "X", "Rx", "rx ", "xy"] {
+            assert_eq!(TwistRow::from_name(bad), None, "{bad:?}");
+        }
     }
 }

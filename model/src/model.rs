@@ -207,49 +207,16 @@ pub struct ControlPoint {
     pub rpy: [f64; 3],
 }
 
-/// A row of the 6-D twist `[vx vy vz wx wy wz]` (base frame).
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum TaskRow {
-    /// Linear velocity along base x.
-    X,
-    /// Linear velocity along base y.
-    Y,
-    /// Linear velocity along base z.
-    Z,
-    /// Angular velocity about base x.
-    Rx,
-    /// Angular velocity about base y.
-    Ry,
-    /// Angular velocity about base z.
-    Rz,
-}
+pub use vjoint_kernel::TwistRow;
 
-impl TaskRow {
-    /// All six rows in twist order.
-    pub const ALL: [TaskRow; 6] = [
-        TaskRow::X,
-        TaskRow::Y,
-        TaskRow::Z,
-        TaskRow::Rx,
-        TaskRow::Ry,
-        TaskRow::Rz,
-    ];
-
-    /// Index of this row in the 6-D twist `[v; w]`.
-    pub fn twist_index(self) -> usize {
-        self as usize
-    }
-
-    /// The spec keyword: `x y z rx ry rz`.
-    pub fn as_str(self) -> &'static str {
-        ["x", "y", "z", "rx", "ry", "rz"][self as usize]
-    }
-
-    /// Parse a spec keyword.
-    pub fn parse(s: &str) -> Option<TaskRow> {
-        TaskRow::ALL.into_iter().find(|r| r.as_str() == s)
-    }
-}
+/// The model's old name for [`TwistRow`], kept so code naming the type, its variants and
+/// `ALL` still builds. The methods were renamed with the move to `vjoint-kernel`:
+/// `twist_index()` is [`TwistRow::index`], `as_str()` is [`TwistRow::name`], `parse(s)` is
+/// [`TwistRow::from_name`].
+#[deprecated(
+    note = "use vjoint_model::TwistRow (the kernel's type): twist_index() is index(), as_str() is name(), parse() is from_name()"
+)]
+pub type TaskRow = TwistRow;
 
 /// A validated robot: real joints, virtual joints, their augmented chain order, control point
 /// and task. Immutable; everything downstream reads it.
@@ -271,7 +238,7 @@ pub struct Model {
     /// The controlled point.
     pub control_point: ControlPoint,
     /// The controlled rows of the twist, in task order.
-    pub task_rows: Vec<TaskRow>,
+    pub task_rows: Vec<TwistRow>,
 }
 
 impl Model {

@@ -1,7 +1,7 @@
 //! Every validation rule, triggered from a spec file with one defect, and its message checked
 //! for the field, the line and what is wrong. The shipped specs must pass cleanly.
 
-use vjoint_model::{Attachment, ChainJoint, JointKind, Severity, TaskRow, from_toml_str, load};
+use vjoint_model::{Attachment, ChainJoint, JointKind, Severity, TwistRow, from_toml_str, load};
 
 fn robots() -> std::path::PathBuf {
     std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots")
@@ -88,7 +88,7 @@ fn puma_chain_is_the_papers_ten_joint_mechanism() {
     assert_eq!(v4.kind, JointKind::Revolute);
     assert_eq!(v4.axis, [1.0, 0.0, 0.0]);
     assert_eq!(model.control_point.frame, Attachment::Joint(5));
-    assert_eq!(model.task_rows, TaskRow::ALL.to_vec());
+    assert_eq!(model.task_rows, TwistRow::ALL.to_vec());
     // Default damping is critical: 2 sqrt(k m).
     assert!((v4.damping - 2.0 * (10000.0f64 * 1.0).sqrt()).abs() < 1e-12);
     // Rotor inertia as Jm G^2.

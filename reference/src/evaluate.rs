@@ -51,7 +51,7 @@ pub fn evaluate(model: &Model, q_real: &[f64], qd_real: &[f64]) -> Evaluation {
         task_rows: model
             .task_rows
             .iter()
-            .map(|r| r.as_str().to_string())
+            .map(|r| r.name().to_string())
             .collect(),
         pose: to_rows(&pose(model, &q)),
         jacobian: to_rows(&j),

@@ -37,10 +37,10 @@ pub fn jacobian(model: &Model, q: &[f64]) -> Mat<f64> {
 }
 
 /// The task rows of a 6-row twist matrix: row `r` of the result is row
-/// `model.task_rows[r].twist_index()` of `full`. `full`: 6 x c; result: m x c.
+/// `model.task_rows[r].index()` of `full`. `full`: 6 x c; result: m x c.
 pub fn select_task_rows(model: &Model, full: &Mat<f64>) -> Mat<f64> {
     Mat::from_fn(model.task_dim(), full.ncols(), |r, c| {
-        full[(model.task_rows[r].twist_index(), c)]
+        full[(model.task_rows[r].index(), c)]
     })
 }
 

@@ -42,9 +42,5 @@ pub fn jdot_qdot_full(model: &Model, q: &[f64], qd: &[f64]) -> [f64; 6] {
 /// `Jdot qd` on the task rows (length m): the rows `model.task_rows` of [`jdot_qdot_full`].
 pub fn jdot_qdot(model: &Model, q: &[f64], qd: &[f64]) -> Vec<f64> {
     let full = jdot_qdot_full(model, q, qd);
-    model
-        .task_rows
-        .iter()
-        .map(|r| full[r.twist_index()])
-        .collect()
+    model.task_rows.iter().map(|r| full[r.index()]).collect()
 }

@@ -65,7 +65,7 @@ fn check_model(model: &Model, q: &[f64]) -> f64 {
     let t = task_jacobian(model, q);
     for (r, row) in model.task_rows.iter().enumerate() {
         for c in 0..model.dof() {
-            assert_eq!(t[(r, c)], j[(row.twist_index(), c)]);
+            assert_eq!(t[(r, c)], j[(row.index(), c)]);
         }
     }
     err

@@ -40,7 +40,7 @@ fn jdot_qdot_matches_finite_differences_of_j() {
         let t = task_jacobian(model, &q);
         assert_eq!(task.len(), t.nrows());
         for (r, row) in model.task_rows.iter().enumerate() {
-            assert_eq!(task[r], full[row.twist_index()]);
+            assert_eq!(task[r], full[row.index()]);
         }
     }
     println!("worst |Jdot qd - FD|: {worst:e}");

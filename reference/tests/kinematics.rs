@@ -2,7 +2,7 @@
 //! displacement semantics, and the control point attachment rules.
 
 use vjoint_model::{
-    Attachment, ControlPoint, DhConvention, JointKind, Placement, TaskRow, VirtualJoint,
+    Attachment, ControlPoint, DhConvention, JointKind, Placement, TwistRow, VirtualJoint,
 };
 use vjoint_reference::{forward_kinematics, jacobian, pose};
 use vjoint_test_support::{
@@ -83,7 +83,7 @@ fn virtual_revolute_rotates_about_its_origin_and_moves_only_downstream() {
                 offset: [0.3, 0.0, 0.0],
                 rpy: [0.0; 3],
             },
-            TaskRow::ALL.to_vec(),
+            TwistRow::ALL.to_vec(),
         );
         let (q0, q1) = (0.4, -0.7);
         let a = forward_kinematics(&model, &[q0, 0.0, q1]);

@@ -3,7 +3,7 @@
 
 use faer::Mat;
 use faer::linalg::solvers::DenseSolveCore;
-use vjoint_model::{Attachment, JointKind, Model, TaskRow, VirtualJoint};
+use vjoint_model::{Attachment, JointKind, Model, TwistRow, VirtualJoint};
 use vjoint_reference::{
     InverseError, forward_kinematics, lambda, mass_matrix, operational_space, task_jacobian,
     weighted_inverse, weighted_inverse_diag,
@@ -15,10 +15,13 @@ use vjoint_test_support::{
     shipped::load,
 };
 
-fn random_task(rng: &mut Rng) -> Vec<TaskRow> {
-    let mut rows: Vec<TaskRow> = TaskRow::ALL.into_iter().filter(|_| rng.coin(0.5)).collect();
+fn random_task(rng: &mut Rng) -> Vec<TwistRow> {
+    let mut rows: Vec<TwistRow> = TwistRow::ALL
+        .into_iter()
+        .filter(|_| rng.coin(0.5))
+        .collect();
     if rows.is_empty() {
-        rows.push(TaskRow::ALL[rng.int(0, 5)]);
+        rows.push(TwistRow::ALL[rng.int(0, 5)]);
     }
     rows
 }
@@ -115,7 +118,7 @@ fn singular_task_is_an_error() {
     ));
     // More task rows than joints.
     let mut m = plain.clone();
-    m.task_rows = vec![TaskRow::X, TaskRow::Y, TaskRow::Rz];
+    m.task_rows = vec![TwistRow::X, TwistRow::Y, TwistRow::Rz];
     assert!(matches!(
         lambda(&m, &[0.3, 0.5]),
         Err(InverseError::RankDeficient { .. })
@@ -150,7 +153,7 @@ fn puma_with_six_virtual(q: &[f64]) -> Model {
         plain.joints.clone(),
         virtual_joints,
         plain.control_point,
-        TaskRow::ALL.to_vec(),
+        TwistRow::ALL.to_vec(),
     )
 }
 

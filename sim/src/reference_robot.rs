@@ -91,7 +91,7 @@ impl<const N: usize, const D: usize, const M: usize> ReferenceRobot<N, D, M> {
         }
         let mut task_rows = [TwistRow::X; M];
         for (t, r) in task_rows.iter_mut().zip(&model.task_rows) {
-            *t = TwistRow::ALL[r.twist_index()];
+            *t = *r;
         }
         let mut velocity_limit = [f64::INFINITY; N];
         let mut effort_limit = [f64::INFINITY; N];

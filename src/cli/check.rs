@@ -36,7 +36,7 @@ fn fmt_q(q: &[f64]) -> String {
 fn coverage(model: &Model, spec: &Path) {
     const STARTS: usize = 24;
     let report = crate::coverage::check_rank_coverage(model, STARTS);
-    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.name()).collect();
     let st = &report.stats;
     println!(
         "  singularity analysis ({} starts, {} iterations, {} Jacobian evaluations): {} famil{} of the real arm, {} singular configuration(s)",
@@ -161,7 +161,7 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         Placement::Dh(DhConvention::Standard) => "standard DH",
         Placement::Urdf => "URDF-style placements",
     };
-    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.name()).collect();
     let _ = writeln!(s, "{} ({}): ok", model.name, spec.display());
     let _ = writeln!(
         s,

@@ -4,7 +4,7 @@
 
 use vjoint_model::{
     Attachment, ChainJoint, ControlPoint, DhConvention, DhRow, Joint, JointKind, JointPlacement,
-    Limits, Link, Model, Placement, TaskRow, UrdfPlacement, VirtualJoint,
+    Limits, Link, Model, Placement, TwistRow, UrdfPlacement, VirtualJoint,
 };
 
 use crate::Rng;
@@ -16,7 +16,7 @@ pub struct RandomOptions {
     /// Maximum number of random virtual joints.
     pub max_virtual: usize,
     /// Task rows: `None` for all six.
-    pub task_rows: Option<Vec<TaskRow>>,
+    pub task_rows: Option<Vec<TwistRow>>,
 }
 
 impl Default for RandomOptions {
@@ -136,7 +136,7 @@ pub fn random_model(rng: &mut Rng, opts: &RandomOptions) -> Model {
     let task_rows = opts
         .task_rows
         .clone()
-        .unwrap_or_else(|| TaskRow::ALL.to_vec());
+        .unwrap_or_else(|| TwistRow::ALL.to_vec());
     build_model(
         "random",
         dh,
@@ -155,7 +155,7 @@ pub fn build_model(
     joints: Vec<Joint>,
     virtual_joints: Vec<VirtualJoint>,
     control_point: ControlPoint,
-    task_rows: Vec<TaskRow>,
+    task_rows: Vec<TwistRow>,
 ) -> Model {
     let mut chain = Vec::new();
     let on = |att: Attachment| {

@@ -217,7 +217,7 @@ fn header(
         model.n_virtual(),
         chain.join(" ")
     );
-    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.name()).collect();
     let _ = writeln!(h, "// Task rows: {}", rows.join(" "));
     let _ = writeln!(h, "//");
     let _ = writeln!(h, "// Operations per kernel, after sharing:");

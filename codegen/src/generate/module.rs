@@ -24,11 +24,7 @@ pub(super) fn constants(model: &Model, k: &Kernels, kp: &TokenStream) -> TokenSt
         .map(|j| matches!(j, ChainJoint::Virtual(_)))
         .collect();
     let real_index_lit: Vec<Literal> = model.real_chain_indices().iter().map(|&i| int(i)).collect();
-    let task_rows: Vec<TokenStream> = model
-        .task_rows
-        .iter()
-        .map(|r| twist_row(kp, r.twist_index()))
-        .collect();
+    let task_rows: Vec<TokenStream> = model.task_rows.iter().map(|&r| twist_row(kp, r)).collect();
     let gravity_vec: Vec<TokenStream> = model.gravity.iter().map(|&x| lit(x)).collect();
     // Per-chain stiffness/damping (0 on real joints), handy for the null-space potential.
     let virtual_index = model.virtual_chain_indices();
@@ -104,9 +100,8 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
     quote!(#(#items)*)
 }
 
-/// `::vjoint_kernel::TwistRow::Rx` for twist index 3 (variant names from `vjoint-kernel`).
-fn twist_row(kp: &TokenStream, index: usize) -> TokenStream {
-    let row = vjoint_kernel::TwistRow::from_index(index).unwrap_or(vjoint_kernel::TwistRow::X);
+/// `::vjoint_kernel::TwistRow::Rx` for the row `Rx` (variant names from `vjoint-kernel`).
+fn twist_row(kp: &TokenStream, row: vjoint_kernel::TwistRow) -> TokenStream {
     let variant = format_ident!("{row:?}");
     quote!(#kp::TwistRow::#variant)
 }

@@ -166,7 +166,7 @@ impl Kernels {
         let jacobian: Vec<Vec<ExprId>> = model
             .task_rows
             .iter()
-            .map(|row| cols.iter().map(|c| c[row.twist_index()]).collect())
+            .map(|row| cols.iter().map(|c| c[row.index()]).collect())
             .collect();
 
         let comp = Composites::new(&mut g, &robot);
@@ -190,7 +190,7 @@ impl Kernels {
             model
                 .task_rows
                 .iter()
-                .map(|row| full[row.twist_index()])
+                .map(|row| full[row.index()])
                 .collect()
         };
         let (lin, ang) = control_point_acceleration(&mut g, &robot);

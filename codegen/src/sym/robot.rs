@@ -28,7 +28,7 @@
 
 use vjoint_model::{
     Attachment, ChainJoint, DhConvention, DhRow, JointKind, JointPlacement, Model, Placement,
-    TaskRow,
+    TwistRow,
 };
 
 use super::spatial::*;
@@ -101,7 +101,7 @@ pub struct SymRobot {
     /// The last chain index whose joint moves the control point.
     pub cp_last_chain_index: Option<usize>,
     /// Task rows.
-    pub task_rows: Vec<TaskRow>,
+    pub task_rows: Vec<TwistRow>,
     /// Gravity in the base frame.
     pub gravity: [f64; 3],
     /// Inputs `q[i]` (real joint positions).

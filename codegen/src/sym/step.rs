@@ -52,7 +52,7 @@ fn nonlinear_and_jdot(k: &mut Kernels, model: &Model) -> (Vec<ExprId>, Vec<ExprI
     let jdot = model
         .task_rows
         .iter()
-        .map(|row| full[row.twist_index()])
+        .map(|row| full[row.index()])
         .collect();
     (h, jdot)
 }

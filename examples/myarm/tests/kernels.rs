@@ -80,10 +80,10 @@ fn info_describes_the_spec_through_the_kernel_contract() {
     let model = model();
     let info = myarm::Myarm.info();
     let rows: Vec<usize> = info.task_rows.iter().map(|r| r.index()).collect();
-    let spec_rows: Vec<usize> = model.task_rows.iter().map(|r| r.twist_index()).collect();
+    let spec_rows: Vec<usize> = model.task_rows.iter().map(|r| r.index()).collect();
     assert_eq!(rows, spec_rows, "typed task rows in the spec's order");
     let names: Vec<&str> = info.task_rows.iter().map(|r| r.name()).collect();
-    let spec_names: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let spec_names: Vec<&str> = model.task_rows.iter().map(|r| r.name()).collect();
     assert_eq!(names, spec_names);
     assert_eq!(info.real_index.to_vec(), model.real_chain_indices());
     assert_eq!(

@@ -3,7 +3,7 @@
 
 use super::Collector;
 use super::names::JointRefs;
-use crate::model::{Attachment, ControlPoint, TaskRow};
+use crate::model::{Attachment, ControlPoint, TwistRow};
 use crate::spec::RobotSpec;
 
 /// `[control_point]`: its frame names the base or a real joint, its offset is finite and a
@@ -26,10 +26,10 @@ pub(super) fn check_control_point(
 }
 
 /// `[task]`: known rows, each once, at least one; all six if the table is missing.
-pub(super) fn check_task(spec: &RobotSpec, c: &mut Collector<'_>) -> Vec<TaskRow> {
+pub(super) fn check_task(spec: &RobotSpec, c: &mut Collector<'_>) -> Vec<TwistRow> {
     let mut task_rows = Vec::new();
     match &spec.task {
-        None => task_rows.extend(TaskRow::ALL),
+        None => task_rows.extend(TwistRow::ALL),
         Some(t) => {
             let span = t.span().start;
             if t.get_ref().rows.is_empty() {
@@ -40,7 +40,7 @@ pub(super) fn check_task(spec: &RobotSpec, c: &mut Collector<'_>) -> Vec<TaskRow
                 );
             }
             for (k, r) in t.get_ref().rows.iter().enumerate() {
-                match TaskRow::parse(r) {
+                match TwistRow::from_name(r) {
                     None => c.error(
                         Some(span),
                         format!("task.rows[{k}]"),
