@@ -36,7 +36,8 @@ mod validate;
 
 pub use model::*;
 pub use validate::{
-    Checked, Diagnostic, Severity, SpecError, from_toml_str, symmetric_eigenvalues,
+    Checked, Diagnostic, MAX_JOINTS, MAX_SPEC_BYTES, Severity, SpecError, from_toml_str,
+    symmetric_eigenvalues,
 };
 
 use std::path::Path;
@@ -48,17 +49,44 @@ use std::path::Path;
 pub fn load(path: impl AsRef<Path>) -> Result<Checked, SpecError> {
     let path = path.as_ref();
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(src) => from_toml_str(&src, &file),
-        Err(e) => Err(SpecError {
-            errors: vec![Diagnostic {
-                severity: Severity::Error,
-                file,
-                line: None,
-                field: String::new(),
-                message: format!("cannot read the spec: {e}"),
-            }],
-            warnings: Vec::new(),
-        }),
+    let fail = |file: String, message: String| SpecError {
+        errors: vec![Diagnostic {
+            severity: Severity::Error,
+            file,
+            line: None,
+            field: String::new(),
+            message,
+        }],
+        warnings: Vec::new(),
+    };
+    match read_bounded(path, MAX_SPEC_BYTES) {
+        Ok(Some(src)) => from_toml_str(&src, &file),
+        Ok(None) => Err(fail(
+            file,
+            format!(
+                "larger than {} MiB: a spec has at most {MAX_JOINTS} joints, about 15 kB of TOML, so larger files are refused unread",
+                MAX_SPEC_BYTES >> 20
+            ),
+        )),
+        Err(e) => Err(fail(file, format!("cannot read the spec: {e}"))),
     }
+}
+
+/// Read a UTF-8 text file of at most `max` bytes; `Ok(None)` if it holds more. Reads at most
+/// `max + 1` bytes whatever the file is (a FIFO, `/dev/zero`), so the memory is bounded.
+pub fn read_bounded(path: impl AsRef<Path>, max: u64) -> std::io::Result<Option<String>> {
+    use std::io::Read as _;
+    let mut bytes = Vec::new();
+    std::fs::File::open(path)?
+        .take(max + 1)
+        .read_to_end(&mut bytes)?;
+    if bytes.len() as u64 > max {
+        return Ok(None);
+    }
+    String::from_utf8(bytes).map(Some).map_err(|e| {
+        std::io::Error::new(
+            std::io::ErrorKind::InvalidData,
+            format!("not UTF-8 text ({e})"),
+        )
+    })
 }

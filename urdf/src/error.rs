@@ -45,6 +45,18 @@ pub enum ImportError {
         /// What is wrong.
         problem: String,
     },
+    /// The file passes one of the importer's bounds (size, nesting depth, element count;
+    /// see [`crate::MAX_URDF_BYTES`] and its siblings), found before parsing.
+    Bound {
+        /// The file as the user named it.
+        file: String,
+        /// 1-based line where the bound was passed (none for the file size).
+        line: Option<usize>,
+        /// What passed it: `file size`, or the element (`<x>`).
+        what: String,
+        /// The bound and why.
+        problem: String,
+    },
     /// An import option does not fit the file: an unknown `--base` or `--tip` link, a tip not
     /// below the base, a branching tree without `--tip`, a `--name` that is not an identifier.
     Option {
@@ -65,6 +77,7 @@ impl ImportError {
             | ImportError::Link { file, .. }
             | ImportError::Joint { file, .. }
             | ImportError::Tree { file, .. }
+            | ImportError::Bound { file, .. }
             | ImportError::Option { file, .. } => file,
         }
     }
@@ -117,6 +130,18 @@ impl fmt::Display for ImportError {
             ImportError::Tree { file, problem } => {
                 write!(f, "{file}: error: robot: {}", one_line(problem))
             }
+            ImportError::Bound {
+                file,
+                line,
+                what,
+                problem,
+            } => write!(
+                f,
+                "{}: error: {}: {}",
+                at(file, line),
+                one_line(what),
+                one_line(problem)
+            ),
             ImportError::Option {
                 file,
                 option,

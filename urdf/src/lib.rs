@@ -6,6 +6,9 @@
 //!
 //! What [`import`] does:
 //!
+//! - refuses, before parsing, a file over [`MAX_URDF_BYTES`], nested deeper than
+//!   [`MAX_URDF_DEPTH`] or with more than [`MAX_URDF_ELEMENTS`] elements (the XML parser
+//!   recurses), and later a path of more than `vjoint_model::MAX_JOINTS` movable joints;
 //! - parses the file with `urdf-rs`, checks that the links form one tree (no missing links, no
 //!   link with two parents, no cycle, one root) and that every number is physical;
 //! - takes the path from the base link (default: the root) to the tip link (default: the single
@@ -42,10 +45,12 @@ use std::collections::HashMap;
 
 use urdf_rs::JointType;
 
+mod bounds;
 mod emit;
 mod error;
 mod math;
 
+pub use bounds::{MAX_URDF_BYTES, MAX_URDF_DEPTH, MAX_URDF_ELEMENTS};
 pub use error::ImportError;
 
 use math::{Iso, Mat3, Vec3};
@@ -177,6 +182,7 @@ pub struct ImportedControlPoint {
 ///
 /// Returns the spec or the first problem found, as one line naming the file and the element.
 pub fn import(urdf_text: &str, file: &str, opts: &ImportOptions) -> Result<Imported, ImportError> {
+    bounds::prescan(urdf_text, file)?;
     let robot = urdf_rs::read_from_string(urdf_text).map_err(|e| {
         let mut message = e.to_string();
         if (message.contains("float") || message.contains("element count"))
@@ -630,6 +636,9 @@ fn build(
     let tip = tip_link(robot, tree, cx, opts, base)?;
     let path = chain_path(tree, base, tip);
     let movable = movable_joints(robot, cx, &path, base, tip)?;
+    bounds::check_chain_length(robot, &movable, link_name(base), link_name(tip), |j, p| {
+        cx.joint(j, p)
+    })?;
     let (joints, control_point) = placements(robot, tree, cx, &path, &movable)?;
     let dropped_links = dropped_links(robot, tree, &movable);
 

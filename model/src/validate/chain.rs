@@ -1,7 +1,7 @@
 //! The augmented chain (the real joints with their virtual riders, base to tip) and the
 //! structural warnings about joints that cannot move the control point.
 
-use super::Collector;
+use super::{Collector, MAX_JOINTS};
 use crate::model::{Attachment, ChainJoint, ControlPoint, Joint, VirtualJoint};
 use crate::spec::RobotSpec;
 
@@ -71,4 +71,33 @@ pub(super) fn warn_unmoved_joints(
             "the control point is fixed in the base: only virtual joints on the base move it",
         );
     }
+}
+
+/// At most [`MAX_JOINTS`] joints, real and virtual together; an error at the first joint over
+/// the bound (`joints[32]`, or `virtual_joints[k]` when the real joints fit). Returns whether
+/// the count fits.
+pub(super) fn check_joint_count(spec: &RobotSpec, c: &mut Collector<'_>) -> bool {
+    let (real, virtuals) = (spec.joints.len(), spec.virtual_joints.len());
+    if real + virtuals <= MAX_JOINTS {
+        return true;
+    }
+    let why =
+        "the generated kernels are fixed-size and grow faster than the square of the joint count";
+    if real > MAX_JOINTS {
+        c.error(
+            Some(spec.joints[MAX_JOINTS].span().start),
+            "joints",
+            format!("{real} joints: a spec has at most {MAX_JOINTS} ({why})"),
+        );
+    } else {
+        let k = MAX_JOINTS - real;
+        c.error(
+            Some(spec.virtual_joints[k].span().start),
+            "virtual_joints",
+            format!(
+                "{real} real and {virtuals} virtual joints: a spec has at most {MAX_JOINTS} in all ({why})"
+            ),
+        );
+    }
+    false
 }

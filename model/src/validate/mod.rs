@@ -108,6 +108,21 @@ pub const MAX_INERTIA: f64 = 1e6;
 /// Largest gravity component accepted (m/s^2, a hundred times the Earth's).
 pub const MAX_GRAVITY: f64 = 1e3;
 
+/// Most joints a spec may have, real and virtual together (`joints` plus `virtual_joints`).
+///
+/// The generated kernels are fixed-size (`[f64; N]`, `[[f64; D]; D]` on the stack) and their
+/// size grows as `D^2` to `D^3` (the mass matrix inverse has `D^2` outputs, each a sum over the
+/// factor): at 32 joints the symbolic stage of `vjoint check` already takes about 3 s and the
+/// generated source runs to megabytes, at 64 it would take minutes. Real arms have 6 or 7
+/// joints, with virtual joints up to about 13; snake-like chains stay in the twenties.
+pub const MAX_JOINTS: usize = 32;
+
+/// Largest spec file read (bytes). A spec of [`MAX_JOINTS`] joints is about 15 kB of TOML
+/// (well under 100 kB with comments), so a larger file cannot be a spec: it is refused unread
+/// (no unbounded read of `/dev/zero`, no second spent parsing a 6 MB chain only to count its
+/// joints).
+pub const MAX_SPEC_BYTES: u64 = 1 << 20;
+
 /// `v / |v|` for a finite direction, computed without overflow or underflow (scaled by its
 /// largest component first: `[1e300, 1e300, 1e300]` is a fine direction, and its plain norm is
 /// infinite); `None` for a zero or near-zero vector (`|v| < 1e-9`), which names no direction.
@@ -145,6 +160,14 @@ pub fn from_toml_str(src: &str, file: &str) -> Result<Checked, SpecError> {
             });
         }
     };
+    // Before any per-joint check: a 20 000-joint spec is one line, not 20 000, and no heavy
+    // work starts on it.
+    if !chain::check_joint_count(&spec, &mut c) {
+        return Err(SpecError {
+            errors: c.errors,
+            warnings: c.warnings,
+        });
+    }
     let model = build(&spec, &mut c);
     if c.errors.is_empty() {
         Ok(Checked {
