@@ -11,6 +11,7 @@
 pub mod controllers;
 pub mod output;
 pub mod plot;
+pub mod reach;
 pub mod report;
 pub mod robots;
 pub mod run;
