@@ -164,7 +164,7 @@ fn huge_urdf_is_refused_before_parsing() {
     refused(
         &["import", file.to_str().unwrap()],
         &file,
-        &["urdf: error:", "at most 8 MiB"],
+        &["urdf: error: file size:", "8 MiB"],
     );
 }
 
@@ -241,5 +241,141 @@ fn unbounded_spec_reads_are_refused() {
     let zero = Path::new("/dev/zero");
     if zero.exists() {
         refused(&["check", "/dev/zero"], zero, &["larger than 1 MiB"]);
+    }
+}
+
+/// A scenario on the PUMA (the wrist scenario's start) with `path` as its segments and
+/// `settle`, written to `name`.
+fn puma_scenario(name: &str, settle: &str, path: &str) -> PathBuf {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("generated/robots/puma560.toml");
+    let text = format!(
+        "spec = {:?}\nsettle = {settle}\n[start]\nq = [0.0, -0.3, 0.5, 0.0, 0.07, 0.0]\n{path}",
+        spec.display().to_string()
+    );
+    write(name, &text)
+}
+
+fn line(offset: &str, duration: &str) -> String {
+    format!("[[path]]\nkind = \"line\"\noffset = {offset}\nduration = {duration}\n")
+}
+
+#[test]
+fn simulated_time_is_bounded_before_any_allocation() {
+    let max = vjoint::experiments::scenario_file::MAX_SIMULATED_TIME;
+    // The rows: these aborted on allocating the records up front (exit 134).
+    let file = puma_scenario("long_path.toml", "0.5", &line("[0.0, 0.0, 0.1]", "1e12"));
+    refused(
+        &["simulate", file.to_str().unwrap(), "--plant", "ideal"],
+        &file,
+        &[
+            "path[0].duration: 1000000000000 s",
+            &format!("at most {max} s"),
+        ],
+    );
+    let file = puma_scenario("long_settle.toml", "1e9", &line("[0.0, 0.0, 0.1]", "3.0"));
+    refused(
+        &["simulate", file.to_str().unwrap(), "--plant", "ideal"],
+        &file,
+        &["settle: 1000000000 s", &format!("at most {max} s")],
+    );
+    // Each part under the bound, the sum over it.
+    let segments = line("[0.0, 0.0, 0.05]", "40.0") + &line("[0.0, 0.0, -0.05]", "40.0");
+    let file = puma_scenario("long_sum.toml", "0.5", &segments);
+    refused(
+        &["simulate", file.to_str().unwrap()],
+        &file,
+        &["path: the segments and settle last 80.5 s in all"],
+    );
+}
+
+#[test]
+fn a_path_out_of_reach_is_the_files_error() {
+    // The row: a 50 m offset was accepted and "diverged" at 0.36 s.
+    let file = puma_scenario("far.toml", "0.5", &line("[50.0, 0.0, 0.0]", "3.0"));
+    let msg = refused(
+        &["simulate", file.to_str().unwrap(), "--plant", "ideal"],
+        &file,
+        &[
+            "path[0]: the pose at",
+            "is out of reach",
+            " from the nearest pose the arm reaches",
+        ],
+    );
+    let number = |after: &str, before: &str| -> f64 {
+        let rest = msg.split(after).nth(1).expect(after);
+        rest.split(before)
+            .next()
+            .unwrap()
+            .trim()
+            .parse()
+            .expect(after)
+    };
+    let (pct, t, gap) = (
+        number("the pose at ", " %"),
+        number("(t = ", " s)"),
+        number("out of reach: ", " m"),
+    );
+    // The arm (about 1 m of reach from the start, 0.5 m out) leaves the line early: with the
+    // quintic timing s(f) ~ 10 f^3, 1 m of the 50 m is at f ~ 0.13. The continuation reached
+    // the previous sample, at most 50 m / MAX_SAMPLES further back, so the nearest pose the arm
+    // reaches is at most that far, and the pose named is beyond the tolerance.
+    assert!(pct > 0.0 && pct < 30.0, "{msg}");
+    assert!((t - 3.0 * pct / 100.0).abs() < 0.01 + 3.0 * 0.005, "{msg}");
+    let spacing = 50.0 / vjoint::experiments::reach::MAX_SAMPLES as f64;
+    assert!(
+        gap > vjoint::experiments::reach::REACH_TOLERANCE && gap <= spacing * 1.01,
+        "{msg}"
+    );
+    // The same line of 0.1 m loads: the bound is reach, not the offset's kind.
+    let file = puma_scenario("near.toml", "0.5", &line("[0.0, 0.0, 0.1]", "3.0"));
+    vjoint::experiments::scenarios::load(&file).expect("a reachable line loads");
+    // Within the workspace but past a joint limit: q1 of the PUMA is limited to +-2.79 rad
+    // (generated/robots/puma560.toml). The whole pose turned rigidly about the base axis by
+    // 3.49 rad (an arc about z through the origin with the same turn of the orientation) is
+    // q1 + 3.49 with every other joint unchanged: past the limit from q1 = 0.
+    let arc = "[[path]]\nkind = \"arc\"\ncenter = [0.0, 0.0, 0.0]\naxis = [0.0, 0.0, 1.0]\nangle = 3.49\nturn = { axis = [0.0, 0.0, 1.0], angle = 3.49 }\nduration = 4.0\n";
+    let file = puma_scenario("past_limit.toml", "0.5", arc);
+    let msg = refused(
+        &["simulate", file.to_str().unwrap(), "--plant", "ideal"],
+        &file,
+        &[
+            "path[0]: the pose at",
+            "out of reach within the joint limits (q1 at a limit)",
+        ],
+    );
+    // Independent route: q1 = 3.49 s(f) under the quintic timing, so the limit is crossed
+    // where s(f) = 2.7925 / 3.49 (bisection); the pose named is there, to the percent shown.
+    let pct: f64 = msg
+        .split("the pose at ")
+        .nth(1)
+        .unwrap()
+        .split(" %")
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap();
+    let s_at = |f: f64| vjoint::experiments::trajectory::quintic(f).0;
+    let (mut lo, mut hi) = (0.0, 1.0);
+    for _ in 0..60 {
+        let mid = 0.5 * (lo + hi);
+        if 3.49 * s_at(mid) < 2.7925 {
+            lo = mid
+        } else {
+            hi = mid
+        }
+    }
+    assert!((pct / 100.0 - lo).abs() < 0.015, "crossing at {lo}: {msg}");
+}
+
+#[test]
+fn shipped_scenarios_still_load_quickly() {
+    for name in vjoint::experiments::scenarios::NAMES {
+        let start = Instant::now();
+        vjoint::experiments::scenarios::shipped(name).unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert!(
+            start.elapsed() < Duration::from_millis(500),
+            "{name}: {:?}",
+            start.elapsed()
+        );
     }
 }

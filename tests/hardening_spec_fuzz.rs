@@ -266,29 +266,34 @@ fn pathological_inputs_are_rejected_quickly() {
     let start = plain.find("[[joints]]").unwrap();
     let end = plain.find("[control_point]").unwrap();
     let joint = &plain[start..plain[start + 1..].find("[[joints]]").unwrap() + start + 1];
-    let mut many = plain[..start].to_string();
-    for k in 0..2000 {
-        many.push_str(&joint.replace("name = \"q1\"", &format!("name = \"j{k}\"")));
-    }
-    many.push_str(&plain[end..]);
-    // As is, the control point still rides on "q6", which no longer exists: exactly that error.
+    let chain = |n: usize, tip: &str| {
+        let mut s = plain[..start].to_string();
+        for k in 0..n {
+            s.push_str(&joint.replace("name = \"q1\"", &format!("name = \"j{k}\"")));
+        }
+        s + &plain[end..].replacen("frame = \"q6\"", &format!("frame = \"{tip}\""), 1)
+    };
+    // 2000 joints: one error, the joint count (issue 23), before any per-joint check.
+    let many = chain(2000, "j1999");
     assert_eq!(check_spec_str(&many), SpecOutcome::Rejected(1));
     let err = vjoint_model::from_toml_str(&many, "many.toml").unwrap_err();
-    assert_eq!(err.errors[0].field, "control_point.frame", "{err}");
+    assert_eq!(err.errors[0].field, "joints", "{err}");
     assert!(
-        err.errors[0].message.starts_with("names no joint: \"q6\""),
+        err.errors[0]
+            .message
+            .starts_with("2000 joints: a spec has at most 32"),
         "{err}"
     );
-    // On the last joint, the chain is accepted whole: one triangle-inequality warning per copy
-    // of the PUMA's link 1 (it lists only Izz), 2000 joints in chain order.
-    let tip = many.replacen("frame = \"q6\"", "frame = \"j1999\"", 1);
-    assert_eq!(check_spec_str(&tip), SpecOutcome::Accepted(2000));
-    let model = vjoint_model::from_toml_str(&tip, "many.toml")
-        .unwrap()
-        .model;
-    assert_eq!(model.n_real(), 2000);
-    assert_eq!(model.chain.len(), 2000);
-    assert_eq!(model.joints[1999].name, "j1999");
+    // At the bound: every joint checked, the frame resolved against all of them.
+    let max = vjoint_model::MAX_JOINTS;
+    let err = vjoint_model::from_toml_str(&chain(max, "q6"), "max.toml").unwrap_err();
+    assert_eq!(err.errors[0].field, "control_point.frame", "{err}");
+    let tip = chain(max, &format!("j{}", max - 1));
+    assert_eq!(check_spec_str(&tip), SpecOutcome::Accepted(max));
+    let model = vjoint_model::from_toml_str(&tip, "max.toml").unwrap().model;
+    assert_eq!(model.n_real(), max);
+    assert_eq!(model.chain.len(), max);
+    assert_eq!(model.joints[max - 1].name, format!("j{}", max - 1));
 }
 
 /// The long run: `VJOINT_FUZZ_ITERS` (default 200 000) seeded mutated specs, 1-8 edits each.

@@ -344,8 +344,10 @@ pub fn from_str(
         );
     }
     let rotating = model.task_rows.iter().any(|r| r.twist_index() >= 3);
-    for (k, seg) in raw.path.iter().enumerate() {
-        check_segment(&mut p, &format!("path[{k}]."), seg, &model, rotating);
+    if check_size(&mut p, &raw, settle) {
+        for (k, seg) in raw.path.iter().enumerate() {
+            check_segment(&mut p, &format!("path[{k}]."), seg, &model, rotating);
+        }
     }
     if !rotating && (raw.start.rpy.is_some() || raw.start.turn.is_some()) {
         p.add(
@@ -387,6 +389,7 @@ pub fn from_str(
             ),
         )
     })?;
+    check_reach(file, &model, &path, &q0)?;
     let title = raw.title.clone().unwrap_or_else(|| name.clone());
     let description = describe(raw.description.as_deref(), &q0, &path, &kernels, &model);
     Ok(Scenario {
@@ -451,6 +454,113 @@ fn describe(
         }
     ));
     s
+}
+
+/// Most simulated time a scenario may ask for, path and settle together (s). Every run holds
+/// a record per 1 ms step (about 0.5 kB for a 6-joint arm, 1.3 kB for a 32-joint one), and a
+/// scenario runs each of its controllers on one or two plants (and per model-error seed): at
+/// 60 s a run keeps 60 000 records, some 30-80 MB, and takes seconds. The shipped scenarios
+/// last 4.5-6.5 s; a minute is ten times the longest.
+pub const MAX_SIMULATED_TIME: f64 = 60.0;
+/// Most `[[path]]` segments (the shipped scenarios have one to four; each is checked for
+/// reachability at up to [`crate::reach::MAX_SAMPLES`] poses before any run).
+pub const MAX_SEGMENTS: usize = 100;
+/// Most `plant.model_error.seeds` (each seed is one more run of every controller).
+pub const MAX_MODEL_ERROR_SEEDS: usize = 16;
+
+/// The scenario's size within the bounds: segment count, simulated time (each segment's
+/// duration, the settle time, their sum). Returns whether the segments are few enough to be
+/// checked one by one.
+fn check_size(p: &mut Problems<'_>, raw: &ScenarioFile, settle: f64) -> bool {
+    let max = MAX_SIMULATED_TIME;
+    let why = "every run records each 1 ms step";
+    if raw.path.len() > MAX_SEGMENTS {
+        p.add(
+            "path",
+            format!(
+                "{} segments: a scenario has at most {MAX_SEGMENTS}",
+                raw.path.len()
+            ),
+        );
+        return false;
+    }
+    if settle.is_finite() && settle > max {
+        p.add(
+            "settle",
+            format!("{settle} s: a scenario simulates at most {max} s ({why})"),
+        );
+    }
+    let mut total = settle.max(0.0);
+    for (k, seg) in raw.path.iter().enumerate() {
+        if seg.duration.is_finite() && seg.duration > max {
+            p.add(
+                format!("path[{k}].duration"),
+                format!(
+                    "{} s: a scenario simulates at most {max} s ({why})",
+                    seg.duration
+                ),
+            );
+        }
+        total += seg.duration.max(0.0);
+    }
+    if total.is_finite()
+        && total > max
+        && settle <= max
+        && raw.path.iter().all(|s| s.duration <= max)
+    {
+        p.add(
+            "path",
+            format!(
+                "the segments and settle last {total} s in all: a scenario simulates at most {max} s ({why})"
+            ),
+        );
+    }
+    true
+}
+
+/// The start configuration within the spec's position limits, and the path within reach of
+/// the real arm from there ([`crate::reach`]): an error naming the segment and where along it.
+fn check_reach(file: &str, model: &Model, path: &TaskPath, q0: &[f64]) -> Result<(), SpecError> {
+    for (i, (j, &q)) in model.joints.iter().zip(q0).enumerate() {
+        if let Some([lo, hi]) = j.limits.position
+            && !(lo..=hi).contains(&q)
+        {
+            return Err(error(
+                file,
+                "start.q",
+                format!(
+                    "the start configuration has {} = {q:.4} (joint {i}), outside its position limits [{lo}, {hi}]",
+                    j.name
+                ),
+            ));
+        }
+    }
+    let job = crate::reach::PathReach { path, q0 };
+    let (reached, _) = robots::with_real_arm(model, job).map_err(|m| error(file, "spec", m))?;
+    let Err(u) = reached else { return Ok(()) };
+    let mut gap = format!("{:.3} m", u.position_gap);
+    if u.orientation_gap > crate::reach::REACH_TOLERANCE {
+        gap += &format!(" and {:.3} rad", u.orientation_gap);
+    }
+    let within = if u.at_limits.is_empty() {
+        String::new()
+    } else {
+        let names: Vec<&str> = u
+            .at_limits
+            .iter()
+            .map(|&j| model.joints[j].name.as_str())
+            .collect();
+        format!(" within the joint limits ({} at a limit)", names.join(", "))
+    };
+    Err(error(
+        file,
+        &format!("path[{}]", u.segment),
+        format!(
+            "the pose at {:.0} % (t = {:.2} s) is out of reach{within}: {gap} from the nearest pose the arm reaches",
+            100.0 * u.fraction,
+            u.t
+        ),
+    ))
 }
 
 fn check_turn(p: &mut Problems<'_>, field: &str, t: &TurnSpec) {
@@ -699,6 +809,18 @@ fn check_controllers(
             "lists no controller (leave it out to run all)",
         );
     }
+    if entries.len() > gains::NAMES.len() {
+        p.add(
+            "controllers",
+            format!(
+                "{} entries, but there are {} controllers ({}): some are listed twice",
+                entries.len(),
+                gains::NAMES.len(),
+                gains::NAMES.join(", ")
+            ),
+        );
+        return Vec::new();
+    }
     let mut out = Vec::new();
     for (k, e) in entries.iter().enumerate() {
         let f = |name: &str| format!("controllers[{k}].{name}");
@@ -893,7 +1015,16 @@ fn check_plant(p: &mut Problems<'_>, spec: Option<&PlantSpec>) -> ScenarioPlant 
         if e.seeds.is_empty() {
             p.add("plant.model_error.seeds", "needs at least one seed");
         }
-        for (k, &s) in e.seeds.iter().enumerate() {
+        if e.seeds.len() > MAX_MODEL_ERROR_SEEDS {
+            p.add(
+                "plant.model_error.seeds",
+                format!(
+                    "{} seeds: at most {MAX_MODEL_ERROR_SEEDS} (each is one more run of every controller)",
+                    e.seeds.len()
+                ),
+            );
+        }
+        for (k, &s) in e.seeds.iter().take(MAX_MODEL_ERROR_SEEDS).enumerate() {
             if s < 0 {
                 p.add(
                     format!("plant.model_error.seeds[{k}]"),

@@ -90,6 +90,11 @@ pub fn scenario(name: &str) -> Option<Scenario> {
     shipped(name).ok()
 }
 
+/// Largest scenario file read (bytes): the commented example is 5 kB, so this only stops an
+/// unbounded read (`/dev/zero`); the simulated time and segment count are the bounds that
+/// matter ([`crate::scenario_file::MAX_SIMULATED_TIME`]).
+pub const MAX_SCENARIO_BYTES: u64 = 1 << 20;
+
 /// Load a scenario file from disk; its spec path is relative to the file.
 ///
 /// # Errors
@@ -98,8 +103,16 @@ pub fn scenario(name: &str) -> Option<Scenario> {
 pub fn load(path: impl AsRef<Path>) -> Result<Scenario, SpecError> {
     let path = path.as_ref();
     let file = path.display().to_string();
-    match std::fs::read_to_string(path) {
-        Ok(src) => from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
+    match vjoint_model::read_bounded(path, MAX_SCENARIO_BYTES) {
+        Ok(Some(src)) => from_str(&src, &file, &|p: &Path| vjoint_model::load(p)),
+        Ok(None) => Err(error(
+            &file,
+            "",
+            format!(
+                "larger than {} MiB: not a scenario (the commented example is 5 kB)",
+                MAX_SCENARIO_BYTES >> 20
+            ),
+        )),
         Err(e) => Err(error(&file, "", format!("cannot read the scenario: {e}"))),
     }
 }

@@ -29,8 +29,16 @@ pub struct ImportArgs {
 /// Run `vjoint import`: the spec to stdout or the file, a one-line summary to stderr.
 pub fn run(args: &ImportArgs) -> Result<(), CliError> {
     let file = args.urdf.display().to_string();
-    let text = std::fs::read_to_string(&args.urdf)
-        .map_err(|e| CliError::bad_input(format!("{file}: error: cannot read: {e}")))?;
+    // Bounded: the importer refuses larger files anyway, so never read more than that.
+    let max = vjoint_urdf::MAX_URDF_BYTES as u64;
+    let text = vjoint_model::read_bounded(&args.urdf, max)
+        .map_err(|e| CliError::bad_input(format!("{file}: error: cannot read: {e}")))?
+        .ok_or_else(|| {
+            CliError::bad_input(format!(
+                "{file}: error: file size: larger than {} MiB, the most a URDF may have (real ones, meshes referenced by file name, stay well under 1 MB)",
+                max >> 20
+            ))
+        })?;
     let opts = vjoint_urdf::ImportOptions {
         base: args.base.clone(),
         tip: args.tip.clone(),
