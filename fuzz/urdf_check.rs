@@ -47,13 +47,13 @@ pub fn check_urdf_str(text: &str) -> ImportOutcome {
             assert!(n <= vjoint_model::MAX_JOINTS, "imported {n} joints\n{text}");
             // What the importer writes, the validator accepts (a path without joints is
             // written too, and refused by the validator as a spec without joints).
-            if n > 0 {
-                if let Err(e) = vjoint_model::from_toml_str(&imported.spec_toml, "imported.toml") {
-                    panic!(
-                        "the imported spec does not validate: {e}\n--- input ---\n{text}\n--- spec ---\n{}",
-                        imported.spec_toml
-                    );
-                }
+            if n > 0
+                && let Err(e) = vjoint_model::from_toml_str(&imported.spec_toml, "imported.toml")
+            {
+                panic!(
+                    "the imported spec does not validate: {e}\n--- input ---\n{text}\n--- spec ---\n{}",
+                    imported.spec_toml
+                );
             }
             ImportOutcome::Accepted(n)
         }
