@@ -26,6 +26,7 @@ pub mod experiment;
 
 pub mod output;
 pub mod plot;
+pub mod reach;
 pub mod report;
 
 pub use experiment::{PlantChoice, RunError, RunOptions, run_scenario};
