@@ -35,7 +35,8 @@ const NAME_TERMS: usize = 3;
 const NAME_LEN: usize = 32;
 
 /// A polynomial over named spec parameters: a sum of `coefficient * product of parameters`,
-/// terms in a canonical order, no zero coefficient. See the [module docs](self).
+/// terms in a canonical order, no zero coefficient. Labels are combined as the graph folds
+/// constants; [`Graph::constant_names`] picks the ones that name a constant.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Label {
     /// `(sorted parameter names, repeated for powers; coefficient)`.
