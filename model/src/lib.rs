@@ -36,7 +36,7 @@ mod validate;
 
 pub use model::*;
 pub use validate::{
-    Checked, Diagnostic, Severity, SpecError, from_toml_str, symmetric_eigenvalues,
+    Checked, Diagnostic, Severity, SpecError, from_toml_str, symmetric_eigenvalues, unit_vector,
 };
 
 use std::path::Path;

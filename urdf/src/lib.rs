@@ -499,8 +499,7 @@ fn validate_joints(robot: &urdf_rs::Robot, cx: &Cx<'_>) -> Result<(), ImportErro
             if !finite(a) {
                 return Err(cx.joint(&j.name, format!("axis {} is not finite", fmt_vec(a))));
             }
-            let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-            if norm < 1e-9 {
+            if vjoint_model::unit_vector(*a).is_none() {
                 return Err(cx.joint(
                     &j.name,
                     format!(
@@ -789,8 +788,10 @@ fn placements(
         let next = movable.get(k + 1).copied();
         let link = body(robot, tree, tree.ends[j].1, next);
         let a = joint.axis.xyz.0;
-        let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-        let axis = a.map(|x| if x == 0.0 { 0.0 } else { x / norm });
+        // Checked non-zero above; `+ 0.0` writes a zero component as `0.0`, never `-0.0`.
+        let axis = vjoint_model::unit_vector(a)
+            .unwrap_or([0.0, 0.0, 1.0])
+            .map(|x| x + 0.0);
         joints.push(ImportedJoint {
             name: joint.name.clone(),
             kind: if joint.joint_type == JointType::Prismatic {

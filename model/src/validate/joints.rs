@@ -4,7 +4,9 @@
 //! [`check_urdf_placement`] (URDF-style origins and axes); each refuses the other form's fields.
 
 use super::names::Names;
-use super::{Collector, MAX_INERTIA, MAX_LENGTH, MAX_MASS, kind, symmetric_eigenvalues};
+use super::{
+    Collector, MAX_INERTIA, MAX_LENGTH, MAX_MASS, kind, symmetric_eigenvalues, unit_vector,
+};
 use crate::model::{DhRow, Joint, JointPlacement, Limits, Link, Placement, UrdfPlacement};
 use crate::spec::{JointSpec, LimitsSpec, LinkSpec, RobotSpec};
 
@@ -138,15 +140,13 @@ fn check_urdf_placement(
         ),
         Some(a) => {
             if c.finite(Some(span), &f("axis"), &a) {
-                let norm = (a[0] * a[0] + a[1] * a[1] + a[2] * a[2]).sqrt();
-                if norm < 1e-9 {
-                    c.error(
+                match unit_vector(a) {
+                    Some(unit) => axis = unit,
+                    None => c.error(
                         Some(span),
                         f("axis"),
                         format!("zero axis {a:?}: give the direction the joint turns about or slides along"),
-                    );
-                } else {
-                    axis = a.map(|x| x / norm);
+                    ),
                 }
             }
         }

@@ -111,7 +111,7 @@ pub const MAX_GRAVITY: f64 = 1e3;
 /// `v / |v|` for a finite direction, computed without overflow or underflow (scaled by its
 /// largest component first: `[1e300, 1e300, 1e300]` is a fine direction, and its plain norm is
 /// infinite); `None` for a zero or near-zero vector (`|v| < 1e-9`), which names no direction.
-pub(crate) fn unit_vector(v: [f64; 3]) -> Option<[f64; 3]> {
+pub fn unit_vector(v: [f64; 3]) -> Option<[f64; 3]> {
     let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if !big.is_finite() || big == 0.0 {
         return None;
