@@ -315,6 +315,35 @@ impl<const M: usize> TaskIntegral<M> {
         out
     }
 
+    /// A controller's step behind the term, the one piece both torque controllers share:
+    /// off, `core(ws, target)` as it is; on, [`TaskIntegral::target`] first (its state is
+    /// `integral(ws)`), `core` on the target it returns, then [`TaskIntegral::observe`] of
+    /// the output. `virtual_q` as in [`TaskIntegral::target`], read only when on.
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn around<R, W, const N: usize, const D: usize>(
+        &self,
+        robot: &R,
+        (real_index, gains): (&[usize; N], &TaskGains<M>),
+        ws: &mut W,
+        integral: impl Fn(&mut W) -> &mut IntegralState<M>,
+        virtual_q: impl FnOnce(&W) -> [f64; D],
+        state: &ArmState<N>,
+        target: &TaskTarget,
+        core: impl FnOnce(&mut W, &TaskTarget) -> ControlOutput<N>,
+    ) -> ControlOutput<N>
+    where
+        R: Robot<N, D, M>,
+    {
+        if !self.enabled {
+            return core(ws, target);
+        }
+        let qv = virtual_q(ws);
+        let t = self.target(robot, real_index, gains, integral(ws), state, &qv, target);
+        let out = core(ws, &t);
+        self.observe(integral(ws), &out);
+        out
+    }
+
     /// After the step: freeze the next integration if `out` saturated (effort limit or rate
     /// guard) or faulted, release it otherwise.
     pub fn observe<const N: usize>(&self, ist: &mut IntegralState<M>, out: &ControlOutput<N>) {

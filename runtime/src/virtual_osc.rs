@@ -160,22 +160,19 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         target: &TaskTarget,
     ) -> ControlOutput<N> {
         let c = &self.config;
-        if !c.integral.enabled {
-            return self.core_step(robot, ws, state, target);
-        }
-        let qv = ws.virtual_state.q;
-        let t = (c.integral).target(
+        let parts = (&c.real_index, &c.gains);
+        let core = |ws: &mut _, t: &_| self.core_step(robot, ws, state, t);
+        let qv = |w: &Self::Workspace| w.virtual_state.q;
+        (c.integral).around(
             robot,
-            &c.real_index,
-            &c.gains,
-            &mut ws.integral,
+            parts,
+            ws,
+            |w| &mut w.integral,
+            qv,
             state,
-            &qv,
             target,
-        );
-        let out = self.core_step(robot, ws, state, &t);
-        c.integral.observe(&mut ws.integral, &out);
-        out
+            core,
+        )
     }
 }
 

@@ -281,7 +281,11 @@ fn emitted_specs_round_trip_with_the_exact_shape() {
             // The importer scales by the largest component before the norm (no overflow), the
             // plain route here does not: the two may round one unit in the last place apart.
             for (a, b) in sj.axis.iter().zip(unit(u.axis.xyz.0)) {
-                assert!((a - b).abs() <= 2.0 * f64::EPSILON, "{}: {a} vs {b}", sj.name);
+                assert!(
+                    (a - b).abs() <= 2.0 * f64::EPSILON,
+                    "{}: {a} vs {b}",
+                    sj.name
+                );
             }
             let (position, velocity, effort) = sj
                 .limits
