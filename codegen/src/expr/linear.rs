@@ -113,8 +113,6 @@ type Group = (f64, bool, Vec<(ExprId, bool)>);
 
 /// State of one run of the pass.
 struct Pass {
-    /// Old node -> rebuilt node.
-    map: FxHashMap<ExprId, ExprId>,
     /// Linear form of a (rebuilt) node, memoised.
     forms: FxHashMap<ExprId, Form>,
     /// The sums built so far by their form up to sign (see [`form_key`]).
@@ -148,55 +146,53 @@ impl Graph {
     /// [`Graph::set_name`] carry over to the rebuilt nodes. The graph is append-only: the old
     /// nodes stay (unreachable from the new outputs unless shared).
     pub fn cancel_sums(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
-        let seen = self.reachable(outputs);
         let mut pass = Pass {
-            map: FxHashMap::default(),
             forms: FxHashMap::default(),
             built: FxHashMap::default(),
             by_terms: FxHashMap::default(),
         };
+        self.rebuild(outputs, true, |g, old, map| {
+            let (a, b, k) = match g.nodes[old.index()] {
+                Node::Sub(a, b) => (a, b, -1.0),
+                Node::Add(a, b) => (a, b, 1.0),
+                _ => unreachable!("rebuild passes sums only"),
+            };
+            let (a, b) = (map[a.index()], map[b.index()]);
+            let mut f = g.form(&mut pass, a);
+            let fb = g.form(&mut pass, b);
+            f.add_scaled(&fb, k);
+            f.clean();
+            g.build(&mut pass, f, &[a, b])
+        })
+    }
+
+    /// The one rebuild walk of the passes here: every node reachable from `outputs`, operands
+    /// first (index order), rebuilt through the constructors on its rebuilt operands (products
+    /// and quotients `oriented` if asked, see [`Graph::oriented`]), each sum (`Add`, `Sub`) by
+    /// `sum(graph, old node, old -> new map so far)`. Names set with [`Graph::set_name`] carry
+    /// over to the rebuilt nodes. Returns the new output ids, in order.
+    fn rebuild(
+        &mut self,
+        outputs: &[ExprId],
+        oriented: bool,
+        mut sum: impl FnMut(&mut Graph, ExprId, &[ExprId]) -> ExprId,
+    ) -> Vec<ExprId> {
+        let seen = self.reachable(outputs);
+        let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
         for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
             let old = ExprId(i as u32);
-            let m = |e: ExprId| pass.map[&e];
+            let m = |e: ExprId| map[e.index()];
             let new = match self.nodes[i] {
                 Node::Const(_) | Node::Input(_) => old,
-                Node::Mul(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    self.oriented(a, b, Graph::mul)
-                }
-                Node::Div(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    self.oriented(a, b, Graph::div)
-                }
-                Node::Sqrt(a) => {
-                    let a = m(a);
-                    self.sqrt(a)
-                }
-                Node::Sin(a) => {
-                    let a = m(a);
-                    self.sin(a)
-                }
-                Node::Cos(a) => {
-                    let a = m(a);
-                    self.cos(a)
-                }
-                Node::Add(a, b) | Node::Sub(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    let k = if matches!(self.nodes[i], Node::Add(..)) {
-                        1.0
-                    } else {
-                        -1.0
-                    };
-                    let mut f = self.form(&mut pass, a);
-                    let fb = self.form(&mut pass, b);
-                    f.add_scaled(&fb, k);
-                    f.clean();
-                    self.build(&mut pass, f, &[a, b])
-                }
-                Node::Neg(a) => {
-                    let a = m(a);
-                    self.neg(a)
-                }
+                Node::Mul(a, b) if oriented => self.oriented(m(a), m(b), Graph::mul),
+                Node::Div(a, b) if oriented => self.oriented(m(a), m(b), Graph::div),
+                Node::Mul(a, b) => self.mul(m(a), m(b)),
+                Node::Div(a, b) => self.div(m(a), m(b)),
+                Node::Sqrt(a) => self.sqrt(m(a)),
+                Node::Sin(a) => self.sin(m(a)),
+                Node::Cos(a) => self.cos(m(a)),
+                Node::Neg(a) => self.neg(m(a)),
+                Node::Add(..) | Node::Sub(..) => sum(self, old, &map),
             };
             if let Some(name) = self.names.get(&old).cloned()
                 && !self.names.contains_key(&new)
@@ -204,9 +200,25 @@ impl Graph {
             {
                 self.names.insert(new, name);
             }
-            pass.map.insert(old, new);
+            map[i] = new;
         }
-        outputs.iter().map(|o| pass.map[o]).collect()
+        outputs.iter().map(|o| map[o.index()]).collect()
+    }
+
+    /// How often each node is used by the nodes reachable from `outputs` (an output counts
+    /// twice: it is never written inline).
+    fn use_counts(&self, outputs: &[ExprId]) -> Vec<u32> {
+        let seen = self.reachable(outputs);
+        let mut uses = vec![0u32; seen.len()];
+        for &o in outputs {
+            uses[o.index()] += 2;
+        }
+        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
+            for op in self.nodes[i].operands() {
+                uses[op.index()] += 1;
+            }
+        }
+        uses
     }
 
     /// `e` or, if `e = p - q` and the older `q - p` exists, that one and `true` (negated).
@@ -510,86 +522,37 @@ impl Graph {
     /// by the most terms first, recursively. Returns the new output ids, in order; names carry
     /// over.
     pub fn factor_sums(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
-        let seen = self.reachable(outputs);
-        let mut uses = vec![0u32; seen.len()];
-        for &o in outputs {
-            uses[o.index()] += 2;
-        }
-        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
-            for op in self.nodes[i].operands() {
-                uses[op.index()] += 1;
-            }
-        }
-        let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
-        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
-            let old = ExprId(i as u32);
-            let node = self.nodes[i];
-            let m = |e: ExprId| map[e.index()];
-            let new = match node {
-                Node::Const(_) | Node::Input(_) => old,
-                Node::Mul(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    self.oriented(a, b, Graph::mul)
-                }
-                Node::Div(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    self.oriented(a, b, Graph::div)
-                }
-                Node::Sqrt(a) => {
-                    let a = m(a);
-                    self.sqrt(a)
-                }
-                Node::Sin(a) => {
-                    let a = m(a);
-                    self.sin(a)
-                }
-                Node::Cos(a) => {
-                    let a = m(a);
-                    self.cos(a)
-                }
-                Node::Neg(a) => {
-                    let a = m(a);
-                    self.neg(a)
-                }
-                Node::Add(..) | Node::Sub(..) => {
-                    let mut terms = Vec::new();
-                    let mut constant = 0.0;
-                    self.inline_terms(old, 1.0, &uses, &map, true, &mut terms, &mut constant);
-                    let worth = {
-                        let mut counts: FxHashMap<ExprId, u32> = FxHashMap::default();
-                        for t in terms.iter().filter(|t| t.factors.len() >= 2) {
-                            for &f in &dedup(&t.factors) {
-                                *counts.entry(f).or_default() += 1;
-                            }
-                        }
-                        counts.values().any(|&c| c >= 2)
-                    };
-                    if worth {
-                        let body = self.factor_terms(terms);
-                        let k = self.constant(constant);
-                        self.add(k, body)
-                    } else {
-                        let (a, b) = match node {
-                            Node::Add(a, b) | Node::Sub(a, b) => (m(a), m(b)),
-                            _ => unreachable!(),
-                        };
-                        if matches!(node, Node::Add(..)) {
-                            self.add(a, b)
-                        } else {
-                            self.sub(a, b)
-                        }
+        let uses = self.use_counts(outputs);
+        self.rebuild(outputs, true, |g, old, map| {
+            let mut terms = Vec::new();
+            let mut constant = 0.0;
+            g.inline_terms(old, 1.0, &uses, map, true, &mut terms, &mut constant);
+            let worth = {
+                let mut counts: FxHashMap<ExprId, u32> = FxHashMap::default();
+                for t in terms.iter().filter(|t| t.factors.len() >= 2) {
+                    for &f in &dedup(&t.factors) {
+                        *counts.entry(f).or_default() += 1;
                     }
                 }
+                counts.values().any(|&c| c >= 2)
             };
-            if let Some(name) = self.names.get(&old).cloned()
-                && !self.names.contains_key(&new)
-                && !matches!(self.nodes[new.index()], Node::Const(_) | Node::Input(_))
-            {
-                self.names.insert(new, name);
+            if worth {
+                let body = g.factor_terms(terms);
+                let k = g.constant(constant);
+                g.add(k, body)
+            } else {
+                g.rebuilt_sum(old, map)
             }
-            map[i] = new;
+        })
+    }
+
+    /// The sum `old` on its rebuilt operands, as it was (`a + b` or `a - b`).
+    fn rebuilt_sum(&mut self, old: ExprId, map: &[ExprId]) -> ExprId {
+        match self.nodes[old.index()] {
+            Node::Add(a, b) => self.add(map[a.index()], map[b.index()]),
+            Node::Sub(a, b) => self.sub(map[a.index()], map[b.index()]),
+            _ => unreachable!("rebuild passes sums only"),
         }
-        outputs.iter().map(|o| map[o.index()]).collect()
     }
 
     /// The terms of the sum `e` as the emitter writes it inline (through the sums and products
@@ -737,106 +700,48 @@ impl Graph {
     /// `c + S` over a sum `S = c2 + ...` used nowhere else becomes `(c + c2) + ...`. Returns the
     /// new output ids; names carry over.
     pub fn merge_inline_constants(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
-        let seen = self.reachable(outputs);
-        let mut uses = vec![0u32; seen.len()];
-        for &o in outputs {
-            uses[o.index()] += 2;
-        }
-        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
-            for op in self.nodes[i].operands() {
-                uses[op.index()] += 1;
-            }
-        }
-        let mut map: Vec<ExprId> = (0..seen.len() as u32).map(ExprId).collect();
-        for (i, _) in seen.iter().enumerate().filter(|(_, s)| **s) {
-            let old = ExprId(i as u32);
-            let node = self.nodes[i];
-            let m = |e: ExprId| map[e.index()];
-            let new = match node {
-                Node::Const(_) | Node::Input(_) => old,
-                Node::Mul(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    self.mul(a, b)
-                }
-                Node::Div(a, b) => {
-                    let (a, b) = (m(a), m(b));
-                    self.div(a, b)
-                }
-                Node::Sqrt(a) => {
-                    let a = m(a);
-                    self.sqrt(a)
-                }
-                Node::Sin(a) => {
-                    let a = m(a);
-                    self.sin(a)
-                }
-                Node::Cos(a) => {
-                    let a = m(a);
-                    self.cos(a)
-                }
-                Node::Neg(a) => {
-                    let a = m(a);
-                    self.neg(a)
-                }
-                Node::Add(a, b) | Node::Sub(a, b) => {
-                    let mut terms: Vec<(ExprId, f64)> = Vec::new();
-                    let mut constants = 0;
-                    let mut constant = 0.0;
-                    let mut stack = vec![(old, 1.0, true)];
-                    while let Some((e, k, root)) = stack.pop() {
-                        let inline = root || uses[e.index()] == 1;
-                        match self.nodes[e.index()] {
-                            Node::Const(c) => {
-                                constants += 1;
-                                constant += k * c;
-                            }
-                            Node::Add(p, q) if inline => {
-                                stack.push((q, k, false));
-                                stack.push((p, k, false));
-                            }
-                            Node::Sub(p, q) if inline => {
-                                stack.push((q, -k, false));
-                                stack.push((p, k, false));
-                            }
-                            Node::Neg(p) if inline => stack.push((p, -k, false)),
-                            Node::Mul(c, p)
-                                if inline
-                                    && uses[p.index()] == 1
-                                    && matches!(
-                                        self.nodes[p.index()],
-                                        Node::Add(..) | Node::Sub(..)
-                                    )
-                                    && self.as_const(c).is_some() =>
-                            {
-                                stack.push((p, k * self.as_const(c).unwrap_or(1.0), false));
-                            }
-                            _ => terms.push((map[e.index()], k)),
-                        }
+        let uses = self.use_counts(outputs);
+        self.rebuild(outputs, false, |g, old, map| {
+            let mut terms: Vec<(ExprId, f64)> = Vec::new();
+            let mut constants = 0;
+            let mut constant = 0.0;
+            let mut stack = vec![(old, 1.0, true)];
+            while let Some((e, k, root)) = stack.pop() {
+                let inline = root || uses[e.index()] == 1;
+                match g.nodes[e.index()] {
+                    Node::Const(c) => {
+                        constants += 1;
+                        constant += k * c;
                     }
-                    if constants >= 2 {
-                        let mut f = Form::constant(constant);
-                        for (x, k) in terms {
-                            f.add_scaled(&Form::atom(x, k), 1.0);
-                        }
-                        self.emit_form(&f)
-                    } else {
-                        let (a, b) = (m(a), m(b));
-                        if matches!(node, Node::Add(..)) {
-                            self.add(a, b)
-                        } else {
-                            self.sub(a, b)
-                        }
+                    Node::Add(p, q) if inline => {
+                        stack.push((q, k, false));
+                        stack.push((p, k, false));
                     }
+                    Node::Sub(p, q) if inline => {
+                        stack.push((q, -k, false));
+                        stack.push((p, k, false));
+                    }
+                    Node::Neg(p) if inline => stack.push((p, -k, false)),
+                    Node::Mul(c, p)
+                        if inline
+                            && uses[p.index()] == 1
+                            && matches!(g.nodes[p.index()], Node::Add(..) | Node::Sub(..))
+                            && g.as_const(c).is_some() =>
+                    {
+                        stack.push((p, k * g.as_const(c).unwrap_or(1.0), false));
+                    }
+                    _ => terms.push((map[e.index()], k)),
                 }
-            };
-            if let Some(name) = self.names.get(&old).cloned()
-                && !self.names.contains_key(&new)
-                && !matches!(self.nodes[new.index()], Node::Const(_) | Node::Input(_))
-            {
-                self.names.insert(new, name);
             }
-            map[i] = new;
-        }
-        outputs.iter().map(|o| map[o.index()]).collect()
+            if constants >= 2 {
+                let mut f = Form::constant(constant);
+                for (x, k) in terms {
+                    f.add_scaled(&Form::atom(x, k), 1.0);
+                }
+                g.emit_form(&f)
+            } else {
+                g.rebuilt_sum(old, map)
+            }
+        })
     }
 }

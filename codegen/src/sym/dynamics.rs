@@ -210,6 +210,42 @@ impl Motion {
             vd: rot.apply_t(g, self.vd),
         }
     }
+
+    /// The motion after a joint of `kind` moving at `qd`, `qdd` along or about `axis` (in
+    /// this frame, through its origin): revolute, `w += qd a` and `wd += qdd a + w x qd a`;
+    /// prismatic, `vd += qdd a + 2 w x qd a`.
+    fn advance(&mut self, g: &mut Graph, kind: JointKind, axis: V3, qd: ExprId, qdd: ExprId) {
+        let cor = coriolis(g, kind, self.w, axis, qd);
+        let along = vscale(g, qdd, axis);
+        match kind {
+            JointKind::Revolute => {
+                let wd = vadd(g, self.wd, along);
+                self.wd = vadd(g, wd, cor);
+                let turn = vscale(g, qd, axis);
+                self.w = vadd(g, self.w, turn);
+            }
+            JointKind::Prismatic => {
+                let vd = vadd(g, self.vd, along);
+                self.vd = vadd(g, vd, cor);
+            }
+        }
+    }
+}
+
+/// The Coriolis term a joint of `kind` moving at `qd` along or about `axis` adds in a frame
+/// turning at `w`: `w x (qd a)` to the angular acceleration of a revolute joint,
+/// `2 w x (qd a)` to the linear acceleration of a prismatic one. The one piece the outward
+/// pass ([`Motion::advance`]) and `Jdot qd` ([`control_point_acceleration`]) share.
+fn coriolis(g: &mut Graph, kind: JointKind, w: V3, axis: V3, qd: ExprId) -> V3 {
+    let rate = match kind {
+        JointKind::Revolute => qd,
+        JointKind::Prismatic => {
+            let two = g.constant(2.0);
+            g.mul(two, qd)
+        }
+    };
+    let s = vscale(g, rate, axis);
+    cross(g, w, s)
 }
 
 /// Which terms a Newton-Euler pass keeps.
@@ -351,27 +387,7 @@ fn outward(
                 let vd = vadd(g, m.vd, up);
                 m = Motion { vd, ..m }.rotated(g, &robot.joint_rot(r));
                 let z = vconst(g, [0.0, 0.0, 1.0]);
-                match j.kind {
-                    JointKind::Revolute => {
-                        // w += qd z, wd += qdd z + w x qd z
-                        let wz = vscale(g, qd, z);
-                        let cor = cross(g, m.w, wz);
-                        let az = vscale(g, qdd, z);
-                        let wd = vadd(g, m.wd, az);
-                        m.wd = vadd(g, wd, cor);
-                        m.w = vadd(g, m.w, wz);
-                    }
-                    JointKind::Prismatic => {
-                        // vd += qdd z + 2 w x qd z
-                        let two = g.constant(2.0);
-                        let tqd = g.mul(two, qd);
-                        let vz = vscale(g, tqd, z);
-                        let cor = cross(g, m.w, vz);
-                        let az = vscale(g, qdd, z);
-                        let vd = vadd(g, m.vd, az);
-                        m.vd = vadd(g, vd, cor);
-                    }
-                }
+                m.advance(g, j.kind, z, qd, qdd);
                 // Classical motions read as `w3_z`, `wd3_x`, `vd3_y` in the kernels: the
                 // accelerations only in the full pass (elsewhere they are partial sums).
                 let b = r + 1;
@@ -386,31 +402,17 @@ fn outward(
             ChainJoint::Virtual(v) => {
                 let vj = &robot.virtuals[v];
                 let a = vconst(g, vj.axis);
-                match vj.kind {
-                    JointKind::Revolute => {
-                        // about the axis through `origin`: that point keeps its acceleration,
-                        // the frame origin turns about it.
-                        let o = vconst(g, vj.origin);
-                        let before = m.relative_acceleration(g, o);
-                        let wa = vscale(g, qd, a);
-                        let cor = cross(g, m.w, wa);
-                        let aa = vscale(g, qdd, a);
-                        let wd = vadd(g, m.wd, aa);
-                        m.wd = vadd(g, wd, cor);
-                        m.w = vadd(g, m.w, wa);
-                        let after = m.relative_acceleration(g, o);
-                        let vd = vadd(g, m.vd, before);
-                        m.vd = vsub(g, vd, after);
-                    }
-                    JointKind::Prismatic => {
-                        let two = g.constant(2.0);
-                        let tqd = g.mul(two, qd);
-                        let va = vscale(g, tqd, a);
-                        let cor = cross(g, m.w, va);
-                        let aa = vscale(g, qdd, a);
-                        let vd = vadd(g, m.vd, aa);
-                        m.vd = vadd(g, vd, cor);
-                    }
+                // A revolute one turns about the axis through `origin`: that point keeps its
+                // acceleration, the frame origin turns about it.
+                let pivot = (vj.kind == JointKind::Revolute).then(|| {
+                    let o = vconst(g, vj.origin);
+                    (o, m.relative_acceleration(g, o))
+                });
+                m.advance(g, vj.kind, a, qd, qdd);
+                if let Some((o, before)) = pivot {
+                    let after = m.relative_acceleration(g, o);
+                    let vd = vadd(g, m.vd, before);
+                    m.vd = vsub(g, vd, after);
                 }
             }
         }
@@ -455,28 +457,18 @@ pub fn control_point_acceleration(g: &mut Graph, robot: &SymRobot) -> (V3, V3) {
                 let up = before.relative_acceleration(g, p);
                 lin = vadd(g, lin, up);
                 let axis = vconst(g, [j.k[0][2], j.k[1][2], j.k[2][2]]);
+                let cor = coriolis(g, j.kind, before.w, axis, qd);
                 match j.kind {
-                    JointKind::Revolute => {
-                        let wa = vscale(g, qd, axis);
-                        let cor = cross(g, before.w, wa);
-                        ang = vadd(g, ang, cor);
-                    }
-                    JointKind::Prismatic => {
-                        let two = g.constant(2.0);
-                        let tqd = g.mul(two, qd);
-                        let va = vscale(g, tqd, axis);
-                        let cor = cross(g, before.w, va);
-                        lin = vadd(g, lin, cor);
-                    }
+                    JointKind::Revolute => ang = vadd(g, ang, cor),
+                    JointKind::Prismatic => lin = vadd(g, lin, cor),
                 }
             }
             ChainJoint::Virtual(v) => {
                 let vj = &robot.virtuals[v];
                 let a = vconst(g, vj.axis);
+                let cor = coriolis(g, vj.kind, before.w, a, qd);
                 match vj.kind {
                     JointKind::Revolute => {
-                        let wa = vscale(g, qd, a);
-                        let cor = cross(g, before.w, wa);
                         ang = vadd(g, ang, cor);
                         let o = vconst(g, vj.origin);
                         let ub = before.relative_acceleration(g, o);
@@ -484,13 +476,7 @@ pub fn control_point_acceleration(g: &mut Graph, robot: &SymRobot) -> (V3, V3) {
                         let d = vsub(g, ub, ua);
                         lin = vadd(g, lin, d);
                     }
-                    JointKind::Prismatic => {
-                        let two = g.constant(2.0);
-                        let tqd = g.mul(two, qd);
-                        let va = vscale(g, tqd, a);
-                        let cor = cross(g, before.w, va);
-                        lin = vadd(g, lin, cor);
-                    }
+                    JointKind::Prismatic => lin = vadd(g, lin, cor),
                 }
             }
         }

@@ -4,7 +4,7 @@
 
 use vjoint_model::{ChainJoint, Model};
 
-use super::dynamics::{Composites, control_point_acceleration, mass_matrix, newton_euler};
+use super::dynamics::{Composites, Motion, control_point_acceleration, mass_matrix, newton_euler};
 use super::factor::{Ldl, elimination_orders, operational_space_inertia_ordered, permuted};
 use super::forward_dynamics::{self, MassInverse};
 use super::kinematics::{ForwardKinematics, mat_vec};
@@ -145,6 +145,109 @@ fn cheapest<T>(g: &Graph, cands: Vec<T>, outputs: impl Fn(&T) -> Vec<ExprId>) ->
     best.map(|(_, c)| c).expect("at least one candidate")
 }
 
+/// The full symmetric matrix from its upper triangle (entry `(i, j)`, `i > j`, is `(j, i)`).
+fn full(upper: &[Vec<ExprId>]) -> Vec<Vec<ExprId>> {
+    let chain_order: Vec<usize> = (0..upper.len()).collect();
+    permuted(upper, &chain_order)
+}
+
+/// `Jdot qd`, the task rows of `model`: the control point's classical acceleration with
+/// `qdd = 0`, summed inward in the joints' own frames ([`control_point_acceleration`]), or
+/// (where that is cheaper, as on a short chain) at the tip from the bias pass's motion `cp`
+/// of the control point's body and turned into the base frame by the forward kinematics'
+/// rotation.
+fn jdot_qdot(
+    g: &mut Graph,
+    model: &Model,
+    robot: &SymRobot,
+    fk: &ForwardKinematics,
+    cp: &Motion,
+) -> Vec<ExprId> {
+    let rows = |full: [ExprId; 6]| -> Vec<ExprId> {
+        model
+            .task_rows
+            .iter()
+            .map(|row| full[row.twist_index()])
+            .collect()
+    };
+    let (lin, ang) = control_point_acceleration(g, robot);
+    let inward = rows([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]);
+    let at_tip = {
+        let off = vconst(g, robot.cp_offset);
+        let rel = cp.relative_acceleration(g, off);
+        let ap = vadd(g, cp.vd, rel);
+        let (rot, _) = fk.frame(g, robot.cp_body);
+        let lin = mat_vec(g, &rot, ap);
+        let ang = mat_vec(g, &rot, cp.wd);
+        rows([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]])
+    };
+    if g.op_count(&at_tip).arithmetic() < g.op_count(&inward).arithmetic() {
+        at_tip
+    } else {
+        inward
+    }
+}
+
+/// The pivots (chain order) and the full `M^-1` from `M = L D L^T` (`upper_m`: the upper
+/// triangle of `M`) in the cheapest of the elimination `orders`.
+fn cheapest_mass_inverse(
+    g: &mut Graph,
+    upper_m: &[Vec<ExprId>],
+    orders: &[Vec<usize>],
+) -> (Vec<ExprId>, Vec<Vec<ExprId>>) {
+    let dof = upper_m.len();
+    let cands: Vec<_> = orders
+        .iter()
+        .map(|o| {
+            let ldl = Ldl::new(g, &permuted(upper_m, o));
+            let inv = MassInverse::new(g, &ldl);
+            let mut pos = vec![0; dof];
+            for (i, &k) in o.iter().enumerate() {
+                pos[k] = i;
+            }
+            let at = |i: usize, j: usize| {
+                let (a, b) = (pos[i].min(pos[j]), pos[i].max(pos[j]));
+                inv.inverse[a][b]
+            };
+            let full: Vec<Vec<ExprId>> = (0..dof)
+                .map(|i| (0..dof).map(|j| at(i, j)).collect())
+                .collect();
+            (unpermute(&ldl.d, o), full)
+        })
+        .collect();
+    cheapest(g, cands, |(p, m)| {
+        let mut v = upper(m);
+        v.extend(p);
+        v
+    })
+}
+
+/// The pivots and `qdd = M^-1 (tau - h)` (chain order) from `M = L D L^T` (`upper_m`: the
+/// upper triangle of `M`) in the cheapest of the elimination `orders`; `h = b + g`.
+fn cheapest_forward_dynamics(
+    g: &mut Graph,
+    upper_m: &[Vec<ExprId>],
+    orders: &[Vec<usize>],
+    tau: &[ExprId],
+    nonlinear: &[ExprId],
+) -> (Vec<ExprId>, Vec<ExprId>) {
+    let cands: Vec<_> = orders
+        .iter()
+        .map(|o| {
+            let ldl = Ldl::new(g, &permuted(upper_m, o));
+            let tau_p: Vec<ExprId> = o.iter().map(|&k| tau[k]).collect();
+            let h_p: Vec<ExprId> = o.iter().map(|&k| nonlinear[k]).collect();
+            let x = forward_dynamics::forward_dynamics(g, &ldl, &tau_p, &h_p);
+            (unpermute(&ldl.d, o), unpermute(&x, o))
+        })
+        .collect();
+    cheapest(g, cands, |(p, x)| {
+        let mut v = x.clone();
+        v.extend(p);
+        v
+    })
+}
+
 fn upper(m: &[Vec<ExprId>]) -> Vec<ExprId> {
     let n = m.len();
     (0..n).flat_map(|i| (i..n).map(move |j| m[i][j])).collect()
@@ -172,43 +275,12 @@ impl Kernels {
         let comp = Composites::new(&mut g, &robot);
         let upper_m = mass_matrix(&mut g, &robot, &comp);
         let dof = robot.dof();
-        let mass: Vec<Vec<ExprId>> = (0..dof)
-            .map(|i| {
-                (0..dof)
-                    .map(|j| if i <= j { upper_m[i][j] } else { upper_m[j][i] })
-                    .collect()
-            })
-            .collect();
+        let mass = full(&upper_m);
 
         let (gravity, _) = newton_euler(&mut g, &robot, true, false);
         let (bias, cp) = newton_euler(&mut g, &robot, false, true);
 
-        // Jdot qd: the control point's classical acceleration with qdd = 0, summed inward in
-        // the joints' own frames, or (where that is cheaper, as on a short chain) at the tip
-        // and turned into the base frame by the forward kinematics' rotation.
-        let rows = |full: [ExprId; 6]| -> Vec<ExprId> {
-            model
-                .task_rows
-                .iter()
-                .map(|row| full[row.twist_index()])
-                .collect()
-        };
-        let (lin, ang) = control_point_acceleration(&mut g, &robot);
-        let inward = rows([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]]);
-        let at_tip = {
-            let off = vconst(&mut g, robot.cp_offset);
-            let rel = cp.relative_acceleration(&mut g, off);
-            let ap = vadd(&mut g, cp.vd, rel);
-            let (rot, _) = fk.frame(&mut g, robot.cp_body);
-            let lin = mat_vec(&mut g, &rot, ap);
-            let ang = mat_vec(&mut g, &rot, cp.wd);
-            rows([lin[0], lin[1], lin[2], ang[0], ang[1], ang[2]])
-        };
-        let jdot_qdot = if g.op_count(&at_tip).arithmetic() < g.op_count(&inward).arithmetic() {
-            at_tip
-        } else {
-            inward
-        };
+        let jdot_qdot = jdot_qdot(&mut g, model, &robot, &fk, &cp);
 
         // M = L D L^T in the elimination order that makes each kernel cheapest.
         let on_base = robot
@@ -232,19 +304,7 @@ impl Kernels {
             })
         };
         let m = model.task_dim();
-        let lambda = (0..m)
-            .map(|i| {
-                (0..m)
-                    .map(|j| {
-                        if i <= j {
-                            os.lambda[i][j]
-                        } else {
-                            os.lambda[j][i]
-                        }
-                    })
-                    .collect()
-            })
-            .collect();
+        let lambda = full(&os.lambda);
 
         // Full inverse dynamics, M^-1 and forward dynamics on the same graph (the factors of M
         // are the Lambda kernel's nodes, by hash-consing).
@@ -253,49 +313,9 @@ impl Kernels {
         let inverse_dynamics = forward_dynamics::inverse_dynamics(&mut g, &robot, &qdd);
         let zeros = vec![g.zero(); dof];
         let nonlinear = forward_dynamics::inverse_dynamics(&mut g, &robot, &zeros);
-        let (inverse_pivots, mass_inverse) = {
-            let cands: Vec<_> = orders
-                .iter()
-                .map(|o| {
-                    let ldl = Ldl::new(&mut g, &permuted(&upper_m, o));
-                    let inv = MassInverse::new(&mut g, &ldl);
-                    let mut pos = vec![0; dof];
-                    for (i, &k) in o.iter().enumerate() {
-                        pos[k] = i;
-                    }
-                    let at = |i: usize, j: usize| {
-                        let (a, b) = (pos[i].min(pos[j]), pos[i].max(pos[j]));
-                        inv.inverse[a][b]
-                    };
-                    let full: Vec<Vec<ExprId>> = (0..dof)
-                        .map(|i| (0..dof).map(|j| at(i, j)).collect())
-                        .collect();
-                    (unpermute(&ldl.d, o), full)
-                })
-                .collect();
-            cheapest(&g, cands, |(p, m)| {
-                let mut v = upper(m);
-                v.extend(p);
-                v
-            })
-        };
-        let (forward_pivots, fd) = {
-            let cands: Vec<_> = orders
-                .iter()
-                .map(|o| {
-                    let ldl = Ldl::new(&mut g, &permuted(&upper_m, o));
-                    let tau_p: Vec<ExprId> = o.iter().map(|&k| tau[k]).collect();
-                    let h_p: Vec<ExprId> = o.iter().map(|&k| nonlinear[k]).collect();
-                    let x = forward_dynamics::forward_dynamics(&mut g, &ldl, &tau_p, &h_p);
-                    (unpermute(&ldl.d, o), unpermute(&x, o))
-                })
-                .collect();
-            cheapest(&g, cands, |(p, x)| {
-                let mut v = x.clone();
-                v.extend(p);
-                v
-            })
-        };
+        let (inverse_pivots, mass_inverse) = cheapest_mass_inverse(&mut g, &upper_m, &orders);
+        let (forward_pivots, fd) =
+            cheapest_forward_dynamics(&mut g, &upper_m, &orders, &tau, &nonlinear);
 
         let mut k = Kernels {
             graph: g,
