@@ -236,12 +236,13 @@ fn header(
 }
 
 /// A blank line before each top-level item (prettyplease packs them). A line that opens with a
-/// closing delimiter (`}`, `)`, `]`) ends an item that spans lines; it never starts one.
+/// closing delimiter (`}`, `)`, `]`, or the `>` of a generic list broken over lines, as a long
+/// return type's `> {`) ends an item that spans lines; it never starts one.
 fn space_items(src: &str) -> String {
     let mut out = String::with_capacity(src.len() + 1024);
     let mut previous = "";
     for line in src.lines() {
-        let starts_item = !line.is_empty() && !line.starts_with([' ', '}', ')', ']']);
+        let starts_item = !line.is_empty() && !line.starts_with([' ', '}', ')', ']', '>']);
         let previous_is_head =
             previous.starts_with("///") || previous.starts_with("#[") || previous.is_empty();
         if starts_item && !previous_is_head {
@@ -258,4 +259,28 @@ fn space_items(src: &str) -> String {
 /// ([`vjoint_model::ident::type_name`], which validation checks for keywords and clashes).
 pub fn upper_camel(name: &str) -> String {
     vjoint_model::ident::type_name(name)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn items_are_spaced_and_a_long_return_type_closes_without_a_blank_line() {
+        let src = quote! {
+            pub const A: f64 = 1.0;
+            pub fn step(input: &::vjoint_kernel::OscStepInput<N_REAL, DOF, TASK_DIM>) -> Result<
+                ::vjoint_kernel::OscStepOutput<DOF, TASK_DIM>,
+                ::vjoint_kernel::KernelError,
+            > { todo!() }
+        };
+        let formatted = format_source(src).unwrap();
+        // What prettyplease writes: the return type broken over lines, its `>` in column 0.
+        assert!(formatted.contains("KernelError,\n> {\n"), "{formatted}");
+        let spaced = space_items(&formatted);
+        assert!(spaced.contains("KernelError,\n> {\n"), "{spaced}");
+        assert!(spaced.contains("1.0;\n\npub fn step("), "{spaced}");
+        let blank_lines = spaced.lines().filter(|l| l.is_empty()).count();
+        assert_eq!(blank_lines, 1, "{spaced}");
+    }
 }
