@@ -198,3 +198,37 @@ fn a_custom_kernel_path_is_used_everywhere() {
         "generated code never names the runtime"
     );
 }
+
+#[test]
+fn a_spec_path_with_a_line_break_or_a_comment_end_leaves_the_file_valid() {
+    let spec = Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated/robots/planar2.toml");
+    let model = vjoint_model::load(&spec).unwrap().model;
+    let path = "robots/a\nfn injected() {}\r\n*/ pub fn also() {} /*\u{2028}x.toml";
+    let opts = vjoint_codegen::GenerateOptions {
+        spec_name: path.into(),
+        ..Default::default()
+    };
+    let src = vjoint_codegen::generate_with(&model, &opts).unwrap().source;
+    // The whole file parses as Rust, and the path's pieces declare nothing.
+    let file = syn::parse_file(&src).unwrap_or_else(|e| panic!("{e}\n{src}"));
+    let fn_names: Vec<String> = file
+        .items
+        .iter()
+        .filter_map(|i| match i {
+            syn::Item::Fn(f) => Some(f.sig.ident.to_string()),
+            _ => None,
+        })
+        .collect();
+    assert!(
+        !fn_names.iter().any(|n| n == "injected" || n == "also"),
+        "{fn_names:?}"
+    );
+    // The header names the path on its first line, escaped, and the header stays comments.
+    let first = src.lines().next().unwrap();
+    assert!(
+        first.contains(r"robots/a\nfn injected() {}\r\n*\/ pub fn also() {} /*\u{2028}x.toml"),
+        "{first}"
+    );
+    let header: Vec<&str> = src.lines().take_while(|l| !l.is_empty()).collect();
+    assert!(header.iter().all(|l| l.starts_with("//")), "{header:?}");
+}
