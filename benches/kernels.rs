@@ -28,13 +28,13 @@ use vjoint_generated::{puma560, puma560_plain};
 use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{
-    ArmState, Controller, Damping, Dls, DlsConfig, DynamicsTerms, GravityCompensation,
-    JointVelocityLoop, KernelError, PlainOsc, PlainOscConfig, Robot, RobotInfo, SdrConfig,
-    SingularDirectionRemoval, TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig,
-    VirtualRrc, VirtualRrcConfig,
+    ArmState, Controller, Damping, Dls, DlsConfig, GravityCompensation, JointVelocityLoop,
+    PlainOsc, PlainOscConfig, Robot, SdrConfig, SingularDirectionRemoval, TaskTarget,
+    VelocityToTorque, VirtualOsc, VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
 use vjoint_sim::ReferenceRobot;
 use vjoint_test_support::Rng;
+use vjoint_test_support::robots::KernelsOnly;
 
 #[path = "pinocchio/draws.rs"]
 mod draws;
@@ -259,42 +259,6 @@ fn reference_forward_dynamics(model: &Model, qa: &[f64], qda: &[f64], tau: &[f64
         &llt,
         reference::column(&rhs),
     ))
-}
-
-/// The generated kernels without their generated control step (the `Robot` trait's default
-/// `None`): the controllers run the runtime's own algebra on them, as before the step existed.
-struct KernelsOnly<'a, R>(&'a R);
-
-impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Robot<N, D, M>
-    for KernelsOnly<'_, R>
-{
-    fn info(&self) -> &RobotInfo<N, D, M> {
-        self.0.info()
-    }
-    fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
-        self.0.pose(q)
-    }
-    fn jacobian(&self, q: &[f64; N]) -> [[f64; D]; M] {
-        self.0.jacobian(q)
-    }
-    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; D]; D] {
-        self.0.mass_matrix(q)
-    }
-    fn gravity(&self, q: &[f64; N]) -> [f64; D] {
-        self.0.gravity(q)
-    }
-    fn bias(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; D] {
-        self.0.bias(q, qd)
-    }
-    fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M] {
-        self.0.jdot_qdot(q, qd)
-    }
-    fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError> {
-        self.0.operational_space_inertia(q)
-    }
-    fn dynamics_terms(&self, q: &[f64; N], qd: &[f64; D]) -> DynamicsTerms<N, D, M> {
-        self.0.dynamics_terms(q, qd)
-    }
 }
 
 /// One controller's `step` on the generated robot and on the reference robot (`step`: the

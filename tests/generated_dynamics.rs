@@ -13,8 +13,9 @@
 
 use vjoint_model::Model;
 use vjoint_reference as reference;
-use vjoint_runtime::{KernelError, Robot, RobotInfo};
+use vjoint_runtime::{KernelError, Robot};
 use vjoint_test_support::Rng;
+use vjoint_test_support::robots::RequiredOnly;
 
 fn load(name: &str) -> Model {
     let p = std::path::Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -42,38 +43,6 @@ fn norm1(m: &faer::Mat<f64>) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// Only the required methods of a robot: the trait's defaults for the rest.
-struct Defaults<R>(R);
-
-impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Robot<N, D, M>
-    for Defaults<R>
-{
-    fn info(&self) -> &RobotInfo<N, D, M> {
-        self.0.info()
-    }
-    fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
-        self.0.pose(q)
-    }
-    fn jacobian(&self, q: &[f64; N]) -> [[f64; D]; M] {
-        self.0.jacobian(q)
-    }
-    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; D]; D] {
-        self.0.mass_matrix(q)
-    }
-    fn gravity(&self, q: &[f64; N]) -> [f64; D] {
-        self.0.gravity(q)
-    }
-    fn bias(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; D] {
-        self.0.bias(q, qd)
-    }
-    fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M] {
-        self.0.jdot_qdot(q, qd)
-    }
-    fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError> {
-        self.0.operational_space_inertia(q)
-    }
-}
-
 fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
     m.iter().flat_map(|r| r.iter().copied()).collect()
 }
@@ -99,7 +68,7 @@ fn sweep<R: Robot<N, D, M> + Copy, const N: usize, const D: usize, const M: usiz
 ) -> Worst {
     let model = load(name);
     assert_eq!(model.dof(), D);
-    let defaults = Defaults(*robot);
+    let defaults = RequiredOnly(robot);
     let mut rng = Rng::new(seed);
     let mut w = Worst::default();
     for c in 0..1000 {
@@ -205,7 +174,7 @@ fn non_finite_inputs_are_reported_by_generated_and_default_kernels() {
     let mut bad_v = ok;
     bad_v[4] = f64::INFINITY;
     let nf = Some(KernelError::NonFiniteInput);
-    for r in [&P as &dyn Robot<6, 6, 6>, &Defaults(P)] {
+    for r in [&P as &dyn Robot<6, 6, 6>, &RequiredOnly(&P)] {
         assert_eq!(r.mass_matrix_inverse(&bad_q).err(), nf);
         assert_eq!(r.forward_dynamics(&bad_q, &ok, &ok).err(), nf);
         assert_eq!(r.forward_dynamics(&ok, &bad_v, &ok).err(), nf);

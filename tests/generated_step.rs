@@ -15,51 +15,17 @@ use vjoint_generated::puma560::Puma560;
 use vjoint_generated::puma560_plain::Puma560Plain;
 use vjoint_runtime::linalg;
 use vjoint_runtime::{
-    ArmState, Controller, DynamicsTerms, KernelError, OscStepInput, PlainOsc, PlainOscConfig,
-    Robot, RobotInfo, TaskTarget, VirtualOsc, VirtualOscConfig, VirtualState,
+    ArmState, Controller, KernelError, OscStepInput, PlainOsc, PlainOscConfig, Robot, TaskTarget,
+    VirtualOsc, VirtualOscConfig, VirtualState,
 };
 use vjoint_test_support::Rng;
 use vjoint_test_support::measure::rel_err;
 use vjoint_test_support::pose::displace;
 use vjoint_test_support::puma::singular_configurations;
+use vjoint_test_support::robots::KernelsOnly;
 
 /// The relative agreement the issue asks for, where `J M^-1 J^T` is well conditioned.
 const TOL: f64 = 1e-12;
-
-/// A robot with every kernel of `R` but no generated step: the runtime's own route.
-struct RuntimeRoute<R>(R);
-
-impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Robot<N, D, M>
-    for RuntimeRoute<R>
-{
-    fn info(&self) -> &RobotInfo<N, D, M> {
-        self.0.info()
-    }
-    fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
-        self.0.pose(q)
-    }
-    fn jacobian(&self, q: &[f64; N]) -> [[f64; D]; M] {
-        self.0.jacobian(q)
-    }
-    fn mass_matrix(&self, q: &[f64; N]) -> [[f64; D]; D] {
-        self.0.mass_matrix(q)
-    }
-    fn gravity(&self, q: &[f64; N]) -> [f64; D] {
-        self.0.gravity(q)
-    }
-    fn bias(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; D] {
-        self.0.bias(q, qd)
-    }
-    fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M] {
-        self.0.jdot_qdot(q, qd)
-    }
-    fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError> {
-        self.0.operational_space_inertia(q)
-    }
-    fn dynamics_terms(&self, q: &[f64; N], qd: &[f64; D]) -> DynamicsTerms<N, D, M> {
-        self.0.dynamics_terms(q, qd)
-    }
-}
 
 /// `cond_inf(J M^-1 J^T)` of the law's joint space (`real`: the real joints only), from the
 /// kernels, by the runtime's own linear algebra.
@@ -219,7 +185,7 @@ fn compare_virtual<const N: usize, const D: usize, const M: usize, R: Robot<N, D
     seed: u64,
     extra: &[[f64; N]],
 ) -> Agreement {
-    let slow = RuntimeRoute(robot);
+    let slow = KernelsOnly(&robot);
     let mut rng = Rng::new(seed);
     let mut agree = Agreement::new();
     let mut cases: Vec<_> = (0..1000).map(|_| random_case(&robot, &mut rng)).collect();
@@ -277,7 +243,7 @@ fn compare_plain<const N: usize, const D: usize, const M: usize, R: Robot<N, D, 
     seed: u64,
     extra: &[[f64; N]],
 ) -> Agreement {
-    let slow = RuntimeRoute(robot);
+    let slow = KernelsOnly(&robot);
     let mut rng = Rng::new(seed);
     let mut agree = Agreement::new();
     let mut cases: Vec<_> = (0..1000).map(|_| random_case(&robot, &mut rng)).collect();
@@ -347,7 +313,7 @@ fn the_generated_steps_are_provided_and_the_wrapper_hides_them() {
         pivot_tolerance: 1e-10,
     };
     assert!(matches!(Puma560.virtual_osc_step(&input), Some(Ok(_))));
-    assert!(RuntimeRoute(Puma560).virtual_osc_step(&input).is_none());
+    assert!(KernelsOnly(&Puma560).virtual_osc_step(&input).is_none());
     let plain = OscStepInput {
         q,
         qd: [0.0; 6],
@@ -446,7 +412,7 @@ fn planar2_steps_equal_the_runtime_steps() {
 #[test]
 fn non_finite_inputs_fault_alike() {
     let robot = Puma560;
-    let slow = RuntimeRoute(robot);
+    let slow = KernelsOnly(&robot);
     let mut rng = Rng::new(20);
     let (state, target, vs) = random_case(&robot, &mut rng);
     let vosc = VirtualOsc {

@@ -12,7 +12,11 @@
 
 use vjoint_model::Model;
 use vjoint_reference as reference;
-use vjoint_runtime::{DynamicsTerms, KernelError, Robot, RobotInfo};
+use vjoint_runtime::{DynamicsTerms, KernelError, Robot};
+use vjoint_test_support::kernels::{self, KernelValues, flat};
+use vjoint_test_support::mat::norm_inf;
+use vjoint_test_support::measure::rel_err;
+use vjoint_test_support::robots::RequiredOnly;
 use vjoint_test_support::{Rng, shipped::load};
 
 /// Lambda's bound per unit of `cond(A) eps` (seen: errors at most 0.06 cond eps on the plain
@@ -32,10 +36,11 @@ const LAMBDA_TOL_CAP: f64 = 1e-7;
 /// wrist link inertias).
 const LAMBDA_COND_BEYOND: f64 = 1e-4 / (LAMBDA_COND_FACTOR * f64::EPSILON);
 
-/// Worst relative error per kernel, for the report.
-#[derive(Default, Debug)]
+/// Worst relative error per kernel, for the report, and the Lambda comparison's counts.
+#[derive(Debug)]
 struct Worst {
-    entries: Vec<(&'static str, f64)>,
+    /// Per kernel, relative to the largest reference entry (at least 1).
+    kernels: kernels::Worst,
     /// Configurations where cond(J M^-1 J^T) widened the Lambda bound beyond 1e-10.
     ill_conditioned: usize,
     /// Configurations where the widened bound met the cap.
@@ -50,42 +55,25 @@ struct Worst {
     samples: usize,
 }
 
-impl Worst {
-    fn check(&mut self, what: &'static str, got: &[f64], want: &[f64], ctx: &str) {
-        self.check_within(what, got, want, ctx, 1e-10);
-    }
-
-    /// `tol` relative to the largest reference entry.
-    fn check_within(&mut self, what: &'static str, got: &[f64], want: &[f64], ctx: &str, tol: f64) {
-        assert_eq!(got.len(), want.len(), "{what} length ({ctx})");
-        let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-        let err = got
-            .iter()
-            .zip(want)
-            .map(|(g, w)| (g - w).abs() / scale)
-            .fold(0.0, f64::max);
-        assert!(
-            err < tol,
-            "{what}: relative error {err:e} at {ctx}\n generated {got:?}\n reference {want:?}"
-        );
-        match self.entries.iter_mut().find(|(w, _)| *w == what) {
-            Some((_, e)) => *e = e.max(err),
-            None => self.entries.push((what, err)),
+impl Default for Worst {
+    fn default() -> Worst {
+        Worst {
+            kernels: kernels::Worst::relative_to(1.0),
+            ill_conditioned: 0,
+            capped: 0,
+            widest_lambda_tol: 0.0,
+            both_singular: 0,
+            beyond: 0,
+            samples: 0,
         }
     }
 }
 
-/// Largest entry error relative to the largest reference entry (at least 1).
-fn relative_error(got: &[f64], want: &[f64]) -> f64 {
-    let scale = want.iter().fold(1.0f64, |m, v| m.max(v.abs()));
-    got.iter()
-        .zip(want)
-        .map(|(g, w)| (g - w).abs() / scale)
-        .fold(0.0, f64::max)
-}
-
-fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
-    m.iter().flat_map(|r| r.iter().copied()).collect()
+impl Worst {
+    /// `tol` relative to the largest reference entry (at least 1).
+    fn check_within(&mut self, what: &'static str, got: &[f64], want: &[f64], ctx: &str, tol: f64) {
+        self.kernels.check(what, got, want, tol, ctx);
+    }
 }
 
 fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
@@ -102,30 +90,17 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     for (k, &c) in robot.info().real_index.iter().enumerate() {
         qd[c] = qd_real[k];
     }
-    let pose = reference::to_rows(&reference::pose(model, &qa)).concat();
-    worst.check("pose", &flat(&robot.pose(&q)), &pose, &ctx);
-    let j = reference::to_rows(&reference::task_jacobian(model, &qa)).concat();
-    worst.check("jacobian", &flat(&robot.jacobian(&q)), &j, &ctx);
-    let m = reference::to_rows(&reference::mass_matrix(model, &qa)).concat();
-    worst.check("mass_matrix", &flat(&robot.mass_matrix(&q)), &m, &ctx);
-    worst.check(
-        "gravity",
-        &robot.gravity(&q),
-        &reference::gravity_torques(model, &qa),
-        &ctx,
-    );
-    worst.check(
-        "bias",
-        &robot.bias(&q, &qd),
-        &reference::bias_torques(model, &qa, &qd),
-        &ctx,
-    );
-    worst.check(
-        "jdot_qdot",
-        &robot.jdot_qdot(&q, &qd),
-        &reference::jdot_qdot(model, &qa, &qd),
-        &ctx,
-    );
+    let ev = reference::evaluate(model, &q, &qd_real);
+    let want = KernelValues {
+        pose: ev.pose.concat(),
+        jacobian: ev.jacobian.concat(),
+        mass_matrix: ev.mass.concat(),
+        gravity: ev.gravity,
+        bias: ev.bias,
+        jdot_qdot: ev.jdot_qdot,
+    };
+    let got = KernelValues::of(robot, &q, &qd);
+    worst.kernels.check_kernels(&got, &want, 1e-10, &ctx);
     match (
         robot.operational_space_inertia(&q),
         reference::lambda(model, &qa),
@@ -137,15 +112,10 @@ fn compare<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
             let minv =
                 reference::spd_inverse(&reference::mass_matrix(model, &qa)).expect("M is SPD");
             let a = &jr * &minv * jr.transpose();
-            let norm = |m: &faer::Mat<f64>| {
-                (0..m.nrows())
-                    .map(|i| (0..m.ncols()).map(|j| m[(i, j)].abs()).sum::<f64>())
-                    .fold(0.0, f64::max)
-            };
-            let cond = norm(&a) * norm(&r);
+            let cond = norm_inf(&a) * norm_inf(&r);
             let widened = LAMBDA_COND_FACTOR * cond * f64::EPSILON;
             let (got, want) = (flat(&l), reference::to_rows(&r).concat());
-            if cond > LAMBDA_COND_BEYOND && relative_error(&got, &want) >= LAMBDA_TOL_CAP {
+            if cond > LAMBDA_COND_BEYOND && rel_err(&got, &want, 1.0) >= LAMBDA_TOL_CAP {
                 worst.beyond += 1;
                 worst.check_within(
                     "operational_space_inertia (beyond)",
@@ -409,37 +379,6 @@ fn non_finite_input_is_reported() {
     );
 }
 
-/// The generated PUMA through the trait's default `dynamics_terms` (the six single kernels),
-/// as a robot crate that does not override it would be.
-struct Singles(vjoint_generated::puma560::Puma560);
-
-impl Robot<6, 10, 6> for Singles {
-    fn info(&self) -> &RobotInfo<6, 10, 6> {
-        self.0.info()
-    }
-    fn pose(&self, q: &[f64; 6]) -> [[f64; 4]; 4] {
-        self.0.pose(q)
-    }
-    fn jacobian(&self, q: &[f64; 6]) -> [[f64; 10]; 6] {
-        self.0.jacobian(q)
-    }
-    fn mass_matrix(&self, q: &[f64; 6]) -> [[f64; 10]; 10] {
-        self.0.mass_matrix(q)
-    }
-    fn gravity(&self, q: &[f64; 6]) -> [f64; 10] {
-        self.0.gravity(q)
-    }
-    fn bias(&self, q: &[f64; 6], qd: &[f64; 10]) -> [f64; 10] {
-        self.0.bias(q, qd)
-    }
-    fn jdot_qdot(&self, q: &[f64; 6], qd: &[f64; 10]) -> [f64; 6] {
-        self.0.jdot_qdot(q, qd)
-    }
-    fn operational_space_inertia(&self, q: &[f64; 6]) -> Result<[[f64; 6]; 6], KernelError> {
-        self.0.operational_space_inertia(q)
-    }
-}
-
 /// The fused kernel is the six single kernels, bit for bit (the same graph nodes, evaluated in
 /// the same order), at random states, and equals the trait's default `dynamics_terms`.
 #[test]
@@ -456,7 +395,7 @@ fn fused_dynamics_terms_equal_the_single_kernels() {
         assert_eq!(t.gravity, r.gravity(&q));
         assert_eq!(t.bias, r.bias(&q, &qd));
         assert_eq!(t.jdot_qdot, r.jdot_qdot(&q, &qd));
-        let default: DynamicsTerms<6, 10, 6> = Singles(r).dynamics_terms(&q, &qd);
+        let default: DynamicsTerms<6, 10, 6> = RequiredOnly(&r).dynamics_terms(&q, &qd);
         assert_eq!(default, t);
     }
 }

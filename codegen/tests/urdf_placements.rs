@@ -10,65 +10,46 @@ use std::fmt::Write as _;
 use vjoint_codegen::sym::{Kernel, Kernels};
 use vjoint_model::Model;
 use vjoint_reference as reference;
+use vjoint_test_support::Rng;
 
-struct Rng(u64);
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+/// A right angle (multiple of pi/2, as hand-written URDF has) or a general one.
+fn angle(rng: &mut Rng, right: bool) -> f64 {
+    if right {
+        (rng.below(8) as f64 - 4.0) * FRAC_PI_2
+    } else {
+        rng.range(-3.0, 3.0)
     }
-    fn range(&mut self, lo: f64, hi: f64) -> f64 {
-        lo + (hi - lo) * self.next()
+}
+
+/// A signed frame axis, or (if `general`) any direction (not normalised: the loader does).
+fn axis(rng: &mut Rng, general: bool) -> [f64; 3] {
+    if general {
+        return [
+            rng.range(0.1, 1.0),
+            rng.range(-1.0, 1.0),
+            rng.range(-1.0, 1.0),
+        ];
     }
-    fn int(&mut self, n: usize) -> usize {
-        ((self.next() * n as f64) as usize).min(n - 1)
-    }
-    fn coin(&mut self) -> bool {
-        self.next() < 0.5
-    }
-    fn v3(&mut self, s: f64) -> [f64; 3] {
-        [self.range(-s, s), self.range(-s, s), self.range(-s, s)]
-    }
-    /// A right angle (multiple of pi/2, as hand-written URDF has) or a general one.
-    fn angle(&mut self, right: bool) -> f64 {
-        if right {
-            (self.int(8) as f64 - 4.0) * FRAC_PI_2
-        } else {
-            self.range(-3.0, 3.0)
-        }
-    }
-    /// A signed frame axis, or (if `general`) any direction (not normalised: the loader does).
-    fn axis(&mut self, general: bool) -> [f64; 3] {
-        if general {
-            return [
-                self.range(0.1, 1.0),
-                self.range(-1.0, 1.0),
-                self.range(-1.0, 1.0),
-            ];
-        }
-        let mut a = [0.0; 3];
-        a[self.int(3)] = if self.coin() { 1.0 } else { -1.0 };
-        a
-    }
+    let mut a = [0.0; 3];
+    a[rng.below(3)] = if rng.coin(0.5) { 1.0 } else { -1.0 };
+    a
 }
 
 /// A random URDF-form spec: `right` = right angles and frame axes only.
 fn random_spec(rng: &mut Rng, right: bool) -> String {
-    let n = 2 + rng.int(6);
+    let n = 2 + rng.below(6);
     let mut s = String::from("name = \"rnd\"\nplacement = \"urdf\"\n\n");
     for i in 0..n {
-        let kind = if rng.next() < 0.75 {
+        let kind = if rng.unit() < 0.75 {
             "revolute"
         } else {
             "prismatic"
         };
-        let xyz = rng.v3(0.4);
-        let rpy = [rng.angle(right), rng.angle(right), rng.angle(right)];
-        let general = !right && rng.coin();
-        let axis = rng.axis(general);
-        let com = rng.v3(0.2);
+        let xyz = rng.vec3(0.4);
+        let rpy = [angle(rng, right), angle(rng, right), angle(rng, right)];
+        let general = !right && rng.coin(0.5);
+        let axis = axis(rng, general);
+        let com = rng.vec3(0.2);
         let (d0, d1, d2) = (
             rng.range(0.01, 0.2),
             rng.range(0.01, 0.2),
@@ -92,31 +73,35 @@ fn random_spec(rng: &mut Rng, right: bool) -> String {
             off[2]
         );
     }
-    for v in 0..rng.int(4) {
-        let after = if rng.next() < 0.25 {
+    for v in 0..rng.below(4) {
+        let after = if rng.unit() < 0.25 {
             "base".to_string()
         } else {
-            format!("j{}", rng.int(n))
+            format!("j{}", rng.below(n))
         };
-        let kind = if rng.coin() { "revolute" } else { "prismatic" };
-        let general = rng.coin();
-        let axis = rng.axis(general);
-        let origin = rng.v3(0.3);
+        let kind = if rng.coin(0.5) {
+            "revolute"
+        } else {
+            "prismatic"
+        };
+        let general = rng.coin(0.5);
+        let axis = axis(rng, general);
+        let origin = rng.vec3(0.3);
         let _ = write!(
             s,
             "[[virtual_joints]]\nname = \"v{v}\"\nkind = \"{kind}\"\nafter = \"{after}\"\naxis = {axis:?}\norigin = {origin:?}\ninertia = 2.0\nstiffness = 10.0\n\n"
         );
     }
-    let frame = if rng.next() < 0.8 {
+    let frame = if rng.unit() < 0.8 {
         format!("j{}", n - 1)
     } else {
-        format!("j{}", rng.int(n))
+        format!("j{}", rng.below(n))
     };
-    let rpy = [rng.angle(right), rng.angle(right), rng.angle(right)];
+    let rpy = [angle(rng, right), angle(rng, right), angle(rng, right)];
     let _ = write!(
         s,
         "[control_point]\nframe = \"{frame}\"\noffset = {:?}\nrpy = {rpy:?}\n",
-        rng.v3(0.2)
+        rng.vec3(0.2)
     );
     s
 }
@@ -195,7 +180,7 @@ fn check(model: &Model, spec: &str, rng: &mut Rng, samples: usize) {
 
 #[test]
 fn random_urdf_chains_match_the_reference() {
-    let mut rng = Rng(0x00c0_ffee_1234_5678);
+    let mut rng = Rng::new(0x00c0_ffee_1234_5678);
     for case in 0..60 {
         let spec = random_spec(&mut rng, case % 2 == 0);
         let model = vjoint_model::from_toml_str(&spec, "rnd.toml")
@@ -209,7 +194,7 @@ fn random_urdf_chains_match_the_reference() {
 /// spec never multiplies by 0 or +-1.
 #[test]
 fn right_angles_fold_to_permutations() {
-    let mut rng = Rng(0x0f01_d0f0_1d00_0001);
+    let mut rng = Rng::new(0x0f01_d0f0_1d00_0001);
     for _ in 0..20 {
         let spec = random_spec(&mut rng, true);
         let model = vjoint_model::from_toml_str(&spec, "rnd.toml")

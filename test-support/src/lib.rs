@@ -4,11 +4,12 @@
 //! ([`Rng`]), random chains built as models ([`chain`]) or written as spec text that goes
 //! through the parser and the validator ([`spec`]), the shipped specs ([`shipped`]), the
 //! PUMA 560's constants and singular configurations ([`puma`]), small rotation helpers
-//! ([`pose`]), error measures ([`measure`]) and, behind the `faer` feature, comparisons of faer
-//! matrices (`mat`).
+//! ([`pose`]), error measures ([`measure`]), a robot's kernels against another route's values
+//! ([`kernels`]), wrappers that hide some of a robot's `Robot` methods ([`robots`]) and,
+//! behind the `faer` feature, comparisons of faer matrices (`mat`).
 //!
-//! It depends on `vjoint-model` only, never on the reference or the generator, so the
-//! generator's tests stay independent of the reference's implementation: the two routes they
+//! It depends on `vjoint-model` and the kernel contract (`vjoint-kernel`) only, never on the
+//! reference, the generator or the runtime, so the generator's tests stay independent of the reference's implementation: the two routes they
 //! compare share nothing but the model.
 //!
 //! ```
@@ -21,12 +22,14 @@
 #![warn(missing_docs)]
 
 pub mod chain;
+pub mod kernels;
 #[cfg(feature = "faer")]
 pub mod mat;
 pub mod measure;
 pub mod pose;
 pub mod puma;
 mod rng;
+pub mod robots;
 pub mod shipped;
 pub mod spec;
 

@@ -1,4 +1,5 @@
-//! Comparisons of faer matrices (feature `faer`), for the reference's tests.
+//! Comparisons of faer matrices (feature `faer`), for the reference's tests and the kernels'
+//! comparisons with it.
 
 use faer::Mat;
 
@@ -27,4 +28,12 @@ pub fn max_abs(a: &Mat<f64>) -> f64 {
 pub fn min_singular_value(a: &Mat<f64>) -> f64 {
     let s = a.singular_values().expect("svd converges");
     s.into_iter().fold(f64::INFINITY, f64::min)
+}
+
+/// The infinity norm (largest absolute row sum); with the norm of the inverse, a condition
+/// number bound (`cond(A) <= |A| |A^-1|`).
+pub fn norm_inf(a: &Mat<f64>) -> f64 {
+    (0..a.nrows())
+        .map(|i| (0..a.ncols()).map(|j| a[(i, j)].abs()).sum::<f64>())
+        .fold(0.0, f64::max)
 }

@@ -11,6 +11,8 @@ use vjoint_kernel::Robot;
 use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_test_support::Rng;
+use vjoint_test_support::kernels::{KernelValues, Worst, flat};
+use vjoint_test_support::mat::norm_inf;
 
 const TOL: f64 = 1e-12;
 
@@ -25,38 +27,6 @@ fn load(file: &str) -> Model {
         .model
 }
 
-fn flat<const C: usize>(m: &[[f64; C]]) -> Vec<f64> {
-    m.iter().flat_map(|r| r.iter().copied()).collect()
-}
-
-/// Largest entry difference relative to the largest entry of `want` (at least 1e-300).
-fn rel(got: &[f64], want: &[f64]) -> f64 {
-    assert_eq!(got.len(), want.len());
-    let scale = want.iter().fold(1e-300f64, |m, v| m.max(v.abs()));
-    got.iter()
-        .zip(want)
-        .map(|(g, w)| (g - w).abs() / scale)
-        .fold(0.0, f64::max)
-}
-
-/// Worst relative error per kernel.
-#[derive(Default, Debug)]
-struct Worst(Vec<(&'static str, f64)>);
-
-impl Worst {
-    fn check(&mut self, what: &'static str, got: &[f64], want: &[f64], tol: f64, ctx: &str) {
-        let err = rel(got, want);
-        assert!(
-            err <= tol,
-            "{what}: relative error {err:e} at {ctx}\n got  {got:?}\n want {want:?}"
-        );
-        match self.0.iter_mut().find(|(w, _)| *w == what) {
-            Some((_, e)) => *e = e.max(err),
-            None => self.0.push((what, err)),
-        }
-    }
-}
-
 /// Every kernel of `robot` against the reference on `model` at 1000 seeded configurations.
 fn sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     robot: &R,
@@ -65,7 +35,8 @@ fn sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
 ) -> Worst {
     assert_eq!((model.n_real(), model.dof(), model.task_dim()), (N, D, M));
     let mut rng = Rng::new(seed);
-    let mut worst = Worst::default();
+    // Relative to the largest entry of the reference however small (at least 1e-300).
+    let mut worst = Worst::relative_to(1e-300);
     for _ in 0..1000 {
         let q: [f64; N] = std::array::from_fn(|i| match model.joints[i].kind {
             vjoint_model::JointKind::Revolute => rng.range(-3.2, 3.2),
@@ -75,48 +46,15 @@ fn sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
         let ctx = format!("{} q = {q:?}", model.name);
         let qa = model.augment(&q, 0.0);
         let rows = |m: &faer::Mat<f64>| reference::to_rows(m).concat();
-        worst.check(
-            "pose",
-            &flat(&robot.pose(&q)),
-            &rows(&reference::pose(model, &qa)),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "jacobian",
-            &flat(&robot.jacobian(&q)),
-            &rows(&reference::task_jacobian(model, &qa)),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "mass_matrix",
-            &flat(&robot.mass_matrix(&q)),
-            &rows(&reference::mass_matrix(model, &qa)),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "gravity",
-            &robot.gravity(&q),
-            &reference::gravity_torques(model, &qa),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "bias",
-            &robot.bias(&q, &qd),
-            &reference::bias_torques(model, &qa, &qd),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "jdot_qdot",
-            &robot.jdot_qdot(&q, &qd),
-            &reference::jdot_qdot(model, &qa, &qd),
-            TOL,
-            &ctx,
-        );
+        let want = KernelValues {
+            pose: rows(&reference::pose(model, &qa)),
+            jacobian: rows(&reference::task_jacobian(model, &qa)),
+            mass_matrix: rows(&reference::mass_matrix(model, &qa)),
+            gravity: reference::gravity_torques(model, &qa),
+            bias: reference::bias_torques(model, &qa, &qd),
+            jdot_qdot: reference::jdot_qdot(model, &qa, &qd),
+        };
+        worst.check_kernels(&KernelValues::of(robot, &q, &qd), &want, TOL, &ctx);
         // Lambda inverts A = J M^-1 J^T: only determined to about cond(A) eps by any
         // implementation, so the bound is max(1e-12, 100 cond(A) eps).
         match (
@@ -128,19 +66,14 @@ fn sweep<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
                 let minv =
                     reference::spd_inverse(&reference::mass_matrix(model, &qa)).expect("M is SPD");
                 let a = &jr * &minv * jr.transpose();
-                let norm = |m: &faer::Mat<f64>| {
-                    (0..m.nrows())
-                        .map(|i| (0..m.ncols()).map(|j| m[(i, j)].abs()).sum::<f64>())
-                        .fold(0.0, f64::max)
-                };
-                let tol = TOL.max(100.0 * norm(&a) * norm(&r) * f64::EPSILON);
+                let tol = TOL.max(100.0 * norm_inf(&a) * norm_inf(&r) * f64::EPSILON);
                 worst.check("lambda", &flat(&l), &rows(&r), tol, &ctx);
             }
             (Err(_), Err(_)) => {}
             (g, r) => panic!("Lambda: generated {g:?} but reference {r:?} at {ctx}"),
         }
     }
-    println!("{}: {:?}", model.name, worst.0);
+    println!("{}: {:?}", model.name, worst.entries);
     worst
 }
 
@@ -229,60 +162,19 @@ fn puma560_as_urdf_and_as_dh_table_give_the_same_kernels() {
     .model;
     let rotor: Vec<f64> = dh_model.joints.iter().map(|j| j.rotor_inertia).collect();
     let mut rng = Rng::new(0x0dd_5eed);
-    let mut worst = Worst::default();
+    let mut worst = Worst::relative_to(1e-300);
     for _ in 0..1000 {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.2, 3.2));
         let qd: [f64; 6] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
         let ctx = format!("q = {q:?}");
-        worst.check(
-            "pose",
-            &flat(&urdf.pose(&q)),
-            &flat(&dh::Puma560Plain.pose(&q)),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "jacobian",
-            &flat(&urdf.jacobian(&q)),
-            &flat(&dh::Puma560Plain.jacobian(&q)),
-            TOL,
-            &ctx,
-        );
-        let mut m_dh = dh::Puma560Plain.mass_matrix(&q);
+        let mut want = KernelValues::of(&dh::Puma560Plain, &q, &qd);
         for (i, r) in rotor.iter().enumerate() {
-            m_dh[i][i] -= r;
+            want.mass_matrix[i * 6 + i] -= r;
         }
-        worst.check(
-            "mass_matrix",
-            &flat(&urdf.mass_matrix(&q)),
-            &flat(&m_dh),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "gravity",
-            &urdf.gravity(&q),
-            &dh::Puma560Plain.gravity(&q),
-            TOL,
-            &ctx,
-        );
         // b has no rotor term (the rotor inertia only multiplies qdd).
-        worst.check(
-            "bias",
-            &urdf.bias(&q, &qd),
-            &dh::Puma560Plain.bias(&q, &qd),
-            TOL,
-            &ctx,
-        );
-        worst.check(
-            "jdot_qdot",
-            &urdf.jdot_qdot(&q, &qd),
-            &dh::Puma560Plain.jdot_qdot(&q, &qd),
-            TOL,
-            &ctx,
-        );
+        worst.check_kernels(&KernelValues::of(&urdf, &q, &qd), &want, TOL, &ctx);
     }
-    println!("puma560 URDF vs DH: {:?}", worst.0);
+    println!("puma560 URDF vs DH: {:?}", worst.entries);
 }
 
 /// The UR5 imported from URDF and written from its published DH table: the same arm, up to
@@ -292,28 +184,23 @@ fn puma560_as_urdf_and_as_dh_table_give_the_same_kernels() {
 fn ur5_as_urdf_and_as_dh_table_agree() {
     let (u, d) = (arms::ur5::Ur5, arms::ur5_dh::Ur5Dh);
     let mut rng = Rng::new(0x0005_5eed_00d5);
-    let mut worst = Worst::default();
+    let mut worst = Worst::relative_to(1e-300);
     for _ in 0..1000 {
         let q: [f64; 6] = std::array::from_fn(|_| rng.range(-3.2, 3.2));
         let qd: [f64; 6] = std::array::from_fn(|_| rng.range(-2.0, 2.0));
         let ctx = format!("q = {q:?}");
-        worst.check("pose", &flat(&u.pose(&q)), &flat(&d.pose(&q)), 1e-9, &ctx);
-        worst.check(
-            "jacobian",
-            &flat(&u.jacobian(&q)),
-            &flat(&d.jacobian(&q)),
-            1e-9,
-            &ctx,
-        );
+        let (got, want) = (KernelValues::of(&u, &q, &qd), KernelValues::of(&d, &q, &qd));
+        worst.check("pose", &got.pose, &want.pose, 1e-9, &ctx);
+        worst.check("jacobian", &got.jacobian, &want.jacobian, 1e-9, &ctx);
         worst.check(
             "mass_matrix",
-            &flat(&u.mass_matrix(&q)),
-            &flat(&d.mass_matrix(&q)),
+            &got.mass_matrix,
+            &want.mass_matrix,
             1e-9,
             &ctx,
         );
-        worst.check("gravity", &u.gravity(&q), &d.gravity(&q), 1e-9, &ctx);
-        worst.check("bias", &u.bias(&q, &qd), &d.bias(&q, &qd), 1e-9, &ctx);
+        worst.check("gravity", &got.gravity, &want.gravity, 1e-9, &ctx);
+        worst.check("bias", &got.bias, &want.bias, 1e-9, &ctx);
     }
-    println!("ur5 URDF vs DH: {:?}", worst.0);
+    println!("ur5 URDF vs DH: {:?}", worst.entries);
 }

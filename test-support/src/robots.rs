@@ -1,0 +1,59 @@
+//! Wrappers around a robot that hide some of its `Robot` methods, so that a test or a bench
+//! runs the trait's defaults (and the runtime's own algebra) on the same kernels.
+
+use vjoint_kernel::{DynamicsTerms, KernelError, Robot, RobotInfo};
+
+/// The methods every robot must have, forwarded to `self.0`.
+macro_rules! forward_required {
+    () => {
+        fn info(&self) -> &RobotInfo<N, D, M> {
+            self.0.info()
+        }
+        fn pose(&self, q: &[f64; N]) -> [[f64; 4]; 4] {
+            self.0.pose(q)
+        }
+        fn jacobian(&self, q: &[f64; N]) -> [[f64; D]; M] {
+            self.0.jacobian(q)
+        }
+        fn mass_matrix(&self, q: &[f64; N]) -> [[f64; D]; D] {
+            self.0.mass_matrix(q)
+        }
+        fn gravity(&self, q: &[f64; N]) -> [f64; D] {
+            self.0.gravity(q)
+        }
+        fn bias(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; D] {
+            self.0.bias(q, qd)
+        }
+        fn jdot_qdot(&self, q: &[f64; N], qd: &[f64; D]) -> [f64; M] {
+            self.0.jdot_qdot(q, qd)
+        }
+        fn operational_space_inertia(&self, q: &[f64; N]) -> Result<[[f64; M]; M], KernelError> {
+            self.0.operational_space_inertia(q)
+        }
+    };
+}
+
+/// Only the required methods of a robot: the trait's defaults for all the rest (the six
+/// single kernels for `dynamics_terms`, the default inverse and forward dynamics, no
+/// generated control step), as a robot crate that overrides nothing would be.
+pub struct RequiredOnly<'a, R>(pub &'a R);
+
+impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Robot<N, D, M>
+    for RequiredOnly<'_, R>
+{
+    forward_required!();
+}
+
+/// The robot's kernels, its fused `dynamics_terms` included, without its generated control
+/// steps (the trait's default `None`): the controllers run the runtime's own route on them, as
+/// before the generated steps existed.
+pub struct KernelsOnly<'a, R>(pub &'a R);
+
+impl<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>> Robot<N, D, M>
+    for KernelsOnly<'_, R>
+{
+    forward_required!();
+    fn dynamics_terms(&self, q: &[f64; N], qd: &[f64; D]) -> DynamicsTerms<N, D, M> {
+        self.0.dynamics_terms(q, qd)
+    }
+}
