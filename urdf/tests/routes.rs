@@ -278,14 +278,8 @@ fn emitted_specs_round_trip_with_the_exact_shape() {
             assert_eq!(sj.axis, ij.axis);
             let n: f64 = sj.axis.iter().map(|x| x * x).sum();
             assert!((n - 1.0).abs() < 1e-15, "{}: {:?}", sj.name, sj.axis);
-            // The importer scales by the largest component before the norm (no overflow), the
-            // plain route here does not: the two may round one unit in the last place apart.
             for (a, b) in sj.axis.iter().zip(unit(u.axis.xyz.0)) {
-                assert!(
-                    (a - b).abs() <= 2.0 * f64::EPSILON,
-                    "{}: {a} vs {b}",
-                    sj.name
-                );
+                assert!((a - b).abs() < 1e-16);
             }
             let (position, velocity, effort) = sj
                 .limits

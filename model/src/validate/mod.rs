@@ -108,20 +108,27 @@ pub const MAX_INERTIA: f64 = 1e6;
 /// Largest gravity component accepted (m/s^2, a hundred times the Earth's).
 pub const MAX_GRAVITY: f64 = 1e3;
 
-/// `v / |v|` for a finite direction, computed without overflow or underflow (scaled by its
-/// largest component first: `[1e300, 1e300, 1e300]` is a fine direction, and its plain norm is
-/// infinite); `None` for a zero or near-zero vector (`|v| < 1e-9`), which names no direction.
+/// `v / |v|` for a finite direction; `None` for a zero or near-zero vector (`|v| < 1e-9`),
+/// which names no direction. The plain norm where its square neither overflows nor underflows
+/// (so a direction already written as a unit vector, `[0.0, 0.6, 0.8]`, comes back digit for
+/// digit); otherwise scaled by its largest component first (`[1e300, 1e300, 1e300]` is a fine
+/// direction, and its plain norm is infinite).
 pub fn unit_vector(v: [f64; 3]) -> Option<[f64; 3]> {
     let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if !big.is_finite() || big == 0.0 {
         return None;
     }
-    let w = v.map(|x| x / big);
-    let norm = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() * big;
-    if norm < 1e-9 {
+    let square = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    let plain = square.is_finite() && square >= f64::MIN_POSITIVE;
+    let (w, scale) = if plain {
+        (v, 1.0)
+    } else {
+        (v.map(|x| x / big), big)
+    };
+    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    if n * scale < 1e-9 {
         return None;
     }
-    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
     Some(w.map(|x| x / n))
 }
 
