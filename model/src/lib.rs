@@ -37,7 +37,7 @@ mod validate;
 pub use model::*;
 pub use validate::{
     Checked, Diagnostic, MAX_JOINTS, MAX_SPEC_BYTES, Severity, SpecError, from_toml_str,
-    symmetric_eigenvalues,
+    symmetric_eigenvalues, unit_vector,
 };
 
 use std::path::Path;
