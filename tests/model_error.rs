@@ -321,7 +321,7 @@ fn run_with_integral(
     integral: vjoint_runtime::TaskIntegral<6>,
     options: PlantOptions,
 ) -> vjoint::experiments::run::Run {
-    use vjoint::experiments::controllers::{DT, KP, KV, NULL_SPACE_DAMPING};
+    use vjoint::experiments::controllers::{DT, KP, KV, NULL_SPACE_DAMPING_RATE};
     use vjoint::experiments::run::simulate;
     use vjoint_runtime::{PlainOsc, PlainOscConfig, VirtualOsc, VirtualOscConfig};
     let model = shipped::load("puma560");
@@ -330,7 +330,7 @@ fn run_with_integral(
         "virtual-osc" => {
             let mut config = VirtualOscConfig::new(&Puma560, KP, KV, DT);
             for k in 3..6 {
-                config.real_null.kd_posture[k] = NULL_SPACE_DAMPING;
+                config.null_space_damping_rate[k] = NULL_SPACE_DAMPING_RATE;
             }
             config.integral = integral;
             simulate(

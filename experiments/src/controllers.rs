@@ -2,10 +2,11 @@
 //! through a joint-level velocity loop so that every run is the same torque-controlled
 //! simulation.
 
+use vjoint_runtime::margins::{self, Margin};
 use vjoint_runtime::{
-    Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc, VirtualOscConfig,
-    VirtualRrc, VirtualRrcConfig,
+    Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, RateGuard, Robot,
+    SdrConfig, SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc,
+    VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
 
 use crate::robots::{Kernels, RobotJob, with_robot};
@@ -37,20 +38,37 @@ pub fn describe(name: &str) -> &'static str {
 }
 
 /// Operational-space gains: `kp = 400 1/s^2`, `kv = 40 1/s` (critically damped, 20 rad/s).
+/// Arm-independent: the law decouples the task into unit masses (`xdd = f*`), so the gains
+/// are accelerations per unit error whatever the arm; the sampled loop's margins
+/// ([`vjoint_runtime::margins::second_order`]) are `kv dt = 0.04` against 1 and
+/// `2 kv dt + kp dt^2 = 0.08` against 2 at 1 kHz. What the arm bounds is what the law may
+/// ask of it, and the effort limits enforce that (`VirtualOscConfig::limit_scaling`).
 pub const KP: f64 = 400.0;
 /// See [`KP`].
 pub const KV: f64 = 40.0;
-/// Resolved-rate closed-loop gain (1/s).
+/// Resolved-rate closed-loop gain (1/s): `K dt = 0.02` against 1, and half the velocity
+/// loop's bandwidth (the cascade's separation, `K <= omega / 2`).
 pub const K_RATE: f64 = 20.0;
-/// Bandwidth of the joint velocity loop behind the rate controllers (rad/s).
+/// Bandwidth of the joint velocity loop behind the rate controllers (rad/s). Arm-independent
+/// as the task gains are: computed torque on the joint's own inertia makes every joint a unit
+/// mass; `2 omega dt = 0.08` against 1.
 pub const VELOCITY_LOOP: f64 = 40.0;
-/// Joint damping in the null space of the virtual-joint torque controller (N m s/rad).
-pub const NULL_SPACE_DAMPING: f64 = 2.0;
-/// Rate at which the resolved-rate controller returns its virtual state to zero (1/s):
-/// `qd_0 = -500 q_v` on the virtual rows (the spec's `k/c` is 50 1/s).
-pub const RRC_VIRTUAL_RETURN: f64 = 500.0;
+/// Joint damping in the null space of the virtual-joint torque controller, as a rate (1/s):
+/// `-r M_jj(q) qd_j`, `M_jj` the mass matrix's diagonal at the current `q`
+/// (`VirtualOscConfig::null_space_damping_rate`). Self-motion then decays in `1/r = 0.1 s`
+/// (the ringing the wrist pass leaves dies within the settle time) on any arm, and the sampled
+/// loop's margin is `r dt = 0.01` against 1, whatever the joint's inertia (an absolute 2 N m
+/// s/rad, the former default and about this on the PUMA's wrist with its rotors, `M_jj` about
+/// 0.2 kg m^2, is `c dt / M_jj = 2.5` on a wrist of 8e-4 kg m^2: unstable).
+pub const NULL_SPACE_DAMPING_RATE: f64 = 10.0;
 /// Controller period (s): 1 kHz.
 pub const DT: f64 = 1e-3;
+/// Rate at which the resolved-rate controller returns its virtual state to zero (1/s):
+/// `qd_0 = -g q_v` on the virtual rows, `g = 0.5 / dt` (500 1/s at 1 kHz; the spec's `k/c`
+/// is 50 1/s and lags every path by 1.5 mm). A kinematic integrator `q_v += dt qd_v`, so the
+/// bound is on `g dt` alone (arm-independent): 0.5 against 1, fast as the period allows with
+/// a margin of two.
+pub const RRC_VIRTUAL_RETURN: f64 = 0.5 / DT;
 
 /// An optional task-space integral term of a torque controller (`integral = { ... }` in a
 /// scenario file; [`vjoint_runtime::TaskIntegral`]): the gain `ki` (1/s^3) on every task row,
@@ -90,9 +108,9 @@ pub struct Gains {
     /// Bandwidth of the joint velocity loop behind the rate controllers (rad/s, default
     /// [`VELOCITY_LOOP`]).
     pub velocity_loop: Option<f64>,
-    /// Null-space joint damping of the torque controllers (N m s/rad) on [`Gains::damped_joints`]
-    /// (default: `virtual-osc` [`NULL_SPACE_DAMPING`] on a six-joint arm's wrist, none
-    /// otherwise).
+    /// Null-space joint damping of the torque controllers (N m s/rad, absolute) on
+    /// [`Gains::damped_joints`] (default: `virtual-osc` [`NULL_SPACE_DAMPING_RATE`] times the
+    /// joint's `M_jj(q)` on a six-joint arm's wrist, none otherwise).
     pub null_space_damping: Option<f64>,
     /// The real joints (indices in spec order) that `null_space_damping` acts on (default: the
     /// last three of a six-joint arm, none otherwise).
@@ -176,6 +194,30 @@ where
     )
 }
 
+/// The real joints null-space damping acts on: `g.damped_joints`, else the last three of a
+/// six-joint arm.
+fn damped<const N: usize>(g: &Gains) -> Vec<usize> {
+    match &g.damped_joints {
+        Some(joints) => joints.iter().copied().filter(|&j| j < N).collect(),
+        None if N == 6 => (3..6).collect(),
+        None => Vec::new(),
+    }
+}
+
+/// Null-space joint damping of `virtual-osc`: the absolute `g.null_space_damping` where the
+/// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on [`damped`] joints.
+fn damp_virtual<const N: usize, const D: usize, const M: usize>(
+    config: &mut VirtualOscConfig<N, D, M>,
+    g: &Gains,
+) {
+    for j in damped::<N>(g) {
+        match g.null_space_damping {
+            Some(c) => config.real_null.kd_posture[j] = c,
+            None => config.null_space_damping_rate[j] = NULL_SPACE_DAMPING_RATE,
+        }
+    }
+}
+
 /// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
 /// (else the last three joints of a six-joint arm).
 fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
@@ -220,7 +262,7 @@ where
             // Damp the wrist's self-motion in the null space: near q5 = 0, q4 turning against
             // q6 moves nothing, so nothing else damps it and it rings after the pass. By
             // default only on a six-joint arm's wrist (the last three joints).
-            damp(&mut config.real_null.kd_posture, g, NULL_SPACE_DAMPING);
+            damp_virtual(&mut config, g);
             if let Some(i) = &g.integral {
                 config.integral = i.config();
             }
@@ -335,4 +377,156 @@ impl RobotJob for RunAll<'_> {
         }
         runs
     }
+}
+
+/// Configurations the workspace-wide inertia bounds of [`margins`] sample: the middle of the
+/// joint ranges and 63 more, seeded and uniform within them (`[-pi, pi]` or `[-1, 1]` m where
+/// a joint has no limit).
+fn workspace_samples<const N: usize, const D: usize, const M: usize>(
+    info: &vjoint_runtime::RobotInfo<N, D, M>,
+) -> Vec<[f64; N]> {
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut uniform = || {
+        state = state
+            .wrapping_mul(6_364_136_223_846_793_005)
+            .wrapping_add(1_442_695_040_888_963_407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let range = |i: usize| {
+        let (lo, hi) = (info.position_lower[i], info.position_upper[i]);
+        if lo.is_finite() && hi.is_finite() && lo < hi {
+            (lo, hi)
+        } else {
+            (-std::f64::consts::PI, std::f64::consts::PI)
+        }
+    };
+    let mut out = vec![std::array::from_fn(|i| {
+        let (lo, hi) = range(i);
+        0.5 * (lo + hi)
+    })];
+    for _ in 0..63 {
+        out.push(std::array::from_fn(|i| {
+            let (lo, hi) = range(i);
+            lo + (hi - lo) * uniform()
+        }));
+    }
+    out
+}
+
+/// The discrete-time stability margins ([`vjoint_runtime::margins`]) of the controller `spec`
+/// as [`run_configured`] builds it for `robot` at the period [`DT`]: every gain the controller
+/// uses (defaults and the user's overrides) against its bound, joint inertias at their smallest
+/// over [`workspace_samples`] (the diagonal of the mass matrix; a virtual joint's own entry).
+/// `vjoint check` and the scenario loader name the first that does not hold
+/// ([`vjoint_runtime::margins::first_unstable`]). Empty for an unknown controller name.
+pub fn margins<R, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    spec: &ControllerSpec,
+) -> Vec<Margin>
+where
+    R: Robot<N, D, M>,
+{
+    let info = robot.info();
+    let g = &spec.gains;
+    let mut lightest = [f64::INFINITY; D];
+    for q in workspace_samples(info) {
+        let m = robot.mass_matrix(&q);
+        for (k, l) in lightest.iter_mut().enumerate() {
+            *l = l.min(m[k][k]);
+        }
+    }
+    let mut out = Vec::new();
+    let torque = |out: &mut Vec<Margin>, default_damping: Option<f64>| {
+        let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
+        out.extend(margins::second_order("kp", "kv", kp, kv, DT));
+        for j in damped::<N>(g) {
+            match (g.null_space_damping, default_damping) {
+                (Some(c), _) => out.push(margins::joint_damping(
+                    "null_space_damping",
+                    j,
+                    c,
+                    lightest[info.real_index[j]],
+                    DT,
+                )),
+                (None, Some(rate)) => {
+                    let mut m = margins::first_order(
+                        "null_space_damping (default rate)",
+                        rate,
+                        DT,
+                        "r dt: the joint's velocity decays by that fraction of itself per period",
+                    );
+                    m.joint = Some(j);
+                    out.push(m);
+                }
+                (None, None) => {}
+            }
+        }
+        let guard = RateGuard::<N>::from_limits(info.velocity_limit);
+        out.push(margins::first_order(
+            "rate guard",
+            guard.gain,
+            DT,
+            "gain dt: the braked joint's excess rate decays by that fraction per period",
+        ));
+        if let Some(i) = &g.integral {
+            out.push(Margin {
+                gain: "integral.ki",
+                joint: None,
+                value: i.ki,
+                bound: kp * kv,
+                why: "ki < kp kv: the loop s^3 + kv s^2 + kp s + ki (Routh-Hurwitz)",
+            });
+        }
+    };
+    let rate = |out: &mut Vec<Margin>| {
+        let k = g.k_rate.unwrap_or(K_RATE);
+        let omega = g.velocity_loop.unwrap_or(VELOCITY_LOOP);
+        out.push(margins::first_order(
+            "k_rate",
+            k,
+            DT,
+            "K dt: the sampled rate loop's pole 1 - K dt",
+        ));
+        out.push(Margin {
+            gain: "k_rate",
+            joint: None,
+            value: k,
+            bound: 0.5 * omega,
+            why: "K <= omega / 2: the rate loop at most half the velocity loop's bandwidth",
+        });
+        out.extend(margins::second_order(
+            "velocity_loop",
+            "velocity_loop",
+            omega * omega,
+            2.0 * omega,
+            DT,
+        ));
+    };
+    match spec.name.as_str() {
+        "virtual-osc" => {
+            torque(&mut out, Some(NULL_SPACE_DAMPING_RATE));
+            for k in (0..D).filter(|&k| info.is_virtual[k]) {
+                out.extend(margins::virtual_joint(
+                    k,
+                    info.virtual_stiffness[k],
+                    info.virtual_damping[k],
+                    lightest[k],
+                    DT,
+                ));
+            }
+        }
+        "plain-osc" => torque(&mut out, None),
+        "virtual-rrc" => {
+            rate(&mut out);
+            out.push(margins::first_order(
+                "virtual_return",
+                g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN),
+                DT,
+                "g dt: the virtual state's pole 1 - g dt",
+            ));
+        }
+        "dls" | "dls-adaptive" | "sdr" => rate(&mut out),
+        _ => {}
+    }
+    out
 }

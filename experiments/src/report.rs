@@ -24,8 +24,13 @@ pub struct Summary {
     pub model_error_seed: Option<u64>,
     /// `completed`, or `diverged at t = ... s: reason`.
     pub status: String,
-    /// Whether the run completed.
+    /// Whether the run completed (ran to the end; see [`Summary::passed`]).
     pub completed: bool,
+    /// The limits the arm crossed, first crossing of each (joint, kind), in words.
+    pub limits_crossed: Vec<String>,
+    /// Completed without crossing a position or velocity limit: what every table counts as
+    /// a pass (`status` says `failed: ...` otherwise).
+    pub passed: bool,
     /// Max |position error| per axis x, y, z (mm).
     pub max_error_mm: [f64; 3],
     /// RMS position error per axis (mm).
@@ -124,10 +129,32 @@ pub fn summarize(run: &Run) -> Summary {
             (0, 0.0),
             |(bi, bv), (i, &v)| if v > bv { (i, v) } else { (bi, bv) },
         );
-    let (status, completed) = match &run.outcome {
+    let (mut status, completed) = match &run.outcome {
         Outcome::Completed => ("completed".to_string(), true),
         Outcome::Diverged { t, reason } => (format!("diverged at t = {t:.3} s: {reason}"), false),
     };
+    let limits_crossed: Vec<String> = run
+        .limits_crossed
+        .iter()
+        .map(|c| match run.joint_names.get(c.joint) {
+            // "joint 4 ..." with the joint's name instead of its number.
+            Some(name) => c
+                .to_string()
+                .replacen(&format!("joint {}", c.joint + 1), name, 1),
+            None => c.to_string(),
+        })
+        .collect();
+    if let Some(first) = limits_crossed.first() {
+        status = format!(
+            "failed: {first}{}",
+            if limits_crossed.len() > 1 {
+                format!(" (+{} more)", limits_crossed.len() - 1)
+            } else {
+                String::new()
+            }
+        );
+    }
+    let passed = completed && limits_crossed.is_empty();
     Summary {
         scenario: run.scenario.clone(),
         controller: run.controller.clone(),
@@ -135,6 +162,8 @@ pub fn summarize(run: &Run) -> Summary {
         model_error_seed: run.model_error.map(|e| e.seed),
         status,
         completed,
+        limits_crossed,
+        passed,
         max_error_mm: max_e,
         rms_error_mm: sq.map(|s| (s / count).sqrt()),
         max_orientation_error_mrad: max_o,

@@ -6,7 +6,9 @@ use vjoint_runtime::{
     Controller, DlsWorkspace, PlainOscWorkspace, Robot, SdrWorkspace, TaskGains,
     VelocityToTorqueWorkspace, VirtualOscWorkspace, VirtualRrcWorkspace,
 };
-use vjoint_sim::{ModelError, Plant, ReferencePlant, SensorNoise, Simulator};
+use vjoint_sim::{
+    JointLimits, LimitCrossing, ModelError, Plant, ReferencePlant, SensorNoise, Simulator,
+};
 
 use crate::scenarios::Scenario;
 
@@ -221,6 +223,10 @@ pub struct Run {
     pub plant_model: PlantModel,
     /// The plant's model error, if any (then the plant was the perturbed reference).
     pub model_error: Option<ModelError>,
+    /// The first crossing of each joint's position and velocity limits (the plant reports
+    /// them, [`vjoint_sim::Simulator::crossings`]); a run with any failed, whatever its
+    /// error, as a real arm's limit switches would have stopped it.
+    pub limits_crossed: Vec<LimitCrossing>,
 }
 
 impl Run {
@@ -322,6 +328,7 @@ where
         outcome: Outcome::Diverged { t: 0.0, reason },
         plant_model: PlantModel::Reference,
         model_error,
+        limits_crossed: Vec::new(),
     }
 }
 
@@ -400,7 +407,12 @@ where
             }
         },
     };
-    let mut sim = Simulator::new(plant, q0);
+    let mut sim = Simulator::new(plant, q0).with_limits(JointLimits {
+        lower: info.position_lower,
+        upper: info.position_upper,
+        velocity: info.velocity_limit,
+    });
+    let mut limits_crossed: Vec<LimitCrossing> = Vec::new();
     if let Some(noise) = options.noise {
         sim = sim.with_noise(noise);
     }
@@ -418,6 +430,14 @@ where
         let out = controller.step(robot, &mut ws, &measured, &target);
 
         let truth = sim.state();
+        for x in sim.crossings() {
+            if !limits_crossed
+                .iter()
+                .any(|y| y.joint == x.joint && y.kind == x.kind)
+            {
+                limits_crossed.push(x);
+            }
+        }
         let pose = sim.plant.pose(&truth.q);
         let error = gains.pose_error(&pose, &target);
         let jac = robot.jacobian(&truth.q);
@@ -489,5 +509,6 @@ where
         outcome,
         plant_model,
         model_error,
+        limits_crossed,
     }
 }

@@ -22,6 +22,8 @@
 //! default) that removes the steady offset of model error without acting along a direction
 //! the real joints have lost.
 //!
+//! Every gain's discrete-time bound at the control period is in [`margins`].
+//!
 //! `step` never allocates and never panics: non-finite inputs and failed factorisations are
 //! reported in [`ControlOutput::fault`] with a safe command ([`SafeOutput`]); effort and
 //! velocity limits from the spec are applied to every command, the safe one included, and
@@ -50,6 +52,7 @@ mod dls;
 mod gravity;
 mod integral;
 pub mod linalg;
+pub mod margins;
 pub mod osc;
 mod plain_osc;
 mod sdr;
@@ -64,12 +67,15 @@ pub use control::{
 pub use dls::{Damping, Dls, DlsConfig, DlsWorkspace};
 pub use gravity::GravityCompensation;
 pub use integral::{DEFAULT_LOST_SIGMA, IntegralState, TaskIntegral};
+pub use margins::Margin;
 pub use plain_osc::{PlainOsc, PlainOscConfig, PlainOscWorkspace};
 pub use sdr::{SdrConfig, SdrWorkspace, SingularDirectionRemoval};
 pub use velocity_loop::{
     DEFAULT_MAX_LEAD, JointVelocityLoop, VelocityToTorque, VelocityToTorqueWorkspace,
 };
-pub use virtual_osc::{VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState};
+pub use virtual_osc::{
+    VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState, offset_rotations,
+};
 pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighting};
 
 /// The kernel contract, from `vjoint-kernel` (re-exported so `vjoint_runtime::Robot` and

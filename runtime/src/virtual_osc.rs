@@ -14,7 +14,46 @@
 //!    joint-limit terms ([`RealNullSpace`]);
 //! 4. the virtual state integrates the virtual rows of the augmented model's own response,
 //!    `qdd = M^-1 (Gamma - b - g)`, by semi-implicit Euler at the controller period `dt`;
-//! 5. the real rows of `Gamma` go to the motors, clipped to the effort limits.
+//! 5. the real rows of `Gamma` go to the motors within the effort limits
+//!    ([`VirtualOscConfig::limit_scaling`]: the null-space part is cut first, then the task
+//!    acceleration scaled, before anything is clipped).
+//!
+//! **Null-space damping as a rate.** [`VirtualOscConfig::null_space_damping_rate`] adds
+//! `-r_i M_ii(q) qd_i` to `Gamma_0` on real joint `i` (`M_ii` the diagonal of the mass matrix,
+//! the last step's, so it costs nothing): the joint's velocity decays by `r_i dt` of itself
+//! per period whatever the arm, so the sampled loop's margin ([`crate::margins`]) is `r dt`,
+//! not `c dt / M_ii`. An absolute damping `c` (`RealNullSpace::kd_posture`) is unstable on
+//! any joint lighter than `c dt` (a wrist of `M_jj = 8e-4 kg m^2` with `c = 2 N m s/rad` at 1
+//! kHz: `c dt / M_jj = 2.5`, diverged in 0.66 s); a rate is not.
+//!
+//! **Limits: what is given up first.** With the real rows split into what holds the arm
+//! (`b + g`, the task-space `Lambda Jdot qd` and force rows, the rate guard's braking), the
+//! task part `J^T Lambda f*` and the null-space part `N^T Gamma_0`, every piece is affine in
+//! its factor: `tau(s, r) = tau_hold + s tau_task + r tau_null`. When the nominal command
+//! (`s = r = 1`) would exceed an effort limit, the step takes the largest `r` in `[0, 1]` with
+//! `s = 1` that keeps every `|tau_i| <= limit_i` (the null space is a preference, the task is
+//! the job), and if even `r = 0` does not fit, `r = 0` and the largest such `s`: the task
+//! acceleration shrinks along its own direction instead of being distorted joint by joint
+//! by clipping, and the virtual state integrates the augmented response to the torques
+//! actually sent (same factors on every row of `Gamma` and `qdd`). Each factor is one pass over
+//! the joints (the intersection of intervals that all contain 0), exact; the two extra
+//! evaluations of the step (without `Gamma_0`, and without `f*`) run only on such a step. Only
+//! when `s = 0` does not fit either (the arm cannot hold itself) is the command clipped. A
+//! step with `s < 1` reports the binding joints as saturated.
+//!
+//! **Offset virtual rotations.** The error a virtual revolute joint absorbs is its rotation
+//! `theta` about its axis; if the axis misses the control point by `r`, the augmented
+//! control point also moves by `theta (a x r)`, and the feedback `J q_v` would leave that
+//! displacement as POSITION error of the real arm (the UR5e, flange 0.1-0.2 m off the wrist's
+//! axes: 1.6 mm at a 5 mrad tilt). Such joints ([`VirtualOscConfig::rotation_only`], found in
+//! [`VirtualOscConfig::new`]) count in the feedback as a rotation about a parallel axis
+//! through the control point: the position rows of their columns are left out of `J q_v`
+//! (and of `J qd_v` in the velocity error), done by shifting the target's position and
+//! velocity by them (one more Jacobian evaluation per step, only on such arms). At a lost
+//! orientation the lost left singular direction of the real Jacobian is a pure rotation
+//! whatever the control point (moving the point adds angular rows to the linear ones, which
+//! leaves a null vector `[0; a]` unchanged), so the real arm can still do the position: the
+//! absorbed error lands in orientation, bounded by the rotation the path asks for.
 //!
 //! References: Khatib 1987 (operational space, unified motion/force); Chang & Khatib 1995
 //! (dynamically consistent inverse `Jbar = M^-1 J^T Lambda`); Oetomo, Ang & Lim (virtual joints).
@@ -86,6 +125,15 @@ pub struct VirtualOscConfig<const N: usize, const D: usize, const M: usize> {
     /// Optional task-space integral term, projected off the real arm's lost directions
     /// ([`TaskIntegral`]; off by default).
     pub integral: TaskIntegral<M>,
+    /// Null-space damping per real joint as a rate (1/s): `-r_i M_ii(q) qd_i` (module docs;
+    /// 0: off, the default).
+    pub null_space_damping_rate: [f64; N],
+    /// Keep the command within the effort limits by cutting the null-space part, then scaling
+    /// the task acceleration (module docs; default on). Off: clip joint by joint.
+    pub limit_scaling: bool,
+    /// Virtual joints (chain index) whose displacement counts as a rotation about an axis
+    /// through the control point (module docs; found by [`VirtualOscConfig::new`]).
+    pub rotation_only: [bool; D],
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
@@ -107,8 +155,95 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
             real_index: info.real_index,
             is_virtual: info.is_virtual,
             integral: TaskIntegral::off(),
+            null_space_damping_rate: [0.0; N],
+            limit_scaling: true,
+            rotation_only: offset_rotations(robot),
         }
     }
+}
+
+/// The virtual joints of `robot` whose Jacobian column has angular task rows (a revolute
+/// joint) and position rows that are not zero (its axis misses the control point), at the
+/// middle of the joint ranges and at `q = 0`. None on an arm without angular task rows.
+pub fn offset_rotations<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+) -> [bool; D] {
+    let info = robot.info();
+    let mid: [f64; N] = core::array::from_fn(|i| {
+        let (lo, hi) = (info.position_lower[i], info.position_upper[i]);
+        if lo.is_finite() && hi.is_finite() {
+            0.5 * (lo + hi)
+        } else {
+            0.0
+        }
+    });
+    let mut out = [false; D];
+    for q in [mid, [0.0; N]] {
+        let j = robot.jacobian(&q);
+        for (k, o) in out.iter_mut().enumerate() {
+            if !info.is_virtual[k] {
+                continue;
+            }
+            let (mut lin, mut ang) = (0.0f64, 0.0f64);
+            for (row, r) in j.iter().zip(info.task_rows.iter()) {
+                let x = row[k] * row[k];
+                if r.index() < 3 { lin += x } else { ang += x }
+            }
+            // A lever arm above a micrometre per radian.
+            *o |= ang > 0.0 && lin > 1e-12 * ang;
+        }
+    }
+    out
+}
+
+/// `target` with the position rows of the `rotation_only` columns of `j` times `q_v` added to
+/// its position, and times `qd_v` to its velocity (module docs).
+pub(crate) fn shift_target<const D: usize, const M: usize>(
+    target: &TaskTarget,
+    gains: &TaskGains<M>,
+    j: &[[f64; D]; M],
+    rotation_only: &[bool; D],
+    vs: &VirtualState<D>,
+) -> TaskTarget {
+    let mut t = *target;
+    for (row, &i) in j.iter().zip(gains.twist_index.iter()) {
+        if i >= 3 {
+            continue;
+        }
+        for k in 0..D {
+            if rotation_only[k] {
+                t.position[i] += row[k] * vs.q[k];
+                t.velocity[i] += row[k] * vs.qd[k];
+            }
+        }
+    }
+    t
+}
+
+/// Largest `t` in `[0, 1]` with `|base_i + t d_i| <= limit_i` for every joint (a non-finite or
+/// non-positive limit is none); `None` if `t = 0` already does not fit. The feasible set of
+/// each joint is an interval containing 0, so the answer is the smallest upper end.
+pub(crate) fn largest_fitting<const N: usize>(
+    base: &[f64; N],
+    d: &[f64; N],
+    limit: &[f64; N],
+) -> Option<f64> {
+    let mut t = 1.0f64;
+    for i in 0..N {
+        let l = limit[i];
+        if !(l.is_finite() && l > 0.0) {
+            continue;
+        }
+        if !(base[i].abs() <= l) || !d[i].is_finite() {
+            return None;
+        }
+        if d[i] > 0.0 {
+            t = t.min((l - base[i]) / d[i]);
+        } else if d[i] < 0.0 {
+            t = t.min((-l - base[i]) / d[i]);
+        }
+    }
+    Some(t.max(0.0))
 }
 
 /// Caller-owned state of [`VirtualOsc`]: the virtual state and the last step's diagnostics.
@@ -124,6 +259,12 @@ pub struct VirtualOscWorkspace<const D: usize, const M: usize> {
     pub lambda: [[f64; M]; M],
     /// State of the integral term (untouched while it is off).
     pub integral: IntegralState<M>,
+    /// The last step's diagonal of the augmented mass matrix (the null-space damping rate's
+    /// inertias; zero before the first step).
+    pub mass_diagonal: [f64; D],
+    /// The last step's task scale `s` and null-space scale `r` (module docs; 1 when the
+    /// nominal command fitted).
+    pub scales: (f64, f64),
 }
 
 /// Operational-space control with virtual joints; see the module docs.
@@ -143,6 +284,8 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
             error: [0.0; M],
             lambda: [[0.0; M]; M],
             integral: IntegralState::default(),
+            mass_diagonal: [0.0; D],
+            scales: (1.0, 1.0),
         }
     }
 
@@ -194,32 +337,45 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         if !control::inputs_finite(state, target) {
             return control::faulted(robot, kind, c.safe, &state.q, Fault::NonFiniteInput);
         }
-        let vs = &mut ws.virtual_state;
-        if !(linalg::all_finite(&vs.q) && linalg::all_finite(&vs.qd)) {
-            *vs = VirtualState::default();
+        if !(linalg::all_finite(&ws.virtual_state.q) && linalg::all_finite(&ws.virtual_state.qd)) {
+            ws.virtual_state = VirtualState::default();
         }
         let q = &state.q;
+        let vs = ws.virtual_state;
         let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
-        let mut gamma0 = [0.0; D];
-        for (k, g0) in gamma0.iter_mut().enumerate() {
-            if c.is_virtual[k] {
-                *g0 = -c.virtual_stiffness[k] * vs.q[k] - c.virtual_damping[k] * vs.qd[k];
-            }
-        }
-        for (i, &k) in c.real_index.iter().enumerate() {
-            if let Some(g0) = gamma0.get_mut(k) {
-                *g0 += c.real_null.term(i, state.q[i], state.qd[i]);
-            }
-        }
+        let gamma0 = self.null_space_torque(robot, ws, state);
         let q_virtual = if c.virtual_feedback { vs.q } else { [0.0; D] };
-        let core = match generated_core(robot, c, state, target, &qd, &q_virtual, &gamma0) {
-            Some(Ok(core)) => core,
-            Some(Err(e)) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(e)),
-            None => match runtime_core(robot, c, state, target, &qd, &q_virtual, &gamma0) {
-                Ok(core) => core,
-                Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
-            },
+        let shifted;
+        let target = if c.virtual_feedback && c.rotation_only.iter().any(|&x| x) {
+            let j = robot.jacobian(q);
+            shifted = shift_target(target, &c.gains, &j, &c.rotation_only, &vs);
+            &shifted
+        } else {
+            target
         };
+        let nominal = match evaluate(robot, c, state, target, &qd, &q_virtual, &gamma0) {
+            Ok(core) => core,
+            Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
+        };
+        let inertia = control::real_rows(&c.real_index, &nominal.mass_diagonal);
+        let mut brake = [0.0; N];
+        let braked = c.rate_guard.apply(&mut brake, &state.qd, &inertia);
+        let (core, flagged) =
+            match self.fit_limits(robot, state, target, &qd, &q_virtual, &nominal, &brake) {
+                Ok(Some((core, scales, binding))) => {
+                    ws.scales = scales;
+                    let mut f = braked;
+                    for (x, b) in f.iter_mut().zip(binding) {
+                        *x |= b;
+                    }
+                    (core, f)
+                }
+                Ok(None) => {
+                    ws.scales = (1.0, 1.0);
+                    (nominal, braked)
+                }
+                Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
+            };
         let Core {
             gamma,
             qdd,
@@ -227,10 +383,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             lambda,
             mass_diagonal,
         } = core;
-        if !linalg::all_finite(&gamma) {
-            return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
-        }
-        let mut next = *vs;
+        let mut next = vs;
         for k in 0..D {
             if c.is_virtual[k] {
                 next.qd[k] += c.dt * qdd[k];
@@ -240,14 +393,147 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         if !(linalg::all_finite(&next.q) && linalg::all_finite(&next.qd)) {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
-        *vs = next;
+        ws.virtual_state = next;
         ws.gamma = gamma;
         ws.error = error;
         ws.lambda = lambda;
+        ws.mass_diagonal = mass_diagonal;
         let mut raw = control::real_rows(&c.real_index, &gamma);
-        let inertia = control::real_rows(&c.real_index, &mass_diagonal);
-        let braked = c.rate_guard.apply(&mut raw, &state.qd, &inertia);
-        control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, braked)
+        for (r, b) in raw.iter_mut().zip(brake.iter()) {
+            *r += b;
+        }
+        control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, flagged)
+    }
+
+    /// `Gamma_0` (`D`): the virtual rows' `-k q_v - c qd_v`, the real rows' [`RealNullSpace`]
+    /// terms and the null-space damping rate `-r_i M_ii qd_i` (the last step's `M_ii`; the
+    /// mass matrix at `q` on the first step).
+    fn null_space_torque<R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        ws: &mut VirtualOscWorkspace<D, M>,
+        state: &ArmState<N>,
+    ) -> [f64; D] {
+        let c = &self.config;
+        let vs = &ws.virtual_state;
+        let mut gamma0 = [0.0; D];
+        for (k, g0) in gamma0.iter_mut().enumerate() {
+            if c.is_virtual[k] {
+                *g0 = -c.virtual_stiffness[k] * vs.q[k] - c.virtual_damping[k] * vs.qd[k];
+            }
+        }
+        let rated = c.null_space_damping_rate.iter().any(|&r| r != 0.0);
+        if rated && !ws.mass_diagonal.iter().any(|&m| m > 0.0) {
+            let m = robot.mass_matrix(&state.q);
+            ws.mass_diagonal = core::array::from_fn(|k| m[k][k]);
+        }
+        for (i, &k) in c.real_index.iter().enumerate() {
+            let mkk = ws.mass_diagonal.get(k).copied().unwrap_or(0.0);
+            if let Some(g0) = gamma0.get_mut(k) {
+                *g0 += c.real_null.term(i, state.q[i], state.qd[i]);
+                if rated && mkk.is_finite() {
+                    *g0 -= c.null_space_damping_rate[i] * mkk * state.qd[i];
+                }
+            }
+        }
+        gamma0
+    }
+
+    /// The limit fitting of the module docs: `None` when the nominal command (with the
+    /// brake) fits or scaling is off; else the scaled core, `(s, r)` and the joints that
+    /// bind when `s < 1`.
+    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    fn fit_limits<R: Robot<N, D, M>>(
+        &self,
+        robot: &R,
+        state: &ArmState<N>,
+        target: &TaskTarget,
+        qd: &[f64; D],
+        q_virtual: &[f64; D],
+        nominal: &Core<D, M>,
+        brake: &[f64; N],
+    ) -> Result<Option<(Core<D, M>, (f64, f64), [bool; N])>, Fault> {
+        let c = &self.config;
+        let real = |g: &[f64; D]| {
+            let mut r = control::real_rows(&c.real_index, g);
+            for (x, b) in r.iter_mut().zip(brake.iter()) {
+                *x += b;
+            }
+            r
+        };
+        let tau = real(&nominal.gamma);
+        let fits = tau
+            .iter()
+            .zip(c.effort_limit.iter())
+            .all(|(t, l)| !(l.is_finite() && *l > 0.0) || t.abs() <= *l);
+        if !c.limit_scaling || fits || !linalg::all_finite(&tau) {
+            return Ok(None);
+        }
+        // Without Gamma_0, and without Gamma_0 and f* (kp = kv = 0, no feed-forward).
+        let task_only = evaluate(robot, c, state, target, qd, q_virtual, &[0.0; D])?;
+        let mut hold_config = *c;
+        hold_config.gains.kp = [0.0; M];
+        hold_config.gains.kv = [0.0; M];
+        let mut hold_target = *target;
+        hold_target.acceleration = [0.0; 6];
+        let hold = evaluate(
+            robot,
+            &hold_config,
+            state,
+            &hold_target,
+            qd,
+            q_virtual,
+            &[0.0; D],
+        )?;
+        let (t_hold, t_task) = (real(&hold.gamma), real(&task_only.gamma));
+        let d_task: [f64; N] = core::array::from_fn(|i| t_task[i] - t_hold[i]);
+        let d_null: [f64; N] = core::array::from_fn(|i| tau[i] - t_task[i]);
+        let (s, r) = match largest_fitting(&t_task, &d_null, &c.effort_limit) {
+            Some(r) => (1.0, r),
+            None => (
+                largest_fitting(&t_hold, &d_task, &c.effort_limit).unwrap_or(0.0),
+                0.0,
+            ),
+        };
+        let mix = |h: &[f64; D], t: &[f64; D], n: &[f64; D]| -> [f64; D] {
+            core::array::from_fn(|k| h[k] + s * (t[k] - h[k]) + r * (n[k] - t[k]))
+        };
+        let core = Core {
+            gamma: mix(&hold.gamma, &task_only.gamma, &nominal.gamma),
+            qdd: mix(&hold.qdd, &task_only.qdd, &nominal.qdd),
+            error: nominal.error,
+            lambda: nominal.lambda,
+            mass_diagonal: nominal.mass_diagonal,
+        };
+        let sent = real(&core.gamma);
+        let binding: [bool; N] = core::array::from_fn(|i| {
+            let l = c.effort_limit[i];
+            s < 1.0 && l.is_finite() && sent[i].abs() >= l * (1.0 - 1e-9)
+        });
+        Ok(Some((core, (s, r), binding)))
+    }
+}
+
+/// One evaluation of the law's core: the robot's generated step where it covers the
+/// configuration, the runtime's algebra otherwise.
+fn evaluate<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    c: &VirtualOscConfig<N, D, M>,
+    state: &ArmState<N>,
+    target: &TaskTarget,
+    qd: &[f64; D],
+    q_virtual: &[f64; D],
+    gamma0: &[f64; D],
+) -> Result<Core<D, M>, Fault> {
+    let core = match generated_core(robot, c, state, target, qd, q_virtual, gamma0) {
+        Some(Ok(core)) => core,
+        Some(Err(e)) => return Err(Fault::Kernel(e)),
+        None => runtime_core(robot, c, state, target, qd, q_virtual, gamma0)?,
+    };
+    if linalg::all_finite(&core.gamma) && linalg::all_finite(&core.qdd) {
+        Ok(core)
+    } else {
+        Err(Fault::NonFiniteOutput)
     }
 }
 

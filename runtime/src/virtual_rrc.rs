@@ -14,8 +14,22 @@
 //! virtual damping `c_i`, i.e. the overdamped (first-order) limit `c qd = -k q` of the virtual
 //! mass-spring-damper, a rate of `k/c` (5 1/s for the shipped PUMA); overridable
 //! (`virtual_gain`). Plus optional real-joint posture and joint-limit terms. The virtual state
-//! integrates `q_v += dt qd_v`; the real rows of `qd` are the command, clipped to the velocity
+//! integrates `q_v += dt qd_v`; the real rows of `qd` are the command, within the velocity
 //! limits.
+//!
+//! **Limits.** `qd = qd_task + qd_null` with `qd_task = Jbar xd*` and `qd_null = qd_0 -
+//! Jbar J qd_0`, each linear in its factor; when the nominal rates would exceed a velocity
+//! limit, the null-space part is cut first (the largest `r` in `[0, 1]` that fits with the
+//! whole task), then the task rate scaled (`s`, with `r = 0`), as the torque controller does
+//! with its effort limits ([`crate::VirtualOsc`]): the commanded task velocity shrinks along
+//! its own direction instead of being bent by per-joint clipping, and the virtual state
+//! integrates the rates actually commanded. A step with `s < 1` reports the binding joints as
+//! saturated.
+//!
+//! **Offset virtual rotations.** As in [`crate::VirtualOsc`]: the virtual revolute joints
+//! whose axis misses the control point ([`VirtualRrcConfig::rotation_only`]) count in the
+//! feedback `J q_v` as a rotation about an axis through the control point (their columns'
+//! position rows left out), so the error they absorb lands in orientation.
 
 use crate::control::{
     self, ArmState, CommandKind, ControlOutput, Controller, Fault, RealNullSpace, SafeOutput,
@@ -59,6 +73,12 @@ pub struct VirtualRrcConfig<const N: usize, const D: usize, const M: usize> {
     pub real_index: [usize; N],
     /// Whether each chain joint is virtual.
     pub is_virtual: [bool; D],
+    /// Cut the null-space rate, then scale the task rate, to stay within the velocity limits
+    /// (module docs; default on). Off: clip joint by joint.
+    pub limit_scaling: bool,
+    /// Virtual joints whose displacement counts as a rotation about an axis through the
+    /// control point (module docs; [`crate::virtual_osc::offset_rotations`]).
+    pub rotation_only: [bool; D],
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
@@ -85,6 +105,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
             pivot_tolerance: RELATIVE_PIVOT_TOLERANCE,
             real_index: info.real_index,
             is_virtual: info.is_virtual,
+            limit_scaling: true,
+            rotation_only: crate::virtual_osc::offset_rotations(robot),
         }
     }
 }
@@ -169,9 +191,13 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         };
         let mut error = c.gains.pose_error(&robot.pose(q), target);
         if c.virtual_feedback {
-            let jq_v = linalg::mat_vec(&j, &vs.q);
-            for (e, d) in error.iter_mut().zip(jq_v.iter()) {
-                *e -= d;
+            for (i, (e, row)) in error.iter_mut().zip(j.iter()).enumerate() {
+                let position_row = c.gains.twist_index[i] < 3;
+                for k in 0..D {
+                    if !(position_row && c.rotation_only[k]) {
+                        *e -= row[k] * vs.q[k];
+                    }
+                }
             }
         }
         let vel = c.gains.select(&target.velocity);
@@ -190,19 +216,15 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
                 *x += c.real_null.term(i, state.q[i], 0.0);
             }
         }
-        // qd = Jbar (xd* - J qd_0) + qd_0.
-        let jqd0 = linalg::mat_vec(&j, &qd0);
-        let mut rhs = [0.0; M];
-        for i in 0..M {
-            rhs[i] = xd_star[i] - jqd0[i];
-        }
-        let mut qd = linalg::mat_vec(&inv.jbar, &rhs);
-        for (x, &x0) in qd.iter_mut().zip(qd0.iter()) {
-            *x += x0;
-        }
-        if !linalg::all_finite(&qd) {
+        // qd = Jbar xd* + (qd_0 - Jbar J qd_0): the task part and the null-space part.
+        let qd_task = linalg::mat_vec(&inv.jbar, &xd_star);
+        let jbar_jqd0 = linalg::mat_vec(&inv.jbar, &linalg::mat_vec(&j, &qd0));
+        let qd_null: [f64; D] = core::array::from_fn(|k| qd0[k] - jbar_jqd0[k]);
+        if !(linalg::all_finite(&qd_task) && linalg::all_finite(&qd_null)) {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
+        let (s, r) = self.scales(&qd_task, &qd_null);
+        let qd: [f64; D] = core::array::from_fn(|k| s * qd_task[k] + r * qd_null[k]);
         for k in 0..D {
             if c.is_virtual[k] {
                 vs.qd[k] = qd[k];
@@ -212,6 +234,30 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         ws.qd = qd;
         ws.error = error;
         let raw = control::real_rows(&c.real_index, &qd);
-        control::finish(robot, kind, c.safe, q, raw, &c.velocity_limit)
+        let binding: [bool; N] = core::array::from_fn(|i| {
+            let l = c.velocity_limit[i];
+            s < 1.0 && l.is_finite() && raw[i].abs() >= l * (1.0 - 1e-9)
+        });
+        control::finish_guarded(robot, kind, c.safe, q, raw, &c.velocity_limit, binding)
+    }
+}
+
+impl<const N: usize, const D: usize, const M: usize> VirtualRrc<N, D, M> {
+    /// `(s, r)` of the module docs: `(1, 1)` when the nominal rates fit or scaling is off.
+    fn scales(&self, qd_task: &[f64; D], qd_null: &[f64; D]) -> (f64, f64) {
+        let c = &self.config;
+        if !c.limit_scaling {
+            return (1.0, 1.0);
+        }
+        let task = control::real_rows(&c.real_index, qd_task);
+        let null = control::real_rows(&c.real_index, qd_null);
+        match crate::virtual_osc::largest_fitting(&task, &null, &c.velocity_limit) {
+            Some(r) => (1.0, r),
+            None => (
+                crate::virtual_osc::largest_fitting(&[0.0; N], &task, &c.velocity_limit)
+                    .unwrap_or(0.0),
+                0.0,
+            ),
+        }
     }
 }

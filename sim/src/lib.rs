@@ -35,6 +35,6 @@ mod simulator;
 pub use model_error::{InvalidModelError, ModelError, is_physical_inertia, perturb};
 pub use reference_robot::{DimensionMismatch, ReferenceRobot};
 pub use simulator::{
-    GeneratedPlant, Integrator, Plant, ReferencePlant, RobotPlant, Sample, SensorNoise, SimError,
-    Simulator, WrongJointCount, position_error,
+    GeneratedPlant, Integrator, JointLimits, LimitCrossing, LimitKind, Plant, ReferencePlant,
+    RobotPlant, Sample, SensorNoise, SimError, Simulator, WrongJointCount, position_error,
 };

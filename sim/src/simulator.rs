@@ -272,8 +272,92 @@ pub struct Simulator<const N: usize, P> {
     pub noise: Option<SensorNoise>,
     /// Torque-command delay in steps, default 0.
     pub delay_steps: usize,
+    /// Joint limits whose crossings [`Simulator::crossings`] reports (default none). The
+    /// simulated arm has no stops: a crossing is reported, not prevented, as a real arm's
+    /// limit switches and reflexes would see it.
+    pub limits: Option<JointLimits<N>>,
     pending: VecDeque<[f64; N]>,
     rng: u64,
+}
+
+/// The position and velocity limits of the real joints (a non-finite bound is none).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct JointLimits<const N: usize> {
+    /// Lower position limit per joint (rad or m).
+    pub lower: [f64; N],
+    /// Upper position limit per joint.
+    pub upper: [f64; N],
+    /// Velocity limit per joint (|qd| above it is a crossing).
+    pub velocity: [f64; N],
+}
+
+/// Which limit a joint crossed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum LimitKind {
+    /// Below its lower position limit.
+    Lower,
+    /// Above its upper position limit.
+    Upper,
+    /// Faster than its velocity limit.
+    Velocity,
+}
+
+/// A joint past one of its limits at one instant of the true state.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LimitCrossing {
+    /// Time (s).
+    pub t: f64,
+    /// Real joint index (spec order).
+    pub joint: usize,
+    /// Which limit.
+    pub kind: LimitKind,
+    /// The joint's position, or |rate|.
+    pub value: f64,
+    /// The limit it crossed.
+    pub limit: f64,
+}
+
+impl fmt::Display for LimitCrossing {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let what = match self.kind {
+            LimitKind::Lower => "below its lower position limit",
+            LimitKind::Upper => "above its upper position limit",
+            LimitKind::Velocity => "faster than its velocity limit",
+        };
+        write!(
+            f,
+            "joint {} {what} at t = {:.3} s ({:.4} against {:.4})",
+            self.joint + 1,
+            self.t,
+            self.value,
+            self.limit
+        )
+    }
+}
+
+impl<const N: usize> JointLimits<N> {
+    /// The limits `state` is past at time `t`, joint by joint (position before velocity).
+    pub fn crossings(&self, t: f64, q: &[f64; N], qd: &[f64; N]) -> Vec<LimitCrossing> {
+        let mut out = Vec::new();
+        for i in 0..N {
+            let at = |kind, value, limit| LimitCrossing {
+                t,
+                joint: i,
+                kind,
+                value,
+                limit,
+            };
+            if q[i] < self.lower[i] {
+                out.push(at(LimitKind::Lower, q[i], self.lower[i]));
+            } else if q[i] > self.upper[i] {
+                out.push(at(LimitKind::Upper, q[i], self.upper[i]));
+            }
+            if qd[i].abs() > self.velocity[i] {
+                out.push(at(LimitKind::Velocity, qd[i].abs(), self.velocity[i]));
+            }
+        }
+        out
+    }
 }
 
 /// One closed-loop sample, passed to the observer of [`Simulator::run`].
@@ -304,8 +388,23 @@ impl<const N: usize, P: Plant<N>> Simulator<N, P> {
             friction: [0.0; N],
             noise: None,
             delay_steps: 0,
+            limits: None,
             pending: VecDeque::new(),
             rng: 0,
+        }
+    }
+
+    /// Report crossings of `limits` ([`Simulator::crossings`]).
+    pub fn with_limits(mut self, limits: JointLimits<N>) -> Self {
+        self.limits = Some(limits);
+        self
+    }
+
+    /// The limits the true state is past now (none without [`Simulator::limits`]).
+    pub fn crossings(&self) -> Vec<LimitCrossing> {
+        match &self.limits {
+            Some(l) => l.crossings(self.t, &self.q, &self.qd),
+            None => Vec::new(),
         }
     }
 
