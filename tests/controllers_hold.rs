@@ -35,23 +35,16 @@ fn summaries_with(s: &Scenario, spec: ControllerSpec) -> Vec<Summary> {
     runs.iter().map(summarize).collect()
 }
 
-/// The shipped `ur5e_wrist` with the flange axis tilted `tilt` rad instead of 1 mrad.
-fn ur5e_wrist_tilted(tilt: f64) -> Scenario {
+/// The shipped `ur5e_wrist`, whose flange axis is tilted 5 mrad (the PUMA's tilt; 1 mrad
+/// before the offset virtual rotation was fed back as rotation only).
+fn ur5e_wrist_at_5_mrad() -> Scenario {
     let (_, _, src) = vjoint::experiments::scenarios::SHIPPED
         .iter()
         .find(|(n, _, _)| *n == "ur5e_wrist")
         .copied()
         .unwrap();
-    let spec = format!("{}/generated/robots/ur5e.toml", env!("CARGO_MANIFEST_DIR"));
-    let text = src
-        .replace("angle = 0.001", &format!("angle = {tilt}"))
-        .replace("../../generated/robots/ur5e.toml", &spec);
-    assert!(text.contains(&format!("angle = {tilt}")));
-    let dir = std::env::temp_dir().join(format!("vjoint-hold-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let f = dir.join("ur5e_wrist_tilted.toml");
-    std::fs::write(&f, text).unwrap();
-    vjoint::experiments::scenarios::load(&f).unwrap()
+    assert!(src.contains("angle = 0.005 }"));
+    shipped("ur5e_wrist").unwrap()
 }
 
 /// At a 5 mrad tilt the error the virtual revolute joint absorbs lands in orientation: the
@@ -59,7 +52,7 @@ fn ur5e_wrist_tilted(tilt: f64) -> Scenario {
 /// displacement as rotation only), and the wrist still passes q5 = 0.
 #[test]
 fn ur5e_wrist_at_5_mrad_stays_within_half_a_millimetre() {
-    let s = ur5e_wrist_tilted(0.005);
+    let s = ur5e_wrist_at_5_mrad();
     for controller in ["virtual-osc", "virtual-rrc"] {
         for v in summaries(&s, controller) {
             assert!(v.passed, "{controller}: {}", v.status);
@@ -87,12 +80,11 @@ fn puma_virtual_osc_no_worse_than_before() {
     }
 }
 
-/// Target of the issue, not met yet: resolved rate through the PUMA's straight-up
-/// configuration within 0.5 mm (2.30 mm: the base's virtual z joint keeps the lost vertical
-/// motion for 0.3 s after the elbow passes, the return `g (1 - beta)` vanishing as the
-/// virtual share `beta` goes to 1).
+/// Resolved rate through the PUMA's straight-up configuration within 0.5 mm (2.30 mm with
+/// `W = M`: the base's virtual z joint kept the lost vertical motion after the elbow passed,
+/// its return `g (1 - beta)` vanishing as its share `beta` went to 1; the virtual joints
+/// weighted 20 times their inertia hand it back sooner).
 #[test]
-#[ignore = "issue 20 target not met: 2.30 mm"]
 fn puma_combined_virtual_rrc_within_half_a_millimetre() {
     let s = shipped("combined").unwrap();
     for v in summaries(&s, "virtual-rrc") {
@@ -101,14 +93,24 @@ fn puma_combined_virtual_rrc_within_half_a_millimetre() {
     }
 }
 
-/// Target of the issue, not met yet: the Panda's stretched elbow with both virtual-joint
-/// controllers within 0.5 mm and never saturated (virtual-osc: 7.7 mm, 13 % of the steps
-/// braked by the rate guard on the way back; virtual-rrc 0.91 mm).
+/// The Panda's stretched elbow with resolved rate within 0.5 mm and never saturated (0.91 mm
+/// with `W = M`).
 #[test]
-#[ignore = "issue 20 target not met: 7.7 / 0.91 mm"]
-fn panda_elbow_within_half_a_millimetre_unsaturated() {
+fn panda_elbow_virtual_rrc_within_half_a_millimetre_unsaturated() {
+    panda_elbow_within_half_a_millimetre_unsaturated("virtual-rrc");
+}
+
+/// Target of the issue, not met yet: the torque controller at the Panda's stretched elbow
+/// (7.7 mm, 13 % of the steps braked by the rate guard on the way back).
+#[test]
+#[ignore = "issue 20 target not met: 7.7 mm"]
+fn panda_elbow_virtual_osc_within_half_a_millimetre_unsaturated() {
+    panda_elbow_within_half_a_millimetre_unsaturated("virtual-osc");
+}
+
+fn panda_elbow_within_half_a_millimetre_unsaturated(controller: &str) {
     let s = shipped("panda_elbow").unwrap();
-    for controller in ["virtual-osc", "virtual-rrc"] {
+    {
         for v in summaries(&s, controller) {
             assert!(v.passed, "{controller}: {}", v.status);
             assert!(

@@ -73,7 +73,9 @@ fn wrist_resolved_rate_passes_q5_zero_within_limits() {
         for j in [3, 5] {
             assert!(v.peak_rate[j] < VELOCITY_LIMIT[j], "{:?}", v.peak_rate);
         }
-        assert!(v.peak_acceleration < 20.0, "{}", v.peak_acceleration);
+        // 35 rad/s^2 since the virtual joints weigh 20 times their inertia in the weighting
+        // (1.2 before; plain OSC: 119).
+        assert!(v.peak_acceleration < 40.0, "{}", v.peak_acceleration);
     }
 }
 
@@ -92,8 +94,9 @@ fn combined_virtual_joints_pass_straight_up_with_bounded_rates() {
             for (j, (&peak, &limit)) in v.peak_rate.iter().zip(&VELOCITY_LIMIT).enumerate() {
                 assert!(peak < limit, "{controller}: q{} at {peak} rad/s", j + 1);
             }
+            // virtual-rrc 23 rad/s^2 with the virtual weight of 20 (7 before; plain OSC 119).
             assert!(
-                v.peak_acceleration < 20.0,
+                v.peak_acceleration < 40.0,
                 "{controller}: {}",
                 v.peak_acceleration
             );

@@ -106,7 +106,8 @@ fn panda_stretched_elbow_as_measured() {
         for (j, (&peak, &lim)) in v.peak_rate.iter().zip(&limit).enumerate() {
             assert!(peak < lim, "{}: q{} at {peak} rad/s", plant(&v), j + 1);
         }
-        assert!(v.peak_acceleration < 20.0, "{}", v.peak_acceleration);
+        // 26 rad/s^2 with the virtual weight of 20 (15 before; plain OSC 3297).
+        assert!(v.peak_acceleration < 40.0, "{}", v.peak_acceleration);
         assert!(
             q4_max(&r) < q4_upper,
             "{}: q4 up to {}",

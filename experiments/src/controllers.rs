@@ -63,6 +63,16 @@ pub const VELOCITY_LOOP: f64 = 40.0;
 pub const NULL_SPACE_DAMPING_RATE: f64 = 10.0;
 /// Controller period (s): 1 kHz.
 pub const DT: f64 = 1e-3;
+/// The virtual joints' weight in `virtual-rrc`'s inertia weighting, relative to their own
+/// entries of `M` (`VirtualRrcConfig::virtual_weight`): the virtual joints take a weak
+/// direction's share `beta = 1 / (1 + sigma^2 w_v / w_r)`, so they hand it back to the real arm
+/// `sqrt(20)` = 4.5 times closer to the singularity than with `W = M`, and their null-space
+/// return `g (1 - beta)` keeps acting that much longer. A ratio on the arm's own weighting
+/// (arm-independent); the real rates it costs are bounded by the velocity-limit scaling. Measured
+/// (ideal plant, max error mm / peak rate rad/s) for 1, 10, 20, 50: PUMA combined 2.30 / 0.54 /
+/// 0.35 / 0.20, wrist 0.164 / 0.074 / 0.042 / 0.055 (q6 0.37 / 1.8 / 2.9 / 4.6, 1.8 % limited at
+/// 50), Panda elbow 0.91 / 0.20 / 0.13 / 0.07, UR5e wrist at 5 mrad 0.11 / - / 0.41 / 0.71.
+pub const RRC_VIRTUAL_WEIGHT: f64 = 20.0;
 /// Rate at which the resolved-rate controller returns its virtual state to zero (1/s):
 /// `qd_0 = -g q_v` on the virtual rows, `g = 0.5 / dt` (500 1/s at 1 kHz; the spec's `k/c`
 /// is 50 1/s and lags every path by 1.5 mm). A kinematic integrator `q_v += dt qd_v`, so the
@@ -271,6 +281,7 @@ where
         }
         "virtual-rrc" => {
             let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
+            config.virtual_weight = RRC_VIRTUAL_WEIGHT;
             for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
                     *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);

@@ -144,7 +144,8 @@ pub fn summarize(run: &Run) -> Summary {
             None => c.to_string(),
         })
         .collect();
-    if let Some(first) = limits_crossed.first() {
+    // A divergence says why the run stopped; a completed run that crossed a limit failed.
+    if let (Some(first), true) = (limits_crossed.first(), completed) {
         status = format!(
             "failed: {first}{}",
             if limits_crossed.len() > 1 {

@@ -79,6 +79,11 @@ pub struct VirtualRrcConfig<const N: usize, const D: usize, const M: usize> {
     /// Virtual joints whose displacement counts as a rotation about an axis through the
     /// control point (module docs; [`crate::virtual_osc::offset_rotations`]).
     pub rotation_only: [bool; D],
+    /// [`Weighting::Inertia`] only: the virtual joints' diagonal entries of `M` times this
+    /// factor (>= 1; 1, the default: `W = M`). A heavier virtual joint takes a smaller share
+    /// `beta = 1 / (1 + sigma^2 w_v / w_r)` of a weak direction, and its null-space return
+    /// acts at `g (1 - beta)`.
+    pub virtual_weight: f64,
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
@@ -107,6 +112,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
             is_virtual: info.is_virtual,
             limit_scaling: true,
             rotation_only: crate::virtual_osc::offset_rotations(robot),
+            virtual_weight: 1.0,
         }
     }
 }
@@ -163,7 +169,7 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         let q = &state.q;
         let j = robot.jacobian(q);
         let winv_jt = match c.weighting {
-            Weighting::Inertia => match Ldlt::factor(&robot.mass_matrix(q), c.pivot_tolerance) {
+            Weighting::Inertia => match Ldlt::factor(&self.weight(robot, q), c.pivot_tolerance) {
                 Ok(f) => f.solve_transposed(&j),
                 Err(e) => {
                     let e = KernelError::NotPositiveDefinite { index: e.index };
@@ -243,6 +249,21 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualRrc<N, D, M> {
+    /// The inertia weighting: `M(q)` with the virtual diagonal times
+    /// [`VirtualRrcConfig::virtual_weight`].
+    fn weight<R: Robot<N, D, M>>(&self, robot: &R, q: &[f64; N]) -> [[f64; D]; D] {
+        let c = &self.config;
+        let mut w = robot.mass_matrix(q);
+        if c.virtual_weight > 1.0 && c.virtual_weight.is_finite() {
+            for k in 0..D {
+                if c.is_virtual[k] {
+                    w[k][k] *= c.virtual_weight;
+                }
+            }
+        }
+        w
+    }
+
     /// `(s, r)` of the module docs: `(1, 1)` when the nominal rates fit or scaling is off.
     fn scales(&self, qd_task: &[f64; D], qd_null: &[f64; D]) -> (f64, f64) {
         let c = &self.config;
