@@ -3,11 +3,11 @@
 //! the controller's kernels) against the exact path.
 
 use vjoint::experiments::controllers::{
-    ControllerSpec, Gains, NULL_SPACE_DAMPING_RATE, margins, run_scenario,
+    ControllerSpec, Gains, NULL_SPACE_DAMPING_RATE, margins, run_specs,
 };
+use vjoint::experiments::plant::PlantOptions;
 use vjoint::experiments::report::{Summary, summarize};
 use vjoint::experiments::robots::{RobotJob, with_robot};
-use vjoint::experiments::run::PlantOptions;
 use vjoint::experiments::scenarios::{Scenario, shipped};
 use vjoint_runtime::Robot;
 use vjoint_runtime::margins::{Margin, first_unstable};
@@ -31,7 +31,7 @@ fn summaries(s: &Scenario, controller: &str) -> Vec<Summary> {
 
 fn summaries_with(s: &Scenario, spec: ControllerSpec) -> Vec<Summary> {
     let plants = [PlantOptions::IDEAL, s.plant.realistic];
-    let (runs, _) = run_scenario(s, &[spec], &plants).unwrap();
+    let (runs, _) = run_specs(s, &[spec], &plants).unwrap();
     runs.iter().map(summarize).collect()
 }
 
