@@ -240,3 +240,35 @@ fn a_run_that_crosses_a_limit_fails() {
     let t = vjoint::experiments::report::table(std::slice::from_ref(v));
     assert!(t.contains("failed: q4"), "{t}");
 }
+
+/// The scenario loader refuses an override outside its margin, naming the field, the bound and
+/// why: `kv = 3000` at 1 kHz has `kv dt = 3`, past the sampled loop's bound.
+#[test]
+fn the_loader_names_an_unstable_override() {
+    let (_, _, src) = vjoint::experiments::scenarios::SHIPPED
+        .iter()
+        .find(|(n, _, _)| *n == "ur5e_wrist")
+        .copied()
+        .unwrap();
+    let spec = format!("{}/generated/robots/ur5e.toml", env!("CARGO_MANIFEST_DIR"));
+    let dir = std::env::temp_dir().join(format!("vjoint-hold-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    for (kv, refused) in [(3000.0, true), (40.0, false)] {
+        let text = format!(
+            "{}\n[[controllers]]\nname = \"virtual-osc\"\nkv = {kv:?}\n",
+            src.replace("../../generated/robots/ur5e.toml", &spec)
+        );
+        let f = dir.join(format!("unstable_{kv}.toml"));
+        std::fs::write(&f, text).unwrap();
+        match vjoint::experiments::scenarios::load(&f) {
+            Ok(_) => assert!(!refused, "kv = {kv} was accepted"),
+            Err(e) => {
+                let msg = format!("{e}");
+                assert!(refused, "kv = {kv}: {msg}");
+                assert!(msg.contains("controllers[0].kv"), "{msg}");
+                assert!(msg.contains("unstable at the 1 ms control period"), "{msg}");
+                assert!(msg.contains("3.000 > 1"), "{msg}");
+            }
+        }
+    }
+}

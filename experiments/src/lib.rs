@@ -11,6 +11,7 @@
 // From the bottom up: plain data, parsing, the run loop and the registry, the one entry
 // point, then what reads the runs (reports, plots, files).
 pub mod gains;
+pub mod margins;
 pub mod plant;
 pub mod robots;
 pub mod scenario;

@@ -387,6 +387,25 @@ pub fn from_str(
             ),
         )
     })?;
+    if let Some((i, m)) = crate::margins::first_unstable_gain(&model, &controllers)
+        .map_err(|m| error(file, "spec", m))?
+    {
+        let joint = m
+            .joint
+            .map_or(String::new(), |j| format!(" on joint {}", j + 1));
+        return Err(error(
+            file,
+            &format!("controllers[{i}].{}", m.gain),
+            format!(
+                "unstable at the {} ms control period{joint}: {} = {:.3} > {} ({})",
+                crate::gains::DT * 1e3,
+                m.why.split(':').next().unwrap_or(m.gain),
+                m.value,
+                m.bound,
+                m.why
+            ),
+        ));
+    }
     let title = raw.title.clone().unwrap_or_else(|| name.clone());
     let description = describe(raw.description.as_deref(), &q0, &path, &kernels, &model);
     Ok(Scenario {
