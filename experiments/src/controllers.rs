@@ -9,9 +9,11 @@ use vjoint_runtime::{
 };
 
 pub use crate::gains::{
-    ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING,
-    RRC_VIRTUAL_RETURN, VELOCITY_LOOP, describe, gain_names,
+    ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
+    RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, describe, gain_names,
 };
+use crate::margins::damped;
+pub use crate::margins::margins;
 use crate::plant::PlantOptions;
 use crate::robots::{Kernels, RobotJob, with_robot};
 use crate::run::{Run, simulate};
@@ -46,6 +48,20 @@ where
         scenario,
         options,
     )
+}
+
+/// Null-space joint damping of `virtual-osc`: the absolute `g.null_space_damping` where the
+/// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on [`damped`] joints.
+fn damp_virtual<const N: usize, const D: usize, const M: usize>(
+    config: &mut VirtualOscConfig<N, D, M>,
+    g: &Gains,
+) {
+    for j in damped::<N>(g) {
+        match g.null_space_damping {
+            Some(c) => config.real_null.kd_posture[j] = c,
+            None => config.null_space_damping_rate[j] = NULL_SPACE_DAMPING_RATE,
+        }
+    }
 }
 
 /// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
@@ -92,7 +108,7 @@ where
             // Damp the wrist's self-motion in the null space: near q5 = 0, q4 turning against
             // q6 moves nothing, so nothing else damps it and it rings after the pass. By
             // default only on a six-joint arm's wrist (the last three joints).
-            damp(&mut config.real_null.kd_posture, g, NULL_SPACE_DAMPING);
+            damp_virtual(&mut config, g);
             if let Some(i) = &g.integral {
                 config.integral = integral_config(i);
             }
@@ -101,6 +117,7 @@ where
         }
         "virtual-rrc" => {
             let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
+            config.virtual_weight = RRC_VIRTUAL_WEIGHT;
             for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
                     *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);
