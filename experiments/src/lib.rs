@@ -16,4 +16,5 @@ pub mod robots;
 pub mod run;
 pub mod scenario_file;
 pub mod scenarios;
+pub mod tour;
 pub mod trajectory;

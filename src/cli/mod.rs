@@ -14,6 +14,7 @@ mod generate;
 mod import;
 mod simulate;
 mod suggest;
+mod tour;
 
 /// Exit status for a rejected spec or bad command-line input.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -62,6 +63,15 @@ pub enum Command {
     ///
     /// Example: vjoint simulate experiments/scenarios/example.toml --plant ideal
     Simulate(simulate::SimulateArgs),
+    /// Drive every controller through every singular family of the real arm: for each family a
+    /// path whose exact solution crosses it (a start near the family, a few centimetres at
+    /// constant orientation with a small tilt), on the ideal plant, the noisy plant and under
+    /// model error; prints one table (max error, peak rate against the limit, saturation,
+    /// limits crossed, pass or fail) and writes the scenario files. A family no path within the
+    /// joint limits can cross is listed with why.
+    ///
+    /// Example: vjoint tour generated/robots/ur5e.toml -o out/tour-ur5e --seed 1
+    Tour(tour::TourArgs),
     /// The flagship demo (what `vjoint` runs without arguments): the paper's two PUMA
     /// experiments, the planar arm, the non-singular yardstick, the UR5e's wrist pass and the
     /// Panda's stretched elbow, every controller, ideal and noisy plant; prints the
@@ -88,6 +98,7 @@ pub fn main() -> ExitCode {
         Command::Import(args) => import::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Suggest(args) => suggest::run(&args),
+        Command::Tour(args) => tour::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

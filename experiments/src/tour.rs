@@ -1,0 +1,1292 @@
+//! The tour (`vjoint tour SPEC`): for every singular family the analysis finds on the real arm
+//! ([`vjoint_analysis::singular::analyse`]), a scenario whose exact solution crosses it, every
+//! controller on the ideal plant, the noisy plant and under model error, one table.
+//!
+//! # How a crossing path is built
+//!
+//! For a family point `q_f` (the analysis's configurations, most singular first), a *crossing
+//! configuration* `q_s` on the singular set: with an orientation task, `q_f` moved so that the
+//! control point's orientation turns by a small tilt ([`TourOptions::tilt`], about base x, y or
+//! z: `dq = J^+ [0; tilt b]`) and projected back onto the singular set by Gauss-Newton on the
+//! signed measure below; `q_f` itself as the last candidate. The task path holds the
+//! orientation at `q_s` (the family point's turned by the tilt) and moves the position
+//!
+//! - along a **line** through `p(q_s)`, `p(sigma) = p(q_s) + sigma h d` for `sigma in [-1, 1]`,
+//!   `d` among the base axes and the second-weakest task direction, each made orthogonal to
+//!   the lost direction's position part (a path through a singular configuration can only
+//!   move along the range of `J`), or
+//! - **out and back** along the lost direction's position part `u`:
+//!   `p(sigma) = p(q_s) - h u sigma^2` (both signs of `u`), two quintic segments (the stretched
+//!   elbow: a straight line cannot pass a fold of the workspace, it can only reach it and turn).
+//!
+//! The exact solution `q(sigma)` is followed by continuation on the real arm (reference
+//! kernels): a secant predictor and a damped Newton corrector to `1e-11`, 600 steps; the branch
+//! smooth in `sigma` is the crossing one (at a fold the other branch has a kink). A candidate is
+//! accepted when the **signed singular measure** changes sign exactly once along it (`det J` for
+//! a square task; for one redundant joint the cofactor vector of `J`, the generalised cross
+//! product of its rows, whose norm is `sqrt(det J J^T)`: it reverses where the rank drops), the
+//! corrector converged at every step without a jump (at most 0.05 per step in any joint), every
+//! position stays inside its limits with a margin of 2 % of the range, and the exact joint rates
+//! under the quintic timing stay below half of each velocity limit. The first accepted
+//! candidate is the family's scenario; a family without one is listed with the reason of the
+//! closest candidate.
+//!
+//! # The verdict
+//!
+//! `virtual-osc` and `virtual-rrc` pass on a plant when the run completed, the largest
+//! position error (norm) is at most [`MAX_ERROR_MM`], no command saturated, and no joint left
+//! its position range or exceeded its velocity limit; judged on the ideal and the noisy plant.
+//! The baselines and the model-error plant are reported, not judged.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use vjoint_analysis::singular::{Analysis, Family, Loss, SearchOptions, analyse};
+use vjoint_analysis::spectrum::{gram, symmetric_eigen};
+use vjoint_model::Model;
+use vjoint_runtime::linalg::{mat3_mul_t, rotation_vector};
+
+use crate::controllers::{self, ControllerSpec};
+use crate::run::{Outcome, PlantOptions, Run};
+use crate::scenarios::Scenario;
+use crate::trajectory::quintic;
+
+/// Largest position error (mm) a judged run may have.
+pub const MAX_ERROR_MM: f64 = 0.5;
+/// The controllers the verdict judges.
+pub const JUDGED: [&str; 2] = ["virtual-osc", "virtual-rrc"];
+
+/// Continuation steps along a candidate path.
+const STEPS: usize = 600;
+/// Largest joint change per continuation step (rad or m).
+const MAX_JOINT_STEP: f64 = 0.05;
+/// Position-limit margin, as a fraction of the range.
+const LIMIT_MARGIN: f64 = 0.02;
+/// Largest exact joint rate, as a fraction of the velocity limit.
+const RATE_MARGIN: f64 = 0.5;
+/// Corrector tolerance (task-error norm).
+const IK_TOLERANCE: f64 = 1e-11;
+
+/// The plants of the tour.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TourPlant {
+    /// The perfect plant.
+    Ideal,
+    /// Sensor noise (seeded), a 1 ms delay and friction ([`PlantOptions::realistic`]).
+    Noisy,
+    /// The ideal plant with 10 % inertial error and 5 mm COM shifts, seeded
+    /// ([`PlantOptions::model_error`]).
+    ModelError,
+}
+
+impl TourPlant {
+    /// All three, in table order.
+    pub const ALL: [TourPlant; 3] = [TourPlant::Ideal, TourPlant::Noisy, TourPlant::ModelError];
+
+    /// `ideal`, `noisy`, `model-error`.
+    pub fn name(self) -> &'static str {
+        match self {
+            TourPlant::Ideal => "ideal",
+            TourPlant::Noisy => "noisy",
+            TourPlant::ModelError => "model-error",
+        }
+    }
+
+    /// Whether the verdict judges runs on this plant.
+    pub fn judged(self) -> bool {
+        self != TourPlant::ModelError
+    }
+
+    fn options(self, seed: u64) -> PlantOptions {
+        match self {
+            TourPlant::Ideal => PlantOptions::IDEAL,
+            TourPlant::Noisy => noisy(seed),
+            TourPlant::ModelError => PlantOptions::model_error(seed),
+        }
+    }
+}
+
+/// The noisy plant with its noise seeded by `seed`.
+fn noisy(seed: u64) -> PlantOptions {
+    let mut p = PlantOptions::realistic();
+    if let Some(n) = p.noise.as_mut() {
+        n.seed = seed;
+    }
+    p
+}
+
+/// What the tour does.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TourOptions {
+    /// Seeds the sensor noise and the model error (default 1: the first seed of
+    /// `vjoint simulate --plant model-error`).
+    pub seed: u64,
+    /// Half the path's extent (m): a line of `2 h`, or `h` out and back.
+    pub half_length: f64,
+    /// Duration of the path (s); out and back: half each way.
+    pub duration: f64,
+    /// Time after the path (s).
+    pub settle: f64,
+    /// Tilt of the orientation at the crossing (rad).
+    pub tilt: f64,
+    /// Controllers, by name (default all six, default gains).
+    pub controllers: Vec<String>,
+    /// Plants (default all three).
+    pub plants: Vec<TourPlant>,
+    /// Family points tried per family.
+    pub points: usize,
+    /// The singularity search.
+    pub search: SearchOptions,
+}
+
+impl Default for TourOptions {
+    fn default() -> Self {
+        TourOptions {
+            seed: 1,
+            half_length: 0.02,
+            duration: 3.0,
+            settle: 0.5,
+            tilt: 2e-3,
+            controllers: controllers::NAMES.iter().map(|s| s.to_string()).collect(),
+            plants: TourPlant::ALL.to_vec(),
+            points: 3,
+            search: SearchOptions::default(),
+        }
+    }
+}
+
+/// The shape of a crossing path.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum PathShape {
+    /// A line through the crossing, `p(q_s) + sigma h d`, `sigma` from -1 to 1.
+    Line {
+        /// Unit direction.
+        direction: [f64; 3],
+    },
+    /// Out to the crossing along `direction` and back: `p(q_s) - h direction sigma^2`.
+    OutAndBack {
+        /// Unit direction (from the crossing towards the start).
+        direction: [f64; 3],
+    },
+}
+
+/// A path whose exact solution crosses a family.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Crossing {
+    /// The singular configuration the exact solution passes.
+    pub q_singular: Vec<f64>,
+    /// The start configuration (exact solution at the start, at rest).
+    pub q_start: Vec<f64>,
+    /// The path's shape.
+    pub shape: PathShape,
+    /// Half the extent (m).
+    pub half_length: f64,
+    /// Position of the control point at the crossing (m).
+    pub crossing_position: [f64; 3],
+    /// The constant orientation (base frame).
+    pub rotation: [[f64; 3]; 3],
+    /// The orientation's turn from the family point's, as a rotation vector (rad).
+    pub tilt: [f64; 3],
+    /// When the exact solution crosses (s from the start of the path).
+    pub crossing_time: f64,
+    /// The signed measure at the start and at the end of the path.
+    pub measure: (f64, f64),
+    /// Largest exact joint rate over its limit, and the joint.
+    pub exact_rate: (f64, usize),
+    /// Smallest distance of the exact solution to a position limit, as a fraction of the range.
+    pub limit_margin: f64,
+    /// Duration of the path (s).
+    pub duration: f64,
+}
+
+impl Crossing {
+    /// The target position at time `t` (s) of the path, independently of the scenario file.
+    pub fn position_at(&self, t: f64) -> [f64; 3] {
+        let p = self.crossing_position;
+        let h = self.half_length;
+        match self.shape {
+            PathShape::Line { direction: d } => {
+                let sigma = -1.0 + 2.0 * quintic(t / self.duration).0;
+                [0, 1, 2].map(|i| p[i] + sigma * h * d[i])
+            }
+            PathShape::OutAndBack { direction: d } => {
+                let half = 0.5 * self.duration;
+                let s2 = if t < half {
+                    1.0 - quintic(t / half).0
+                } else {
+                    quintic((t - half) / half).0
+                };
+                [0, 1, 2].map(|i| p[i] - h * d[i] * s2)
+            }
+        }
+    }
+}
+
+/// What the tour found for one family.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Plan {
+    /// A crossing path.
+    Crossed(Box<Crossing>),
+    /// No path within the limits crosses it; why (the closest candidate's failure).
+    Uncrossable(String),
+}
+
+/// One family's part of the tour.
+#[derive(Clone, Debug)]
+pub struct FamilyTour {
+    /// The family.
+    pub family: Family,
+    /// Its path, or why there is none.
+    pub plan: Plan,
+    /// The scenario file written for it.
+    pub file: Option<PathBuf>,
+    /// One row per controller and plant.
+    pub rows: Vec<TourRow>,
+}
+
+/// One table row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct TourRow {
+    /// Controller name.
+    pub controller: String,
+    /// The plant.
+    pub plant: TourPlant,
+    /// Largest position error (norm, mm).
+    pub max_error_mm: f64,
+    /// Largest `|qd_j| / limit_j` and the joint's name (`None` without velocity limits).
+    pub peak_rate: Option<(f64, String)>,
+    /// Fraction of steps with a saturated command.
+    pub saturated: f64,
+    /// The limits crossed: `q4 position`, `q6 velocity`.
+    pub limits_crossed: Vec<String>,
+    /// `None` when the run completed, else why it stopped.
+    pub diverged: Option<String>,
+    /// Whether the verdict judges this row.
+    pub judged: bool,
+    /// Why it fails (empty: passes).
+    pub failures: Vec<String>,
+}
+
+/// The whole tour.
+#[derive(Clone, Debug)]
+pub struct Tour {
+    /// The spec's name.
+    pub robot: String,
+    /// How the virtual layout was obtained (the spec's, or proposed by `suggest`).
+    pub layout: String,
+    /// The spec the scenario files name (written into the output directory).
+    pub spec_file: PathBuf,
+    /// The kernels the controllers ran on.
+    pub kernels: String,
+    /// Per family.
+    pub families: Vec<FamilyTour>,
+    /// Whether the task is square (the measure is `det J`).
+    pub square: bool,
+    /// The options.
+    pub options: TourOptions,
+}
+
+impl Tour {
+    /// Whether every judged row of every family passes and every family was crossed.
+    pub fn passed(&self) -> bool {
+        self.families.iter().all(|f| {
+            matches!(f.plan, Plan::Crossed(_))
+                && f.rows.iter().all(|r| !r.judged || r.failures.is_empty())
+        })
+    }
+
+    /// The judged failures, one line each: `family 2 (elbow) virtual-osc ideal: ...`.
+    pub fn failures(&self) -> Vec<String> {
+        let mut out = Vec::new();
+        for (k, f) in self.families.iter().enumerate() {
+            if let Plan::Uncrossable(why) = &f.plan {
+                out.push(format!(
+                    "{} family {} ({}): not crossed: {why}",
+                    self.robot,
+                    k + 1,
+                    f.family.label
+                ));
+            }
+            for r in f.rows.iter().filter(|r| r.judged && !r.failures.is_empty()) {
+                out.push(format!(
+                    "{} family {} ({}) {} {}: {}",
+                    self.robot,
+                    k + 1,
+                    f.family.label,
+                    r.controller,
+                    r.plant.name(),
+                    r.failures.join("; ")
+                ));
+            }
+        }
+        out
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// Kinematics of the real arm (reference kernels, runtime-sized).
+
+/// The real arm's kinematics on the faer reference, with its limits.
+struct Arm<'a> {
+    model: &'a Model,
+    /// Twist index of each task row.
+    rows: Vec<usize>,
+}
+
+type M3 = [[f64; 3]; 3];
+
+impl<'a> Arm<'a> {
+    fn new(model: &'a Model) -> Arm<'a> {
+        Arm {
+            model,
+            rows: model.task_rows.iter().map(|r| r.twist_index()).collect(),
+        }
+    }
+
+    fn n(&self) -> usize {
+        self.model.n_real()
+    }
+
+    fn pose(&self, q: &[f64]) -> ([f64; 3], M3) {
+        let t = vjoint_reference::convert::to_rows(&vjoint_reference::kinematics::pose(
+            self.model, q,
+        ));
+        let mut r = [[0.0; 3]; 3];
+        for i in 0..3 {
+            r[i].copy_from_slice(&t[i][..3]);
+        }
+        ([t[0][3], t[1][3], t[2][3]], r)
+    }
+
+    fn jacobian(&self, q: &[f64]) -> Vec<Vec<f64>> {
+        vjoint_reference::convert::to_rows(&vjoint_reference::jacobian::task_jacobian(
+            self.model, q,
+        ))
+    }
+
+    /// `[p_d - p; log(R_d R^T)]` on the task rows.
+    fn error(&self, q: &[f64], p: [f64; 3], r: &M3) -> Vec<f64> {
+        let (pos, rot) = self.pose(q);
+        let w = rotation_vector(&mat3_mul_t(r, &rot));
+        let full = [
+            p[0] - pos[0],
+            p[1] - pos[1],
+            p[2] - pos[2],
+            w[0],
+            w[1],
+            w[2],
+        ];
+        self.rows.iter().map(|&i| full[i]).collect()
+    }
+
+    /// Damped Newton from `guess` to the pose `(p, r)`; `None` if it does not converge.
+    fn solve(&self, guess: &[f64], p: [f64; 3], r: &M3) -> Option<Vec<f64>> {
+        let mut q = guess.to_vec();
+        for _ in 0..30 {
+            let e = self.error(&q, p, r);
+            if norm(&e) < IK_TOLERANCE {
+                return Some(q);
+            }
+            let dq = damped_step(&self.jacobian(&q), &e, 1e-10);
+            if !dq.iter().all(|x| x.is_finite()) {
+                return None;
+            }
+            for (x, d) in q.iter_mut().zip(&dq) {
+                *x += d;
+            }
+        }
+        (norm(&self.error(&q, p, r)) < IK_TOLERANCE).then_some(q)
+    }
+
+    /// The signed singular measure: `det J` (square), the cofactor vector of `J` (one
+    /// redundant joint, its sign read against a reference), else `sigma_min`.
+    fn measure(&self, q: &[f64]) -> Vec<f64> {
+        let j = self.jacobian(q);
+        let (m, n) = (j.len(), self.n());
+        if m == n {
+            vec![determinant(&j)]
+        } else if n == m + 1 {
+            (0..n)
+                .map(|c| {
+                    let minor: Vec<Vec<f64>> = j
+                        .iter()
+                        .map(|row| (0..n).filter(|&k| k != c).map(|k| row[k]).collect())
+                        .collect();
+                    let sign = if c % 2 == 0 { 1.0 } else { -1.0 };
+                    sign * determinant(&minor)
+                })
+                .collect()
+        } else {
+            vec![smallest_singular(&j).0]
+        }
+    }
+
+    /// Position limits `(lo, hi)` per real joint (`None`: unlimited).
+    fn position_limits(&self) -> Vec<Option<[f64; 2]>> {
+        self.model
+            .joints
+            .iter()
+            .map(|j| j.limits.position)
+            .collect()
+    }
+}
+
+fn norm(v: &[f64]) -> f64 {
+    v.iter().map(|x| x * x).sum::<f64>().sqrt()
+}
+
+fn dot(a: &[f64], b: &[f64]) -> f64 {
+    a.iter().zip(b).map(|(x, y)| x * y).sum()
+}
+
+/// `dq = A^T (A A^T + lambda2 I)^-1 e` (Gaussian elimination with partial pivoting).
+fn damped_step(a: &[Vec<f64>], e: &[f64], lambda2: f64) -> Vec<f64> {
+    let m = a.len();
+    let mut g = gram(a);
+    for (i, row) in g.iter_mut().enumerate() {
+        row[i] += lambda2;
+    }
+    let y = solve_linear(g, e.to_vec()).unwrap_or_else(|| vec![f64::NAN; m]);
+    let n = a.first().map_or(0, Vec::len);
+    (0..n).map(|c| (0..m).map(|r| a[r][c] * y[r]).sum()).collect()
+}
+
+fn solve_linear(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
+    let n = b.len();
+    for c in 0..n {
+        let p = (c..n).max_by(|&i, &j| a[i][c].abs().total_cmp(&a[j][c].abs()))?;
+        if a[p][c] == 0.0 {
+            return None;
+        }
+        a.swap(p, c);
+        b.swap(p, c);
+        for r in c + 1..n {
+            let f = a[r][c] / a[c][c];
+            for k in c..n {
+                a[r][k] -= f * a[c][k];
+            }
+            b[r] -= f * b[c];
+        }
+    }
+    let mut x = vec![0.0; n];
+    for r in (0..n).rev() {
+        let s: f64 = (r + 1..n).map(|k| a[r][k] * x[k]).sum();
+        x[r] = (b[r] - s) / a[r][r];
+    }
+    Some(x)
+}
+
+fn determinant(a: &[Vec<f64>]) -> f64 {
+    let n = a.len();
+    let mut m = a.to_vec();
+    let mut det = 1.0;
+    for c in 0..n {
+        let p = (c..n)
+            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
+            .unwrap_or(c);
+        if m[p][c] == 0.0 {
+            return 0.0;
+        }
+        if p != c {
+            m.swap(p, c);
+            det = -det;
+        }
+        det *= m[c][c];
+        for r in c + 1..n {
+            let f = m[r][c] / m[c][c];
+            for k in c..n {
+                m[r][k] -= f * m[c][k];
+            }
+        }
+    }
+    det
+}
+
+/// Smallest singular value and left singular vector; the second-weakest left singular vector.
+fn smallest_singular(j: &[Vec<f64>]) -> (f64, Vec<f64>, Vec<f64>) {
+    let (values, vectors) = symmetric_eigen(&gram(j));
+    let col = |k: usize| -> Vec<f64> { vectors.iter().map(|row| row[k]).collect() };
+    let second = if values.len() > 1 {
+        col(1)
+    } else {
+        vec![0.0; j.len()]
+    };
+    (
+        values.first().copied().unwrap_or(0.0).max(0.0).sqrt(),
+        col(0),
+        second,
+    )
+}
+
+// ---------------------------------------------------------------------------------------------
+// Finding a crossing path.
+
+/// The position part (base frame) of a task-row vector.
+fn position_part(arm: &Arm<'_>, v: &[f64]) -> [f64; 3] {
+    let mut p = [0.0; 3];
+    for (&i, &x) in arm.rows.iter().zip(v) {
+        if i < 3 {
+            p[i] = x;
+        }
+    }
+    p
+}
+
+fn unit3(v: [f64; 3]) -> Option<[f64; 3]> {
+    let n = norm(&v);
+    (n > 1e-6).then(|| v.map(|x| x / n))
+}
+
+/// `v` with its component along the unit `u` removed.
+fn orthogonal_to(v: [f64; 3], u: [f64; 3]) -> [f64; 3] {
+    let a = dot(&v, &u);
+    [0, 1, 2].map(|i| v[i] - a * u[i])
+}
+
+/// The scalar measure, its sign read against `reference` (the cofactor vector's direction).
+fn signed(measure: &[f64], reference: &[f64]) -> f64 {
+    if measure.len() == 1 {
+        measure[0]
+    } else {
+        dot(measure, reference)
+    }
+}
+
+/// Project `q` onto the singular set: Gauss-Newton on the signed measure (its gradient by
+/// central differences). `None` if it does not get there.
+fn project_singular(arm: &Arm<'_>, q: &[f64], zero: f64) -> Option<Vec<f64>> {
+    let mut q = q.to_vec();
+    let n = arm.n();
+    for _ in 0..30 {
+        let c = arm.measure(&q);
+        if norm(&c) < zero {
+            return Some(q);
+        }
+        let h = 1e-6;
+        // Rows: components of the measure; columns: joints.
+        let mut g = vec![vec![0.0; n]; c.len()];
+        for k in 0..n {
+            let mut qp = q.clone();
+            let mut qm = q.clone();
+            qp[k] += h;
+            qm[k] -= h;
+            let (cp, cm) = (arm.measure(&qp), arm.measure(&qm));
+            for r in 0..c.len() {
+                g[r][k] = (cp[r] - cm[r]) / (2.0 * h);
+            }
+        }
+        let lambda2 = 1e-12 * gram(&g).iter().enumerate().map(|(i, r)| r[i]).sum::<f64>();
+        let dq = damped_step(&g, &c.iter().map(|x| -x).collect::<Vec<_>>(), lambda2);
+        if !dq.iter().all(|x| x.is_finite()) {
+            return None;
+        }
+        for (x, d) in q.iter_mut().zip(&dq) {
+            *x += d;
+        }
+    }
+    (norm(&arm.measure(&q)) < zero).then_some(q)
+}
+
+/// The crossing configurations tried for a family point: tilted ones first, then the point.
+fn crossing_configurations(
+    arm: &Arm<'_>,
+    q_f: &[f64],
+    tilt: f64,
+    zero: f64,
+) -> Vec<(Vec<f64>, [f64; 3])> {
+    let mut out = Vec::new();
+    let orientation_rows: Vec<usize> = (0..arm.rows.len()).filter(|&k| arm.rows[k] >= 3).collect();
+    if !orientation_rows.is_empty() && tilt > 0.0 {
+        let (_, r_f) = arm.pose(q_f);
+        let j = arm.jacobian(q_f);
+        for axis in 0..3 {
+            let mut e = vec![0.0; arm.rows.len()];
+            for &k in &orientation_rows {
+                if arm.rows[k] == 3 + axis {
+                    e[k] = tilt;
+                }
+            }
+            let dq = damped_step(&j, &e, 1e-6);
+            let moved: Vec<f64> = q_f.iter().zip(&dq).map(|(a, b)| a + b).collect();
+            if let Some(q_s) = project_singular(arm, &moved, zero) {
+                let (_, r_s) = arm.pose(&q_s);
+                let w = rotation_vector(&mat3_mul_t(&r_s, &r_f));
+                let far = q_s.iter().zip(q_f).any(|(a, b)| (a - b).abs() > 0.2);
+                if !far && norm(&w) > 0.1 * tilt {
+                    out.push((q_s, w));
+                }
+            }
+        }
+    }
+    out.push((q_f.to_vec(), [0.0; 3]));
+    out
+}
+
+/// The path shapes tried at a crossing configuration.
+fn shapes(arm: &Arm<'_>, q_s: &[f64], loss: Loss) -> Vec<PathShape> {
+    let j = arm.jacobian(q_s);
+    let (_, lost, second) = smallest_singular(&j);
+    let u = unit3(position_part(arm, &lost));
+    let position_rows: Vec<usize> = arm.rows.iter().copied().filter(|&i| i < 3).collect();
+    let mut candidates: Vec<[f64; 3]> = Vec::new();
+    let push = |v: [f64; 3], list: &mut Vec<[f64; 3]>| {
+        let v = match u {
+            Some(u) => orthogonal_to(v, u),
+            None => v,
+        };
+        // Only directions the task controls.
+        let mut w = [0.0; 3];
+        for &i in &position_rows {
+            w[i] = v[i];
+        }
+        if let Some(d) = unit3(w)
+            && list.iter().all(|c| dot(c, &d).abs() < 0.99)
+        {
+            list.push(d);
+        }
+    };
+    push(position_part(arm, &second), &mut candidates);
+    for axis in 0..3 {
+        let mut e = [0.0; 3];
+        e[axis] = 1.0;
+        push(e, &mut candidates);
+    }
+    let mut out: Vec<PathShape> = Vec::new();
+    let out_and_back = |u: [f64; 3]| {
+        [
+            PathShape::OutAndBack { direction: u },
+            PathShape::OutAndBack {
+                direction: u.map(|x| -x),
+            },
+        ]
+    };
+    // A lost position: reaching the fold and turning is the natural crossing; try it first.
+    if let (Loss::Position, Some(u)) = (loss, u) {
+        out.extend(out_and_back(u));
+    }
+    out.extend(
+        candidates
+            .into_iter()
+            .map(|direction| PathShape::Line { direction }),
+    );
+    if let (Loss::Orientation, Some(u)) = (loss, u) {
+        out.extend(out_and_back(u));
+    }
+    out
+}
+
+/// Position on `shape` at path parameter `sigma` in `[-1, 1]`.
+fn shape_position(shape: PathShape, p: [f64; 3], h: f64, sigma: f64) -> [f64; 3] {
+    match shape {
+        PathShape::Line { direction: d } => [0, 1, 2].map(|i| p[i] + sigma * h * d[i]),
+        PathShape::OutAndBack { direction: d } => {
+            [0, 1, 2].map(|i| p[i] - h * sigma * sigma * d[i])
+        }
+    }
+}
+
+/// Time (s) at which the path reaches parameter `sigma`.
+fn shape_time(shape: PathShape, sigma: f64, duration: f64) -> f64 {
+    // Inverse of the quintic by bisection (it is monotone on [0, 1]).
+    let inverse = |y: f64| {
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for _ in 0..60 {
+            let mid = 0.5 * (lo + hi);
+            if quintic(mid).0 < y {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    match shape {
+        PathShape::Line { .. } => duration * inverse(0.5 * (sigma + 1.0)),
+        PathShape::OutAndBack { .. } => {
+            let half = 0.5 * duration;
+            if sigma <= 0.0 {
+                half * inverse(1.0 - sigma * sigma)
+            } else {
+                half + half * inverse(sigma * sigma)
+            }
+        }
+    }
+}
+
+/// Follow the exact solution along `shape` through `q_s`; `Err(why)` when it is not an
+/// acceptable crossing.
+fn follow(
+    arm: &Arm<'_>,
+    q_s: &[f64],
+    shape: PathShape,
+    options: &TourOptions,
+) -> Result<Crossing, String> {
+    let (p_s, r_s) = arm.pose(q_s);
+    let h = options.half_length;
+    let at = |sigma: f64| shape_position(shape, p_s, h, sigma);
+    // The start: Newton from the crossing configuration moved along the min-norm tangent.
+    let j = arm.jacobian(q_s);
+    let start_error: Vec<f64> = arm.error(q_s, at(-1.0), &r_s);
+    let mut guess = q_s.to_vec();
+    for (g, d) in guess.iter_mut().zip(damped_step(&j, &start_error, 1e-6)) {
+        *g += d;
+    }
+    let mut q = arm
+        .solve(&guess, at(-1.0), &r_s)
+        .or_else(|| arm.solve(q_s, at(-1.0), &r_s))
+        .ok_or("no exact solution at the start of the path near the family")?;
+    let mut samples = vec![(-1.0, q.clone())];
+    let mut previous: Option<Vec<f64>> = None;
+    for k in 1..=STEPS {
+        let sigma = -1.0 + 2.0 * k as f64 / STEPS as f64;
+        let predicted: Vec<f64> = match &previous {
+            Some(p) => q.iter().zip(p).map(|(a, b)| 2.0 * a - b).collect(),
+            None => q.clone(),
+        };
+        let next = arm
+            .solve(&predicted, at(sigma), &r_s)
+            .ok_or_else(|| format!("the exact solution ends at sigma = {sigma:.3} (the path leaves the workspace)"))?;
+        let jump = next
+            .iter()
+            .zip(&q)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        if jump > MAX_JOINT_STEP {
+            return Err(format!(
+                "the exact solution jumps by {jump:.2} at sigma = {sigma:.3} (it flips a joint instead of crossing)"
+            ));
+        }
+        previous = Some(std::mem::replace(&mut q, next.clone()));
+        samples.push((sigma, next));
+    }
+    assess(arm, q_s, shape, options, &samples, (p_s, r_s))
+}
+
+/// The checks of a followed candidate: one sign change, limits, rates.
+fn assess(
+    arm: &Arm<'_>,
+    q_s: &[f64],
+    shape: PathShape,
+    options: &TourOptions,
+    samples: &[(f64, Vec<f64>)],
+    (p_s, r_s): ([f64; 3], M3),
+) -> Result<Crossing, String> {
+    let measures: Vec<Vec<f64>> = samples.iter().map(|(_, q)| arm.measure(q)).collect();
+    // The signed measure along the path: `det J` as it is; the cofactor vector's norm with
+    // the sign tracked from sample to sample (it turns continuously away from the crossing
+    // and reverses through it).
+    let mut series = vec![signed(&measures[0], &measures[0]).signum() * norm(&measures[0])];
+    let mut flips = Vec::new();
+    for k in 1..measures.len() {
+        let s = signed(&measures[k], &measures[k - 1]);
+        let value = if measures[k].len() == 1 {
+            measures[k][0]
+        } else {
+            series[k - 1].signum() * s.signum() * norm(&measures[k])
+        };
+        if value * series[k - 1] < 0.0 {
+            flips.push(k);
+        }
+        series.push(value);
+    }
+    if flips.len() != 1 {
+        return Err(format!(
+            "the signed singular measure changes sign {} times along the exact solution (wanted once)",
+            flips.len()
+        ));
+    }
+    let limits = arm.position_limits();
+    let mut margin = f64::INFINITY;
+    for (_, q) in samples {
+        for (x, l) in q.iter().zip(&limits) {
+            if let Some([lo, hi]) = l {
+                let m = ((x - lo).min(hi - x)) / (hi - lo);
+                margin = margin.min(m);
+            }
+        }
+    }
+    if margin < LIMIT_MARGIN {
+        return Err(format!(
+            "the exact solution comes within {:.1} % of a position limit (margin {:.0} %)",
+            100.0 * margin.max(0.0),
+            100.0 * LIMIT_MARGIN
+        ));
+    }
+    let times: Vec<f64> = samples
+        .iter()
+        .map(|(s, _)| shape_time(shape, *s, options.duration))
+        .collect();
+    let mut rate = (0.0f64, 0usize);
+    for k in 1..samples.len() {
+        let dt = times[k] - times[k - 1];
+        if dt <= 0.0 {
+            continue;
+        }
+        for (i, joint) in arm.model.joints.iter().enumerate() {
+            if let Some(v) = joint.limits.velocity {
+                let r = (samples[k].1[i] - samples[k - 1].1[i]).abs() / dt / v;
+                if r > rate.0 {
+                    rate = (r, i);
+                }
+            }
+        }
+    }
+    if rate.0 > RATE_MARGIN {
+        return Err(format!(
+            "the exact solution needs {:.0} % of {}'s velocity limit (at most {:.0} %)",
+            100.0 * rate.0,
+            arm.model.joints[rate.1].name,
+            100.0 * RATE_MARGIN
+        ));
+    }
+    let k = flips[0];
+    Ok(Crossing {
+        q_singular: q_s.to_vec(),
+        q_start: samples[0].1.clone(),
+        shape,
+        half_length: options.half_length,
+        crossing_position: p_s,
+        rotation: r_s,
+        tilt: [0.0; 3],
+        crossing_time: 0.5 * (times[k] + times[k - 1]),
+        measure: (series[0], series[series.len() - 1]),
+        exact_rate: rate,
+        limit_margin: margin,
+        duration: options.duration,
+    })
+}
+
+/// A crossing path for `family`, or why there is none.
+pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options: &TourOptions) -> Plan {
+    let real = model.without_virtual_joints();
+    let arm = Arm::new(&real);
+    let zero = measure_zero(&arm, analysis);
+    let mut first_failure: Option<String> = None;
+    let mut tried = 0usize;
+    for point in family.points.iter().take(options.points.max(1)) {
+        for (q_s, tilt) in crossing_configurations(&arm, &point.q, options.tilt, zero) {
+            for shape in shapes(&arm, &q_s, family.loss) {
+                tried += 1;
+                match follow(&arm, &q_s, shape, options) {
+                    Ok(mut c) => {
+                        c.tilt = tilt;
+                        return Plan::Crossed(Box::new(c));
+                    }
+                    Err(why) => {
+                        first_failure.get_or_insert(why);
+                    }
+                }
+            }
+        }
+    }
+    Plan::Uncrossable(format!(
+        "none of {tried} candidate paths (lines and out-and-back paths of {:.0} mm through {} configuration(s) of the family, tilted and not) has an exact solution that crosses it within the limits; the first: {}",
+        1e3 * 2.0 * options.half_length,
+        family.points.len().min(options.points.max(1)),
+        first_failure.unwrap_or_else(|| "no candidate".into())
+    ))
+}
+
+/// The measure's "zero" for the projection onto the singular set: `1e-10` of the Jacobian's
+/// scale raised to the measure's degree (a determinant, or the cofactor vector's norm
+/// `sqrt(det J J^T)`, is a product of `m` singular values).
+fn measure_zero(arm: &Arm<'_>, analysis: &Analysis) -> f64 {
+    1e-10 * analysis.scale.powi(arm.rows.len() as i32)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The scenario file of a crossing.
+
+/// A TOML float that reads back to the same `f64`.
+fn f(x: f64) -> String {
+    format!("{x:?}")
+}
+
+fn list(v: &[f64]) -> String {
+    format!("[{}]", v.iter().map(|&x| f(x)).collect::<Vec<_>>().join(", "))
+}
+
+fn fmt3(v: [f64; 3]) -> String {
+    format!("[{:.3}, {:.3}, {:.3}]", v[0], v[1], v[2])
+}
+
+/// `wrist`, `shoulder (head)` -> `shoulder-head`: a label usable in a file name.
+fn slug(label: &str) -> String {
+    let s: String = label
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
+        .collect();
+    s.split('-').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("-")
+}
+
+/// One sentence on the path: its shape, length, tilt and where the exact solution crosses.
+pub fn describe_crossing(c: &Crossing, square: bool) -> String {
+    let shape = match c.shape {
+        PathShape::Line { direction } => format!(
+            "a {:.0} mm line along {}",
+            2e3 * c.half_length,
+            fmt3(direction)
+        ),
+        PathShape::OutAndBack { direction } => format!(
+            "{:.0} mm out to the crossing and back along {}",
+            1e3 * c.half_length,
+            fmt3(direction.map(|x| -x))
+        ),
+    };
+    let tilt = norm(&c.tilt);
+    let tilt = if tilt > 0.0 {
+        format!(
+            ", the orientation held at the family point's turned {:.1} mrad about {}",
+            1e3 * tilt,
+            fmt3(c.tilt.map(|x| x / tilt))
+        )
+    } else {
+        ", the orientation held at the family point's".to_string()
+    };
+    format!(
+        "{shape} in {} s{tilt}; the exact solution crosses at t = {:.2} s ({} {:+.2e} -> {:+.2e}), peak exact rate {:.0} % of the limit, {:.0} % of the range from a position limit",
+        c.duration,
+        c.crossing_time,
+        if square { "det J" } else { "signed sqrt(det J J^T)" },
+        c.measure.0,
+        c.measure.1,
+        100.0 * c.exact_rate.0,
+        100.0 * c.limit_margin,
+    )
+}
+
+/// The scenario file of a crossing (the format of [`crate::scenario_file`]; `spec` relative to
+/// the file). Every number is written so that it reads back to the same `f64`.
+pub fn scenario_text(
+    name: &str,
+    title: &str,
+    description: &str,
+    spec: &str,
+    c: &Crossing,
+    options: &TourOptions,
+) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "# Written by `vjoint tour` (seed {}): a path whose exact solution crosses one singular family.\n# Rerun with `vjoint simulate FILE.toml`; the tour's model-error column is\n# `vjoint simulate FILE.toml --plant model-error` (its first seed, 1, is the tour's default).",
+        options.seed
+    );
+    let _ = writeln!(s, "name = {name:?}\ntitle = {title:?}\ndescription = {description:?}");
+    let _ = writeln!(s, "spec = {spec:?}\nsettle = {}\n", f(options.settle));
+    let _ = writeln!(s, "# The exact solution at the start of the path (at rest); the orientation is the control\n# point's there, held along the path.");
+    let _ = writeln!(s, "[start]\nq = {}\n", list(&c.q_start));
+    let p = c.crossing_position;
+    let h = c.half_length;
+    match c.shape {
+        PathShape::Line { direction } => {
+            let to = shape_position(PathShape::Line { direction }, p, h, 1.0);
+            let _ = writeln!(
+                s,
+                "[[path]]\nkind = \"line\"\nto = {}\nduration = {}\n",
+                list(&to),
+                f(options.duration)
+            );
+        }
+        PathShape::OutAndBack { .. } => {
+            let _ = writeln!(
+                s,
+                "[[path]]        # out to the crossing configuration's position\nkind = \"line\"\nto = {}\nduration = {}\n",
+                list(&p),
+                f(0.5 * options.duration)
+            );
+            let _ = writeln!(
+                s,
+                "[[path]]\nkind = \"line\"\nto_start = true\nduration = {}\n",
+                f(0.5 * options.duration)
+            );
+        }
+    }
+    let _ = writeln!(
+        s,
+        "[plant]\nruns = \"both\"\nnoise = {{ q_std = 1e-5, qd_std = 1e-3, seed = {} }}\ndelay_steps = 1\nfriction = 0.05",
+        options.seed
+    );
+    s
+}
+
+// ---------------------------------------------------------------------------------------------
+// Running the tour.
+
+/// Summarise one run into a row of the table.
+pub fn row(model: &Model, run: &Run, plant: TourPlant) -> TourRow {
+    let mut max_error = 0.0f64;
+    let mut peak: Option<(f64, usize)> = None;
+    let mut crossed = Vec::new();
+    let mut saturated = 0usize;
+    for r in &run.records {
+        let e = [0, 1, 2].map(|i| r.desired[i] - r.actual[i]);
+        max_error = max_error.max(1e3 * norm(&e));
+        saturated += r.saturated as usize;
+        for (i, joint) in model.joints.iter().enumerate() {
+            let (Some(&q), Some(&qd)) = (r.q.get(i), r.qd.get(i)) else {
+                continue;
+            };
+            if let Some(v) = joint.limits.velocity {
+                let ratio = qd.abs() / v;
+                if peak.is_none_or(|(m, _)| ratio > m) {
+                    peak = Some((ratio, i));
+                }
+                if ratio > 1.0 {
+                    push_unique(&mut crossed, format!("{} velocity", joint.name));
+                }
+            }
+            if let Some([lo, hi]) = joint.limits.position
+                && (q < lo || q > hi)
+            {
+                push_unique(&mut crossed, format!("{} position", joint.name));
+            }
+        }
+    }
+    let diverged = match &run.outcome {
+        Outcome::Completed => None,
+        Outcome::Diverged { t, reason } => Some(format!("diverged at {t:.2} s: {reason}")),
+    };
+    let saturated = saturated as f64 / run.records.len().max(1) as f64;
+    let mut failures = Vec::new();
+    if let Some(d) = &diverged {
+        failures.push(d.clone());
+    }
+    if !(max_error <= MAX_ERROR_MM) {
+        failures.push(format!("{max_error:.3} mm > {MAX_ERROR_MM} mm"));
+    }
+    if saturated > 0.0 {
+        failures.push(format!("saturated {:.1} %", 100.0 * saturated));
+    }
+    if !crossed.is_empty() {
+        failures.push(format!("crossed {}", crossed.join(", ")));
+    }
+    TourRow {
+        controller: run.controller.clone(),
+        plant,
+        max_error_mm: max_error,
+        peak_rate: peak.map(|(r, i)| (r, model.joints[i].name.clone())),
+        saturated,
+        limits_crossed: crossed,
+        diverged,
+        judged: plant.judged() && JUDGED.contains(&run.controller.as_str()),
+        failures,
+    }
+}
+
+fn push_unique(v: &mut Vec<String>, s: String) {
+    if !v.contains(&s) {
+        v.push(s);
+    }
+}
+
+/// The spec the tour runs: the input's own virtual layout, or the one
+/// [`vjoint_analysis::suggest::suggest`] proposes when it has none. Returns `(spec text,
+/// model, layout sentence, analysis)`.
+fn layout(
+    model: &Model,
+    src: &str,
+    file: &str,
+    options: &TourOptions,
+) -> Result<(String, Model, String, Analysis), String> {
+    let analysis = analyse(model, &options.search);
+    if model.n_virtual() > 0 {
+        return Ok((
+            src.to_string(),
+            model.clone(),
+            format!("the spec's ({} virtual joints)", model.n_virtual()),
+            analysis,
+        ));
+    }
+    let proposal = vjoint_analysis::suggest::suggest(model, src, file, analysis)?;
+    let covered = proposal.covered.iter().filter(|&&c| c).count();
+    let sentence = format!(
+        "the spec has no virtual joints: the layout `vjoint suggest` proposes ({} virtual joint(s): {}; covers {covered} of {} families)",
+        proposal.joints.len(),
+        proposal
+            .joints
+            .iter()
+            .map(|j| format!("{} {}", j.name, j.kind.as_str()))
+            .collect::<Vec<_>>()
+            .join(", "),
+        proposal.covered.len()
+    );
+    Ok((proposal.spec, proposal.model, sentence, proposal.analysis))
+}
+
+/// Run the tour of the spec at `spec` and write its files into `out`: the spec the scenario
+/// files name (`<robot>.toml`, the input's text, or the augmented spec when the input has no
+/// virtual joints) and one scenario file per crossed family.
+///
+/// # Errors
+/// The spec does not load (its diagnostics, one per line), a file cannot be written, or the
+/// spec's dimensions are not among the reference kernels'.
+pub fn run_tour(spec: &Path, out: &Path, options: &TourOptions) -> Result<Tour, String> {
+    let file = spec.display().to_string();
+    let checked = vjoint_model::load(spec).map_err(|e| {
+        e.errors
+            .iter()
+            .map(|d| d.to_string())
+            .collect::<Vec<_>>()
+            .join("\n")
+    })?;
+    let src = std::fs::read_to_string(spec).map_err(|e| format!("{file}: cannot read: {e}"))?;
+    let (spec_text, model, layout, analysis) = layout(&checked.model, &src, &file, options)?;
+    std::fs::create_dir_all(out).map_err(|e| format!("{}: cannot create: {e}", out.display()))?;
+    let spec_name = format!("{}.toml", model.name);
+    let spec_file = out.join(&spec_name);
+    std::fs::write(&spec_file, &spec_text)
+        .map_err(|e| format!("{}: cannot write: {e}", spec_file.display()))?;
+    let square = model.task_dim() == model.n_real();
+    let mut kernels = String::new();
+    let mut families = Vec::new();
+    for (k, family) in analysis.families.iter().enumerate() {
+        let plan = plan_family(&model, &analysis, family, options);
+        let mut tour = FamilyTour {
+            family: family.clone(),
+            plan: plan.clone(),
+            file: None,
+            rows: Vec::new(),
+        };
+        if let Plan::Crossed(c) = &plan {
+            let name = format!("{}_f{}_{}", model.name, k + 1, slug(&family.label).replace('-', "_"));
+            let title = format!(
+                "{} through family {} ({}: {})",
+                model.name,
+                k + 1,
+                family.label,
+                family.condition
+            );
+            let text = scenario_text(&name, &title, &describe_crossing(c, square), &spec_name, c, options);
+            let path = out.join(format!("{name}.toml"));
+            std::fs::write(&path, &text)
+                .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
+            let scenario = crate::scenarios::load(&path).map_err(|e| {
+                e.errors
+                    .iter()
+                    .map(|d| d.to_string())
+                    .collect::<Vec<_>>()
+                    .join("\n")
+            })?;
+            kernels = scenario.kernels.describe();
+            tour.rows = run_family(&scenario, options)?;
+            tour.file = Some(path);
+        }
+        families.push(tour);
+    }
+    Ok(Tour {
+        robot: model.name.clone(),
+        layout,
+        spec_file,
+        kernels,
+        families,
+        square,
+        options: options.clone(),
+    })
+}
+
+/// Every controller of the tour on every plant of the tour, as table rows (plants outer).
+fn run_family(scenario: &Scenario, options: &TourOptions) -> Result<Vec<TourRow>, String> {
+    let controllers: Vec<ControllerSpec> = options
+        .controllers
+        .iter()
+        .map(|n| ControllerSpec::named(n))
+        .collect();
+    let plants: Vec<PlantOptions> = options
+        .plants
+        .iter()
+        .map(|p| p.options(options.seed))
+        .collect();
+    let (runs, _) = controllers::run_scenario(scenario, &controllers, &plants)?;
+    let per_plant = controllers.len();
+    Ok(runs
+        .iter()
+        .enumerate()
+        .map(|(i, run)| row(&scenario.model, run, options.plants[i / per_plant.max(1)]))
+        .collect())
+}
+
+/// The tour's table: a line per family (its path, or why it has none), then one row per
+/// family, controller and plant.
+pub fn table(tour: &Tour) -> String {
+    let mut s = String::new();
+    let _ = writeln!(
+        s,
+        "{}: tour of {} singular famil{} (seed {}); layout: {}; controllers on the {} kernels",
+        tour.robot,
+        tour.families.len(),
+        if tour.families.len() == 1 { "y" } else { "ies" },
+        tour.options.seed,
+        tour.layout,
+        if tour.kernels.is_empty() { "(none run)" } else { &tour.kernels }
+    );
+    for (k, f) in tour.families.iter().enumerate() {
+        let what = match &f.plan {
+            Plan::Crossed(c) => describe_crossing(c, tour.square),
+            Plan::Uncrossable(why) => format!("NOT CROSSED: {why}"),
+        };
+        let _ = writeln!(
+            s,
+            "  family {} ({}: {}): {what}{}",
+            k + 1,
+            f.family.label,
+            f.family.condition,
+            f.file
+                .as_ref()
+                .map_or(String::new(), |p| format!("; {}", p.display()))
+        );
+    }
+    let _ = writeln!(
+        s,
+        "\n| family | controller | plant | max error (mm) | peak rate / limit | saturated | limits crossed | verdict |\n| --- | --- | --- | ---: | ---: | ---: | --- | --- |"
+    );
+    for (k, f) in tour.families.iter().enumerate() {
+        if let Plan::Uncrossable(_) = f.plan {
+            let _ = writeln!(
+                s,
+                "| {} {} | - | - | - | - | - | - | not crossed (no path within the limits) |",
+                k + 1,
+                f.family.label
+            );
+        }
+        for r in &f.rows {
+            let _ = writeln!(s, "{}", table_row(k, &f.family, r));
+        }
+    }
+    let _ = writeln!(
+        s,
+        "\nJudged: {} on the ideal and the noisy plant (max position error <= {MAX_ERROR_MM} mm, completed, no saturation, no limit crossed); in brackets: reported, not judged. Overall: {}",
+        JUDGED.join(" and "),
+        if tour.passed() { "PASS" } else { "FAIL" }
+    );
+    s
+}
+
+fn table_row(k: usize, family: &Family, r: &TourRow) -> String {
+    let rate = r
+        .peak_rate
+        .as_ref()
+        .map_or("-".to_string(), |(v, j)| format!("{v:.2} ({j})"));
+    let verdict = match (r.judged, r.failures.is_empty()) {
+        (true, true) => "pass".to_string(),
+        (true, false) => format!("FAIL: {}", r.failures.join("; ")),
+        (false, true) => "(ok)".to_string(),
+        (false, false) => format!("({})", r.failures.join("; ")),
+    };
+    let error = if r.diverged.is_some() {
+        format!("{:.3} (diverged)", r.max_error_mm)
+    } else {
+        format!("{:.3}", r.max_error_mm)
+    };
+    format!(
+        "| {} {} | {} | {} | {error} | {rate} | {:.1} % | {} | {verdict} |",
+        k + 1,
+        family.label,
+        r.controller,
+        r.plant.name(),
+        100.0 * r.saturated,
+        if r.limits_crossed.is_empty() {
+            "-".to_string()
+        } else {
+            r.limits_crossed.join(", ")
+        }
+    )
+}
