@@ -44,7 +44,7 @@ use std::path::{Path, PathBuf};
 use vjoint_analysis::singular::{Analysis, Family, Loss, SearchOptions, analyse};
 use vjoint_analysis::spectrum::{gram, symmetric_eigen};
 use vjoint_model::Model;
-use vjoint_runtime::linalg::{mat3_mul_t, rotation_vector};
+use vjoint_runtime::linalg::{mat3_mul, mat3_mul_t, rotation_about, rotation_vector};
 
 use crate::controllers::{self, ControllerSpec};
 use crate::run::{Outcome, PlantOptions, Run};
@@ -158,10 +158,15 @@ impl Default for TourOptions {
 /// The shape of a crossing path.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum PathShape {
-    /// A line through the crossing, `p(q_s) + sigma h d`, `sigma` from -1 to 1.
+    /// A line through the crossing, `p(q_s) + sigma h d`, `sigma` from -1 to 1, the
+    /// orientation `Rot(turn, sigma / 2) R(q_s)` (a turn about a fixed base axis: zero, or a few
+    /// mrad where the lost direction moves the control point, so that the path's tangent stays
+    /// in the range of `J`).
     Line {
         /// Unit direction.
         direction: [f64; 3],
+        /// The orientation's turn over the whole path, as a rotation vector (rad).
+        turn: [f64; 3],
     },
     /// Out to the crossing along `direction` and back: `p(q_s) - h direction sigma^2`.
     OutAndBack {
@@ -200,12 +205,23 @@ pub struct Crossing {
 }
 
 impl Crossing {
+    /// The target orientation at time `t` (s) of the path, independently of the scenario file.
+    pub fn rotation_at(&self, t: f64) -> M3 {
+        match self.shape {
+            PathShape::Line { turn, .. } => {
+                let sigma = -1.0 + 2.0 * quintic(t / self.duration).0;
+                turned(turn, 0.5 * sigma, &self.rotation)
+            }
+            PathShape::OutAndBack { .. } => self.rotation,
+        }
+    }
+
     /// The target position at time `t` (s) of the path, independently of the scenario file.
     pub fn position_at(&self, t: f64) -> [f64; 3] {
         let p = self.crossing_position;
         let h = self.half_length;
         match self.shape {
-            PathShape::Line { direction: d } => {
+            PathShape::Line { direction: d, .. } => {
                 let sigma = -1.0 + 2.0 * quintic(t / self.duration).0;
                 [0, 1, 2].map(|i| p[i] + sigma * h * d[i])
             }
@@ -612,7 +628,7 @@ fn crossing_configurations(
                 let (_, r_s) = arm.pose(&q_s);
                 let w = rotation_vector(&mat3_mul_t(&r_s, &r_f));
                 let far = q_s.iter().zip(q_f).any(|(a, b)| (a - b).abs() > 0.2);
-                if !far && norm(&w) > 0.1 * tilt {
+                if !far && norm(&w) > 0.3 * tilt && norm(&w) < 3.0 * tilt {
                     out.push((q_s, w));
                 }
             }
@@ -622,34 +638,51 @@ fn crossing_configurations(
     out
 }
 
-/// The path shapes tried at a crossing configuration.
-fn shapes(arm: &Arm<'_>, q_s: &[f64], loss: Loss) -> Vec<PathShape> {
-    let j = arm.jacobian(q_s);
-    let (_, lost, second) = smallest_singular(&j);
-    let u = unit3(position_part(arm, &lost));
+/// The lost direction at `q_s` split into its position and rotation parts (base frame), and
+/// the second-weakest task direction's position part.
+fn lost_parts(arm: &Arm<'_>, q_s: &[f64]) -> ([f64; 3], [f64; 3], [f64; 3]) {
+    let (_, lost, second) = smallest_singular(&arm.jacobian(q_s));
+    let mut w = [0.0; 3];
+    for (&i, &x) in arm.rows.iter().zip(&lost) {
+        if i >= 3 {
+            w[i - 3] = x;
+        }
+    }
+    (position_part(arm, &lost), w, position_part(arm, &second))
+}
+
+/// The path shapes tried at a crossing configuration: lines in the range of `J` at constant
+/// orientation, lines that cross the lost direction's position part with a compensating turn
+/// of `2 tilt` (an orientation loss that moves the control point), and out-and-back paths
+/// along the lost direction's position part (first for a lost position).
+fn shapes(arm: &Arm<'_>, q_s: &[f64], loss: Loss, options: &TourOptions) -> Vec<PathShape> {
+    let (u_p, u_w, second) = lost_parts(arm, q_s);
+    let u = unit3(u_p);
     let position_rows: Vec<usize> = arm.rows.iter().copied().filter(|&i| i < 3).collect();
-    let mut candidates: Vec<[f64; 3]> = Vec::new();
-    let push = |v: [f64; 3], list: &mut Vec<[f64; 3]>| {
-        let v = match u {
-            Some(u) => orthogonal_to(v, u),
-            None => v,
-        };
-        // Only directions the task controls.
+    let controlled = |v: [f64; 3]| {
         let mut w = [0.0; 3];
         for &i in &position_rows {
             w[i] = v[i];
         }
-        if let Some(d) = unit3(w)
-            && list.iter().all(|c| dot(c, &d).abs() < 0.99)
+        w
+    };
+    let mut directions: Vec<[f64; 3]> = Vec::new();
+    let mut push = |v: [f64; 3]| {
+        let v = match u {
+            Some(u) => orthogonal_to(v, u),
+            None => v,
+        };
+        if let Some(d) = unit3(controlled(v))
+            && directions.iter().all(|c| dot(c, &d).abs() < 0.99)
         {
-            list.push(d);
+            directions.push(d);
         }
     };
-    push(position_part(arm, &second), &mut candidates);
+    push(second);
     for axis in 0..3 {
         let mut e = [0.0; 3];
         e[axis] = 1.0;
-        push(e, &mut candidates);
+        push(e);
     }
     let mut out: Vec<PathShape> = Vec::new();
     let out_and_back = |u: [f64; 3]| {
@@ -660,15 +693,39 @@ fn shapes(arm: &Arm<'_>, q_s: &[f64], loss: Loss) -> Vec<PathShape> {
             },
         ]
     };
-    // A lost position: reaching the fold and turning is the natural crossing; try it first.
     if let (Loss::Position, Some(u)) = (loss, u) {
         out.extend(out_and_back(u));
     }
-    out.extend(
-        candidates
-            .into_iter()
-            .map(|direction| PathShape::Line { direction }),
-    );
+    out.extend(directions.iter().map(|&direction| PathShape::Line {
+        direction,
+        turn: [0.0; 3],
+    }));
+    // Across the lost direction's position part, turning about the lost rotation so that the
+    // tangent stays in the range: h (d . u_p) + (theta / 2) |u_w| = 0, |theta| = 2 tilt.
+    let (up, uw) = (norm(&u_p), norm(&u_w));
+    if let Some(u) = u
+        && uw > 1e-6
+        && options.tilt > 0.0
+    {
+        let ratio = options.tilt * uw / (options.half_length * up);
+        if ratio < 1.0 {
+            let gamma = ratio / (1.0 - ratio * ratio).sqrt();
+            for d in &directions {
+                for sign in [1.0, -1.0] {
+                    let Some(direction) =
+                        unit3([0, 1, 2].map(|i| d[i] + sign * gamma * u[i]))
+                    else {
+                        continue;
+                    };
+                    let theta = -2.0 * options.half_length * dot(&direction, &u_p) / uw;
+                    out.push(PathShape::Line {
+                        direction,
+                        turn: u_w.map(|x| theta * x / uw),
+                    });
+                }
+            }
+        }
+    }
     if let (Loss::Orientation, Some(u)) = (loss, u) {
         out.extend(out_and_back(u));
     }
@@ -678,10 +735,27 @@ fn shapes(arm: &Arm<'_>, q_s: &[f64], loss: Loss) -> Vec<PathShape> {
 /// Position on `shape` at path parameter `sigma` in `[-1, 1]`.
 fn shape_position(shape: PathShape, p: [f64; 3], h: f64, sigma: f64) -> [f64; 3] {
     match shape {
-        PathShape::Line { direction: d } => [0, 1, 2].map(|i| p[i] + sigma * h * d[i]),
+        PathShape::Line { direction: d, .. } => [0, 1, 2].map(|i| p[i] + sigma * h * d[i]),
         PathShape::OutAndBack { direction: d } => {
             [0, 1, 2].map(|i| p[i] - h * sigma * sigma * d[i])
         }
+    }
+}
+
+/// `Rot(w, fraction) r`: `r` turned by the fraction `fraction` of the rotation vector `w`.
+fn turned(w: [f64; 3], fraction: f64, r: &M3) -> M3 {
+    let angle = norm(&w);
+    if angle == 0.0 || fraction == 0.0 {
+        return *r;
+    }
+    mat3_mul(&rotation_about(w.map(|x| x / angle), fraction * angle), r)
+}
+
+/// Orientation on `shape` at path parameter `sigma`.
+fn shape_rotation(shape: PathShape, r: &M3, sigma: f64) -> M3 {
+    match shape {
+        PathShape::Line { turn, .. } => turned(turn, 0.5 * sigma, r),
+        PathShape::OutAndBack { .. } => *r,
     }
 }
 
@@ -713,8 +787,90 @@ fn shape_time(shape: PathShape, sigma: f64, duration: f64) -> f64 {
     }
 }
 
-/// Follow the exact solution along `shape` through `q_s`; `Err(why)` when it is not an
-/// acceptable crossing.
+/// The joint velocities `dq/dsigma` at the crossing of the branches through it:
+/// `w = J^+ x'(0) + alpha v`, `v` a null motion of `J`, `alpha` a root of the second-order
+/// condition along the lost direction `u`: `1/2 H_u[w, w] = 1/2 u . x''(0)` (the path's own
+/// curvature along `u`: zero for a line, `-2 h d . u_p` out and back), `H_u` the Hessian of
+/// `u . F` by central second differences.
+fn branch_tangents(
+    arm: &Arm<'_>,
+    q_s: &[f64],
+    shape: PathShape,
+    (p_s, r_s): ([f64; 3], M3),
+    h: f64,
+) -> Result<Vec<Vec<f64>>, String> {
+    let j = arm.jacobian(q_s);
+    let scale2: f64 = gram(&j).iter().enumerate().map(|(i, r)| r[i]).sum();
+    let (_, lost, _) = smallest_singular(&j);
+    let (w0, curvature) = match shape {
+        PathShape::Line { direction, turn } => {
+            let full = [
+                h * direction[0],
+                h * direction[1],
+                h * direction[2],
+                0.5 * turn[0],
+                0.5 * turn[1],
+                0.5 * turn[2],
+            ];
+            let t: Vec<f64> = arm.rows.iter().map(|&i| full[i]).collect();
+            (damped_step(&j, &t, 1e-12 * scale2), 0.0)
+        }
+        PathShape::OutAndBack { direction } => (
+            vec![0.0; arm.n()],
+            -2.0 * h * dot(&direction, &position_part(arm, &lost)),
+        ),
+    };
+    // H_u[w, w] = -(e(q + eps w) + e(q - eps w)) . u / eps^2, the error being x_s - F(q).
+    let eps = 1e-4;
+    let hessian = |w: &[f64]| -> f64 {
+        let plus: Vec<f64> = q_s.iter().zip(w).map(|(a, b)| a + eps * b).collect();
+        let minus: Vec<f64> = q_s.iter().zip(w).map(|(a, b)| a - eps * b).collect();
+        let e = arm.error(&plus, p_s, &r_s);
+        let f = arm.error(&minus, p_s, &r_s);
+        -e.iter().zip(&f).zip(&lost).map(|((a, b), u)| (a + b) * u).sum::<f64>() / (eps * eps)
+    };
+    let polar = |a: &[f64], b: &[f64]| -> f64 {
+        let sum: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + y).collect();
+        let diff: Vec<f64> = a.iter().zip(b).map(|(x, y)| x - y).collect();
+        0.25 * (hessian(&sum) - hessian(&diff))
+    };
+    let jt: Vec<Vec<f64>> = (0..arm.n())
+        .map(|c| j.iter().map(|row| row[c]).collect())
+        .collect();
+    let (_, vectors) = symmetric_eigen(&gram(&jt));
+    let nulls = (arm.n() + 1).saturating_sub(arm.rows.len()).min(arm.n());
+    let mut tangents = Vec::new();
+    for k in 0..nulls {
+        let v: Vec<f64> = vectors.iter().map(|row| row[k]).collect();
+        let a = 0.5 * hessian(&v);
+        let b = polar(&w0, &v);
+        let c = 0.5 * hessian(&w0) - 0.5 * curvature;
+        let roots: Vec<f64> = if a.abs() <= 1e-9 * (b.abs() + c.abs()) {
+            if b.abs() > 0.0 { vec![-c / b] } else { Vec::new() }
+        } else {
+            let disc = b * b - 4.0 * a * c;
+            if disc < 0.0 {
+                Vec::new()
+            } else {
+                let r = disc.sqrt();
+                vec![(-b + r) / (2.0 * a), (-b - r) / (2.0 * a)]
+            }
+        };
+        for alpha in roots {
+            let w: Vec<f64> = w0.iter().zip(&v).map(|(x, y)| x + alpha * y).collect();
+            if w.iter().all(|x| x.is_finite()) && norm(&w) > 0.0 {
+                tangents.push(w);
+            }
+        }
+    }
+    if tangents.is_empty() {
+        return Err("no real branch through the crossing (the path leaves the workspace there)".into());
+    }
+    Ok(tangents)
+}
+
+/// Follow the exact solution along `shape` outward from `q_s` on both sides (a secant
+/// predictor, a damped Newton corrector); `Err(why)` when it is not an acceptable crossing.
 fn follow(
     arm: &Arm<'_>,
     q_s: &[f64],
@@ -723,41 +879,63 @@ fn follow(
 ) -> Result<Crossing, String> {
     let (p_s, r_s) = arm.pose(q_s);
     let h = options.half_length;
-    let at = |sigma: f64| shape_position(shape, p_s, h, sigma);
-    // The start: Newton from the crossing configuration moved along the min-norm tangent.
-    let j = arm.jacobian(q_s);
-    let start_error: Vec<f64> = arm.error(q_s, at(-1.0), &r_s);
-    let mut guess = q_s.to_vec();
-    for (g, d) in guess.iter_mut().zip(damped_step(&j, &start_error, 1e-6)) {
-        *g += d;
-    }
-    let mut q = arm
-        .solve(&guess, at(-1.0), &r_s)
-        .or_else(|| arm.solve(q_s, at(-1.0), &r_s))
-        .ok_or("no exact solution at the start of the path near the family")?;
-    let mut samples = vec![(-1.0, q.clone())];
-    let mut previous: Option<Vec<f64>> = None;
-    for k in 1..=STEPS {
-        let sigma = -1.0 + 2.0 * k as f64 / STEPS as f64;
-        let predicted: Vec<f64> = match &previous {
-            Some(p) => q.iter().zip(p).map(|(a, b)| 2.0 * a - b).collect(),
-            None => q.clone(),
-        };
-        let next = arm
-            .solve(&predicted, at(sigma), &r_s)
-            .ok_or_else(|| format!("the exact solution ends at sigma = {sigma:.3} (the path leaves the workspace)"))?;
-        let jump = next
-            .iter()
-            .zip(&q)
-            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
-        if jump > MAX_JOINT_STEP {
-            return Err(format!(
-                "the exact solution jumps by {jump:.2} at sigma = {sigma:.3} (it flips a joint instead of crossing)"
-            ));
+    let mut first_error = None;
+    for tangent in branch_tangents(arm, q_s, shape, (p_s, r_s), h)? {
+        match follow_branch(arm, q_s, shape, options, &tangent) {
+            Ok(c) => return Ok(c),
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
         }
-        previous = Some(std::mem::replace(&mut q, next.clone()));
-        samples.push((sigma, next));
     }
+    Err(first_error.unwrap_or_default())
+}
+
+/// [`follow`] on the branch leaving `q_s` with `dq/dsigma = tangent`.
+fn follow_branch(
+    arm: &Arm<'_>,
+    q_s: &[f64],
+    shape: PathShape,
+    options: &TourOptions,
+    tangent: &[f64],
+) -> Result<Crossing, String> {
+    let (p_s, r_s) = arm.pose(q_s);
+    let h = options.half_length;
+    let half = STEPS / 2;
+    let step = 1.0 / half as f64;
+    let mut sides: Vec<Vec<(f64, Vec<f64>)>> = Vec::new();
+    for side in [-1.0, 1.0] {
+        let mut q = q_s.to_vec();
+        let mut previous: Option<Vec<f64>> = None;
+        let mut samples = Vec::with_capacity(half);
+        for k in 1..=half {
+            let sigma = side * k as f64 * step;
+            let predicted: Vec<f64> = match &previous {
+                Some(p) => q.iter().zip(p).map(|(a, b)| 2.0 * a - b).collect(),
+                None => q.iter().zip(tangent).map(|(a, t)| a + sigma * t).collect(),
+            };
+            let target = shape_position(shape, p_s, h, sigma);
+            let next = arm
+                .solve(&predicted, target, &shape_rotation(shape, &r_s, sigma))
+                .ok_or_else(|| {
+                    format!("the exact solution ends at sigma = {sigma:.3} (the path leaves the workspace)")
+                })?;
+            let jump = next
+                .iter()
+                .zip(&q)
+                .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+            if jump > MAX_JOINT_STEP {
+                return Err(format!(
+                    "the exact solution jumps by {jump:.2} at sigma = {sigma:.3} (it flips a joint instead of crossing)"
+                ));
+            }
+            previous = Some(std::mem::replace(&mut q, next.clone()));
+            samples.push((sigma, next));
+        }
+        sides.push(samples);
+    }
+    let mut samples: Vec<(f64, Vec<f64>)> = sides[0].iter().rev().cloned().collect();
+    samples.extend(sides[1].iter().cloned());
     assess(arm, q_s, shape, options, &samples, (p_s, r_s))
 }
 
@@ -860,11 +1038,12 @@ pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options:
     let real = model.without_virtual_joints();
     let arm = Arm::new(&real);
     let zero = measure_zero(&arm, analysis);
-    let mut first_failure: Option<String> = None;
+    // Why the candidates failed: (the first message of each kind, how many).
+    let mut failures: Vec<(String, usize)> = Vec::new();
     let mut tried = 0usize;
     for point in family.points.iter().take(options.points.max(1)) {
         for (q_s, tilt) in crossing_configurations(&arm, &point.q, options.tilt, zero) {
-            for shape in shapes(&arm, &q_s, family.loss) {
+            for shape in shapes(&arm, &q_s, family.loss, options) {
                 tried += 1;
                 match follow(&arm, &q_s, shape, options) {
                     Ok(mut c) => {
@@ -872,17 +1051,28 @@ pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options:
                         return Plan::Crossed(Box::new(c));
                     }
                     Err(why) => {
-                        first_failure.get_or_insert(why);
+                        let kind = why.split(" at ").next().unwrap_or(&why).to_string();
+                        match failures.iter_mut().find(|(w, _)| {
+                            w.split(" at ").next().unwrap_or(w) == kind
+                        }) {
+                            Some((_, n)) => *n += 1,
+                            None => failures.push((why, 1)),
+                        }
                     }
                 }
             }
         }
     }
+    failures.sort_by(|a, b| b.1.cmp(&a.1));
     Plan::Uncrossable(format!(
-        "none of {tried} candidate paths (lines and out-and-back paths of {:.0} mm through {} configuration(s) of the family, tilted and not) has an exact solution that crosses it within the limits; the first: {}",
+        "none of {tried} candidate paths (lines and out-and-back paths of {:.0} mm through {} configuration(s) of the family, tilted and not) has an exact solution that crosses it within the limits: {}",
         1e3 * 2.0 * options.half_length,
         family.points.len().min(options.points.max(1)),
-        first_failure.unwrap_or_else(|| "no candidate".into())
+        failures
+            .iter()
+            .map(|(w, n)| format!("{n} x {w}"))
+            .collect::<Vec<_>>()
+            .join("; ")
     ))
 }
 
@@ -921,11 +1111,23 @@ fn slug(label: &str) -> String {
 /// One sentence on the path: its shape, length, tilt and where the exact solution crosses.
 pub fn describe_crossing(c: &Crossing, square: bool) -> String {
     let shape = match c.shape {
-        PathShape::Line { direction } => format!(
-            "a {:.0} mm line along {}",
-            2e3 * c.half_length,
-            fmt3(direction)
-        ),
+        PathShape::Line { direction, turn } => {
+            let angle = norm(&turn);
+            format!(
+                "a {:.0} mm line along {}{}",
+                2e3 * c.half_length,
+                fmt3(direction),
+                if angle > 0.0 {
+                    format!(
+                        " turning {:.1} mrad about {} (the lost rotation, so the path stays in the range of J)",
+                        1e3 * angle,
+                        fmt3(turn.map(|x| x / angle))
+                    )
+                } else {
+                    String::new()
+                }
+            )
+        }
         PathShape::OutAndBack { direction } => format!(
             "{:.0} mm out to the crossing and back along {}",
             1e3 * c.half_length,
@@ -943,14 +1145,18 @@ pub fn describe_crossing(c: &Crossing, square: bool) -> String {
         ", the orientation held at the family point's".to_string()
     };
     format!(
-        "{shape} in {} s{tilt}; the exact solution crosses at t = {:.2} s ({} {:+.2e} -> {:+.2e}), peak exact rate {:.0} % of the limit, {:.0} % of the range from a position limit",
+        "{shape} in {} s{tilt}; the exact solution crosses at t = {:.2} s ({} {:+.2e} -> {:+.2e}), peak exact rate {:.0} % of the limit, {}",
         c.duration,
         c.crossing_time,
         if square { "det J" } else { "signed sqrt(det J J^T)" },
         c.measure.0,
         c.measure.1,
         100.0 * c.exact_rate.0,
-        100.0 * c.limit_margin,
+        if c.limit_margin.is_finite() {
+            format!("{:.0} % of the range from a position limit", 100.0 * c.limit_margin)
+        } else {
+            "no position limits".to_string()
+        },
     )
 }
 
@@ -977,11 +1183,21 @@ pub fn scenario_text(
     let p = c.crossing_position;
     let h = c.half_length;
     match c.shape {
-        PathShape::Line { direction } => {
-            let to = shape_position(PathShape::Line { direction }, p, h, 1.0);
+        PathShape::Line { turn, .. } => {
+            let to = shape_position(c.shape, p, h, 1.0);
+            let angle = norm(&turn);
+            let turn = if angle > 0.0 {
+                format!(
+                    "turn = {{ axis = {}, angle = {} }}\n",
+                    list(&turn.map(|x| x / angle)),
+                    f(angle)
+                )
+            } else {
+                String::new()
+            };
             let _ = writeln!(
                 s,
-                "[[path]]\nkind = \"line\"\nto = {}\nduration = {}\n",
+                "[[path]]\nkind = \"line\"\nto = {}\nduration = {}\n{turn}",
                 list(&to),
                 f(options.duration)
             );
