@@ -46,9 +46,11 @@ use vjoint_analysis::spectrum::{gram, symmetric_eigen};
 use vjoint_model::Model;
 use vjoint_runtime::linalg::{mat3_mul, mat3_mul_t, rotation_about, rotation_vector};
 
-use crate::controllers::{self, ControllerSpec};
-use crate::run::{Outcome, PlantOptions, Run};
-use crate::scenarios::Scenario;
+use crate::experiment::{PlantChoice, RunOptions, run_scenario};
+use crate::gains::NAMES;
+use crate::plant::ModelErrorSpec;
+use crate::run::{Outcome, Run};
+use crate::scenario::Scenario;
 use crate::trajectory::quintic;
 
 /// Largest position error (mm) a judged run may have.
@@ -72,10 +74,11 @@ const IK_TOLERANCE: f64 = 1e-11;
 pub enum TourPlant {
     /// The perfect plant.
     Ideal,
-    /// Sensor noise (seeded), a 1 ms delay and friction ([`PlantOptions::realistic`]).
+    /// Sensor noise (seeded by [`TourOptions::seed`]), a 1 ms delay and friction, as the
+    /// scenario file writes them (`crate::plant::PlantOptions::realistic` otherwise).
     Noisy,
     /// The ideal plant with 10 % inertial error and 5 mm COM shifts, seeded
-    /// ([`PlantOptions::model_error`]).
+    /// (`crate::plant::PlantOptions::model_error`).
     ModelError,
 }
 
@@ -97,22 +100,6 @@ impl TourPlant {
         self != TourPlant::ModelError
     }
 
-    fn options(self, seed: u64) -> PlantOptions {
-        match self {
-            TourPlant::Ideal => PlantOptions::IDEAL,
-            TourPlant::Noisy => noisy(seed),
-            TourPlant::ModelError => PlantOptions::model_error(seed),
-        }
-    }
-}
-
-/// The noisy plant with its noise seeded by `seed`.
-fn noisy(seed: u64) -> PlantOptions {
-    let mut p = PlantOptions::realistic();
-    if let Some(n) = p.noise.as_mut() {
-        n.seed = seed;
-    }
-    p
 }
 
 /// What the tour does.
@@ -147,7 +134,7 @@ impl Default for TourOptions {
             duration: 3.0,
             settle: 0.5,
             tilt: 2e-3,
-            controllers: controllers::NAMES.iter().map(|s| s.to_string()).collect(),
+            controllers: NAMES.iter().map(|s| s.to_string()).collect(),
             plants: TourPlant::ALL.to_vec(),
             points: 3,
             search: SearchOptions::default(),
@@ -1399,25 +1386,38 @@ pub fn run_tour(spec: &Path, out: &Path, options: &TourOptions) -> Result<Tour, 
     })
 }
 
-/// Every controller of the tour on every plant of the tour, as table rows (plants outer).
+/// Every controller of the tour on every plant of the tour, as table rows (plants outer),
+/// through the one entry point [`run_scenario`]: the ideal plant, the scenario file's noisy
+/// plant, and the ideal plant under the model error of [`TourPlant::ModelError`] seeded by
+/// [`TourOptions::seed`].
 fn run_family(scenario: &Scenario, options: &TourOptions) -> Result<Vec<TourRow>, String> {
-    let controllers: Vec<ControllerSpec> = options
-        .controllers
-        .iter()
-        .map(|n| ControllerSpec::named(n))
-        .collect();
-    let plants: Vec<PlantOptions> = options
-        .plants
-        .iter()
-        .map(|p| p.options(options.seed))
-        .collect();
-    let (runs, _) = controllers::run_scenario(scenario, &controllers, &plants)?;
-    let per_plant = controllers.len();
-    Ok(runs
-        .iter()
-        .enumerate()
-        .map(|(i, run)| row(&scenario.model, run, options.plants[i / per_plant.max(1)]))
-        .collect())
+    let mut rows = Vec::new();
+    for &plant in &options.plants {
+        let mut with_error;
+        let (scenario, choice) = match plant {
+            TourPlant::Ideal => (scenario, PlantChoice::Ideal),
+            TourPlant::Noisy => (scenario, PlantChoice::Realistic),
+            TourPlant::ModelError => {
+                with_error = scenario.clone();
+                with_error.plant.model_error = Some(ModelErrorSpec {
+                    mass: 0.1,
+                    inertia: 0.1,
+                    com: 0.005,
+                    rotor: 0.1,
+                    seeds: vec![options.seed],
+                });
+                (&with_error, PlantChoice::ModelError)
+            }
+        };
+        let run_options = RunOptions {
+            controllers: options.controllers.clone(),
+            plants: Some(choice),
+            plant_model: None,
+        };
+        let runs = run_scenario(scenario, &run_options).map_err(|e| e.to_string())?;
+        rows.extend(runs.iter().map(|run| row(&scenario.model, run, plant)));
+    }
+    Ok(rows)
 }
 
 /// The tour's table: a line per family (its path, or why it has none), then one row per
