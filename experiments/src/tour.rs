@@ -826,9 +826,21 @@ fn branch_tangents(
         .collect();
     let (_, vectors) = symmetric_eigen(&gram(&jt));
     let nulls = (arm.n() + 1).saturating_sub(arm.rows.len()).min(arm.n());
+    // The null motions as the principal axes of H_u on the null space (with one redundant
+    // joint the null space is two-dimensional: a self-motion and the singular one, mixed).
+    let basis: Vec<Vec<f64>> = (0..nulls)
+        .map(|k| vectors.iter().map(|row| row[k]).collect())
+        .collect();
+    let form: Vec<Vec<f64>> = basis
+        .iter()
+        .map(|a| basis.iter().map(|b| polar(a, b)).collect())
+        .collect();
+    let (_, axes) = symmetric_eigen(&form);
     let mut tangents = Vec::new();
     for k in 0..nulls {
-        let v: Vec<f64> = vectors.iter().map(|row| row[k]).collect();
+        let v: Vec<f64> = (0..arm.n())
+            .map(|i| (0..nulls).map(|l| axes[l][k] * basis[l][i]).sum())
+            .collect();
         let a = 0.5 * hessian(&v);
         let b = polar(&w0, &v);
         let c = 0.5 * hessian(&w0) - 0.5 * curvature;
@@ -1029,7 +1041,8 @@ pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options:
     let mut failures: Vec<(String, usize)> = Vec::new();
     let mut tried = 0usize;
     for point in family.points.iter().take(options.points.max(1)) {
-        for (q_s, tilt) in crossing_configurations(&arm, &point.q, options.tilt, zero) {
+        let q_f = centred(&real, &point.q);
+        for (q_s, tilt) in crossing_configurations(&arm, &q_f, options.tilt, zero) {
             for shape in shapes(&arm, &q_s, family.loss, options) {
                 tried += 1;
                 match follow(&arm, &q_s, shape, options) {
@@ -1038,10 +1051,10 @@ pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options:
                         return Plan::Crossed(Box::new(c));
                     }
                     Err(why) => {
-                        let kind = why.split(" at ").next().unwrap_or(&why).to_string();
-                        match failures.iter_mut().find(|(w, _)| {
-                            w.split(" at ").next().unwrap_or(w) == kind
-                        }) {
+                        let kind = |w: &str| -> String {
+                            w.chars().filter(|c| !c.is_ascii_digit()).collect()
+                        };
+                        match failures.iter_mut().find(|(w, _)| kind(w) == kind(&why)) {
                             Some((_, n)) => *n += 1,
                             None => failures.push((why, 1)),
                         }
@@ -1061,6 +1074,26 @@ pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options:
             .collect::<Vec<_>>()
             .join("; ")
     ))
+}
+
+/// `q` with every revolute joint moved by whole turns to the middle of its position range
+/// (the same pose, the most room to move).
+fn centred(model: &Model, q: &[f64]) -> Vec<f64> {
+    let turn = 2.0 * std::f64::consts::PI;
+    q.iter()
+        .zip(&model.joints)
+        .map(|(&x, joint)| match (joint.kind, joint.limits.position) {
+            (vjoint_model::JointKind::Revolute, Some([lo, hi])) => {
+                let mid = 0.5 * (lo + hi);
+                (-3..=3)
+                    .map(|k| x + k as f64 * turn)
+                    .filter(|y| *y >= lo && *y <= hi)
+                    .min_by(|a, b| (a - mid).abs().total_cmp(&(b - mid).abs()))
+                    .unwrap_or(x)
+            }
+            _ => x,
+        })
+        .collect()
 }
 
 /// The measure's "zero" for the projection onto the singular set: `1e-10` of the Jacobian's
@@ -1253,11 +1286,11 @@ pub fn row(model: &Model, run: &Run, plant: TourPlant) -> TourRow {
     if let Some(d) = &diverged {
         failures.push(d.clone());
     }
-    if !(max_error <= MAX_ERROR_MM) {
+    if max_error.is_nan() || max_error > MAX_ERROR_MM {
         failures.push(format!("{max_error:.3} mm > {MAX_ERROR_MM} mm"));
     }
     if saturated > 0.0 {
-        failures.push(format!("saturated {:.1} %", 100.0 * saturated));
+        failures.push(format!("saturated {}", percent(saturated)));
     }
     if !crossed.is_empty() {
         failures.push(format!("crossed {}", crossed.join(", ")));
@@ -1272,6 +1305,17 @@ pub fn row(model: &Model, run: &Run, plant: TourPlant) -> TourRow {
         diverged,
         judged: plant.judged() && JUDGED.contains(&run.controller.as_str()),
         failures,
+    }
+}
+
+/// `12.3 %`, `<0.1 %` for a small non-zero fraction, `0 %`.
+fn percent(fraction: f64) -> String {
+    if fraction == 0.0 {
+        "0 %".to_string()
+    } else if fraction < 1e-3 {
+        "<0.1 %".to_string()
+    } else {
+        format!("{:.1} %", 100.0 * fraction)
     }
 }
 
@@ -1493,12 +1537,12 @@ fn table_row(k: usize, family: &Family, r: &TourRow) -> String {
         format!("{:.3}", r.max_error_mm)
     };
     format!(
-        "| {} {} | {} | {} | {error} | {rate} | {:.1} % | {} | {verdict} |",
+        "| {} {} | {} | {} | {error} | {rate} | {} | {} | {verdict} |",
         k + 1,
         family.label,
         r.controller,
         r.plant.name(),
-        100.0 * r.saturated,
+        percent(r.saturated),
         if r.limits_crossed.is_empty() {
             "-".to_string()
         } else {

@@ -20,6 +20,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod chain;
 #[cfg(feature = "faer")]
 pub mod mat;
