@@ -99,7 +99,6 @@ impl TourPlant {
     pub fn judged(self) -> bool {
         self != TourPlant::ModelError
     }
-
 }
 
 /// What the tour does.
@@ -351,9 +350,8 @@ impl<'a> Arm<'a> {
     }
 
     fn pose(&self, q: &[f64]) -> ([f64; 3], M3) {
-        let t = vjoint_reference::convert::to_rows(&vjoint_reference::kinematics::pose(
-            self.model, q,
-        ));
+        let t =
+            vjoint_reference::convert::to_rows(&vjoint_reference::kinematics::pose(self.model, q));
         let mut r = [[0.0; 3]; 3];
         for i in 0..3 {
             r[i].copy_from_slice(&t[i][..3]);
@@ -451,7 +449,9 @@ fn damped_step(a: &[Vec<f64>], e: &[f64], lambda2: f64) -> Vec<f64> {
     }
     let y = solve_linear(g, e.to_vec()).unwrap_or_else(|| vec![f64::NAN; m]);
     let n = a.first().map_or(0, Vec::len);
-    (0..n).map(|c| (0..m).map(|r| a[r][c] * y[r]).sum()).collect()
+    (0..n)
+        .map(|c| (0..m).map(|r| a[r][c] * y[r]).sum())
+        .collect()
 }
 
 fn solve_linear(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
@@ -699,8 +699,7 @@ fn shapes(arm: &Arm<'_>, q_s: &[f64], loss: Loss, options: &TourOptions) -> Vec<
             let gamma = ratio / (1.0 - ratio * ratio).sqrt();
             for d in &directions {
                 for sign in [1.0, -1.0] {
-                    let Some(direction) =
-                        unit3([0, 1, 2].map(|i| d[i] + sign * gamma * u[i]))
+                    let Some(direction) = unit3([0, 1, 2].map(|i| d[i] + sign * gamma * u[i]))
                     else {
                         continue;
                     };
@@ -814,7 +813,12 @@ fn branch_tangents(
         let minus: Vec<f64> = q_s.iter().zip(w).map(|(a, b)| a - eps * b).collect();
         let e = arm.error(&plus, p_s, &r_s);
         let f = arm.error(&minus, p_s, &r_s);
-        -e.iter().zip(&f).zip(&lost).map(|((a, b), u)| (a + b) * u).sum::<f64>() / (eps * eps)
+        -e.iter()
+            .zip(&f)
+            .zip(&lost)
+            .map(|((a, b), u)| (a + b) * u)
+            .sum::<f64>()
+            / (eps * eps)
     };
     let polar = |a: &[f64], b: &[f64]| -> f64 {
         let sum: Vec<f64> = a.iter().zip(b).map(|(x, y)| x + y).collect();
@@ -845,7 +849,11 @@ fn branch_tangents(
         let b = polar(&w0, &v);
         let c = 0.5 * hessian(&w0) - 0.5 * curvature;
         let roots: Vec<f64> = if a.abs() <= 1e-9 * (b.abs() + c.abs()) {
-            if b.abs() > 0.0 { vec![-c / b] } else { Vec::new() }
+            if b.abs() > 0.0 {
+                vec![-c / b]
+            } else {
+                Vec::new()
+            }
         } else {
             let disc = b * b - 4.0 * a * c;
             if disc < 0.0 {
@@ -863,7 +871,9 @@ fn branch_tangents(
         }
     }
     if tangents.is_empty() {
-        return Err("no real branch through the crossing (the path leaves the workspace there)".into());
+        return Err(
+            "no real branch through the crossing (the path leaves the workspace there)".into(),
+        );
     }
     Ok(tangents)
 }
@@ -1033,7 +1043,12 @@ fn assess(
 }
 
 /// A crossing path for `family`, or why there is none.
-pub fn plan_family(model: &Model, analysis: &Analysis, family: &Family, options: &TourOptions) -> Plan {
+pub fn plan_family(
+    model: &Model,
+    analysis: &Analysis,
+    family: &Family,
+    options: &TourOptions,
+) -> Plan {
     let real = model.without_virtual_joints();
     let arm = Arm::new(&real);
     let zero = measure_zero(&arm, analysis);
@@ -1112,7 +1127,10 @@ fn f(x: f64) -> String {
 }
 
 fn list(v: &[f64]) -> String {
-    format!("[{}]", v.iter().map(|&x| f(x)).collect::<Vec<_>>().join(", "))
+    format!(
+        "[{}]",
+        v.iter().map(|&x| f(x)).collect::<Vec<_>>().join(", ")
+    )
 }
 
 fn fmt3(v: [f64; 3]) -> String {
@@ -1125,7 +1143,10 @@ fn slug(label: &str) -> String {
         .chars()
         .map(|c| if c.is_ascii_alphanumeric() { c } else { '-' })
         .collect();
-    s.split('-').filter(|p| !p.is_empty()).collect::<Vec<_>>().join("-")
+    s.split('-')
+        .filter(|p| !p.is_empty())
+        .collect::<Vec<_>>()
+        .join("-")
 }
 
 /// One sentence on the path: its shape, length, tilt and where the exact solution crosses.
@@ -1168,12 +1189,19 @@ pub fn describe_crossing(c: &Crossing, square: bool) -> String {
         "{shape} in {} s{tilt}; the exact solution crosses at t = {:.2} s ({} {:+.2e} -> {:+.2e}), peak exact rate {:.0} % of the limit, {}",
         c.duration,
         c.crossing_time,
-        if square { "det J" } else { "signed sqrt(det J J^T)" },
+        if square {
+            "det J"
+        } else {
+            "signed sqrt(det J J^T)"
+        },
         c.measure.0,
         c.measure.1,
         100.0 * c.exact_rate.0,
         if c.limit_margin.is_finite() {
-            format!("{:.0} % of the range from a position limit", 100.0 * c.limit_margin)
+            format!(
+                "{:.0} % of the range from a position limit",
+                100.0 * c.limit_margin
+            )
         } else {
             "no position limits".to_string()
         },
@@ -1196,9 +1224,15 @@ pub fn scenario_text(
         "# Written by `vjoint tour` (seed {}): a path whose exact solution crosses one singular family.\n# Rerun with `vjoint simulate FILE.toml`; the tour's model-error column is\n# `vjoint simulate FILE.toml --plant model-error` (its first seed, 1, is the tour's default).",
         options.seed
     );
-    let _ = writeln!(s, "name = {name:?}\ntitle = {title:?}\ndescription = {description:?}");
+    let _ = writeln!(
+        s,
+        "name = {name:?}\ntitle = {title:?}\ndescription = {description:?}"
+    );
     let _ = writeln!(s, "spec = {spec:?}\nsettle = {}\n", f(options.settle));
-    let _ = writeln!(s, "# The exact solution at the start of the path (at rest); the orientation is the control\n# point's there, held along the path.");
+    let _ = writeln!(
+        s,
+        "# The exact solution at the start of the path (at rest); the orientation is the control\n# point's there, held along the path."
+    );
     let _ = writeln!(s, "[start]\nq = {}\n", list(&c.q_start));
     let p = c.crossing_position;
     let h = c.half_length;
@@ -1394,7 +1428,12 @@ pub fn run_tour(spec: &Path, out: &Path, options: &TourOptions) -> Result<Tour, 
             rows: Vec::new(),
         };
         if let Plan::Crossed(c) = &plan {
-            let name = format!("{}_f{}_{}", model.name, k + 1, slug(&family.label).replace('-', "_"));
+            let name = format!(
+                "{}_f{}_{}",
+                model.name,
+                k + 1,
+                slug(&family.label).replace('-', "_")
+            );
             let title = format!(
                 "{} through family {} ({}: {})",
                 model.name,
@@ -1402,7 +1441,14 @@ pub fn run_tour(spec: &Path, out: &Path, options: &TourOptions) -> Result<Tour, 
                 family.label,
                 family.condition
             );
-            let text = scenario_text(&name, &title, &describe_crossing(c, square), &spec_name, c, options);
+            let text = scenario_text(
+                &name,
+                &title,
+                &describe_crossing(c, square),
+                &spec_name,
+                c,
+                options,
+            );
             let path = out.join(format!("{name}.toml"));
             std::fs::write(&path, &text)
                 .map_err(|e| format!("{}: cannot write: {e}", path.display()))?;
@@ -1476,7 +1522,11 @@ pub fn table(tour: &Tour) -> String {
         if tour.families.len() == 1 { "y" } else { "ies" },
         tour.options.seed,
         tour.layout,
-        if tour.kernels.is_empty() { "(none run)" } else { &tour.kernels }
+        if tour.kernels.is_empty() {
+            "(none run)"
+        } else {
+            &tour.kernels
+        }
     );
     for (k, f) in tour.families.iter().enumerate() {
         let what = match &f.plan {

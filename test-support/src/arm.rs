@@ -51,7 +51,11 @@ pub fn random_limited_arm(rng: &mut Rng, name: &str) -> String {
         } else {
             "six revolute joints"
         },
-        if offset_wrist { "an offset" } else { "a spherical" }
+        if offset_wrist {
+            "an offset"
+        } else {
+            "a spherical"
+        }
     );
     let _ = writeln!(s, "name = {name:?}\ndh = \"standard\"");
     for (i, &(revolute, a, alpha, d, theta)) in rows.iter().enumerate() {
@@ -62,9 +66,17 @@ pub fn random_limited_arm(rng: &mut Rng, name: &str) -> String {
             rng.range(2.0, 8.0)
         };
         let inertia = if wrist {
-            [rng.range(1e-4, 1e-3), rng.range(1e-4, 1e-3), rng.range(1e-4, 1e-3)]
+            [
+                rng.range(1e-4, 1e-3),
+                rng.range(1e-4, 1e-3),
+                rng.range(1e-4, 1e-3),
+            ]
         } else {
-            [rng.range(0.01, 0.2), rng.range(0.01, 0.2), rng.range(0.01, 0.1)]
+            [
+                rng.range(0.01, 0.2),
+                rng.range(0.01, 0.2),
+                rng.range(0.01, 0.1),
+            ]
         };
         let (position, velocity, effort) = match (revolute, wrist) {
             (false, _) => ("[-0.05, 0.3]".to_string(), 0.5, 300.0),
@@ -74,7 +86,11 @@ pub fn random_limited_arm(rng: &mut Rng, name: &str) -> String {
             }
             (true, true) => {
                 let l = rng.range(2.8, 3.1);
-                (format!("[{}, {}]", f(-l), f(l)), rng.range(3.0, 4.0), rng.range(10.0, 30.0))
+                (
+                    format!("[{}, {}]", f(-l), f(l)),
+                    rng.range(3.0, 4.0),
+                    rng.range(10.0, 30.0),
+                )
             }
         };
         let _ = writeln!(
