@@ -55,8 +55,10 @@ macro_rules! reference_dimensions {
             (3, 3, 3),
             (3, 4, 3),
             (3, 5, 3),
+            (4, 4, 3),
             (4, 5, 3),
             (4, 6, 3),
+            (4, 4, 4),
             (4, 5, 4),
             (4, 6, 4),
             (6, 6, 6),
@@ -81,9 +83,9 @@ macro_rules! dimension_list {
 /// `(N, D, M)` (real joints, chain length with the virtual joints, task rows) of the specs that
 /// run on the reference kernels: planar arms with 2-3 joints and position tasks, spatial
 /// three-joint position arms, four-joint arms with a position task or a SCARA's x, y, z, rz
-/// (one or two virtual joints; the tour's URDF arms), and six- and seven-joint arms with the
+/// (without and with one or two virtual joints; the tour's URDF arms), and six- and seven-joint arms with the
 /// full six-row task, each without and with up to four or five virtual joints.
-pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 19] =
+pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 21] =
     reference_dimensions!(dimension_list!());
 
 /// The compiled robots: `(module name, fingerprint, N_VIRTUAL)`.

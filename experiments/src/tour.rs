@@ -1078,7 +1078,7 @@ pub fn plan_family(
             }
         }
     }
-    failures.sort_by(|a, b| b.1.cmp(&a.1));
+    failures.sort_by_key(|f| std::cmp::Reverse(f.1));
     Plan::Uncrossable(format!(
         "none of {tried} candidate paths (lines and out-and-back paths of {:.0} mm through {} configuration(s) of the family, tilted and not) has an exact solution that crosses it within the limits: {}",
         1e3 * 2.0 * options.half_length,
