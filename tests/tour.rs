@@ -69,13 +69,13 @@ fn shipped_tour(name: &str) {
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 0.85 mm, virtual-rrc 2.05 mm; family 3 (shoulder) virtual-rrc 2.53 mm (ideal and noisy)"]
+#[ignore = "fails today: family 2 (elbow) virtual-osc 0.85/0.86 mm, virtual-rrc 2.05 mm; family 3 (shoulder) virtual-rrc 2.53 mm (ideal/noisy)"]
 fn tour_puma560() {
     shipped_tour("puma560");
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 1.08 mm, virtual-rrc 1.78 mm; family 3 (shoulder) virtual-osc 2.99 mm and 2.6 % saturated, virtual-rrc 0.63 mm"]
+#[ignore = "fails today: family 2 (elbow) virtual-osc 1.08/1.66 mm, virtual-rrc 1.78/1.76 mm; family 3 (shoulder) virtual-osc 2.99 mm 2.6 % saturated / 1.22 mm, virtual-rrc 0.63/0.65 mm"]
 fn tour_ur5e() {
     shipped_tour("ur5e");
 }
@@ -87,7 +87,7 @@ fn tour_panda() {
 }
 
 #[test]
-#[ignore = "fails today: family 1 (elbow) virtual-osc 0.65 mm (1.01 noisy), virtual-rrc 1.10 mm"]
+#[ignore = "fails today: family 1 (elbow) virtual-osc 0.65/1.01 mm, virtual-rrc 1.10/1.12 mm"]
 fn tour_planar2() {
     shipped_tour("planar2");
 }
@@ -338,7 +338,7 @@ fn urdf_spec(file: &str, tip: Option<&str>, task: Option<&str>) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails today: see the tables (run with --ignored --nocapture)"]
+#[ignore = "fails today: puma560.urdf (light wrist, no rotor inertia) wrist virtual-osc saturated 98.5 % past q4/q6 velocity limits, elbow and shoulder > 0.5 mm; ur5 shoulder; skew6 both families; see the tables with --ignored --nocapture"]
 fn tour_urdf_test_arms() {
     let arms: [(&str, Option<&str>, Option<&str>); 5] = [
         ("puma560.urdf", None, None),
@@ -365,7 +365,7 @@ fn tour_urdf_test_arms() {
 /// offset flanges, limits). To bound the time on the reference kernels: the judged
 /// controllers only, the ideal plant and the noisy one, a 2 s path and 0.2 s settle.
 #[test]
-#[ignore = "fails today: see the table (run with --ignored --nocapture)"]
+#[ignore = "fails today: of 49 families 3 pass, 40 fail (virtual-osc > 0.5 mm or saturated or past velocity limits on light wrists, virtual-rrc > 0.5 mm), 6 not crossed; see the tables with --ignored --nocapture"]
 fn tour_random_arms() {
     let options = TourOptions {
         controllers: tour::JUDGED.iter().map(|s| s.to_string()).collect(),
