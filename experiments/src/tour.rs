@@ -14,22 +14,29 @@
 //! - along a **line** through `p(q_s)`, `p(sigma) = p(q_s) + sigma h d` for `sigma in [-1, 1]`,
 //!   `d` among the base axes and the second-weakest task direction, each made orthogonal to
 //!   the lost direction's position part (a path through a singular configuration can only
-//!   move along the range of `J`), or
+//!   move along the range of `J`),
 //! - **out and back** along the lost direction's position part `u`:
 //!   `p(sigma) = p(q_s) - h u sigma^2` (both signs of `u`), two quintic segments (the stretched
-//!   elbow: a straight line cannot pass a fold of the workspace, it can only reach it and turn).
+//!   elbow: a straight line cannot pass a fold of the workspace, it can only reach it and turn),
+//!   or
+//! - along a **line** across the lost direction's position part with a compensating turn of `2 tilt` about the
+//!   lost rotation, where the lost direction moves the control point (an offset wrist: at
+//!   constant orientation every path across `s5 = 0` would have to flip the wrist).
 //!
 //! The exact solution `q(sigma)` is followed by continuation on the real arm (reference
-//! kernels): a secant predictor and a damped Newton corrector to `1e-11`, 600 steps; the branch
-//! smooth in `sigma` is the crossing one (at a fold the other branch has a kink). A candidate is
-//! accepted when the **signed singular measure** changes sign exactly once along it (`det J` for
-//! a square task; for one redundant joint the cofactor vector of `J`, the generalised cross
-//! product of its rows, whose norm is `sqrt(det J J^T)`: it reverses where the rank drops), the
-//! corrector converged at every step without a jump (at most 0.05 per step in any joint), every
-//! position stays inside its limits with a margin of 2 % of the range, and the exact joint rates
-//! under the quintic timing stay below half of each velocity limit. The first accepted
-//! candidate is the family's scenario; a family without one is listed with the reason of the
-//! closest candidate.
+//! kernels), outward from `q_s` on both sides (300 steps each): the first step along a branch
+//! tangent `w = J^+ x'(0) + alpha v` (`v` a null motion of `J`, `alpha` a root of the
+//! second-order condition along the lost direction), then a secant predictor and a damped
+//! Newton corrector to `1e-11`. A candidate is accepted when the **signed singular measure**
+//! changes sign exactly once along it (`det J` for a square task; for one redundant joint the
+//! cofactor vector of `J`, the generalised cross product of its rows, whose norm is
+//! `sqrt(det J J^T)`, its sign tracked from sample to sample: it reverses where the rank
+//! drops), the corrector converged at every step without a jump (at most 0.05 per step in any
+//! joint), every position stays inside its limits with a margin of 2 % of the range, and the
+//! exact joint rates under the quintic timing stay below half of each velocity limit. Revolute
+//! joints are first moved by whole turns to the middle of their ranges. The first accepted
+//! candidate is the family's scenario; a family without one is listed with the reasons its
+//! candidates failed, counted.
 //!
 //! # The verdict
 //!
