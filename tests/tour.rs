@@ -338,7 +338,7 @@ fn urdf_spec(file: &str, tip: Option<&str>, task: Option<&str>) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails today: puma560.urdf (light wrist, no rotor inertia) wrist virtual-osc saturated 98.5 % past q4/q6 velocity limits, elbow and shoulder > 0.5 mm; ur5 shoulder; skew6 both families; see the tables with --ignored --nocapture"]
+#[ignore = "fails today: puma560.urdf (light wrist, no rotor inertia) wrist virtual-osc saturated 98.5 % past q4/q6 velocity limits, elbow and shoulder > 0.5 mm; ur5 shoulder; skew6 both families; scara elbow virtual-rrc 0.501 mm noisy; arm_gripper elbow virtual-rrc 0.57 mm and family 2 virtual-rrc 9.6 mm, 35 % saturated, wrist past its position limit; see the tables with --ignored --nocapture"]
 fn tour_urdf_test_arms() {
     let arms: [(&str, Option<&str>, Option<&str>); 5] = [
         ("puma560.urdf", None, None),
