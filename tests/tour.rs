@@ -14,6 +14,8 @@
 //! of the crossing time and its determinant changes sign, and two runs with the same seed
 //! print the same table.
 
+#![allow(clippy::needless_range_loop)]
+
 use std::path::{Path, PathBuf};
 
 use vjoint::experiments::tour::{self, Plan, Tour, TourOptions, TourPlant};
@@ -173,7 +175,7 @@ fn the_exact_solution_crosses() {
         ..TourOptions::default()
     };
     let tour = run(&shipped("puma560"), "cross", &options);
-    let model = vjoint_model::load(&shipped("puma560")).unwrap().model;
+    let model = vjoint_model::load(shipped("puma560")).unwrap().model;
     let real = model.without_virtual_joints();
     let pose = |q: &[f64]| {
         vjoint_reference::convert::to_rows(&vjoint_reference::kinematics::pose(&real, q))
