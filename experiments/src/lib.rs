@@ -30,5 +30,8 @@ pub mod plot;
 pub mod reach;
 pub mod report;
 
+// Above the entry point: every singular family of an arm, crossed (`vjoint tour`).
+pub mod tour;
+
 pub use experiment::{PlantChoice, RunError, RunOptions, run_scenario};
 pub use scenario::Scenario;

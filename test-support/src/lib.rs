@@ -21,6 +21,7 @@
 #![forbid(unsafe_code)]
 #![warn(missing_docs)]
 
+pub mod arm;
 pub mod chain;
 pub mod kernels;
 #[cfg(feature = "faer")]
