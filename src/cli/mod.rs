@@ -10,6 +10,7 @@ use clap::{Parser, Subcommand};
 
 mod check;
 mod eval;
+mod export;
 mod generate;
 mod import;
 mod simulate;
@@ -45,6 +46,10 @@ pub enum Command {
     ///
     /// Example: vjoint generate generated/robots/puma560.toml -o puma560.rs
     Generate(generate::GenerateArgs),
+    /// Write the real arm of a spec (no virtual joints) as a MuJoCo model (MJCF).
+    ///
+    /// Example: vjoint export generated/robots/puma560.toml --mjcf puma560.xml
+    Export(export::ExportArgs),
     /// Write a spec (URDF-style joint placements) from a URDF file.
     ///
     /// Example: vjoint import ur5_robot.urdf --tip tool0 -o ur5.toml
@@ -84,6 +89,7 @@ pub fn main() -> ExitCode {
         Command::Demo { out } => simulate::demo(&out),
         Command::Check { spec } => check::run(&spec),
         Command::Eval(args) => eval::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Generate(args) => generate::run(&args),
         Command::Import(args) => import::run(&args),
         Command::Simulate(args) => simulate::run(&args),
