@@ -5,7 +5,10 @@
 use vjoint_model::ChainJoint;
 
 fn robot(name: &str) -> vjoint_model::Model {
-    let path = format!("{}/../generated/robots/{name}.toml", env!("CARGO_MANIFEST_DIR"));
+    let path = format!(
+        "{}/../generated/robots/{name}.toml",
+        env!("CARGO_MANIFEST_DIR")
+    );
     vjoint_model::load(path).unwrap().model
 }
 
@@ -16,13 +19,20 @@ fn shipped_arms_export_their_real_joints() {
     for name in ["puma560", "ur5e", "panda", "planar2"] {
         let model = robot(name);
         let xml = vjoint_mjcf::export(&model).unwrap();
-        assert_eq!(xml.matches("<joint name=").count(), model.n_real(), "{name}");
+        assert_eq!(
+            xml.matches("<joint name=").count(),
+            model.n_real(),
+            "{name}"
+        );
         assert_eq!(xml.matches("<motor ").count(), model.n_real(), "{name}");
         assert_eq!(xml.matches("<site name=\"control_point\"").count(), 1);
         for (k, j) in model.chain.iter().enumerate() {
             if let ChainJoint::Virtual(_) = j {
                 let vname = model.joint_name(model.chain[k]);
-                assert!(!xml.contains(&format!("name=\"{vname}\"")), "{name}: {vname}");
+                assert!(
+                    !xml.contains(&format!("name=\"{vname}\"")),
+                    "{name}: {vname}"
+                );
             }
         }
     }

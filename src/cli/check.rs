@@ -7,22 +7,41 @@ use vjoint_model::{Attachment, ChainJoint, DhConvention, JointPlacement, Model, 
 
 use super::{CliError, load_model};
 
-/// Validate the spec and print the summary.
+/// Validate the spec and print the summary (warnings to stderr).
 pub fn run(spec: &Path) -> Result<(), CliError> {
     let model = load_model(spec, true)?;
-    print!("{}", summary(&model, spec));
+    let (text, warnings) = report(&model, spec);
+    print!("{text}");
+    for w in warnings {
+        eprintln!("{w}");
+    }
+    Ok(())
+}
+
+/// What `vjoint check` prints for a validated model: the report (standard output) and the
+/// coverage warnings (standard error, one line each, in the diagnostics' format). The spec's
+/// own validation warnings are not included (they come with the loaded model).
+pub fn report(model: &Model, spec: &Path) -> (String, Vec<String>) {
+    let mut out = summary(model, spec);
+    let mut warnings = Vec::new();
     let start = std::time::Instant::now();
-    let kernels = vjoint_codegen::sym::Kernels::build(&model);
+    let kernels = vjoint_codegen::sym::Kernels::build(model);
     let elapsed = start.elapsed();
-    println!(
+    let _ = writeln!(
+        out,
         "  generated kernels (symbolic stage {:.1} ms), operations after sharing:",
         elapsed.as_secs_f64() * 1e3
     );
     for kernel in vjoint_codegen::sym::Kernel::ALL {
-        println!("    {:<26} {}", kernel.name(), kernels.op_count(kernel));
+        let _ = writeln!(
+            out,
+            "    {:<26} {}",
+            kernel.name(),
+            kernels.op_count(kernel)
+        );
     }
-    coverage(&model, spec);
-    Ok(())
+    coverage(model, spec, &mut out, &mut warnings);
+    (out, warnings)
 }
 
 fn fmt_q(q: &[f64]) -> String {
@@ -31,14 +50,15 @@ fn fmt_q(q: &[f64]) -> String {
 }
 
 /// Search the real arm's singular families and report how the virtual joints cover each;
-/// gaps and useless virtual joints are warnings on stderr (what to change), in the
+/// gaps and useless virtual joints are warnings (stderr in the CLI) (what to change), in the
 /// diagnostics' format.
-fn coverage(model: &Model, spec: &Path) {
+fn coverage(model: &Model, spec: &Path, out: &mut String, warnings: &mut Vec<String>) {
     const STARTS: usize = 24;
     let report = crate::coverage::check_rank_coverage(model, STARTS);
     let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
     let st = &report.stats;
-    println!(
+    let _ = writeln!(
+        out,
         "  singularity analysis ({} starts, {} iterations, {} Jacobian evaluations): {} famil{} of the real arm, {} singular configuration(s)",
         st.starts,
         st.iterations,
@@ -62,7 +82,8 @@ fn coverage(model: &Model, spec: &Path) {
                 )
             })
             .collect();
-        println!(
+        let _ = writeln!(
+            out,
             "    {} start(s) gave up without reaching a singularity: {}",
             st.gave_up.len(),
             parts.join("; ")
@@ -102,13 +123,15 @@ fn coverage(model: &Model, spec: &Path) {
             crate::singular::Loss::Position => "a position",
             crate::singular::Loss::Orientation => "an orientation",
         };
-        println!(
+        let _ = writeln!(
+            out,
             "    {}: {} ({} point(s); {status})",
             f.label,
             f.condition,
             f.points.len()
         );
-        println!(
+        let _ = writeln!(
+            out,
             "      at q = {}: loses {kind} along [{:.3}, {:.3}, {:.3}] (base frame); lost task direction {}; null motion {}",
             fmt_q(&p.q),
             p.lost_axis[0],
@@ -138,24 +161,24 @@ fn coverage(model: &Model, spec: &Path) {
             .filter(|(_, v)| v.abs() > 1e-3)
             .map(|(r, v)| format!("{v:+.3} {r}"))
             .collect();
-        eprintln!(
+        warnings.push(format!(
             "{file}: warning: virtual_joints: the virtual joints do not restore rank at the {} family ({}) at q = {} (augmented smallest singular value {k:.1e}); the lost task direction is {}: add a virtual joint along it (`vjoint suggest` proposes one)",
             f.label,
             f.condition,
             fmt_q(&p.q),
             dir.join(" ")
-        );
+        ));
     }
     for name in &report.useless_virtual {
-        eprintln!(
+        warnings.push(format!(
             "{file}: warning: virtual_joints: {name} adds no direction at any of the {} singular configurations found: remove it or move it to a lost direction",
             report.singular.len()
-        );
+        ));
     }
     for (v, r) in &report.duplicates {
-        eprintln!(
+        warnings.push(format!(
             "{file}: warning: virtual_joints: {v} has the same Jacobian column as {r} everywhere (parallel axes through the same points): it can never add a direction; move it"
-        );
+        ));
     }
 }
 

@@ -8,7 +8,7 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod check;
+pub mod check;
 mod eval;
 mod export;
 mod generate;
