@@ -1,0 +1,138 @@
+//! numpy arguments: float64 arrays of the expected shape, refused otherwise with the expected
+//! and the given shape and dtype; copied into stack buffers (no allocation on the Rust side).
+
+use numpy::{PyArrayDyn, PyArrayMethods, PyUntypedArray, PyUntypedArrayMethods};
+use pyo3::exceptions::PyTypeError;
+use pyo3::prelude::*;
+
+use crate::SpecError;
+
+/// Largest number of entries an argument row has (the chain length bound, with room).
+pub const MAX_ROW: usize = 16;
+
+fn describe_shape(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
+}
+
+/// The float64 array behind `obj` (a numpy array, or a list/tuple converted by numpy).
+fn as_float_array<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    expected: &[usize],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    let py = obj.py();
+    let obj = if obj.cast::<PyUntypedArray>().is_ok() {
+        obj.clone()
+    } else {
+        let np = py.import("numpy")?;
+        np.call_method1("asarray", (obj, "float64")).map_err(|_| {
+            PyTypeError::new_err(format!(
+                "{name}: expected a float64 array of shape {}, got {}",
+                describe_shape(expected),
+                obj.get_type()
+                    .name()
+                    .map(|n| n.to_string())
+                    .unwrap_or_default()
+            ))
+        })?
+    };
+    let untyped = obj.cast::<PyUntypedArray>()?;
+    let shape = untyped.shape().to_vec();
+    let dtype = untyped
+        .dtype()
+        .str()
+        .map(|s| s.to_string())
+        .unwrap_or_default();
+    let ok_shape = shape.len() == expected.len()
+        && shape
+            .iter()
+            .zip(expected)
+            .all(|(s, e)| *e == usize::MAX || s == e);
+    match obj.cast::<PyArrayDyn<f64>>() {
+        Ok(a) if ok_shape => Ok(a.clone()),
+        Ok(_) => Err(SpecError::new_err(format!(
+            "{name}: expected shape {}, got {}",
+            describe_expected(expected),
+            describe_shape(&shape)
+        ))),
+        Err(_) => Err(PyTypeError::new_err(format!(
+            "{name}: expected a float64 array of shape {}, got a {dtype} array of shape {}",
+            describe_expected(expected),
+            describe_shape(&shape)
+        ))),
+    }
+}
+
+fn describe_expected(expected: &[usize]) -> String {
+    let parts: Vec<String> = expected
+        .iter()
+        .map(|&e| {
+            if e == usize::MAX {
+                "N".to_string()
+            } else {
+                e.to_string()
+            }
+        })
+        .collect();
+    if parts.len() == 1 {
+        format!("({},)", parts[0])
+    } else {
+        format!("({})", parts.join(", "))
+    }
+}
+
+/// A vector argument of `len` entries, copied into a stack buffer.
+pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<[f64; MAX_ROW]> {
+    let a = as_float_array(obj, name, &[len])?;
+    let ro = a.try_readonly()?;
+    let mut buf = [0.0; MAX_ROW];
+    for (b, x) in buf.iter_mut().zip(ro.as_array().iter()) {
+        *b = *x;
+    }
+    Ok(buf)
+}
+
+/// A 4 x 4 matrix argument (a pose), row-major.
+pub fn matrix4(obj: &Bound<'_, PyAny>, name: &str) -> PyResult<[[f64; 4]; 4]> {
+    let a = as_float_array(obj, name, &[4, 4])?;
+    let ro = a.try_readonly()?;
+    let view = ro.as_array();
+    let mut out = [[0.0; 4]; 4];
+    for (i, row) in out.iter_mut().enumerate() {
+        for (j, x) in row.iter_mut().enumerate() {
+            *x = view[[i, j]];
+        }
+    }
+    Ok(out)
+}
+
+/// A batch argument of shape `(N, width)` (`rows`: the required `N`, if known), returned as
+/// the array (read row by row with [`batch_row`]).
+pub fn batch<'py>(
+    obj: &Bound<'py, PyAny>,
+    name: &str,
+    rows: Option<usize>,
+    width: usize,
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    as_float_array(obj, name, &[rows.unwrap_or(usize::MAX), width])
+}
+
+/// Row `k` of a batch argument, copied into a stack buffer.
+pub fn batch_row(view: &numpy::ndarray::ArrayViewD<'_, f64>, k: usize) -> [f64; MAX_ROW] {
+    let mut buf = [0.0; MAX_ROW];
+    let row = view.index_axis(numpy::ndarray::Axis(0), k);
+    for (b, x) in buf.iter_mut().zip(row.iter()) {
+        *b = *x;
+    }
+    buf
+}

@@ -1,0 +1,78 @@
+//! The robot kernels by name: their inputs and output shapes, one evaluation routine shared by
+//! the single and the batch forms.
+
+use vjoint_runtime::KernelError;
+
+use crate::robot::DynRobot;
+
+/// One kernel of [`DynRobot`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Kernel {
+    /// Pose (4 x 4).
+    Pose,
+    /// Task Jacobian (m x dof).
+    Jacobian,
+    /// M (dof x dof).
+    MassMatrix,
+    /// g (dof).
+    Gravity,
+    /// b (dof), from q and qd.
+    Bias,
+    /// `Jdot qd` (m), from q and qd.
+    JdotQdot,
+    /// Lambda (m x m).
+    Lambda,
+    /// `M qdd + b + g` (dof), from q, qd, qdd.
+    InverseDynamics,
+    /// `M^-1 (tau - b - g)` (dof), from q, qd, tau.
+    ForwardDynamics,
+    /// `M^-1` (dof x dof).
+    MassMatrixInverse,
+}
+
+/// The names of the extra inputs after `q` (each of length dof).
+pub fn extra_inputs(kernel: Kernel) -> &'static [&'static str] {
+    match kernel {
+        Kernel::Bias | Kernel::JdotQdot => &["qd"],
+        Kernel::InverseDynamics => &["qd", "qdd"],
+        Kernel::ForwardDynamics => &["qd", "tau"],
+        _ => &[],
+    }
+}
+
+/// The output shape for a robot of dims `(n, dof, m)`.
+pub fn output_shape(kernel: Kernel, (_, dof, m): (usize, usize, usize)) -> Vec<usize> {
+    match kernel {
+        Kernel::Pose => vec![4, 4],
+        Kernel::Jacobian => vec![m, dof],
+        Kernel::MassMatrix | Kernel::MassMatrixInverse => vec![dof, dof],
+        Kernel::Gravity | Kernel::Bias | Kernel::InverseDynamics | Kernel::ForwardDynamics => {
+            vec![dof]
+        }
+        Kernel::JdotQdot => vec![m],
+        Kernel::Lambda => vec![m, m],
+    }
+}
+
+/// Evaluate `kernel` at `q` and the extra inputs into `out` (its output size).
+pub fn evaluate(
+    robot: &dyn DynRobot,
+    kernel: Kernel,
+    q: &[f64],
+    extra: &[&[f64]],
+    out: &mut [f64],
+) -> Result<(), KernelError> {
+    match kernel {
+        Kernel::Pose => robot.pose(q, out),
+        Kernel::Jacobian => robot.jacobian(q, out),
+        Kernel::MassMatrix => robot.mass_matrix(q, out),
+        Kernel::Gravity => robot.gravity(q, out),
+        Kernel::Bias => robot.bias(q, extra[0], out),
+        Kernel::JdotQdot => robot.jdot_qdot(q, extra[0], out),
+        Kernel::Lambda => return robot.operational_space_inertia(q, out),
+        Kernel::InverseDynamics => robot.inverse_dynamics(q, extra[0], extra[1], out),
+        Kernel::ForwardDynamics => return robot.forward_dynamics(q, extra[0], extra[1], out),
+        Kernel::MassMatrixInverse => return robot.mass_matrix_inverse(q, out),
+    }
+    Ok(())
+}

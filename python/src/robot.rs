@@ -1,0 +1,257 @@
+//! Robots behind one object-safe interface with dynamic sizes: the generated kernels of the
+//! shipped robots and the faer reference (`vjoint_sim::ReferenceRobot`), both through the
+//! `vjoint_kernel::Robot` trait, so that Python sees the numbers the Rust side computes.
+//!
+//! The kernels are const-generic in `N` (real joints), `D` (chain joints) and `M` (task rows);
+//! [`Fixed`] holds one such robot and copies slices into and out of fixed-size arrays on the
+//! stack (no allocation). The reference robots are dispatched over the dimensions the
+//! experiments build them for (`vjoint_experiments::robots::REFERENCE_DIMENSIONS`).
+
+use vjoint_model::Model;
+use vjoint_runtime::{KernelError, Robot};
+use vjoint_sim::ReferenceRobot;
+
+use crate::controller::{self, DynController};
+
+/// One robot with dynamic sizes. Slices are checked by the Python layer: `q` has `n` entries,
+/// `qd`, `qdd`, `tau` have `dof`, outputs have the size of the quantity (row-major).
+pub trait DynRobot: Send + Sync {
+    /// `(n, dof, m)`.
+    fn dims(&self) -> (usize, usize, usize);
+    /// `generated (name)` or `reference`.
+    fn kernels(&self) -> String;
+    /// Control-point pose (16).
+    fn pose(&self, q: &[f64], out: &mut [f64]);
+    /// Task Jacobian (`m * dof`).
+    fn jacobian(&self, q: &[f64], out: &mut [f64]);
+    /// Mass matrix (`dof * dof`).
+    fn mass_matrix(&self, q: &[f64], out: &mut [f64]);
+    /// Gravity torques (`dof`).
+    fn gravity(&self, q: &[f64], out: &mut [f64]);
+    /// Coriolis/centrifugal torques (`dof`).
+    fn bias(&self, q: &[f64], qd: &[f64], out: &mut [f64]);
+    /// `Jdot qd` (`m`).
+    fn jdot_qdot(&self, q: &[f64], qd: &[f64], out: &mut [f64]);
+    /// Lambda (`m * m`).
+    fn operational_space_inertia(&self, q: &[f64], out: &mut [f64]) -> Result<(), KernelError>;
+    /// `M qdd + b + g` (`dof`).
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]);
+    /// `M^-1 (tau - b - g)` (`dof`).
+    fn forward_dynamics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), KernelError>;
+    /// `M^-1` (`dof * dof`).
+    fn mass_matrix_inverse(&self, q: &[f64], out: &mut [f64]) -> Result<(), KernelError>;
+    /// A controller on this robot.
+    fn controller(
+        &self,
+        name: &str,
+        gains: &vjoint_experiments::controllers::Gains,
+    ) -> Result<Box<dyn DynController>, String>;
+}
+
+/// A const-generic robot as a [`DynRobot`].
+pub struct Fixed<R, const N: usize, const D: usize, const M: usize> {
+    robot: R,
+    kernels: String,
+}
+
+/// The first `K` entries of `s` as an array (the caller checked the length).
+pub fn array<const K: usize>(s: &[f64]) -> [f64; K] {
+    let mut out = [0.0; K];
+    for (o, x) in out.iter_mut().zip(s) {
+        *o = *x;
+    }
+    out
+}
+
+fn write_rows<const C: usize>(rows: &[[f64; C]], out: &mut [f64]) {
+    for (chunk, row) in out.chunks_exact_mut(C).zip(rows) {
+        chunk.copy_from_slice(row);
+    }
+}
+
+impl<R, const N: usize, const D: usize, const M: usize> DynRobot for Fixed<R, N, D, M>
+where
+    R: Robot<N, D, M> + Clone + Send + Sync + 'static,
+{
+    fn dims(&self) -> (usize, usize, usize) {
+        (N, D, M)
+    }
+    fn kernels(&self) -> String {
+        self.kernels.clone()
+    }
+    fn pose(&self, q: &[f64], out: &mut [f64]) {
+        write_rows(&self.robot.pose(&array(q)), out);
+    }
+    fn jacobian(&self, q: &[f64], out: &mut [f64]) {
+        write_rows(&self.robot.jacobian(&array(q)), out);
+    }
+    fn mass_matrix(&self, q: &[f64], out: &mut [f64]) {
+        write_rows(&self.robot.mass_matrix(&array(q)), out);
+    }
+    fn gravity(&self, q: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.robot.gravity(&array(q)));
+    }
+    fn bias(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.robot.bias(&array(q), &array(qd)));
+    }
+    fn jdot_qdot(&self, q: &[f64], qd: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(&self.robot.jdot_qdot(&array(q), &array(qd)));
+    }
+    fn operational_space_inertia(&self, q: &[f64], out: &mut [f64]) -> Result<(), KernelError> {
+        write_rows(&self.robot.operational_space_inertia(&array(q))?, out);
+        Ok(())
+    }
+    fn inverse_dynamics(&self, q: &[f64], qd: &[f64], qdd: &[f64], out: &mut [f64]) {
+        out.copy_from_slice(
+            &self
+                .robot
+                .inverse_dynamics(&array(q), &array(qd), &array(qdd)),
+        );
+    }
+    fn forward_dynamics(
+        &self,
+        q: &[f64],
+        qd: &[f64],
+        tau: &[f64],
+        out: &mut [f64],
+    ) -> Result<(), KernelError> {
+        out.copy_from_slice(
+            &self
+                .robot
+                .forward_dynamics(&array(q), &array(qd), &array(tau))?,
+        );
+        Ok(())
+    }
+    fn mass_matrix_inverse(&self, q: &[f64], out: &mut [f64]) -> Result<(), KernelError> {
+        write_rows(&self.robot.mass_matrix_inverse(&array(q))?, out);
+        Ok(())
+    }
+    fn controller(
+        &self,
+        name: &str,
+        gains: &vjoint_experiments::controllers::Gains,
+    ) -> Result<Box<dyn DynController>, String> {
+        controller::build(&self.robot, name, gains)
+    }
+}
+
+fn fixed<R, const N: usize, const D: usize, const M: usize>(
+    robot: R,
+    kernels: String,
+) -> Box<dyn DynRobot>
+where
+    R: Robot<N, D, M> + Clone + Send + Sync + 'static,
+{
+    Box::new(Fixed::<R, N, D, M> { robot, kernels })
+}
+
+/// The dimensions the reference robots are built for: the experiments' list (a test checks
+/// that they agree).
+macro_rules! reference_dispatch {
+    ($model:expr; $( ($n:literal, $d:literal, $m:literal) ),* $(,)?) => {
+        match ($model.n_real(), $model.dof(), $model.task_dim()) {
+            $(
+                ($n, $d, $m) => ReferenceRobot::<$n, $d, $m>::new($model)
+                    .map(|r| fixed::<_, $n, $d, $m>(r, "reference".to_string()))
+                    .map_err(|e| e.to_string()),
+            )*
+            _ => Err(vjoint_experiments::robots::unsupported($model)),
+        }
+    };
+}
+
+/// The dimensions of [`reference_robot`]'s dispatch, for the test against the experiments'.
+pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 13] = [
+    (2, 2, 2),
+    (2, 3, 2),
+    (3, 3, 2),
+    (3, 3, 3),
+    (3, 4, 3),
+    (3, 5, 3),
+    (6, 6, 6),
+    (6, 9, 6),
+    (6, 10, 6),
+    (7, 7, 6),
+    (7, 9, 6),
+    (7, 10, 6),
+    (7, 11, 6),
+];
+
+/// The faer reference of `model` as a [`DynRobot`].
+///
+/// # Errors
+/// Dimensions outside [`REFERENCE_DIMENSIONS`].
+pub fn reference_robot(model: &Model) -> Result<Box<dyn DynRobot>, String> {
+    reference_dispatch!(model;
+        (2, 2, 2), (2, 3, 2), (3, 3, 2), (3, 3, 3), (3, 4, 3), (3, 5, 3), (6, 6, 6),
+        (6, 9, 6), (6, 10, 6), (7, 7, 6), (7, 9, 6), (7, 10, 6), (7, 11, 6))
+}
+
+/// The generated kernels of `model`, if it is one of the compiled robots (matched by the
+/// fingerprint of its validated model, as `vjoint simulate` matches it).
+pub fn generated_robot(model: &Model) -> Option<Box<dyn DynRobot>> {
+    use vjoint_generated as g;
+    let name = vjoint_experiments::robots::compiled_name(model)?;
+    let label = format!("generated ({name})");
+    Some(match name {
+        "puma560" => {
+            fixed::<_, { g::puma560::N_REAL }, { g::puma560::DOF }, { g::puma560::TASK_DIM }>(
+                g::puma560::Puma560,
+                label,
+            )
+        }
+        "puma560_plain" => fixed::<
+            _,
+            { g::puma560_plain::N_REAL },
+            { g::puma560_plain::DOF },
+            { g::puma560_plain::TASK_DIM },
+        >(g::puma560_plain::Puma560Plain, label),
+        "planar2" => {
+            fixed::<_, { g::planar2::N_REAL }, { g::planar2::DOF }, { g::planar2::TASK_DIM }>(
+                g::planar2::Planar2,
+                label,
+            )
+        }
+        "ur5e" => fixed::<_, { g::ur5e::N_REAL }, { g::ur5e::DOF }, { g::ur5e::TASK_DIM }>(
+            g::ur5e::Ur5e,
+            label,
+        ),
+        "ur5e_plain" => {
+            fixed::<_, { g::ur5e_plain::N_REAL }, { g::ur5e_plain::DOF }, { g::ur5e_plain::TASK_DIM }>(
+                g::ur5e_plain::Ur5ePlain,
+                label,
+            )
+        }
+        "panda" => fixed::<_, { g::panda::N_REAL }, { g::panda::DOF }, { g::panda::TASK_DIM }>(
+            g::panda::Panda,
+            label,
+        ),
+        "panda_plain" => fixed::<
+            _,
+            { g::panda_plain::N_REAL },
+            { g::panda_plain::DOF },
+            { g::panda_plain::TASK_DIM },
+        >(g::panda_plain::PandaPlain, label),
+        _ => return None,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    /// The dispatch covers the dimensions the experiments build reference robots for.
+    #[test]
+    fn reference_dimensions_match_the_experiments() {
+        assert_eq!(
+            super::REFERENCE_DIMENSIONS,
+            vjoint_experiments::robots::REFERENCE_DIMENSIONS
+        );
+        let largest = super::REFERENCE_DIMENSIONS.iter().map(|d| d.1).max();
+        assert!(largest <= Some(crate::arrays::MAX_ROW));
+    }
+}
