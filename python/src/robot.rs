@@ -188,6 +188,10 @@ pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 13] = [
 /// # Errors
 /// Dimensions outside [`REFERENCE_DIMENSIONS`].
 pub fn reference_robot(model: &Model) -> Result<Box<dyn DynRobot>, String> {
+    let dims = (model.n_real(), model.dof(), model.task_dim());
+    if !REFERENCE_DIMENSIONS.contains(&dims) {
+        return Err(vjoint_experiments::robots::unsupported(model));
+    }
     reference_dispatch!(model;
         (2, 2, 2), (2, 3, 2), (3, 3, 2), (3, 3, 3), (3, 4, 3), (3, 5, 3), (6, 6, 6),
         (6, 9, 6), (6, 10, 6), (7, 7, 6), (7, 9, 6), (7, 10, 6), (7, 11, 6))

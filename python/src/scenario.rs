@@ -7,9 +7,10 @@ use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use vjoint_experiments::report::{self, Summary};
 use vjoint_experiments::run::{
-    Outcome, PlantModel, PlantOptions, RUNAWAY_ERROR, RUNAWAY_RATE, Record, Run, split_error,
+    Outcome, PlantModel, RUNAWAY_ERROR, RUNAWAY_RATE, Record, Run, split_error,
 };
 use vjoint_experiments::scenarios::{self, Scenario as Inner};
+use vjoint_experiments::{PlantChoice, RunOptions};
 use vjoint_model::ChainJoint;
 
 use crate::spec::Spec;
@@ -218,44 +219,49 @@ impl Scenario {
         Controller::with_gains(robot, name, &gains)
     }
 
-    /// Run the scenario on vjoint's own plant (RK4, as `vjoint simulate`): one dict per
-    /// controller (see the package docs), `controllers` default the scenario's own,
-    /// `plant` `"ideal"` or `"realistic"`.
-    #[pyo3(signature = (controllers = None, plant = "ideal"))]
+    /// Run the scenario on vjoint's own plant (RK4), exactly as `vjoint simulate` does
+    /// (`vjoint_experiments::run_scenario`): one dict per run (see `run_dict`).
+    /// `controllers`: names (default the scenario's own, with its gain overrides); `plant`:
+    /// `"ideal"`, `"realistic"`, `"both"`, `"model-error"` (default the scenario's);
+    /// `plant_model`: `"reference"` or `"generated"` (default the scenario's).
+    #[pyo3(signature = (controllers = None, plant = None, plant_model = None))]
     fn run<'py>(
         &self,
         py: Python<'py>,
         controllers: Option<Vec<String>>,
-        plant: &str,
+        plant: Option<&str>,
+        plant_model: Option<&str>,
     ) -> PyResult<Bound<'py, PyList>> {
-        let specs = match controllers {
-            None => self.inner.controllers.clone(),
-            Some(names) => names
-                .iter()
-                .map(|n| {
-                    self.inner
-                        .controllers
-                        .iter()
-                        .find(|c| &c.name == n)
-                        .cloned()
-                        .unwrap_or_else(|| {
-                            vjoint_experiments::controllers::ControllerSpec::named(n)
-                        })
-                })
-                .collect(),
-        };
-        let options = match plant {
-            "ideal" => PlantOptions::IDEAL,
-            "realistic" => self.inner.plant.realistic,
-            other => {
+        let plants = match plant {
+            None => None,
+            Some("ideal") => Some(PlantChoice::Ideal),
+            Some("realistic") => Some(PlantChoice::Realistic),
+            Some("both") => Some(PlantChoice::Both),
+            Some("model-error") => Some(PlantChoice::ModelError),
+            Some(other) => {
                 return Err(SpecError::new_err(format!(
-                    "plant: {other:?} is not one of \"ideal\", \"realistic\""
+                    "plant: {other:?} is not one of \"ideal\", \"realistic\", \"both\", \"model-error\""
                 )));
             }
         };
-        let (runs, _) =
-            vjoint_experiments::controllers::run_scenario(&self.inner, &specs, &[options])
-                .map_err(SpecError::new_err)?;
+        let plant_model = match plant_model {
+            None => None,
+            Some("reference") => Some(PlantModel::Reference),
+            Some("generated") => Some(PlantModel::Generated),
+            Some(other) => {
+                return Err(SpecError::new_err(format!(
+                    "plant_model: {other:?} is not one of \"reference\", \"generated\""
+                )));
+            }
+        };
+        let options = RunOptions {
+            controllers: controllers.unwrap_or_default(),
+            plants,
+            plant_model,
+        };
+        let runs = py
+            .detach(|| vjoint_experiments::run_scenario(&self.inner, &options))
+            .map_err(|e| SpecError::new_err(e.to_string()))?;
         let out = PyList::empty(py);
         for run in &runs {
             out.append(run_dict(py, run)?)?;

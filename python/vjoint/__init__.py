@@ -17,6 +17,7 @@ from ._vjoint import (  # noqa: F401
     Controller,
     KernelError,
     Robot,
+    Scenario,
     Spec,
     SpecError,
     controller_defaults,
@@ -25,18 +26,15 @@ from ._vjoint import (  # noqa: F401
     shipped_spec,
     shipped_specs,
     spec_from_toml,
+    table,
 )
-
-try:  # scenario runs need the experiments entry point (added with it)
-    from ._vjoint import run_scenario  # noqa: F401
-except ImportError:  # pragma: no cover
-    pass
 
 __all__ = [
     "CONTROLLERS",
     "Controller",
     "KernelError",
     "Robot",
+    "Scenario",
     "Spec",
     "SpecError",
     "controller_defaults",
@@ -45,5 +43,5 @@ __all__ = [
     "shipped_spec",
     "shipped_specs",
     "spec_from_toml",
-    "run_scenario",
+    "table",
 ]

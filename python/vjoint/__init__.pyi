@@ -121,6 +121,53 @@ class Controller:
     def fault(self) -> Optional[str]: ...
     @property
     def name(self) -> str: ...
+    @property
+    def kind(self) -> str: ...
     def reset(self) -> None: ...
 
 def controller_defaults(name: str) -> Dict[str, Optional[float]]: ...
+
+class Scenario:
+    """A scenario (shipped name or file), as ``vjoint simulate`` takes it."""
+    def __init__(self, name_or_file: str) -> None: ...
+    @property
+    def name(self) -> str: ...
+    @property
+    def title(self) -> str: ...
+    @property
+    def description(self) -> str: ...
+    @property
+    def spec(self) -> Spec: ...
+    @property
+    def q0(self) -> F64: ...
+    @property
+    def duration(self) -> float: ...
+    @property
+    def dt(self) -> float: ...
+    @property
+    def controllers(self) -> List[str]: ...
+    def target(self, t: float) -> Tuple[F64, F64, F64]:
+        """(pose (4, 4), velocity (6,), acceleration (6,)) at time t."""
+    def controller(self, robot: Robot, name: str) -> Controller:
+        """The controller with this scenario's gain overrides."""
+    def run(
+        self,
+        controllers: Optional[List[str]] = None,
+        plant: Optional[str] = None,
+        plant_model: Optional[str] = None,
+    ) -> List[Dict[str, Any]]:
+        """Runs on vjoint's own plant: per run 'summary' and the records as arrays."""
+    def summarize(
+        self,
+        controller: str,
+        q: F64,
+        qd: F64,
+        tau: F64,
+        saturated: npt.NDArray[np.bool_],
+        fault: npt.NDArray[np.bool_],
+        plant: str = "mujoco",
+    ) -> Dict[str, Any]:
+        """The summary of a run integrated elsewhere, from its trajectories."""
+
+def table(summaries: List[Dict[str, Any]]) -> str:
+    """The table ``vjoint simulate`` prints."""
