@@ -59,7 +59,7 @@ def run_in_mujoco(scenario, controller_name, duration=None, frames_at=(), render
         fault[k] = controller.fault is not None
         if renderer is not None and wanted and k == wanted[0]:
             wanted.pop(0)
-            renderer.update_scene(data, camera=renderer.vjoint_camera)
+            renderer.update_scene(data, camera=renderer.vjoint_camera, scene_option=renderer.vjoint_options)
             frames.append(renderer.render().copy())
         data.ctrl[:] = tau[k]
         mujoco.mj_step(model, data)
@@ -118,13 +118,27 @@ def render_pass(scenario_name, controller_name, path, count=6, size=(360, 320)):
     own = scenario.run(controllers=[controller_name], plant="ideal", plant_model="reference")[0]
     t_singular = own["t"][int(np.argmin(own["sigma_min"]))]
     times = np.clip(t_singular + np.linspace(-0.5, 0.5, count), 0, scenario.duration - scenario.dt)
-    model = mujoco.MjModel.from_xml_string(scenario.spec.export_mjcf())
+    # For the picture only: a light sky behind the arm and a brighter headlight.
+    xml = scenario.spec.export_mjcf().replace(
+        "  <worldbody>",
+        '  <asset><texture type="skybox" builtin="gradient" rgb1="1 1 1" rgb2="0.75 0.8 0.88"'
+        ' width="64" height="64"/></asset>\n  <worldbody>',
+        1,
+    )
+    model = mujoco.MjModel.from_xml_string(xml)
+    model.vis.headlight.ambient[:] = 0.45
+    model.vis.headlight.diffuse[:] = 0.7
     renderer = mujoco.Renderer(model, height=size[1], width=size[0])
     camera = mujoco.MjvCamera()
-    camera.lookat[:] = own["actual"].mean(axis=0) * 0.5
-    camera.distance, camera.azimuth, camera.elevation = 1.9, 135.0, -20.0
+    camera.lookat[:] = own["actual"].mean(axis=0) * 0.6
+    camera.distance, camera.azimuth, camera.elevation = 1.5, 150.0, -15.0
     renderer.vjoint_camera = camera
+    # Draw the control frame's axes: the wrist's orientation is what the pass is about.
+    renderer.vjoint_options = mujoco.MjvOption()
+    renderer.vjoint_options.frame = mujoco.mjtFrame.mjFRAME_SITE
+    model.vis.scale.framelength, model.vis.scale.framewidth = 0.5, 0.06
     _, _, frames = run_in_mujoco(scenario, controller_name, frames_at=times, renderer=renderer)
+    renderer.close()
     gap = np.full((size[1], 4, 3), 255, np.uint8)
     strip = np.concatenate(sum(([f, gap] for f in frames), [])[:-1], axis=1)
     write_png(path, strip)
