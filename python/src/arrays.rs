@@ -24,18 +24,44 @@ fn describe_shape(shape: &[usize]) -> String {
     }
 }
 
-/// The float64 array behind `obj` (a numpy array, or a list/tuple converted by numpy).
+fn shape_matches(shape: &[usize], expected: &[usize]) -> bool {
+    shape.len() == expected.len()
+        && shape
+            .iter()
+            .zip(expected)
+            .all(|(s, e)| *e == usize::MAX || s == e)
+}
+
+/// The float64 array behind `obj` (a numpy array, or a list/tuple converted by numpy). The
+/// common case, a float64 array of the right shape, costs two type checks and a shape read.
 fn as_float_array<'py>(
     obj: &Bound<'py, PyAny>,
     name: &str,
     expected: &[usize],
 ) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    if let Ok(a) = obj.cast::<PyArrayDyn<f64>>() {
+        if shape_matches(a.shape(), expected) {
+            return Ok(a.clone());
+        }
+        return Err(SpecError::new_err(format!(
+            "{name}: expected shape {}, got {}",
+            describe_expected(expected),
+            describe_shape(a.shape())
+        )));
+    }
+    if let Ok(untyped) = obj.cast::<PyUntypedArray>() {
+        return Err(PyTypeError::new_err(format!(
+            "{name}: expected a float64 array of shape {}, got a {} array of shape {}",
+            describe_expected(expected),
+            untyped.dtype(),
+            describe_shape(untyped.shape())
+        )));
+    }
     let py = obj.py();
-    let obj = if obj.cast::<PyUntypedArray>().is_ok() {
-        obj.clone()
-    } else {
-        let np = py.import("numpy")?;
-        np.call_method1("asarray", (obj, "float64")).map_err(|_| {
+    let converted = py
+        .import("numpy")?
+        .call_method1("asarray", (obj, "float64"))
+        .map_err(|_| {
             PyTypeError::new_err(format!(
                 "{name}: expected a float64 array of shape {}, got {}",
                 describe_shape(expected),
@@ -44,33 +70,8 @@ fn as_float_array<'py>(
                     .map(|n| n.to_string())
                     .unwrap_or_default()
             ))
-        })?
-    };
-    let untyped = obj.cast::<PyUntypedArray>()?;
-    let shape = untyped.shape().to_vec();
-    let dtype = untyped
-        .dtype()
-        .str()
-        .map(|s| s.to_string())
-        .unwrap_or_default();
-    let ok_shape = shape.len() == expected.len()
-        && shape
-            .iter()
-            .zip(expected)
-            .all(|(s, e)| *e == usize::MAX || s == e);
-    match obj.cast::<PyArrayDyn<f64>>() {
-        Ok(a) if ok_shape => Ok(a.clone()),
-        Ok(_) => Err(SpecError::new_err(format!(
-            "{name}: expected shape {}, got {}",
-            describe_expected(expected),
-            describe_shape(&shape)
-        ))),
-        Err(_) => Err(PyTypeError::new_err(format!(
-            "{name}: expected a float64 array of shape {}, got a {dtype} array of shape {}",
-            describe_expected(expected),
-            describe_shape(&shape)
-        ))),
-    }
+        })?;
+    as_float_array(&converted, name, expected)
 }
 
 fn describe_expected(expected: &[usize]) -> String {
@@ -94,8 +95,16 @@ fn describe_expected(expected: &[usize]) -> String {
 /// A vector argument of `len` entries, copied into a stack buffer.
 pub fn vector(obj: &Bound<'_, PyAny>, name: &str, len: usize) -> PyResult<[f64; MAX_ROW]> {
     let a = as_float_array(obj, name, &[len])?;
-    let ro = a.try_readonly()?;
     let mut buf = [0.0; MAX_ROW];
+    if a.is_contiguous() {
+        // SAFETY: the GIL is held for the whole copy and no Rust code holds a mutable view
+        // of this array (the binding never keeps one), so the slice is not aliased mutably;
+        // it lives only for the copy. Skipping the borrow tracker is what keeps a call cheap.
+        let s = unsafe { a.as_slice() }?;
+        buf[..s.len()].copy_from_slice(s);
+        return Ok(buf);
+    }
+    let ro = a.try_readonly()?;
     for (b, x) in buf.iter_mut().zip(ro.as_array().iter()) {
         *b = *x;
     }
@@ -135,4 +144,19 @@ pub fn batch_row(view: &numpy::ndarray::ArrayViewD<'_, f64>, k: usize) -> [f64; 
         *b = *x;
     }
     buf
+}
+
+/// A new float64 array of `shape` holding `values` (row-major), without the borrow tracker.
+pub fn new_array<'py>(
+    py: Python<'py>,
+    shape: Vec<usize>,
+    values: &[f64],
+) -> PyResult<Bound<'py, PyArrayDyn<f64>>> {
+    // SAFETY: the array is fresh (no other reference to it exists), C-contiguous and of
+    // `values.len()` entries; every entry is written before it is returned.
+    unsafe {
+        let out = PyArrayDyn::<f64>::new(py, shape, false);
+        out.as_slice_mut()?.copy_from_slice(values);
+        Ok(out)
+    }
 }

@@ -25,6 +25,7 @@ mod scenario;
 mod spec;
 
 use arrays::{MAX_ROW, batch, batch_row, matrix4, vector};
+
 use kernels::{Kernel, evaluate, extra_inputs, output_shape};
 use robot::DynRobot;
 pub use spec::Spec;
@@ -85,7 +86,7 @@ impl Robot {
             &mut out[..size],
         )
         .map_err(kernel_error)?;
-        PyArray1::from_slice(py, &out[..size]).reshape(shape)
+        arrays::new_array(py, shape, &out[..size])
     }
 
     fn batched<'py>(
@@ -387,6 +388,34 @@ impl Robot {
         PyArray1::from_vec(py, flat).reshape(vec![6, model.dof()])
     }
 
+    /// Seconds per call of `kernel` (`"pose"`, `"jacobian"`, `"mass_matrix"`, `"gravity"`)
+    /// timed inside Rust over `iterations` calls: what a Python call costs above it is the
+    /// binding's overhead (python/examples/overhead.py).
+    fn time_in_rust(&self, kernel: &str, q: &Bound<'_, PyAny>, iterations: usize) -> PyResult<f64> {
+        let kernel = match kernel {
+            "pose" => Kernel::Pose,
+            "jacobian" => Kernel::Jacobian,
+            "mass_matrix" => Kernel::MassMatrix,
+            "gravity" => Kernel::Gravity,
+            other => {
+                return Err(SpecError::new_err(format!(
+                    "time_in_rust: kernel {other:?} is not one of pose, jacobian, mass_matrix, gravity"
+                )));
+            }
+        };
+        let dims = self.inner.dims();
+        let q = vector(q, "q", dims.0)?;
+        let size: usize = output_shape(kernel, dims).iter().product();
+        let mut out = [0.0; MAX_ROW * MAX_ROW];
+        let start = std::time::Instant::now();
+        for _ in 0..iterations {
+            let q = std::hint::black_box(&q[..dims.0]);
+            let _ = evaluate(&*self.inner, kernel, q, &[], &mut out[..size]);
+            std::hint::black_box(&out);
+        }
+        Ok(start.elapsed().as_secs_f64() / iterations.max(1) as f64)
+    }
+
     fn __repr__(&self) -> String {
         let (n, d, m) = self.inner.dims();
         format!(
@@ -452,6 +481,28 @@ impl Controller {
         let measured = six(measured_wrench, "measured_wrench")?;
         self.inner.step(&q[..n], &qd[..n], &t, &measured);
         Ok(PyArray1::from_slice(py, self.inner.command()))
+    }
+
+    /// Seconds per `step` timed inside Rust over `iterations` steps at one state (the
+    /// workspace evolves as in a loop), for the binding's overhead.
+    fn time_step_in_rust(
+        &mut self,
+        q: &Bound<'_, PyAny>,
+        qd: &Bound<'_, PyAny>,
+        target: &Bound<'_, PyAny>,
+        iterations: usize,
+    ) -> PyResult<f64> {
+        let n = self.n;
+        let q = vector(q, "q", n)?;
+        let qd = vector(qd, "qd", n)?;
+        let t = vjoint_runtime::TaskTarget::hold(&matrix4(target, "target")?);
+        let start = std::time::Instant::now();
+        for _ in 0..iterations {
+            self.inner
+                .step(std::hint::black_box(&q[..n]), &qd[..n], &t, &[0.0; 6]);
+            std::hint::black_box(self.inner.command());
+        }
+        Ok(start.elapsed().as_secs_f64() / iterations.max(1) as f64)
     }
 
     /// The last command before saturation (n,).
