@@ -256,3 +256,21 @@ fn help_documents_each_subcommand_with_an_example() {
         );
     }
 }
+
+/// `vjoint export --mjcf`: the file holds one joint per real joint and no virtual joint; a
+/// missing spec and an unwritable output are one line and exit 2.
+#[test]
+fn export_writes_the_real_arm_as_mjcf() {
+    let out = scratch("puma560.xml", "");
+    let o = vjoint(&["export", &robot("puma560"), "--mjcf", out.to_str().unwrap()]);
+    assert!(o.status.success(), "{}", stderr(&o));
+    let xml = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(xml.matches("<joint name=").count(), 6);
+    assert!(!xml.contains("name=\"v1\""));
+    let o = vjoint(&["export", "no/such.toml", "--mjcf", out.to_str().unwrap()]);
+    assert_eq!(o.status.code(), Some(2));
+    assert_eq!(stderr(&o).trim().lines().count(), 1, "{}", stderr(&o));
+    let o = vjoint(&["export", &robot("puma560"), "--mjcf", "/no/such/dir/x.xml"]);
+    assert_eq!(o.status.code(), Some(2));
+    assert!(stderr(&o).contains("cannot write"), "{}", stderr(&o));
+}
