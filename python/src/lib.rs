@@ -10,6 +10,8 @@
 //! failed factorisation (a singular task Jacobian, say). Nothing here panics on any input: every
 //! size is checked before a kernel runs.
 #![warn(missing_docs)]
+// Matrix code indexes by row and column on purpose (as in the other crates).
+#![allow(clippy::needless_range_loop)]
 
 use numpy::{PyArray1, PyArrayDyn, PyArrayMethods, PyUntypedArrayMethods};
 use pyo3::create_exception;
