@@ -348,7 +348,7 @@ impl<'a> Arm<'a> {
     fn new(model: &'a Model) -> Arm<'a> {
         Arm {
             model,
-            rows: model.task_rows.iter().map(|r| r.twist_index()).collect(),
+            rows: model.task_rows.iter().map(|r| r.index()).collect(),
         }
     }
 

@@ -331,7 +331,7 @@ impl Scenario {
             .filter(|(_, j)| matches!(j, ChainJoint::Real(_)))
             .map(|(k, _)| k)
             .collect();
-        let twist: Vec<usize> = model.task_rows.iter().map(|r| r.twist_index()).collect();
+        let twist: Vec<usize> = model.task_rows.iter().map(|r| r.index()).collect();
         let mut records = Vec::with_capacity(steps);
         let mut outcome = Outcome::Completed;
         let dt = vjoint_experiments::controllers::DT;
