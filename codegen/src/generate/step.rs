@@ -49,13 +49,24 @@ fn upper(name: &str, m: &[Vec<ExprId>], g: &Graph) -> Vec<(ExprId, TokenStream)>
     out
 }
 
-fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
-    let (k, g) = (cx.k, &cx.k.graph);
-    let kp = cx.kernel_path;
-    let err = quote!(#kp::KernelError);
-    let all = s.outputs();
-    let mut e = Emitter::new();
-    e.declare_outputs(g, &all);
+/// The graph's sections of one step, emitted in order into one [`Emitter`].
+struct Sections {
+    /// Phase 1: the pose, `xd = J qd`, `J q_v`.
+    kinematics: TokenStream,
+    /// The factors of M and of `J M^-1 J^T`: diagonals and pivots.
+    factors: TokenStream,
+    /// Phase 2: the upper triangle of Lambda.
+    lambda: TokenStream,
+    /// The lower triangle of Lambda by symmetry (none for a one-row task).
+    fill: TokenStream,
+    /// The joint torques Gamma.
+    gamma: TokenStream,
+    /// The virtual rows of `qdd` (the virtual step only).
+    qdd: TokenStream,
+}
+
+fn sections(cx: &Context<'_>, s: &StepNodes, e: &mut Emitter) -> Sections {
+    let g = &cx.k.graph;
     let mut p1 = Vec::new();
     for (i, row) in s.pose.iter().enumerate() {
         for (j, &x) in row.iter().enumerate() {
@@ -67,12 +78,12 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     }
     p1.extend(vector("xd", &s.xd, g));
     p1.extend(vector("jqv", &s.jqv, g));
-    let body1 = e.emit_section(
+    let kinematics = e.emit_section(
         g,
         "Phase 1: forward kinematics and the pose; xd = J qd and J q_v",
         &p1,
     );
-    let body1b = e.emit_section(
+    let factors = e.emit_section(
         g,
         "M = L D L^T on M's known zeros (the virtual joints' entries are constants): its \
          diagonal and pivots;\nJ M^-1 J^T = Y^T D^-1 Y, Y = L^-1 J^T: its diagonal and pivots",
@@ -84,17 +95,17 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
         ]
         .concat(),
     );
-    let body2 = e.emit_section(
+    let lambda = e.emit_section(
         g,
         "Phase 2: Lambda = L_A^-T D_A^-1 L_A^-1, upper triangle",
         &upper("out.lambda", &s.lambda, g),
     );
-    let body2b = e.emit_section(
+    let gamma = e.emit_section(
         g,
         "Gamma = J^T (Lambda (f* - Jdot qd - J M^-1 Gamma_0) + F_force) + Gamma_0 + b + g",
         &vector("out.gamma", &s.gamma, g),
     );
-    let body2c = if s.is_virtual {
+    let qdd = if s.is_virtual {
         e.emit_section(
             g,
             "qdd = M^-1 (Gamma - b - g) = L^-T (D^-1 Y f_net + D^-1 L^-1 Gamma_0), virtual rows",
@@ -103,67 +114,96 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     } else {
         TokenStream::new()
     };
-    let m = k.task_dim;
-    let fill = if m > 1 {
+    let fill = if cx.k.task_dim > 1 {
         let mut ts = section_marker("Lower triangle of Lambda by symmetry");
         ts.extend(quote!(fill_lower(&mut out.lambda);));
         ts
     } else {
         TokenStream::new()
     };
-    let used = |inputs: &[ExprId], name: &str| touch_unused(g, &all, inputs, name);
-    let uq = used(&k.q, "q");
-    let uqd = used(&k.qd, "qd");
-    let ug0 = used(&steps.gamma0, "gamma0");
-    let uforce = used(&steps.force, "force");
-    let ufs = used(&steps.f_star, "f_star");
-    let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
-        quote!(mut)
-    } else {
-        TokenStream::new()
-    };
-    let (name, kdim, doc, qd_bind, qv_bind, uqv, jqv_sub, jqv_decl) = if s.is_virtual {
-        let uqv = used(&steps.q_virtual, "q_virtual");
-        (
-            Ident::new("virtual_osc_step", Span::call_site()),
-            quote!(DOF),
-            " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
-             compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
-             forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
-             and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
-             `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
-             `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).",
-            quote!(let qd = &input.qd;),
-            quote!(let q_virtual = &input.q_virtual;),
-            uqv,
-            quote! {
+    Sections {
+        kinematics,
+        factors,
+        lambda,
+        fill,
+        gamma,
+        qdd,
+    }
+}
+
+/// What differs between the virtual-joint step and the plain step.
+struct Flavour {
+    name: Ident,
+    /// The joint dimension of the step's outputs (`DOF` or `N_REAL`).
+    kdim: TokenStream,
+    doc: &'static str,
+    /// Binds `qd` (the augmented rates; the plain step scatters the real ones).
+    qd_bind: TokenStream,
+    /// Binds `q_virtual` (virtual step only).
+    qv_bind: TokenStream,
+    /// Silences an unused `q_virtual`.
+    uqv: TokenStream,
+    /// `error -= J q_v` (virtual step only).
+    jqv_sub: TokenStream,
+    /// Declares `jqv` (virtual step only).
+    jqv_decl: TokenStream,
+}
+
+const VIRTUAL_DOC: &str = " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
+     compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
+     forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
+     and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
+     `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
+     `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).";
+
+const PLAIN_DOC: &str = " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
+     `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
+     real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
+     its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
+     `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.";
+
+fn flavour(g: &Graph, all: &[ExprId], steps: &Steps, s: &StepNodes) -> Flavour {
+    if s.is_virtual {
+        let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
+            quote!(mut)
+        } else {
+            TokenStream::new()
+        };
+        Flavour {
+            name: Ident::new("virtual_osc_step", Span::call_site()),
+            kdim: quote!(DOF),
+            doc: VIRTUAL_DOC,
+            qd_bind: quote!(let qd = &input.qd;),
+            qv_bind: quote!(let q_virtual = &input.q_virtual;),
+            uqv: touch_unused(g, all, &steps.q_virtual, "q_virtual"),
+            jqv_sub: quote! {
                 for (e, d) in error.iter_mut().zip(jqv.iter()) {
                     *e -= d;
                 }
             },
-            quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
-        )
+            jqv_decl: quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
+        }
     } else {
-        (
-            Ident::new("plain_osc_step", Span::call_site()),
-            quote!(N_REAL),
-            " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
-             `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
-             real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
-             its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
-             `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.",
-            quote! {
+        Flavour {
+            name: Ident::new("plain_osc_step", Span::call_site()),
+            kdim: quote!(N_REAL),
+            doc: PLAIN_DOC,
+            qd_bind: quote! {
                 let mut qd = [0.0_f64; DOF];
                 for (&c, &x) in REAL_INDEX.iter().zip(input.qd.iter()) {
                     qd[c] = x;
                 }
             },
-            TokenStream::new(),
-            TokenStream::new(),
-            TokenStream::new(),
-            TokenStream::new(),
-        )
-    };
+            qv_bind: TokenStream::new(),
+            uqv: TokenStream::new(),
+            jqv_sub: TokenStream::new(),
+            jqv_decl: TokenStream::new(),
+        }
+    }
+}
+
+/// The step's doc comment, one `#[doc]` per line (so the formatter writes `///` lines).
+fn doc_lines(doc: &str) -> Vec<String> {
     let doc = format!(
         "{doc}\n\n # Errors\n `NonFiniteInput` if `q`, `qd`, `q_virtual` or a target entry is NaN or infinite;\n \
          `NotPositiveDefinite {{ index }}` for the first pivot of M that is NaN, not positive or at\n \
@@ -171,12 +211,20 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
          for the first such pivot of `J M^-1 J^T` (the task Jacobian lost rank). The tests of\n \
          the runtime's `Ldlt`, in the same order."
     );
-    let error_mut = if s.is_virtual {
-        quote!(mut)
-    } else {
-        TokenStream::new()
-    };
-    let finite = quote! {
+    doc.lines()
+        .map(|l| {
+            if l.is_empty() || l.starts_with(' ') {
+                l.to_owned()
+            } else {
+                format!(" {l}")
+            }
+        })
+        .collect()
+}
+
+/// The input check: every input entry finite, or `NonFiniteInput`.
+fn finite_check(err: &TokenStream) -> TokenStream {
+    quote! {
         let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
         if !(finite(&input.q)
             && finite(&input.qd)
@@ -189,18 +237,69 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
         {
             return Err(#err::NonFiniteInput);
         }
-    };
-    // One `#[doc]` per line, so the formatter writes `///` lines.
-    let doc_lines: Vec<String> = doc
-        .lines()
-        .map(|l| {
-            if l.is_empty() || l.starts_with(' ') {
-                l.to_owned()
-            } else {
-                format!(" {l}")
+    }
+}
+
+/// The runtime's pivot tests on the step's factors, in its order.
+fn pivot_tests(err: &TokenStream) -> TokenStream {
+    quote! {
+        // The runtime's pivot tests, in its order.
+        let mass_scale = out.mass_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let threshold = input.pivot_tolerance * mass_scale;
+        for (index, &d) in mass_pivots.iter().enumerate() {
+            if d.is_nan() || d <= threshold || d <= 0.0 {
+                return Err(#err::NotPositiveDefinite { index });
             }
-        })
-        .collect();
+        }
+        let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let threshold = input.pivot_tolerance * task_scale;
+        for (row, &d) in task_pivots.iter().enumerate() {
+            if d.is_nan() || d <= threshold || d <= 0.0 {
+                return Err(#err::RankDeficient { row });
+            }
+        }
+    }
+}
+
+fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
+    let (k, g) = (cx.k, &cx.k.graph);
+    let kp = cx.kernel_path;
+    let err = quote!(#kp::KernelError);
+    let all = s.outputs();
+    let mut e = Emitter::new();
+    e.declare_outputs(g, &all);
+    let Sections {
+        kinematics,
+        factors,
+        lambda,
+        fill,
+        gamma,
+        qdd,
+    } = sections(cx, s, &mut e);
+    let used = |inputs: &[ExprId], name: &str| touch_unused(g, &all, inputs, name);
+    let uq = used(&k.q, "q");
+    let uqd = used(&k.qd, "qd");
+    let ug0 = used(&steps.gamma0, "gamma0");
+    let uforce = used(&steps.force, "force");
+    let ufs = used(&steps.f_star, "f_star");
+    let Flavour {
+        name,
+        kdim,
+        doc,
+        qd_bind,
+        qv_bind,
+        uqv,
+        jqv_sub,
+        jqv_decl,
+    } = flavour(g, &all, steps, s);
+    let doc_lines = doc_lines(doc);
+    let error_mut = if s.is_virtual {
+        quote!(mut)
+    } else {
+        TokenStream::new()
+    };
+    let finite = finite_check(&err);
+    let pivots = pivot_tests(&err);
     quote! {
         #(#[doc = #doc_lines])*
         #[allow(clippy::needless_range_loop)]
@@ -232,23 +331,9 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             let mut mass_pivots = [0.0_f64; #kdim];
             let mut task_diagonal = [0.0_f64; TASK_DIM];
             let mut task_pivots = [0.0_f64; TASK_DIM];
-            #body1
-            #body1b
-            // The runtime's pivot tests, in its order.
-            let mass_scale = out.mass_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
-            let threshold = input.pivot_tolerance * mass_scale;
-            for (index, &d) in mass_pivots.iter().enumerate() {
-                if d.is_nan() || d <= threshold || d <= 0.0 {
-                    return Err(#err::NotPositiveDefinite { index });
-                }
-            }
-            let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
-            let threshold = input.pivot_tolerance * task_scale;
-            for (row, &d) in task_pivots.iter().enumerate() {
-                if d.is_nan() || d <= threshold || d <= 0.0 {
-                    return Err(#err::RankDeficient { row });
-                }
-            }
+            #kinematics
+            #factors
+            #pivots
             // The task error and the task force f*, row by row (motion or force row).
             let #error_mut error = #kp::rotation::pose_error(
                 &pose,
@@ -269,10 +354,10 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             }
             #ufs
             out.error = error;
-            #body2
+            #lambda
             #fill
-            #body2b
-            #body2c
+            #gamma
+            #qdd
             Ok(out)
         }
     }

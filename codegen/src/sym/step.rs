@@ -254,6 +254,33 @@ fn back(g: &mut Graph, ldl: &Ldl, z: &[ExprId]) -> Vec<ExprId> {
     x
 }
 
+/// The upper triangle of `A^-1 = X^T D^-1 X`, `X = L^-1`, from the `m x m` factors
+/// `A = L D L^T` (Lambda from the factors of `J M^-1 J^T`).
+fn inverse_upper(g: &mut Graph, la: &Ldl, m: usize) -> Vec<Vec<ExprId>> {
+    let zero = g.zero();
+    let identity: Vec<Vec<ExprId>> = (0..m)
+        .map(|i| {
+            (0..m)
+                .map(|j| if i == j { g.one() } else { g.zero() })
+                .collect()
+        })
+        .collect();
+    let x = la.forward(g, &identity);
+    let mut lambda = vec![vec![zero; m]; m];
+    for r in 0..m {
+        for c in r..m {
+            let mut s = zero;
+            for k in c..m {
+                let xr = g.mul(x[k][r], la.inv_d[k]);
+                let p = g.mul(xr, x[k][c]);
+                s = g.add(s, p);
+            }
+            lambda[r][c] = s;
+        }
+    }
+    lambda
+}
+
 /// The step on the joint space `joints` (chain indices): see the module docs.
 fn step(
     g: &mut Graph,
@@ -325,26 +352,7 @@ fn step(
         .collect();
 
     // Phase 2. Lambda = X^T D_A^-1 X, X = L_A^-1.
-    let identity: Vec<Vec<ExprId>> = (0..m)
-        .map(|i| {
-            (0..m)
-                .map(|j| if i == j { g.one() } else { g.zero() })
-                .collect()
-        })
-        .collect();
-    let x = la.forward(g, &identity);
-    let mut lambda = vec![vec![zero; m]; m];
-    for r in 0..m {
-        for c in r..m {
-            let mut s = zero;
-            for k in c..m {
-                let xr = g.mul(x[k][r], la.inv_d[k]);
-                let p = g.mul(xr, x[k][c]);
-                s = g.add(s, p);
-            }
-            lambda[r][c] = s;
-        }
-    }
+    let lambda = inverse_upper(g, &la, m);
     let lam = |r: usize, c: usize| if r <= c { lambda[r][c] } else { lambda[c][r] };
     // J M^-1 Gamma_0 = Y^T D^-1 L^-1 Gamma_0 = Z^T y0, y0 = L^-1 Gamma_0 (no back substitution).
     let g0: Vec<Vec<ExprId>> = io.gamma0.iter().map(|&e| vec![e]).collect();
