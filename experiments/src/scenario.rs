@@ -53,9 +53,6 @@ impl Scenario {
 
     /// Whether the task controls the position along base z (the plots draw `e_z` then).
     pub fn controls_z(&self) -> bool {
-        self.model
-            .task_rows
-            .iter()
-            .any(|&r| r == vjoint_model::TwistRow::Z)
+        self.model.task_rows.contains(&vjoint_model::TwistRow::Z)
     }
 }
