@@ -160,3 +160,12 @@ pub fn new_array<'py>(
         Ok(out)
     }
 }
+
+/// The first `K` entries of `s` as an array (the caller checked the length).
+pub fn array<const K: usize>(s: &[f64]) -> [f64; K] {
+    let mut out = [0.0; K];
+    for (o, x) in out.iter_mut().zip(s) {
+        *o = *x;
+    }
+    out
+}

@@ -14,7 +14,7 @@ use vjoint_runtime::{
     VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
 
-use crate::robot::array;
+use crate::arrays::array;
 
 /// The controller period of every scenario (s).
 const DT: f64 = vjoint_experiments::controllers::DT;

@@ -473,7 +473,7 @@ impl Controller {
         let mut t = vjoint_runtime::TaskTarget::hold(&pose);
         let six = |o: Option<&Bound<'py, PyAny>>, name: &str| -> PyResult<[f64; 6]> {
             match o {
-                Some(o) => Ok(robot::array(&vector(o, name, 6)?)),
+                Some(o) => Ok(arrays::array(&vector(o, name, 6)?)),
                 None => Ok([0.0; 6]),
             }
         };

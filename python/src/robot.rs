@@ -11,6 +11,7 @@ use vjoint_model::Model;
 use vjoint_runtime::{KernelError, Robot};
 use vjoint_sim::ReferenceRobot;
 
+use crate::arrays::array;
 use crate::controller::{self, DynController};
 
 /// One robot with dynamic sizes. Slices are checked by the Python layer: `q` has `n` entries,
@@ -58,15 +59,6 @@ pub trait DynRobot: Send + Sync {
 pub struct Fixed<R, const N: usize, const D: usize, const M: usize> {
     robot: R,
     kernels: String,
-}
-
-/// The first `K` entries of `s` as an array (the caller checked the length).
-pub fn array<const K: usize>(s: &[f64]) -> [f64; K] {
-    let mut out = [0.0; K];
-    for (o, x) in out.iter_mut().zip(s) {
-        *o = *x;
-    }
-    out
 }
 
 fn write_rows<const C: usize>(rows: &[[f64; C]], out: &mut [f64]) {
