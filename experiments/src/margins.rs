@@ -56,9 +56,9 @@ fn workspace_samples<const N: usize, const D: usize, const M: usize>(
 }
 
 /// The discrete-time stability margins ([`vjoint_runtime::margins`]) of the controller `spec`
-/// as [`run_configured`] builds it for `robot` at the period [`DT`]: every gain the controller
+/// as [`run_configured`](crate::controllers::run_configured) builds it for `robot` at the period [`DT`]: every gain the controller
 /// uses (defaults and the user's overrides) against its bound, joint inertias at their smallest
-/// over [`workspace_samples`] (the diagonal of the mass matrix; a virtual joint's own entry).
+/// over `workspace_samples` (the diagonal of the mass matrix; a virtual joint's own entry).
 /// `vjoint check` and the scenario loader name the first that does not hold
 /// ([`vjoint_runtime::margins::first_unstable`]). Empty for an unknown controller name.
 pub fn margins<R, const N: usize, const D: usize, const M: usize>(
