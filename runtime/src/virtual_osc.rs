@@ -220,6 +220,11 @@ pub(crate) fn shift_target<const D: usize, const M: usize>(
     t
 }
 
+/// The relative margin inside an effort or rate limit that [`largest_fitting`] aims at: far
+/// above the rounding of the affine mix (a few ulps), far below the 1e-9 at which a joint
+/// counts as binding.
+const FIT_MARGIN: f64 = 1e-10;
+
 /// Largest `t` in `[0, 1]` with `|base_i + t d_i| <= limit_i` for every joint (a non-finite or
 /// non-positive limit is none); `None` if `t = 0` already does not fit. The feasible set of
 /// each joint is an interval containing 0, so the answer is the smallest upper end.
@@ -237,10 +242,13 @@ pub(crate) fn largest_fitting<const N: usize>(
         if !(base[i].abs() <= l) || !d[i].is_finite() {
             return None;
         }
+        // Aim a hair inside the limit, so that the command the factor gives is within it
+        // after rounding (and is not reported as clipped on one route and not on another).
+        let aim = l * (1.0 - FIT_MARGIN);
         if d[i] > 0.0 {
-            t = t.min((l - base[i]) / d[i]);
+            t = t.min((aim - base[i]) / d[i]);
         } else if d[i] < 0.0 {
-            t = t.min((-l - base[i]) / d[i]);
+            t = t.min((-aim - base[i]) / d[i]);
         }
     }
     Some(t.max(0.0))
