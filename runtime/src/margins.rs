@@ -151,14 +151,16 @@ pub fn first_unstable(margins: &[Margin]) -> Option<&Margin> {
 mod tests {
     use super::*;
 
-    /// The bounds against a direct simulation of the sampled loops.
+    /// The bounds against a direct simulation of the sampled loops: from a unit position and
+    /// velocity (both modes excited, also with `kp = 0`), the state stays within a few times
+    /// its start (it grows without end past a bound).
     fn second_order_stays_bounded(kp: f64, kv: f64, dt: f64) -> bool {
-        let (mut x, mut v) = (1.0f64, 0.0f64);
+        let (mut x, mut v) = (1.0f64, 1.0f64);
         for _ in 0..20000 {
             v += dt * (-kp * x - kv * v);
             x += dt * v;
         }
-        x.abs() < 1.0
+        x.abs() + v.abs() < 10.0
     }
 
     #[test]
