@@ -5,7 +5,7 @@
 //! copies the state into arrays on the stack and allocates nothing.
 
 use vjoint_experiments::controllers::{
-    Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING, RRC_VIRTUAL_RETURN, VELOCITY_LOOP,
+    Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN, VELOCITY_LOOP,
 };
 use vjoint_runtime::{
     ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, Fault,
@@ -168,7 +168,12 @@ where
     Ok(match name {
         "virtual-osc" => {
             let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
-            damp(&mut config.real_null.kd_posture, g, NULL_SPACE_DAMPING);
+            // As the scenarios build it: the user's absolute damping where given, else the
+            // derived rate times each damped joint's M_jj(q).
+            match g.null_space_damping {
+                Some(_) => damp(&mut config.real_null.kd_posture, g, 0.0),
+                None => damp(&mut config.null_space_damping_rate, g, NULL_SPACE_DAMPING_RATE),
+            }
             if let Some(i) = integral(g) {
                 config.integral = i;
             }

@@ -65,6 +65,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("realistic", s.realistic)?;
     d.set_item("status", &s.status)?;
     d.set_item("completed", s.completed)?;
+    d.set_item("limits_crossed", s.limits_crossed.clone())?;
+    d.set_item("passed", s.passed)?;
     d.set_item("max_error_mm", s.max_error_mm.to_vec())?;
     d.set_item("rms_error_mm", s.rms_error_mm.to_vec())?;
     d.set_item("max_orientation_error_mrad", s.max_orientation_error_mrad)?;
@@ -410,13 +412,14 @@ impl Scenario {
             task_rows: model
                 .task_rows
                 .iter()
-                .map(|r| r.as_str().to_string())
+                .map(|r| r.name().to_string())
                 .collect(),
             real_index: real_cols,
             records,
             outcome,
             plant_model: PlantModel::Reference,
             model_error: None,
+            limits_crossed: Vec::new(),
         })
     }
 }
@@ -442,6 +445,8 @@ fn summary_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Summary> {
         model_error_seed: get(d, "model_error_seed")?,
         status: get(d, "status")?,
         completed: get(d, "completed")?,
+        limits_crossed: get(d, "limits_crossed")?,
+        passed: get(d, "passed")?,
         max_error_mm: get(d, "max_error_mm")?,
         rms_error_mm: get(d, "rms_error_mm")?,
         max_orientation_error_mrad: get(d, "max_orientation_error_mrad")?,

@@ -156,7 +156,7 @@ impl Spec {
     /// The task rows (`x y z rx ry rz` keywords), task order.
     #[getter]
     fn task_rows(&self) -> Vec<&'static str> {
-        self.model.task_rows.iter().map(|r| r.as_str()).collect()
+        self.model.task_rows.iter().map(|r| r.name()).collect()
     }
     /// The chain joints' names, chain order.
     #[getter]
@@ -403,7 +403,7 @@ fn unreachable_gain(name: &str, key: &str) -> PyResult<()> {
 
 /// The defaults of controller `name`'s gains.
 pub fn defaults<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
-    use controllers::{K_RATE, KP, KV, NULL_SPACE_DAMPING, RRC_VIRTUAL_RETURN, VELOCITY_LOOP};
+    use controllers::{K_RATE, KP, KV, RRC_VIRTUAL_RETURN, VELOCITY_LOOP};
     if !crate::controller::NAMES.contains(&name) {
         return Err(SpecError::new_err(format!(
             "controller: unknown name {name:?}; expected one of {}",
@@ -417,7 +417,8 @@ pub fn defaults<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>
             "kv" => Some(KV),
             "k_rate" => Some(K_RATE),
             "velocity_loop" => Some(VELOCITY_LOOP),
-            "null_space_damping" if name == "virtual-osc" => Some(NULL_SPACE_DAMPING),
+            // Derived: NULL_SPACE_DAMPING_RATE (1/s) times each joint's M_jj(q).
+            "null_space_damping" if name == "virtual-osc" => None,
             "null_space_damping" => Some(0.0),
             "virtual_return" => Some(RRC_VIRTUAL_RETURN),
             "damping" => Some(0.04),
