@@ -172,7 +172,11 @@ where
             // derived rate times each damped joint's M_jj(q).
             match g.null_space_damping {
                 Some(_) => damp(&mut config.real_null.kd_posture, g, 0.0),
-                None => damp(&mut config.null_space_damping_rate, g, NULL_SPACE_DAMPING_RATE),
+                None => damp(
+                    &mut config.null_space_damping_rate,
+                    g,
+                    NULL_SPACE_DAMPING_RATE,
+                ),
             }
             if let Some(i) = integral(g) {
                 config.integral = i;
