@@ -147,7 +147,10 @@ impl Run {
     }
 }
 
-fn determinant(a: &[Vec<f64>]) -> f64 {
+/// The determinant of a square matrix by Gaussian elimination with partial pivoting (0 for an
+/// exactly singular one): the signed measure of the real Jacobian the runs, the tour and the
+/// Python package record.
+pub fn determinant(a: &[Vec<f64>]) -> f64 {
     let n = a.len();
     let mut m = a.to_vec();
     let mut det = 1.0;

@@ -45,6 +45,7 @@
 //! its position range or exceeded its velocity limit; judged on the ideal and the noisy plant.
 //! The baselines and the model-error plant are reported, not judged.
 
+use crate::run::determinant;
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
@@ -484,32 +485,6 @@ fn solve_linear(mut a: Vec<Vec<f64>>, mut b: Vec<f64>) -> Option<Vec<f64>> {
         x[r] = (b[r] - s) / a[r][r];
     }
     Some(x)
-}
-
-fn determinant(a: &[Vec<f64>]) -> f64 {
-    let n = a.len();
-    let mut m = a.to_vec();
-    let mut det = 1.0;
-    for c in 0..n {
-        let p = (c..n)
-            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
-            .unwrap_or(c);
-        if m[p][c] == 0.0 {
-            return 0.0;
-        }
-        if p != c {
-            m.swap(p, c);
-            det = -det;
-        }
-        det *= m[c][c];
-        for r in c + 1..n {
-            let f = m[r][c] / m[c][c];
-            for k in c..n {
-                m[r][k] -= f * m[c][k];
-            }
-        }
-    }
-    det
 }
 
 /// Smallest singular value and left singular vector; the second-weakest left singular vector.

@@ -6,6 +6,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use vjoint_experiments::report::{self, Summary};
+use vjoint_experiments::run::determinant;
 use vjoint_experiments::run::{
     Outcome, PlantModel, RUNAWAY_ERROR, RUNAWAY_RATE, Record, Run, split_error,
 };
@@ -30,32 +31,6 @@ fn model_error(e: vjoint_model::SpecError) -> PyErr {
 
 fn pose_rows(pose: &[[f64; 4]; 4]) -> Vec<f64> {
     pose.iter().flatten().copied().collect()
-}
-
-fn determinant(a: &[Vec<f64>]) -> f64 {
-    let n = a.len();
-    let mut m = a.to_vec();
-    let mut det = 1.0;
-    for c in 0..n {
-        let p = (c..n)
-            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
-            .unwrap_or(c);
-        if m[p][c] == 0.0 {
-            return 0.0;
-        }
-        if p != c {
-            m.swap(p, c);
-            det = -det;
-        }
-        det *= m[c][c];
-        for r in c + 1..n {
-            let f = m[r][c] / m[c][c];
-            for k in c..n {
-                m[r][k] -= f * m[c][k];
-            }
-        }
-    }
-    det
 }
 
 fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
