@@ -10,7 +10,8 @@ use vjoint_runtime::{
 
 pub use crate::gains::{
     ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
-    RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, describe, gain_names,
+    RRC_RETURN_RATE_CAP, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, describe,
+    gain_names,
 };
 use crate::margins::damped;
 pub use crate::margins::margins;
@@ -118,6 +119,7 @@ where
         "virtual-rrc" => {
             let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
             config.virtual_weight = RRC_VIRTUAL_WEIGHT;
+            config.return_rate_cap = g.return_rate_cap.unwrap_or(RRC_RETURN_RATE_CAP);
             for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
                     *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);

@@ -70,6 +70,15 @@ pub const RRC_VIRTUAL_WEIGHT: f64 = 20.0;
 /// a margin of two.
 pub const RRC_VIRTUAL_RETURN: f64 = 0.5 / DT;
 
+/// The most `virtual-rrc`'s null-space return may close the virtual displacement `J_v q_v`
+/// through the real arm, as a rate (1/s; `VirtualRrcConfig::return_rate_cap`): the velocity
+/// loop's bandwidth [`VELOCITY_LOOP`]. Through the real arm the return is an outer-loop gain
+/// of the cascade like `K`: a loop gain `G` in front of the critically damped velocity loop of
+/// bandwidth `omega` keeps a phase margin of `180 - 90 - atan(2 G / omega) + 2 atan(G /
+/// omega)` degrees, 63 at `G = omega`, 10 at `G = 12 omega` (the uncapped `g = 500 1/s` against
+/// 40 rad/s, which rings on the way out of a stretched elbow).
+pub const RRC_RETURN_RATE_CAP: f64 = VELOCITY_LOOP;
+
 /// An optional task-space integral term of a torque controller (`integral = { ... }` in a
 /// scenario file; [`vjoint_runtime::TaskIntegral`]): the gain `ki` (1/s^3) on every task row,
 /// the term clamped to `max_acceleration` per row (m/s^2 or rad/s^2, anti-windup with
@@ -107,6 +116,9 @@ pub struct Gains {
     pub damped_joints: Option<Vec<usize>>,
     /// Virtual-state return rate of `virtual-rrc` (1/s, default [`RRC_VIRTUAL_RETURN`]).
     pub virtual_return: Option<f64>,
+    /// The most `virtual-rrc`'s return may close the virtual displacement through the real
+    /// arm (1/s, default [`RRC_RETURN_RATE_CAP`]; `VirtualRrcConfig::return_rate_cap`).
+    pub return_rate_cap: Option<f64>,
     /// Fixed damping of `dls` (default 0.04).
     pub damping: Option<f64>,
     /// Largest damping of `dls-adaptive` (default 0.08).
@@ -136,7 +148,12 @@ pub fn gain_names(controller: &str) -> &'static [&'static str] {
             "damped_joints",
             "integral",
         ],
-        "virtual-rrc" => &["k_rate", "velocity_loop", "virtual_return"],
+        "virtual-rrc" => &[
+            "k_rate",
+            "velocity_loop",
+            "virtual_return",
+            "return_rate_cap",
+        ],
         "dls" => &["k_rate", "velocity_loop", "damping"],
         "dls-adaptive" => &["k_rate", "velocity_loop", "lambda_max", "epsilon"],
         "sdr" => &["k_rate", "velocity_loop", "threshold"],

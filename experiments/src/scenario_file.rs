@@ -61,6 +61,7 @@ enum SegmentKind {
     Arc,
     Hold,
     Parabola,
+    Reach,
 }
 
 #[derive(Debug, Deserialize)]
@@ -97,6 +98,7 @@ struct ControllerEntry {
     null_space_damping: Option<f64>,
     damped_joints: Option<Vec<String>>,
     virtual_return: Option<f64>,
+    return_rate_cap: Option<f64>,
     damping: Option<f64>,
     lambda_max: Option<f64>,
     epsilon: Option<f64>,
@@ -623,6 +625,7 @@ fn check_segment(
         SegmentKind::Arc => check_arc(p, prefix, s),
         SegmentKind::Hold => {}
         SegmentKind::Parabola => check_parabola(p, prefix, s, model),
+        SegmentKind::Reach => check_reach_segment(p, prefix, s, model),
     }
     check_segment_orientation(p, prefix, s, model, rotating);
 }
@@ -634,6 +637,7 @@ fn check_segment_fields(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec) {
         SegmentKind::Arc => &["center", "center_offset", "axis", "angle"],
         SegmentKind::Hold => &[],
         SegmentKind::Parabola => &["apex", "apex_at", "along", "half_width", "curvature"],
+        SegmentKind::Reach => &["to", "to_at", "offset"],
     };
     let given = [
         ("to", s.to.is_some()),
@@ -694,6 +698,31 @@ fn check_line(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model
     }
     if s.to_start == Some(false) {
         p.add(f("to_start"), "only `to_start = true` means something");
+    }
+}
+
+/// A reach (out to a turning point and back without stopping there): exactly one of `to`,
+/// `to_at`, `offset`, each well formed.
+fn check_reach_segment(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
+    let f = |name: &str| format!("{prefix}{name}");
+    let n = [s.to.is_some(), s.to_at.is_some(), s.offset.is_some()]
+        .iter()
+        .filter(|&&b| b)
+        .count();
+    if n != 1 {
+        p.add(
+            f("to"),
+            "a reach segment needs exactly one of to, to_at, offset (its turning point)",
+        );
+    }
+    if let Some(v) = &s.to {
+        p.vector(&f("to"), v);
+    }
+    if let Some(v) = &s.offset {
+        p.vector(&f("offset"), v);
+    }
+    if let Some(q) = &s.to_at {
+        p.configuration(&f("to_at"), q, model);
     }
 }
 
@@ -865,6 +894,7 @@ fn check_controllers(
             ("velocity_loop", e.velocity_loop),
             ("null_space_damping", e.null_space_damping),
             ("virtual_return", e.virtual_return),
+            ("return_rate_cap", e.return_rate_cap),
             ("damping", e.damping),
             ("lambda_max", e.lambda_max),
             ("epsilon", e.epsilon),
@@ -946,6 +976,7 @@ fn check_controllers(
                 null_space_damping: e.null_space_damping,
                 damped_joints: damped,
                 virtual_return: e.virtual_return,
+                return_rate_cap: e.return_rate_cap,
                 damping: e.damping,
                 lambda_max: e.lambda_max,
                 epsilon: e.epsilon,
@@ -1168,6 +1199,20 @@ impl RobotJob for BuildPath<'_> {
                         start_position
                     };
                     Curve::Line {
+                        from: at,
+                        to,
+                        duration: s.duration,
+                    }
+                }
+                SegmentKind::Reach => {
+                    let to = if let Some(to) = s.to {
+                        to
+                    } else if let Some(q) = &s.to_at {
+                        position(&pose_at(q))
+                    } else {
+                        add(at, s.offset.unwrap_or([0.0; 3]))
+                    };
+                    Curve::Reach {
                         from: at,
                         to,
                         duration: s.duration,

@@ -16,9 +16,12 @@
 //!   the lost direction's position part (a path through a singular configuration can only
 //!   move along the range of `J`),
 //! - **out and back** along the lost direction's position part `u`:
-//!   `p(sigma) = p(q_s) - h u sigma^2` (both signs of `u`), two quintic segments (the stretched
-//!   elbow: a straight line cannot pass a fold of the workspace, it can only reach it and turn),
-//!   or
+//!   `p(sigma) = p(q_s) - h u sigma^2` (both signs of `u`; the stretched elbow: a straight line
+//!   cannot pass a fold of the workspace, it can only reach it and turn), one `reach` segment
+//!   on the lines' timing: the target turns at the fold without a stop, and the exact solution
+//!   that crosses it is as smooth as the timing (`q - q_s` linear in `sigma`; two quintic halves
+//!   that stop at the turn would leave joint rates like `|t - t_c|^(1/2)` and unbounded
+//!   accelerations, which no arm follows), or
 //! - along a **line** across the lost direction's position part with a compensating turn of `2 tilt` about the
 //!   lost rotation, where the lost direction moves the control point (an offset wrist: at
 //!   constant orientation every path across `s5 = 0` would have to flip the wrist).
@@ -74,6 +77,8 @@ const MAX_JOINT_STEP: f64 = 0.05;
 const LIMIT_MARGIN: f64 = 0.02;
 /// Largest exact joint rate, as a fraction of the velocity limit.
 const RATE_MARGIN: f64 = 0.5;
+/// The path extents tried, as fractions of [`TourOptions::half_length`], longest first.
+const PATH_FRACTIONS: [f64; 3] = [1.0, 0.5, 0.25];
 /// Corrector tolerance (task-error norm).
 const IK_TOLERANCE: f64 = 1e-11;
 
@@ -162,7 +167,9 @@ pub enum PathShape {
         /// The orientation's turn over the whole path, as a rotation vector (rad).
         turn: [f64; 3],
     },
-    /// Out to the crossing along `direction` and back: `p(q_s) - h direction sigma^2`.
+    /// Out to the crossing along `direction` and back without stopping there:
+    /// `p(q_s) - h direction sigma^2`, `sigma = -1 + 2 s(t / duration)` (the scenario file's
+    /// `reach` segment, [`crate::trajectory::Path::Reach`]).
     OutAndBack {
         /// Unit direction (from the crossing towards the start).
         direction: [f64; 3],
@@ -220,13 +227,8 @@ impl Crossing {
                 [0, 1, 2].map(|i| p[i] + sigma * h * d[i])
             }
             PathShape::OutAndBack { direction: d } => {
-                let half = 0.5 * self.duration;
-                let s2 = if t < half {
-                    1.0 - quintic(t / half).0
-                } else {
-                    quintic((t - half) / half).0
-                };
-                [0, 1, 2].map(|i| p[i] - h * d[i] * s2)
+                let sigma = -1.0 + 2.0 * quintic(t / self.duration).0;
+                [0, 1, 2].map(|i| p[i] - h * d[i] * sigma * sigma)
             }
         }
     }
@@ -727,8 +729,9 @@ fn shape_rotation(shape: PathShape, r: &M3, sigma: f64) -> M3 {
     }
 }
 
-/// Time (s) at which the path reaches parameter `sigma`.
-fn shape_time(shape: PathShape, sigma: f64, duration: f64) -> f64 {
+/// Time (s) at which a path (either shape: `sigma = -1 + 2 s(t / T)`) reaches parameter
+/// `sigma`.
+fn path_time(sigma: f64, duration: f64) -> f64 {
     // Inverse of the quintic by bisection (it is monotone on [0, 1]).
     let inverse = |y: f64| {
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
@@ -742,17 +745,7 @@ fn shape_time(shape: PathShape, sigma: f64, duration: f64) -> f64 {
         }
         0.5 * (lo + hi)
     };
-    match shape {
-        PathShape::Line { .. } => duration * inverse(0.5 * (sigma + 1.0)),
-        PathShape::OutAndBack { .. } => {
-            let half = 0.5 * duration;
-            if sigma <= 0.0 {
-                half * inverse(1.0 - sigma * sigma)
-            } else {
-                half + half * inverse(sigma * sigma)
-            }
-        }
-    }
+    duration * inverse(0.5 * (sigma + 1.0))
 }
 
 /// The joint velocities `dq/dsigma` at the crossing of the branches through it:
@@ -982,7 +975,7 @@ fn assess(
     }
     let times: Vec<f64> = samples
         .iter()
-        .map(|(s, _)| shape_time(shape, *s, options.duration))
+        .map(|(s, _)| path_time(*s, options.duration))
         .collect();
     let mut rate = (0.0f64, 0usize);
     for k in 1..samples.len() {
@@ -1037,23 +1030,36 @@ pub fn plan_family(
     // Why the candidates failed: (the first message of each kind, how many).
     let mut failures: Vec<(String, usize)> = Vec::new();
     let mut tried = 0usize;
+    // The full extent first, then half and a quarter of it: near a joint limit or the edge
+    // of the workspace a shorter path may still cross (the Panda's stretched elbow lies 0.4
+    // rad from q4's upper limit, and the branch that crosses it goes past the limit 20 mm
+    // into the workspace).
+    let shorter: Vec<TourOptions> = PATH_FRACTIONS
+        .iter()
+        .map(|f| TourOptions {
+            half_length: f * options.half_length,
+            ..options.clone()
+        })
+        .collect();
     for point in family.points.iter().take(options.points.max(1)) {
         let q_f = centred(&real, &point.q);
         for (q_s, tilt) in crossing_configurations(&arm, &q_f, options.tilt, zero) {
-            for shape in shapes(&arm, &q_s, family.loss, options) {
-                tried += 1;
-                match follow(&arm, &q_s, shape, options) {
-                    Ok(mut c) => {
-                        c.tilt = tilt;
-                        return Plan::Crossed(Box::new(c));
-                    }
-                    Err(why) => {
-                        let kind = |w: &str| -> String {
-                            w.chars().filter(|c| !c.is_ascii_digit()).collect()
-                        };
-                        match failures.iter_mut().find(|(w, _)| kind(w) == kind(&why)) {
-                            Some((_, n)) => *n += 1,
-                            None => failures.push((why, 1)),
+            for options in &shorter {
+                for shape in shapes(&arm, &q_s, family.loss, options) {
+                    tried += 1;
+                    match follow(&arm, &q_s, shape, options) {
+                        Ok(mut c) => {
+                            c.tilt = tilt;
+                            return Plan::Crossed(Box::new(c));
+                        }
+                        Err(why) => {
+                            let kind = |w: &str| -> String {
+                                w.chars().filter(|c| !c.is_ascii_digit()).collect()
+                            };
+                            match failures.iter_mut().find(|(w, _)| kind(w) == kind(&why)) {
+                                Some((_, n)) => *n += 1,
+                                None => failures.push((why, 1)),
+                            }
                         }
                     }
                 }
@@ -1062,8 +1068,10 @@ pub fn plan_family(
     }
     failures.sort_by_key(|f| std::cmp::Reverse(f.1));
     Plan::Uncrossable(format!(
-        "none of {tried} candidate paths (lines and out-and-back paths of {:.0} mm through {} configuration(s) of the family, tilted and not) has an exact solution that crosses it within the limits: {}",
-        1e3 * 2.0 * options.half_length,
+        "none of {tried} candidate paths (lines of {} mm and out-and-back paths half as deep, through {} configuration(s) of the family, tilted and not) has an exact solution that crosses it within the limits: {}",
+        PATH_FRACTIONS
+            .map(|f| format!("{:.0}", 2e3 * f * options.half_length))
+            .join(", "),
         family.points.len().min(options.points.max(1)),
         failures
             .iter()
@@ -1152,7 +1160,7 @@ pub fn describe_crossing(c: &Crossing, square: bool) -> String {
             )
         }
         PathShape::OutAndBack { direction } => format!(
-            "{:.0} mm out to the crossing and back along {}",
+            "{:.0} mm out to the crossing and back along {} (turning there without a stop)",
             1e3 * c.half_length,
             fmt3(direction.map(|x| -x))
         ),
@@ -1241,14 +1249,9 @@ pub fn scenario_text(
         PathShape::OutAndBack { .. } => {
             let _ = writeln!(
                 s,
-                "[[path]]        # out to the crossing configuration's position\nkind = \"line\"\nto = {}\nduration = {}\n",
+                "[[path]]        # out to the crossing configuration's position and back, turning there without a stop\nkind = \"reach\"\nto = {}\nduration = {}\n",
                 list(&p),
-                f(0.5 * options.duration)
-            );
-            let _ = writeln!(
-                s,
-                "[[path]]\nkind = \"line\"\nto_start = true\nduration = {}\n",
-                f(0.5 * options.duration)
+                f(options.duration)
             );
         }
     }

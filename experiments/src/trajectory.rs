@@ -65,6 +65,24 @@ pub enum Path {
         /// Total time (s).
         duration: f64,
     },
+    /// Out to `to` and back to `from` on a straight line, turning at `to` without a stop:
+    /// `p(t) = to + (from - to) sigma^2`, `sigma = -1 + 2 s(t / duration)` with the quintic `s`.
+    /// The target reaches `to` with zero velocity and a finite deceleration, so that where `to`
+    /// lies on a fold of the workspace (the stretched elbow: the distance to the boundary is
+    /// `|from - to| sigma^2`) the exact solution that crosses over to the other branch is as
+    /// smooth as the timing (`q - q_s` linear in `sigma` near the fold), with bounded joint rates
+    /// and accelerations; the one that turns back has a corner there. Two quintic halves that
+    /// stop at `to` ([`Path::OutAndBack`]) leave a contact of third order in time instead: joint
+    /// rates like `|t - t_c|^(1/2)` on either branch, accelerations unbounded, and the target
+    /// lingering by the singular set.
+    Reach {
+        /// Start and end position (m).
+        from: [f64; 3],
+        /// Turning point (m).
+        to: [f64; 3],
+        /// Total time (s).
+        duration: f64,
+    },
     /// A parabola in the vertical plane through `apex`, along `along` (unit, horizontal):
     /// `p(u) = apex + u along - curvature u^2 e_z` for `u` from `-half_width` to `+half_width`
     /// with quintic timing. At the apex the path is horizontal: no velocity along `e_z`.
@@ -106,6 +124,7 @@ impl Path {
             | Path::Hold { duration, .. }
             | Path::Arc { duration, .. }
             | Path::OutAndBack { duration, .. }
+            | Path::Reach { duration, .. }
             | Path::Parabola { duration, .. } => duration,
         }
     }
@@ -157,6 +176,20 @@ impl Path {
                     .sample(t - half)
                 }
             }
+            Path::Reach { from, to, duration } => {
+                let (s, ds, dds) = quintic(t / duration);
+                let (sigma, dsigma, ddsigma) = (
+                    -1.0 + 2.0 * s,
+                    2.0 * ds / duration,
+                    2.0 * dds / (duration * duration),
+                );
+                let d = [from[0] - to[0], from[1] - to[1], from[2] - to[2]];
+                (
+                    add(to, d, sigma * sigma),
+                    d.map(|x| x * 2.0 * sigma * dsigma),
+                    d.map(|x| x * 2.0 * (dsigma * dsigma + sigma * ddsigma)),
+                )
+            }
             Path::Parabola {
                 apex,
                 along,
@@ -203,7 +236,7 @@ impl Path {
         match *self {
             Path::Line { to, .. } => to,
             Path::Hold { at, .. } => at,
-            Path::OutAndBack { from, .. } => from,
+            Path::OutAndBack { from, .. } | Path::Reach { from, .. } => from,
             Path::Arc { .. } | Path::Parabola { .. } => self.sample(self.duration()).0,
         }
     }
@@ -398,6 +431,11 @@ mod tests {
                 from: [0.5, 0.0, 0.0],
                 to: [0.9, 0.0, 0.0],
                 duration: 4.0,
+            },
+            Path::Reach {
+                from: [0.5, 0.1, 0.0],
+                to: [0.9, -0.2, 0.3],
+                duration: 3.0,
             },
             Path::Parabola {
                 apex: [0.0, 0.15, 0.9],

@@ -26,6 +26,18 @@
 //! integrates the rates actually commanded. A step with `s < 1` reports the binding joints as
 //! saturated.
 //!
+//! **Return.** Once the arm leaves a singular region, the return hands the virtual
+//! displacement `x_v = J_v q_v` back to the real arm: the real rows of the projected return
+//! move the control point by `-J_v qd_v,ret`, so the real arm closes `x_v` at a rate
+//! `g (1 - beta)` (`beta` the virtual joints' share of the direction), an outer-loop gain of
+//! the cascade like `K`. Deep in the singular region `1 - beta` is small and the return fast
+//! in `q_v` (`g` up to `0.5 / dt`); on the way out `g (1 - beta)` passes `K`, and a return faster
+//! than the joint velocity loop behind the controller can follow rings (phase margin: a loop
+//! gain of 12 times the velocity loop's bandwidth leaves under 10 degrees). So the return is
+//! scaled, per step, so that `x_v` decays along itself at most at
+//! [`VirtualRrcConfig::return_rate_cap`] (default `K`): `rate = -(x_v . J_v qd_v,ret) /
+//! |x_v|^2`, factor `min(1, cap / rate)`.
+//!
 //! **Offset virtual rotations.** As in [`crate::VirtualOsc`]: the virtual revolute joints
 //! whose axis misses the control point ([`VirtualRrcConfig::rotation_only`]) count in the
 //! feedback `J q_v` as a rotation about an axis through the control point (their columns'
@@ -84,6 +96,10 @@ pub struct VirtualRrcConfig<const N: usize, const D: usize, const M: usize> {
     /// `beta = 1 / (1 + sigma^2 w_v / w_r)` of a weak direction, and its null-space return
     /// acts at `g (1 - beta)`.
     pub virtual_weight: f64,
+    /// The largest rate (1/s) at which the null-space return may take back the virtual
+    /// displacement `J_v q_v` (module docs, **Return**); default the task gain `k`; infinite:
+    /// no cap.
+    pub return_rate_cap: f64,
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
@@ -113,6 +129,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
             limit_scaling: true,
             rotation_only: crate::virtual_osc::offset_rotations(robot),
             virtual_weight: 1.0,
+            return_rate_cap: k,
         }
     }
 }
@@ -211,21 +228,30 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
         for i in 0..M {
             xd_star[i] = vel[i] + c.gains.kp[i] * error[i];
         }
-        let mut qd0 = [0.0; D];
-        for (k, x) in qd0.iter_mut().enumerate() {
+        // qd_0 in two parts: the virtual return and the real-joint terms.
+        let mut qd0_return = [0.0; D];
+        for (k, x) in qd0_return.iter_mut().enumerate() {
             if c.is_virtual[k] {
                 *x = -c.virtual_gain[k] * vs.q[k];
             }
         }
+        let mut qd0_real = [0.0; D];
         for (i, &k) in c.real_index.iter().enumerate() {
-            if let Some(x) = qd0.get_mut(k) {
-                *x += c.real_null.term(i, state.q[i], 0.0);
+            if let Some(x) = qd0_real.get_mut(k) {
+                *x = c.real_null.term(i, state.q[i], 0.0);
             }
         }
-        // qd = Jbar xd* + (qd_0 - Jbar J qd_0): the task part and the null-space part.
+        // qd = Jbar xd* + (qd_0 - Jbar J qd_0): the task part and the null-space part, the
+        // return slowed to the rate cap (module docs).
         let qd_task = linalg::mat_vec(&inv.jbar, &xd_star);
-        let jbar_jqd0 = linalg::mat_vec(&inv.jbar, &linalg::mat_vec(&j, &qd0));
-        let qd_null: [f64; D] = core::array::from_fn(|k| qd0[k] - jbar_jqd0[k]);
+        let project = |qd0: &[f64; D]| -> [f64; D] {
+            let jbar_jqd0 = linalg::mat_vec(&inv.jbar, &linalg::mat_vec(&j, qd0));
+            core::array::from_fn(|k| qd0[k] - jbar_jqd0[k])
+        };
+        let qd_return = project(&qd0_return);
+        let qd_real = project(&qd0_real);
+        let cap = return_scale(&j, &vs.q, &qd_return, &c.is_virtual, c.return_rate_cap);
+        let qd_null: [f64; D] = core::array::from_fn(|k| cap * qd_return[k] + qd_real[k]);
         if !(linalg::all_finite(&qd_task) && linalg::all_finite(&qd_null)) {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
@@ -245,6 +271,42 @@ impl<const N: usize, const D: usize, const M: usize> Controller<N, D, M> for Vir
             s < 1.0 && l.is_finite() && raw[i].abs() >= l * (1.0 - 1e-9)
         });
         control::finish_guarded(robot, kind, c.safe, q, raw, &c.velocity_limit, binding)
+    }
+}
+
+/// The factor in `[0, 1]` on the projected virtual return `qd_ret` that keeps the rate at which
+/// it takes back the virtual displacement `x_v = J_v q_v` (task space) at most `cap` (1/s):
+/// `rate = -(x_v . J_v qd_ret_v) / |x_v|^2`, the decay rate of `x_v` along itself (the real
+/// rows of `qd_ret` move the control point by `-J_v qd_ret_v`: the null-space motion moves
+/// nothing in all). 1 when `x_v` is zero, the rate is within the cap, or the cap is not a
+/// positive finite number.
+fn return_scale<const D: usize, const M: usize>(
+    j: &[[f64; D]; M],
+    q_v: &[f64; D],
+    qd_ret: &[f64; D],
+    is_virtual: &[bool; D],
+    cap: f64,
+) -> f64 {
+    if !(cap.is_finite() && cap > 0.0) {
+        return 1.0;
+    }
+    let (mut xx, mut xv) = (0.0, 0.0);
+    for row in j {
+        let (mut x, mut v) = (0.0, 0.0);
+        for k in 0..D {
+            if is_virtual[k] {
+                x += row[k] * q_v[k];
+                v += row[k] * qd_ret[k];
+            }
+        }
+        xx += x * x;
+        xv += x * v;
+    }
+    let rate = -xv / xx;
+    if xx > 0.0 && rate.is_finite() && rate > cap {
+        cap / rate
+    } else {
+        1.0
     }
 }
 
