@@ -10,8 +10,8 @@ use vjoint_runtime::{
 
 pub use crate::gains::{
     ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
-    RRC_RETURN_RATE_CAP, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, describe,
-    gain_names,
+    RRC_RETURN_RATE_CAP, RRC_VELOCITY_LOOP, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP,
+    describe, gain_names,
 };
 use crate::margins::damped;
 pub use crate::margins::margins;
@@ -102,7 +102,12 @@ where
     let g = &spec.gains;
     let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
     let k_rate = g.k_rate.unwrap_or(K_RATE);
-    let inner = JointVelocityLoop::new(robot, g.velocity_loop.unwrap_or(VELOCITY_LOOP), DT);
+    let omega = g.velocity_loop.unwrap_or(if name == "virtual-rrc" {
+        RRC_VELOCITY_LOOP
+    } else {
+        VELOCITY_LOOP
+    });
+    let inner = JointVelocityLoop::new(robot, omega, DT);
     let run = match name {
         "virtual-osc" => {
             let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
@@ -119,7 +124,7 @@ where
         "virtual-rrc" => {
             let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
             config.virtual_weight = RRC_VIRTUAL_WEIGHT;
-            config.return_rate_cap = g.return_rate_cap.unwrap_or(RRC_RETURN_RATE_CAP);
+            config.return_rate_cap = g.return_rate_cap.unwrap_or(omega);
             for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
                     *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);

@@ -36,8 +36,10 @@ pub fn describe(name: &str) -> &'static str {
 pub const KP: f64 = 400.0;
 /// See [`KP`].
 pub const KV: f64 = 40.0;
-/// Resolved-rate closed-loop gain (1/s): `K dt = 0.02` against 1, and half the velocity
-/// loop's bandwidth (the cascade's separation, `K <= omega / 2`).
+/// Resolved-rate closed-loop gain (1/s): `K dt = 0.02` against 1, and at most half the velocity
+/// loop's bandwidth (the cascade's separation, `K <= omega / 2`: half of [`VELOCITY_LOOP`], the
+/// baselines' loop; `virtual-rrc`'s is [`RRC_VELOCITY_LOOP`]). An absolute rate: the tracking
+/// bandwidth the tasks ask for (the feed-forward carries the path; `K` closes what is left).
 pub const K_RATE: f64 = 20.0;
 /// Bandwidth of the joint velocity loop behind the rate controllers (rad/s). Arm-independent
 /// as the task gains are: computed torque on the joint's own inertia makes every joint a unit
@@ -76,8 +78,20 @@ pub const RRC_VIRTUAL_RETURN: f64 = 0.5 / DT;
 /// of the cascade like `K`: a loop gain `G` in front of the critically damped velocity loop of
 /// bandwidth `omega` keeps a phase margin of `180 - 90 - atan(2 G / omega) + 2 atan(G /
 /// omega)` degrees, 63 at `G = omega`, 10 at `G = 12 omega` (the uncapped `g = 500 1/s` against
-/// 40 rad/s, which rings on the way out of a stretched elbow).
-pub const RRC_RETURN_RATE_CAP: f64 = VELOCITY_LOOP;
+/// a 40 rad/s loop, which rang on the way out of a stretched elbow). Default: the loop's own
+/// bandwidth ([`RRC_VELOCITY_LOOP`], or the user's `velocity_loop`).
+pub const RRC_RETURN_RATE_CAP: f64 = RRC_VELOCITY_LOOP;
+/// Bandwidth of `virtual-rrc`'s joint velocity loop (rad/s): `0.15 / dt`, 150 rad/s at 1 kHz
+/// (the baselines keep [`VELOCITY_LOOP`]). The loop is computed torque on the joint's own
+/// inertia, so each joint is a unit mass under `kp = omega^2`, `kv = 2 omega`: the sampled loop
+/// with the realistic plant's one period of delay holds for `kv dt < 1` and `2 kv dt + kp dt^2 <
+/// 2`, i.e. `omega dt < 0.449`; at `0.15` the margins are 0.30 / 1 and 0.62 / 2 (a factor 3).
+/// What sets it from below is the friction the loop does not know: a viscous `c` against the
+/// joint's inertia is an acceleration disturbance `(c / M_jj) qd` that the loop turns into a
+/// lag `c qd / (M_jj omega^2)`; a light wrist (`M_jj` 1e-4 kg m^2, the noisy plant's 0.05 N m
+/// s/rad) lags 0.31 rad per rad/s at 40 rad/s and 0.022 at 150 (random arm 4's elbow: 1.28 mm
+/// noisy at 40, 0.31 at 80, 0.07 at 160; the ideal plant 0.17 / 0.12 / 0.11).
+pub const RRC_VELOCITY_LOOP: f64 = 0.15 / DT;
 
 /// An optional task-space integral term of a torque controller (`integral = { ... }` in a
 /// scenario file; [`vjoint_runtime::TaskIntegral`]): the gain `ki` (1/s^3) on every task row,
@@ -105,7 +119,7 @@ pub struct Gains {
     /// Closed-loop gain of the rate controllers (1/s, default [`K_RATE`]).
     pub k_rate: Option<f64>,
     /// Bandwidth of the joint velocity loop behind the rate controllers (rad/s, default
-    /// [`VELOCITY_LOOP`]).
+    /// [`VELOCITY_LOOP`]; `virtual-rrc` [`RRC_VELOCITY_LOOP`]).
     pub velocity_loop: Option<f64>,
     /// Null-space joint damping of the torque controllers (N m s/rad, absolute) on
     /// [`Gains::damped_joints`] (default: `virtual-osc` [`NULL_SPACE_DAMPING_RATE`] times the
@@ -117,7 +131,8 @@ pub struct Gains {
     /// Virtual-state return rate of `virtual-rrc` (1/s, default [`RRC_VIRTUAL_RETURN`]).
     pub virtual_return: Option<f64>,
     /// The most `virtual-rrc`'s return may close the virtual displacement through the real
-    /// arm (1/s, default [`RRC_RETURN_RATE_CAP`]; `VirtualRrcConfig::return_rate_cap`).
+    /// arm (1/s, default the velocity loop's bandwidth, [`RRC_RETURN_RATE_CAP`] unless
+    /// `velocity_loop` is given; `VirtualRrcConfig::return_rate_cap`).
     pub return_rate_cap: Option<f64>,
     /// Fixed damping of `dls` (default 0.04).
     pub damping: Option<f64>,

@@ -6,8 +6,8 @@ use vjoint_runtime::margins::{self, Margin};
 use vjoint_runtime::{RateGuard, Robot};
 
 use crate::gains::{
-    ControllerSpec, DT, Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN,
-    VELOCITY_LOOP,
+    ControllerSpec, DT, Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_RETURN_RATE_CAP,
+    RRC_VELOCITY_LOOP, RRC_VIRTUAL_RETURN, VELOCITY_LOOP,
 };
 use crate::robots::{RobotJob, with_robot};
 
@@ -122,7 +122,11 @@ where
     };
     let rate = |out: &mut Vec<Margin>| {
         let k = g.k_rate.unwrap_or(K_RATE);
-        let omega = g.velocity_loop.unwrap_or(VELOCITY_LOOP);
+        let omega = g.velocity_loop.unwrap_or(if spec.name == "virtual-rrc" {
+            RRC_VELOCITY_LOOP
+        } else {
+            VELOCITY_LOOP
+        });
         out.push(margins::first_order(
             "k_rate",
             k,
@@ -166,6 +170,16 @@ where
                 DT,
                 "g dt: the virtual state's pole 1 - g dt",
             ));
+            out.push(Margin {
+                gain: "return_rate_cap",
+                joint: None,
+                value: g
+                    .return_rate_cap
+                    .or(g.velocity_loop)
+                    .unwrap_or(RRC_RETURN_RATE_CAP),
+                bound: g.velocity_loop.unwrap_or(RRC_VELOCITY_LOOP),
+                why: "the return closes the virtual displacement through the real arm, an outer loop like K: at most the velocity loop's bandwidth (phase margin 63 degrees there)",
+            });
         }
         "dls" | "dls-adaptive" | "sdr" => rate(&mut out),
         _ => {}
