@@ -71,27 +71,47 @@ fn shipped_tour(name: &str) {
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 0.85/0.86 mm, virtual-rrc 2.05 mm; family 3 (shoulder) virtual-rrc 2.53 mm (ideal/noisy)"]
+#[ignore = "fails on virtual-osc only (not virtual-rrc, which passes every family: tour_virtual_rrc_shipped_arms): family 2 (elbow) virtual-osc 0.918/0.963 mm (ideal/noisy)"]
 fn tour_puma560() {
     shipped_tour("puma560");
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 1.08/1.66 mm, virtual-rrc 1.78/1.76 mm; family 3 (shoulder) virtual-osc 2.99 mm 2.6 % saturated / 1.22 mm, virtual-rrc 0.63/0.65 mm"]
+#[ignore = "fails on virtual-osc only (virtual-rrc passes every family): family 2 (elbow) virtual-osc noisy 0.967 mm, family 3 (shoulder) virtual-osc noisy 1.238 mm"]
 fn tour_ur5e() {
     shipped_tour("ur5e");
 }
 
 #[test]
-#[ignore = "fails today: family 2 (the stretched elbow) not crossed (no real branch through the crossing for any of the candidate paths)"]
 fn tour_panda() {
     shipped_tour("panda");
 }
 
 #[test]
-#[ignore = "fails today: family 1 (elbow) virtual-osc 0.65/1.01 mm, virtual-rrc 1.10/1.12 mm"]
+#[ignore = "fails on virtual-osc only (virtual-rrc passes): family 1 (elbow) virtual-osc noisy 1.464 mm"]
 fn tour_planar2() {
     shipped_tour("planar2");
+}
+
+/// `virtual-rrc` alone (the tour's verdict on its rows only) on every shipped arm, ideal and
+/// noisy plant: every family crossed, every run within 0.5 mm, unsaturated, inside the limits.
+#[test]
+fn tour_virtual_rrc_shipped_arms() {
+    let options = TourOptions {
+        controllers: vec!["virtual-rrc".into()],
+        plants: vec![TourPlant::Ideal, TourPlant::Noisy],
+        ..TourOptions::default()
+    };
+    for name in ["puma560", "ur5e", "panda", "planar2"] {
+        let spec = shipped(name);
+        let tour = run(&spec, &format!("rrc-{name}"), &options);
+        assert!(
+            tour.families
+                .iter()
+                .all(|f| f.rows.len() == 2 || matches!(f.plan, Plan::Uncrossable(_)))
+        );
+        assert_passes(&tour, families_of(&spec));
+    }
 }
 
 /// The scenario files read back to the crossing's own targets, and the start is the
@@ -340,7 +360,7 @@ fn urdf_spec(file: &str, tip: Option<&str>, task: Option<&str>) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails today: puma560.urdf (light wrist, no rotor inertia) wrist virtual-osc saturated 98.5 % past q4/q6 velocity limits, elbow and shoulder > 0.5 mm; ur5 shoulder; skew6 both families; scara elbow virtual-rrc 0.501 mm noisy; arm_gripper elbow virtual-rrc 0.57 mm and family 2 virtual-rrc 9.6 mm, 35 % saturated, wrist past its position limit; see the tables with --ignored --nocapture"]
+#[ignore = "fails on virtual-osc only (virtual-rrc passes all 11 families of the 5 arms): ur5 shoulder virtual-osc 2.46/2.78 mm 1.5/1.9 % saturated, skew6 virtual-osc noisy 0.98 and 2.51 mm; see the tables with --ignored --nocapture"]
 fn tour_urdf_test_arms() {
     let arms: [(&str, Option<&str>, Option<&str>); 5] = [
         ("puma560.urdf", None, None),
@@ -367,7 +387,7 @@ fn tour_urdf_test_arms() {
 /// offset flanges, limits). To bound the time on the reference kernels: the judged
 /// controllers only, the ideal plant and the noisy one, a 2 s path and 0.2 s settle.
 #[test]
-#[ignore = "fails today: of 49 families 3 pass, 40 fail (virtual-osc > 0.5 mm or saturated or past velocity limits on light wrists, virtual-rrc > 0.5 mm), 6 not crossed; see the tables with --ignored --nocapture"]
+#[ignore = "fails: of 49 families 8 pass, 38 fail, 3 not crossed (random0 f3, random13 f2, random19 f2: the reasons in the table); virtual-rrc passes 42 and fails 4 (random5 wrist 1.5/1.0 % saturated at the velocity loop's 90 % guard, random9 elbow 0.53/0.54 mm, random11 f2 0.53/0.52 mm, random17 elbow 0.1 % saturated), virtual-osc fails 38; see the tables with --ignored --nocapture"]
 fn tour_random_arms() {
     let options = TourOptions {
         controllers: tour::JUDGED.iter().map(|s| s.to_string()).collect(),

@@ -35,8 +35,9 @@
 //! than the joint velocity loop behind the controller can follow rings (phase margin: a loop
 //! gain of 12 times the velocity loop's bandwidth leaves under 10 degrees). So the return is
 //! scaled, per step, so that `x_v` decays along itself at most at
-//! [`VirtualRrcConfig::return_rate_cap`] (default `K`): `rate = -(x_v . J_v qd_v,ret) /
-//! |x_v|^2`, factor `min(1, cap / rate)`.
+//! [`VirtualRrcConfig::return_rate_cap`] (the velocity loop's bandwidth, as the experiments set
+//! it; no cap by default): `rate = -(x_v . J_v qd_v,ret) / |x_v|^2`, factor `min(1, cap /
+//! rate)`.
 //!
 //! **Offset virtual rotations.** As in [`crate::VirtualOsc`]: the virtual revolute joints
 //! whose axis misses the control point ([`VirtualRrcConfig::rotation_only`]) count in the
@@ -97,8 +98,9 @@ pub struct VirtualRrcConfig<const N: usize, const D: usize, const M: usize> {
     /// acts at `g (1 - beta)`.
     pub virtual_weight: f64,
     /// The largest rate (1/s) at which the null-space return may take back the virtual
-    /// displacement `J_v q_v` (module docs, **Return**); default the task gain `k`; infinite:
-    /// no cap.
+    /// displacement `J_v q_v` (module docs, **Return**): behind a joint velocity loop, that
+    /// loop's bandwidth. Default infinite (no cap): the controller does not know the loop it
+    /// runs behind.
     pub return_rate_cap: f64,
 }
 
@@ -129,7 +131,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualRrcConfig<N, D, M> {
             limit_scaling: true,
             rotation_only: crate::virtual_osc::offset_rotations(robot),
             virtual_weight: 1.0,
-            return_rate_cap: k,
+            return_rate_cap: f64::INFINITY,
         }
     }
 }
