@@ -290,6 +290,20 @@ fn bad_files_are_refused_with_file_field_and_problem() {
             "error: path[0].to: a line segment needs exactly one of to, to_at, offset, to_start",
         ),
         (
+            "reach-without-turning-point",
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"reach\"\nduration = 1.0\n"
+            )),
+            "error: path[0].to: a reach segment needs exactly one of to, to_at, offset (its turning point)",
+        ),
+        (
+            "reach-to-start",
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"reach\"\nto_start = true\noffset = [0.0, 0.0, 0.01]\nduration = 1.0\n"
+            )),
+            "error: path[0].to_start: not a field of a reach segment",
+        ),
+        (
             "field-of-another-kind",
             puma_scenario(&format!("{START}{LINE}angle = 1.0\n")),
             "error: path[0].angle: not a field of a line segment",

@@ -480,6 +480,34 @@ mod tests {
         }
     }
 
+    /// A reach turns at its point half way without a stop: there at rest, decelerating by
+    /// `2 |from - to| sigma'^2` (`sigma' = 2 s'(1/2) / T`, the quintic's `s'(1/2) = 15/8`), on the
+    /// segment between its two points throughout, back at `from` at the end.
+    #[test]
+    fn reach_turns_at_its_point() {
+        let (from, to, duration) = ([0.5, 0.1, 0.0], [0.9, -0.2, 0.3], 3.0);
+        let reach = Path::Reach { from, to, duration };
+        let (p, v, a) = reach.sample(0.5 * duration);
+        let d = [from[0] - to[0], from[1] - to[1], from[2] - to[2]];
+        let rate = 2.0 * 1.875 / duration;
+        for i in 0..3 {
+            assert!((p[i] - to[i]).abs() < 1e-15 && v[i].abs() < 1e-15);
+            assert!((a[i] - 2.0 * d[i] * rate * rate).abs() < 1e-12, "{a:?}");
+        }
+        for k in 0..=30 {
+            let (p, _, _) = reach.sample(duration * k as f64 / 30.0);
+            let f = (0..3).map(|i| (p[i] - to[i]) * d[i]).sum::<f64>()
+                / (0..3).map(|i| d[i] * d[i]).sum::<f64>();
+            assert!((-1e-15..=1.0 + 1e-15).contains(&f));
+            for i in 0..3 {
+                assert!((p[i] - to[i] - f * d[i]).abs() < 1e-15, "off the line");
+            }
+        }
+        assert_eq!(reach.end(), from);
+        let (p, _, _) = reach.sample(duration);
+        assert!((0..3).all(|i| (p[i] - from[i]).abs() < 1e-15));
+    }
+
     /// An arc keeps its distance from the axis and ends turned by its angle.
     #[test]
     fn arc_stays_on_its_circle() {
