@@ -3,7 +3,9 @@
 //! straight from the model (mass, centre of mass, inertia about it, rotor inertia, the DH
 //! lengths or URDF origin, gravity) and
 //! combined by the label's polynomial, give its value; and the generated source declares each
-//! one once, with that value, and writes no literal of it anywhere else.
+//! one once, with that value, and writes no literal of it anywhere else. The regrouped
+//! parameters the labels read (`XXR3`, ...) are checked against their expression over the
+//! spec's parameters where they write one (their dynamics against the reference elsewhere).
 
 use vjoint_codegen::expr::NamedConstant;
 use vjoint_codegen::sym::{Kernel, Kernels};
@@ -90,8 +92,31 @@ fn check(model: &Model) -> usize {
     let k = Kernels::build(model);
     let outputs: Vec<_> = Kernel::ALL.iter().flat_map(|&kn| k.outputs(kn)).collect();
     let named: Vec<NamedConstant> = k.graph.constant_names(&outputs);
+    let derived = k.graph.derived_parameters();
     for n in &named {
-        let want = n.label.eval(&|p| parameter(model, p)).unwrap_or_else(|| {
+        if let Some(d) = &n.derived {
+            // A regrouped parameter: its expression over the spec's parameters, where it
+            // writes one, gives its value.
+            assert_eq!(d.value, n.value, "{}: {}", model.name, n.name);
+            if let Some(e) = &d.expression {
+                let want = e.eval(&|p| parameter(model, p)).unwrap_or_else(|| {
+                    panic!("{}: {} = {}: no spec value", model.name, n.name, e.render())
+                });
+                let scale = e.parameters().count() as f64;
+                assert!(
+                    (want - n.value).abs() <= 1e-13 * scale * n.value.abs().max(1e-3),
+                    "{}: {} = {} is {want} by the spec ({})",
+                    model.name,
+                    n.name,
+                    n.value,
+                    e.render()
+                );
+            }
+            continue;
+        }
+        // Folds read the spec's parameters and the regrouped ones (their values as defined).
+        let value = |p: &str| parameter(model, p).or_else(|| derived.get(p).map(|d| d.value));
+        let want = n.label.eval(&value).unwrap_or_else(|| {
             panic!(
                 "{}: {}: a parameter the spec has no value for",
                 model.name,
@@ -121,9 +146,9 @@ fn check(model: &Model) -> usize {
     // The source: one item per named constant, its literal nowhere else.
     let src = vjoint_codegen::generate(model).expect("generates").source;
     for n in &named {
-        let lit = format!("{:?}", n.value);
-        let item = format!("pub const {}: f64 = {lit};", n.name);
+        let item = format!("pub const {}: f64 = {:?};", n.name, n.value);
         assert_eq!(src.matches(&item).count(), 1, "{}: {item}", model.name);
+        let lit = format!("{:?}", n.value.abs());
         assert_eq!(
             literal_count(&src, &lit),
             1,

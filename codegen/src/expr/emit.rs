@@ -357,9 +357,9 @@ impl Emitter {
         }
         match *graph.node(n) {
             Node::Const(c) => match graph.constant_name(c) {
-                Some(name) => {
+                Some((name, negated)) => {
                     let id = Ident::new(name, Span::call_site());
-                    if c < 0.0 {
+                    if negated {
                         (quote!(-#id), Prec::Unary)
                     } else {
                         (quote!(#id), Prec::Atom)

@@ -122,7 +122,7 @@ use std::collections::HashMap;
 
 pub use count::OpCount;
 pub use emit::{EmitOptions, Emitter, SECTION_MACRO, float_literal, format_source, section_marker};
-pub use provenance::{Label, NamedConstant};
+pub use provenance::{Derived, Label, NamedConstant};
 
 use hash::FxHashMap;
 
@@ -258,9 +258,12 @@ pub struct Graph {
     names: FxHashMap<ExprId, String>,
     /// Provenance of constants, by the bits of their absolute value ([`provenance`]).
     labels: FxHashMap<u64, Label>,
-    /// Names the emitter writes for constants, by the bits of their absolute value
-    /// ([`Graph::use_constant_names`]).
-    const_names: FxHashMap<u64, String>,
+    /// Names the emitter writes for constants, by the bits of their absolute value, and
+    /// whether the named constant is negative ([`Graph::use_constant_names`]).
+    const_names: FxHashMap<u64, (String, bool)>,
+    /// Parameters the generator derives from the spec's (the regrouped inertial parameters),
+    /// by name ([`Graph::define_parameter`]).
+    derived: std::collections::BTreeMap<String, Derived>,
 }
 
 impl std::fmt::Debug for Graph {

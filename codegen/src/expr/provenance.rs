@@ -121,6 +121,11 @@ impl Label {
         Label::from_terms(self.terms).unwrap_or(Label { terms: Vec::new() })
     }
 
+    /// Whether the label is zero (the empty sum).
+    pub fn is_zero(&self) -> bool {
+        self.terms.is_empty()
+    }
+
     /// Whether the label is a plain number (no parameter).
     pub fn is_number(&self) -> bool {
         self.terms.iter().all(|(m, _)| m.is_empty())
@@ -196,6 +201,27 @@ impl Label {
         if s.is_empty() { "0".to_owned() } else { s }
     }
 
+    /// The Rust constant name of a label too long (or with coefficients too odd) to spell
+    /// out: `FOLD_` and its first four parameters, `FOLD_A4_M5_M6_M7` for
+    /// `a4^2 * m5 + a4^2 * m6 + a4^2 * m7`; its documentation writes the label out.
+    pub fn fold_name(&self) -> String {
+        let mut names: Vec<&str> = Vec::new();
+        for p in self.parameters() {
+            if !names.contains(&p) {
+                names.push(p);
+            }
+        }
+        let mut out = String::from("FOLD");
+        for p in names.iter().take(4) {
+            out.push('_');
+            out.push_str(&p.to_uppercase());
+        }
+        if names.len() > 4 {
+            out.push_str("_ETC");
+        }
+        out
+    }
+
     /// The Rust constant name of the label: `M5_RC5Z`, `IYY4_MINUS_IXX4`, `IXX4_PLUS_M4_RC4Z_SQ`.
     /// It always holds a `_`, so it never equals a robot's type name (which has none).
     pub fn const_name(&self) -> String {
@@ -242,12 +268,28 @@ pub(super) fn is_round(c: f64) -> bool {
 /// A named constant of [`Graph::constant_names`].
 #[derive(Clone, Debug, PartialEq)]
 pub struct NamedConstant {
-    /// The Rust name (`M5_RC5Z`).
+    /// The Rust name (`M5_RC5Z`, or a derived parameter's own: `XXR3`).
     pub name: String,
-    /// The value (positive: constants in the graph's operands are positive).
+    /// The value: positive (constants in the graph's operands are positive), but a derived
+    /// parameter keeps its own sign.
     pub value: f64,
-    /// What it folds.
+    /// What it folds (a derived parameter: the parameter itself, `XXR3`).
     pub label: Label,
+    /// For a derived parameter, its definition.
+    pub derived: Option<Derived>,
+}
+
+/// A parameter the generator derives from the spec's ([`Graph::define_parameter`]): a
+/// regrouped inertial parameter.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Derived {
+    /// Its value.
+    pub value: f64,
+    /// What it is and what it folds, in words, one clause a line (`link 5's inertia ZZ about
+    /// its origin ...`).
+    pub description: String,
+    /// Its expression over the spec's parameters, where short enough to know.
+    pub expression: Option<Label>,
 }
 
 impl Graph {
@@ -354,13 +396,61 @@ impl Graph {
     /// instead of its literal; the caller emits the `const` items.
     pub fn use_constant_names(&mut self, named: &[NamedConstant]) {
         for n in named {
-            self.const_names.insert(n.value.to_bits(), n.name.clone());
+            self.const_names
+                .insert(n.value.abs().to_bits(), (n.name.clone(), n.value < 0.0));
         }
     }
 
-    /// The name the emitter writes for the constant `c` (of its absolute value), if any.
-    pub fn constant_name(&self, c: f64) -> Option<&str> {
-        self.const_names.get(&c.abs().to_bits()).map(String::as_str)
+    /// The name the emitter writes for the constant `c` (by its absolute value), if any, and
+    /// whether `c` is the named constant's negative.
+    pub fn constant_name(&self, c: f64) -> Option<(&str, bool)> {
+        self.const_names
+            .get(&c.abs().to_bits())
+            .map(|(name, negative)| (name.as_str(), (c < 0.0) != *negative))
+    }
+
+    /// Define the derived parameter `name` (an identifier without `_`: `XXR3`) of value
+    /// `value`: from now on `value` is labelled `name` (unless it already has a label, or is
+    /// zero or round: then nothing is defined), and [`Graph::constant_names`] names it.
+    pub fn define_parameter(
+        &mut self,
+        name: &str,
+        value: f64,
+        description: String,
+        expression: Option<Label>,
+    ) {
+        if value == 0.0
+            || !value.is_finite()
+            || is_round(value)
+            || self.labels.contains_key(&value.abs().to_bits())
+        {
+            return;
+        }
+        self.record_label(value, Some(Label::parameter(name)));
+        self.derived.insert(
+            name.to_owned(),
+            Derived {
+                value,
+                description,
+                expression,
+            },
+        );
+    }
+
+    /// The derived parameters ([`Graph::define_parameter`]), by name.
+    pub fn derived_parameters(&self) -> &BTreeMap<String, Derived> {
+        &self.derived
+    }
+
+    /// The derived parameter `label` is, with its sign (`MXR3` or `-MXR3`).
+    fn as_derived(&self, label: &Label) -> Option<(&str, f64)> {
+        match label.terms.as_slice() {
+            [(m, c)] if m.len() == 1 && c.abs() == 1.0 => self
+                .derived
+                .get_key_value(&m[0])
+                .map(|(name, _)| (name.as_str(), *c)),
+            _ => None,
+        }
     }
 
     /// The label of the value `v`: the recorded one (sign applied), or the number itself if
@@ -395,9 +485,12 @@ impl Graph {
     }
 
     /// The constants reachable from `outputs` that deserve a name: a label that folds spec
-    /// parameters ([`Label::is_fold`]), with plain coefficients
-    /// ([`Label::has_plain_coefficients`]) and short (at most three terms, 32 characters), by
-    /// their (positive) value, in increasing value; names are unique (a repeated one gets `_2`, ...).
+    /// parameters ([`Label::is_fold`]), by their (positive) value, in increasing value. A label
+    /// with plain coefficients ([`Label::has_plain_coefficients`]) and short (at most three
+    /// terms, 32 characters) spells the name ([`Label::const_name`]), another gets a
+    /// [`Label::fold_name`]; names are unique (a repeated one gets `_2`, ...).
+    /// First the derived parameters these labels read and those reachable themselves, by name,
+    /// each with its own sign.
     pub fn constant_names(&self, outputs: &[ExprId]) -> Vec<NamedConstant> {
         let mut seen = vec![false; self.len()];
         let mut stack: Vec<ExprId> = outputs.to_vec();
@@ -415,19 +508,32 @@ impl Graph {
         consts.sort_by(f64::total_cmp);
         consts.dedup();
         let mut taken: BTreeMap<String, usize> = BTreeMap::new();
-        let mut named = Vec::new();
+        let mut folds = Vec::new();
+        let mut derived: BTreeMap<&str, &Derived> = BTreeMap::new();
         for c in consts {
             let Some(label) = self.labels.get(&c.to_bits()) else {
                 continue;
             };
-            if !label.is_fold()
-                || !label.has_plain_coefficients()
-                || label.terms.len() > NAME_TERMS
-                || label.render().len() > NAME_LEN
-            {
+            if let Some((name, _)) = self.as_derived(label) {
+                derived.insert(name, &self.derived[name]);
                 continue;
             }
-            let base = label.const_name();
+            if !label.is_fold() {
+                continue;
+            }
+            for p in label.parameters() {
+                if let Some((name, d)) = self.derived.get_key_value(p) {
+                    derived.insert(name, d);
+                }
+            }
+            let short = label.has_plain_coefficients()
+                && label.terms.len() <= NAME_TERMS
+                && label.render().len() <= NAME_LEN;
+            let base = if short {
+                label.const_name()
+            } else {
+                label.fold_name()
+            };
             let count = taken.entry(base.clone()).or_insert(0);
             *count += 1;
             let name = if *count == 1 {
@@ -435,12 +541,23 @@ impl Graph {
             } else {
                 format!("{base}_{count}")
             };
-            named.push(NamedConstant {
+            folds.push(NamedConstant {
                 name,
                 value: c,
                 label: label.clone(),
+                derived: None,
             });
         }
+        let mut named: Vec<NamedConstant> = derived
+            .into_iter()
+            .map(|(name, d)| NamedConstant {
+                name: name.to_owned(),
+                value: d.value,
+                label: Label::parameter(name),
+                derived: Some(d.clone()),
+            })
+            .collect();
+        named.extend(folds);
         named
     }
 }

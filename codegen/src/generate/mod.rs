@@ -151,7 +151,12 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
     if let Some(v) = &steps.virtual_step {
         outputs.extend(v.outputs());
     }
-    let named = k.graph.constant_names(&outputs);
+    let mut named = k.graph.constant_names(&outputs);
+    // A regrouped parameter's name (`XXR3`) has no `_`: never the robot's type name.
+    let type_name = upper_camel(&model.name);
+    for n in named.iter_mut().filter(|n| n.name == type_name) {
+        n.name.push_str("_PARAMETER");
+    }
     k.graph.use_constant_names(&named);
     let named_items = module::named_constants(&named);
     let cx = kernels::Context {

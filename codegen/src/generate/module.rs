@@ -86,14 +86,51 @@ pub(super) fn constants(model: &Model, k: &Kernels, kp: &TokenStream) -> TokenSt
 /// The folded inertial constants the kernels name, one `pub const` each, documented by the
 /// spec quantities it folds (parameters: `m{i}` mass, `rc{i}x` centre of mass, `Ixx{i}` ...
 /// inertia about the centre of mass, all in joint `i`'s frame; `Ir{i}` rotor inertia; `gz`
-/// gravity).
+/// gravity; the regrouped parameters `XXR{i}` ..., each a constant of its own, first).
 pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
     let items = named.iter().map(|n| {
-        let doc = format!(" `{}` (folded from the spec).", n.label.render());
+        let docs: Vec<String> = match &n.derived {
+            Some(d) => {
+                let mut docs = vec![" Regrouped parameter (Khalil & Kleinfinger 1987):".to_owned()];
+                docs.extend(d.description.lines().map(|l| format!(" {l}")));
+                if let Some(last) = docs.last_mut() {
+                    last.push('.');
+                }
+                if let Some(e) = &d.expression {
+                    docs.push(String::new());
+                    docs.push(format!(" `{} = {}`", n.name, e.render()));
+                }
+                docs
+            }
+            None => {
+                let regrouped = n
+                    .label
+                    .parameters()
+                    .any(|p| named.iter().any(|o| o.derived.is_some() && o.name == p));
+                let source = if regrouped {
+                    "folded from the spec and the regrouped parameters"
+                } else {
+                    "folded from the spec"
+                };
+                let mut docs = vec![format!(" `{}` ({source}).", n.label.render())];
+                if !n.label.has_plain_coefficients() {
+                    docs.push(String::new());
+                    docs.push(
+                        " A coefficient other than the algorithms' own (`2`, `0.5`) is itself a"
+                            .to_owned(),
+                    );
+                    docs.push(
+                        " fold whose value came out round (a sum of masses), its parameters lost."
+                            .to_owned(),
+                    );
+                }
+                docs
+            }
+        };
         let name = format_ident!("{}", n.name);
         let value = lit(n.value);
         quote! {
-            #[doc = #doc]
+            #(#[doc = #docs])*
             pub const #name: f64 = #value;
         }
     });

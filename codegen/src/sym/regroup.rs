@@ -16,10 +16,17 @@
 //! nothing between the two bodies: no virtual joint may ride on link `j - 1` (it would move
 //! link `j` relative to it); into the base, where no virtual joint rides on it, the part
 //! drops out.
+//!
+//! The regrouped parameters are numbers computed here, not polynomials the graph folds: each
+//! one that differs from the link's own is defined in the graph as a derived parameter
+//! ([`Graph::define_parameter`]) named in Khalil's notation with `R` for regrouped (`XXR3`,
+//! `ZZR2`, `MXR2`, `MR1`; `XGR1`, `XXGR1` for the centre of mass and the inertia about it,
+//! where the force is taken there), documented by what it folds and, where short, by its
+//! expression over the spec's parameters (followed alongside the numbers, [`ParamLabels`]).
 
 use super::robot::SymRobot;
 use super::spatial::{C3, cmatmul, cmatvec, transpose};
-use crate::expr::Graph;
+use crate::expr::{Graph, Label};
 use vjoint_model::JointKind;
 
 /// A link's inertial parameters as numbers, in its body frame: mass, first moment of mass
@@ -141,13 +148,19 @@ impl LinkParams {
 
 /// The link parameters the Newton-Euler passes use: each link's own, with the axisymmetric
 /// part of every revolute link carried into the link before it where nothing rides between
-/// them (see the module documentation), from the tip inward.
-pub fn regrouped(g: &Graph, robot: &SymRobot) -> Vec<LinkParams> {
-    let mut p: Vec<LinkParams> = robot
+/// them (see the module documentation), from the tip inward. Every parameter that differs from
+/// the link's own is defined in `g` as a derived parameter ([`define_regrouped`]).
+pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
+    let own: Vec<LinkParams> = robot
         .joints
         .iter()
         .map(|j| LinkParams::from_com(j.mass, j.com, &j.ic))
         .collect();
+    let mut p = own.clone();
+    let mut labels: Vec<ParamLabels> = (0..p.len())
+        .map(|r| ParamLabels::of_link(robot, r))
+        .collect();
+    let mut history = vec![Regrouping::default(); p.len()];
     for r in (0..p.len()).rev() {
         let j = &robot.joints[r];
         if j.kind != JointKind::Revolute {
@@ -167,6 +180,9 @@ pub fn regrouped(g: &Graph, robot: &SymRobot) -> Vec<LinkParams> {
         }
         let sym = p[r].axisymmetric_part();
         p[r] = p[r].minus(&sym);
+        let sym_labels = labels[r].axisymmetric_part();
+        labels[r] = labels[r].minus(&sym_labels);
+        history[r].moved_out = true;
         if r > 0 {
             // into the parent's frame: along the axis by dz, the constant K, then p_K
             let moved = sym
@@ -174,9 +190,295 @@ pub fn regrouped(g: &Graph, robot: &SymRobot) -> Vec<LinkParams> {
                 .rotated(&j.k)
                 .translated(j.p_k);
             p[r - 1] = p[r - 1].plus(&moved);
+            let along = [
+                Some(Label::number(0.0)),
+                Some(Label::number(0.0)),
+                g.label(j.dz),
+            ];
+            let offset = j.p_k.map(|x| g.label_of_value(x));
+            let moved = sym_labels
+                .translated(&along)
+                .rotated(&j.k)
+                .translated(&offset);
+            labels[r - 1] = labels[r - 1].plus(&moved);
+            history[r - 1].carried_to = Some(history[r].carried_to.unwrap_or(r));
         }
     }
+    for r in 0..p.len() {
+        define_regrouped(g, r, &own[r], &p[r], &labels[r], history[r]);
+    }
     p
+}
+
+/// What the regrouping did to one link: whether its axisymmetric part moved out, and the last
+/// link (0-based) whose parts it carries (from the next link on).
+#[derive(Clone, Copy, Debug, Default)]
+struct Regrouping {
+    moved_out: bool,
+    carried_to: Option<usize>,
+}
+
+/// Khalil's names of the first moments and the inertia entries, with `R` for regrouped.
+const MOMENT_NAMES: [&str; 3] = ["MXR", "MYR", "MZR"];
+/// See [`MOMENT_NAMES`].
+const INERTIA_NAMES: [[&str; 3]; 3] = [
+    ["XXR", "XYR", "XZR"],
+    ["XYR", "YYR", "YZR"],
+    ["XZR", "YZR", "ZZR"],
+];
+/// The centre of mass of a regrouped link and the inertia about it (`G` for the centre of
+/// mass).
+const COM_NAMES: [&str; 3] = ["XGR", "YGR", "ZGR"];
+/// See [`COM_NAMES`].
+const INERTIA_COM_NAMES: [[&str; 3]; 3] = [
+    ["XXGR", "XYGR", "XZGR"],
+    ["XYGR", "YYGR", "YZGR"],
+    ["XZGR", "YZGR", "ZZGR"],
+];
+/// Longest expression a regrouped parameter's documentation writes out.
+const EXPRESSION_LEN: usize = 72;
+
+/// Define each of link `r`'s regrouped parameters `p` that differs from its own `own` as a
+/// derived parameter of `g` (`XXR3` ...), with what it folds (`history`) and its expression
+/// (`labels`) where short; and, for a link with mass, its centre of mass and the inertia about
+/// it (the force may be taken there).
+fn define_regrouped(
+    g: &mut Graph,
+    r: usize,
+    own: &LinkParams,
+    p: &LinkParams,
+    labels: &ParamLabels,
+    history: Regrouping,
+) {
+    if !history.moved_out && history.carried_to.is_none() {
+        return;
+    }
+    let joint = r + 1;
+    let what = regrouping_words(r, history);
+    let short = |l: &Option<Label>| l.clone().filter(|l| l.render().len() <= EXPRESSION_LEN);
+    let define = |g: &mut Graph, name: &str, quantity: &str, v: f64, was: f64, l: Lab| {
+        if v.to_bits() != was.to_bits() {
+            let description = format!("link {joint}'s {quantity},\n{what}");
+            g.define_parameter(&format!("{name}{joint}"), v, description, l);
+        }
+    };
+    define(g, "MR", "mass (kg)", p.m, own.m, short(&labels.m));
+    for a in 0..3 {
+        let quantity = format!(
+            "first moment of mass `{}` about its origin (kg m)",
+            &MOMENT_NAMES[a][..2]
+        );
+        define(
+            g,
+            MOMENT_NAMES[a],
+            &quantity,
+            p.h[a],
+            own.h[a],
+            short(&labels.h[a]),
+        );
+    }
+    for a in 0..3 {
+        for b in a..3 {
+            let n = INERTIA_NAMES[a][b];
+            let quantity = format!("inertia `{}` about its origin (kg m^2)", &n[..2]);
+            define(
+                g,
+                n,
+                &quantity,
+                p.io[a][b],
+                own.io[a][b],
+                short(&labels.io[a][b]),
+            );
+        }
+    }
+    let Some((c, ic)) = p.about_com() else {
+        return;
+    };
+    let (c0, ic0) = own.about_com().unwrap_or(([0.0; 3], [[0.0; 3]; 3]));
+    for a in 0..3 {
+        let quantity = format!("centre of mass `{}` (m)", &COM_NAMES[a][..1]);
+        define(g, COM_NAMES[a], &quantity, c[a], c0[a], None);
+    }
+    for a in 0..3 {
+        for b in a..3 {
+            let n = INERTIA_COM_NAMES[a][b];
+            let quantity = format!("inertia `{}` about its centre of mass (kg m^2)", &n[..2]);
+            define(g, n, &quantity, ic[a][b], ic0[a][b], None);
+        }
+    }
+}
+
+/// What the regrouping did to link `r` (0-based), in words: one clause a line.
+fn regrouping_words(r: usize, history: Regrouping) -> String {
+    let joint = r + 1;
+    let mut parts = Vec::new();
+    if history.moved_out {
+        parts.push(if r == 0 {
+            format!("less its part symmetric about joint {joint}'s axis (no joint feels it)")
+        } else {
+            format!("less its part symmetric about joint {joint}'s axis (carried into link {r})")
+        });
+    }
+    if let Some(last) = history.carried_to {
+        let links = match last - r {
+            1 => format!("part of link {}", r + 2),
+            2 => format!("parts of links {} and {}", r + 2, r + 3),
+            _ => format!("parts of links {} to {}", r + 2, last + 1),
+        };
+        parts.push(format!("with the symmetric {links} carried in"));
+    }
+    parts.join(",\n")
+}
+
+/// A label or none (unknown).
+type Lab = Option<Label>;
+
+fn add(a: &Lab, b: &Lab) -> Lab {
+    a.as_ref()?.add(b.as_ref()?)
+}
+
+fn sub(a: &Lab, b: &Lab) -> Lab {
+    a.as_ref()?.sub(b.as_ref()?)
+}
+
+/// `a * b`: zero if either is a known zero.
+fn mul(a: &Lab, b: &Lab) -> Lab {
+    let zero = |x: &Lab| x.as_ref().is_some_and(Label::is_zero);
+    if zero(a) || zero(b) {
+        return Some(Label::number(0.0));
+    }
+    a.as_ref()?.mul(b.as_ref()?)
+}
+
+fn number(c: f64) -> Lab {
+    Some(Label::number(c))
+}
+
+/// The labels of a link's parameters ([`LinkParams`]): polynomials over the spec's
+/// parameters, `None` where unknown. They follow the numbers through the regrouping, in the
+/// same operations, so that each regrouped parameter can say what it folds.
+#[derive(Clone, Debug)]
+struct ParamLabels {
+    m: Lab,
+    h: [Lab; 3],
+    io: [[Lab; 3]; 3],
+}
+
+impl ParamLabels {
+    /// The labels of link `r`'s own parameters (as [`LinkParams::from_com`] folds them and
+    /// [`Graph::label_link`] labels them): mass `m{j}`, centre of mass `rc{j}x` ..., inertia
+    /// `Ixx{j}` ... about it (unknown where a post transform moved them), zero where zero.
+    fn of_link(robot: &SymRobot, r: usize) -> ParamLabels {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        let j = &robot.joints[r];
+        let joint = r + 1;
+        let known = |v: f64, name: String| {
+            if v == 0.0 {
+                number(0.0)
+            } else {
+                j.spec_inertia.then(|| Label::parameter(&name))
+            }
+        };
+        let m = if j.mass == 0.0 {
+            number(0.0)
+        } else {
+            Some(Label::parameter(&format!("m{joint}")))
+        };
+        let c: [Lab; 3] = std::array::from_fn(|a| known(j.com[a], format!("rc{joint}{}", AXES[a])));
+        let c2 = (0..3).fold(number(0.0), |acc, k| add(&acc, &mul(&c[k], &c[k])));
+        let io = std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                let (lo, hi) = (a.min(b), a.max(b));
+                let ic = known(j.ic[a][b], format!("I{}{}{joint}", AXES[lo], AXES[hi]));
+                let delta = if a == b { c2.clone() } else { number(0.0) };
+                add(&ic, &mul(&m, &sub(&delta, &mul(&c[a], &c[b]))))
+            })
+        });
+        ParamLabels {
+            h: std::array::from_fn(|a| mul(&m, &c[a])),
+            m,
+            io,
+        }
+    }
+
+    fn plus(&self, o: &ParamLabels) -> ParamLabels {
+        ParamLabels {
+            m: add(&self.m, &o.m),
+            h: std::array::from_fn(|a| add(&self.h[a], &o.h[a])),
+            io: std::array::from_fn(|a| std::array::from_fn(|b| add(&self.io[a][b], &o.io[a][b]))),
+        }
+    }
+
+    fn minus(&self, o: &ParamLabels) -> ParamLabels {
+        ParamLabels {
+            m: sub(&self.m, &o.m),
+            h: std::array::from_fn(|a| sub(&self.h[a], &o.h[a])),
+            io: std::array::from_fn(|a| std::array::from_fn(|b| sub(&self.io[a][b], &o.io[a][b]))),
+        }
+    }
+
+    /// As [`LinkParams::axisymmetric_part`].
+    fn axisymmetric_part(&self) -> ParamLabels {
+        let a = &self.io[1][1];
+        ParamLabels {
+            m: self.m.clone(),
+            h: [number(0.0), number(0.0), self.h[2].clone()],
+            io: std::array::from_fn(|r| {
+                std::array::from_fn(|c| {
+                    if r == c && r < 2 {
+                        a.clone()
+                    } else {
+                        number(0.0)
+                    }
+                })
+            }),
+        }
+    }
+
+    /// As [`LinkParams::translated`].
+    fn translated(&self, p: &[Lab; 3]) -> ParamLabels {
+        let dot = |u: &[Lab; 3], v: &[Lab; 3]| {
+            (0..3).fold(number(0.0), |acc, k| add(&acc, &mul(&u[k], &v[k])))
+        };
+        let pp = dot(p, p);
+        let ph = dot(p, &self.h);
+        let io = std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                let diag = if a == b {
+                    add(&mul(&self.m, &pp), &mul(&number(2.0), &ph))
+                } else {
+                    number(0.0)
+                };
+                let cross = add(&mul(&p[a], &self.h[b]), &mul(&self.h[a], &p[b]));
+                let d = sub(&sub(&diag, &mul(&mul(&self.m, &p[a]), &p[b])), &cross);
+                add(&self.io[a][b], &d)
+            })
+        });
+        ParamLabels {
+            m: self.m.clone(),
+            h: std::array::from_fn(|i| add(&self.h[i], &mul(&self.m, &p[i]))),
+            io,
+        }
+    }
+
+    /// As [`LinkParams::rotated`]; an entry of `k` other than `0` and `+-1` is unknown.
+    fn rotated(&self, k: &C3) -> ParamLabels {
+        let entry = |x: f64| (x == 0.0 || x.abs() == 1.0).then(|| Label::number(x));
+        let k: [[Lab; 3]; 3] = k.map(|row| row.map(entry));
+        let apply = |a: usize, v: &dyn Fn(usize) -> Lab| {
+            (0..3).fold(number(0.0), |acc, b| add(&acc, &mul(&k[a][b], &v(b))))
+        };
+        let h = std::array::from_fn(|a| apply(a, &|b| self.h[b].clone()));
+        // K I K^T, a row of K times I, then times a row of K
+        let ki: [[Lab; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|c| apply(a, &|b| self.io[b][c].clone())));
+        let io = std::array::from_fn(|a| std::array::from_fn(|b| apply(b, &|c| ki[a][c].clone())));
+        ParamLabels {
+            m: self.m.clone(),
+            h,
+            io,
+        }
+    }
 }
 
 #[cfg(test)]

@@ -59,6 +59,9 @@ pub struct SymJoint {
     pub com: [f64; 3],
     /// The link's rotational inertia about its centre of mass, in body axes.
     pub ic: C3,
+    /// Whether `com` and `ic` are the spec's own numbers (no post transform moved them into
+    /// the body frame), so the spec's parameter names (`rc3x`, `Ixx3`) label them.
+    pub spec_inertia: bool,
     /// Reflected rotor inertia on the diagonal.
     pub rotor: f64,
     /// Index of this joint in the augmented chain.
@@ -425,6 +428,7 @@ impl SymRobot {
                 mass: j.link.mass,
                 com,
                 ic,
+                spec_inertia: com == j.link.com && ic == j.link.inertia,
                 rotor: j.rotor_inertia,
                 chain_index: real_index[r],
             });
