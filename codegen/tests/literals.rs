@@ -14,13 +14,13 @@ use vjoint_codegen::{GenerateOptions, generate_with};
 /// regrouped parameters had names: panda 487, panda_plain 434, planar2 45, puma560 486,
 /// puma560_plain 328, ur5e 736, ur5e_plain 435.
 const BUDGET: &[(&str, usize)] = &[
-    ("panda", 264),
-    ("panda_plain", 98),
-    ("planar2", 21),
-    ("puma560", 232),
-    ("puma560_plain", 123),
-    ("ur5e", 376),
-    ("ur5e_plain", 165),
+    ("panda", 248),
+    ("panda_plain", 86),
+    ("planar2", 14),
+    ("puma560", 158),
+    ("puma560_plain", 71),
+    ("ur5e", 337),
+    ("ur5e_plain", 147),
 ];
 
 /// Every number (float or integer) the TOML text writes, as an absolute value.

@@ -132,8 +132,10 @@ fn check(model: &Model) -> usize {
             n.name,
             n.value
         );
+        // A fold, or one parameter that a fold rounded to other digits (`d2 - (d2 + d3)`).
+        let rounded = n.name.starts_with("FOLD_") && want.abs().to_bits() != n.value.to_bits();
         assert!(
-            n.value > 0.0 && n.label.is_fold(),
+            n.value > 0.0 && (n.label.is_fold() || rounded),
             "{}: {}",
             model.name,
             n.name

@@ -26,39 +26,64 @@
 use std::collections::BTreeMap;
 
 use super::hash::FxHashMap;
-use super::{ExprId, Graph, Node};
+use super::provenance::is_round;
+use super::{ExprId, Graph, Label, Node};
 
-/// A coefficient and the largest magnitude that contributed to it (for the cancellation test).
-#[derive(Clone, Copy, Debug)]
+/// A coefficient, the largest magnitude that contributed to it (for the cancellation test),
+/// and its label (the spec quantities it folds, [`super::provenance`]), combined as the
+/// coefficient is: the constants the passes merge keep their provenance.
+#[derive(Clone, Debug)]
 struct Coef {
     value: f64,
     scale: f64,
+    label: Option<Label>,
 }
 
 impl Coef {
-    fn new(value: f64) -> Coef {
+    /// The number `value` (labelled if round).
+    fn number(value: f64) -> Coef {
         Coef {
             value,
             scale: value.abs(),
+            label: is_round(value).then(|| Label::number(value)),
         }
     }
 
-    fn plus(self, other: Coef) -> Coef {
+    /// The graph's constant `value`, with its label.
+    fn of(g: &Graph, value: f64) -> Coef {
+        Coef {
+            value,
+            scale: value.abs(),
+            label: g.label_of_value(value),
+        }
+    }
+
+    fn plus(&self, other: &Coef) -> Coef {
         Coef {
             value: self.value + other.value,
             scale: self.scale.max(other.scale),
+            label: self
+                .label
+                .as_ref()
+                .zip(other.label.as_ref())
+                .and_then(|(a, b)| a.add(b)),
         }
     }
 
-    fn times(self, k: f64) -> Coef {
+    fn times(&self, k: &Coef) -> Coef {
         Coef {
-            value: self.value * k,
-            scale: self.scale * k.abs(),
+            value: self.value * k.value,
+            scale: self.scale * k.value.abs(),
+            label: self
+                .label
+                .as_ref()
+                .zip(k.label.as_ref())
+                .and_then(|(a, b)| a.mul(b)),
         }
     }
 
     /// Zero, or rounding noise of a cancellation.
-    fn vanishes(self) -> bool {
+    fn vanishes(&self) -> bool {
         self.value.abs() <= 16.0 * f64::EPSILON * self.scale
     }
 }
@@ -71,31 +96,33 @@ struct Form {
 }
 
 impl Form {
-    fn constant(c: f64) -> Form {
+    fn constant(c: Coef) -> Form {
         Form {
-            constant: Coef::new(c),
+            constant: c,
             terms: BTreeMap::new(),
         }
     }
 
-    fn atom(x: ExprId, k: f64) -> Form {
+    fn atom(x: ExprId, k: Coef) -> Form {
         let mut terms = BTreeMap::new();
-        terms.insert(x, Coef::new(k));
+        terms.insert(x, k);
         Form {
-            constant: Coef::new(0.0),
+            constant: Coef::number(0.0),
             terms,
         }
     }
 
     /// `self + k * other`.
-    fn add_scaled(&mut self, other: &Form, k: f64) {
-        self.constant = self.constant.plus(other.constant.times(k));
-        for (&x, &c) in &other.terms {
+    fn add_scaled(&mut self, other: &Form, k: &Coef) {
+        self.constant = self.constant.plus(&other.constant.times(k));
+        for (&x, c) in &other.terms {
             let c = c.times(k);
-            self.terms
-                .entry(x)
-                .and_modify(|e| *e = e.plus(c))
-                .or_insert(c);
+            match self.terms.get_mut(&x) {
+                Some(e) => *e = e.plus(&c),
+                None => {
+                    self.terms.insert(x, c);
+                }
+            }
         }
     }
 
@@ -103,13 +130,14 @@ impl Form {
     fn clean(&mut self) {
         self.terms.retain(|_, c| !c.vanishes());
         if self.constant.vanishes() {
-            self.constant = Coef::new(0.0);
+            self.constant = Coef::number(0.0);
         }
     }
 }
 
-/// Terms of one coefficient magnitude: magnitude, open to more members, (atom, negative).
-type Group = (f64, bool, Vec<(ExprId, bool)>);
+/// Terms of one coefficient magnitude: magnitude, open to more members, (atom, negative), the
+/// label of the magnitude.
+type Group = (f64, bool, Vec<(ExprId, bool)>, Option<Label>);
 
 /// State of one run of the pass.
 struct Pass {
@@ -118,7 +146,7 @@ struct Pass {
     /// The sums built so far by their form up to sign (see [`form_key`]).
     built: FxHashMap<FormKey, (ExprId, bool)>,
     /// The same by their terms alone (the constant left out): node, sign, constant.
-    by_terms: FxHashMap<Vec<(u32, u64)>, (ExprId, bool, f64)>,
+    by_terms: FxHashMap<Vec<(u32, u64)>, (ExprId, bool, Coef)>,
 }
 
 /// A form's exact terms and constant, signed so that the first term is positive.
@@ -160,7 +188,7 @@ impl Graph {
             let (a, b) = (map[a.index()], map[b.index()]);
             let mut f = g.form(&mut pass, a);
             let fb = g.form(&mut pass, b);
-            f.add_scaled(&fb, k);
+            f.add_scaled(&fb, &Coef::number(k));
             f.clean();
             g.build(&mut pass, f, &[a, b])
         })
@@ -261,7 +289,7 @@ impl Graph {
             return f.clone();
         }
         let f = match self.nodes[e.index()] {
-            Node::Const(c) => Form::constant(c),
+            Node::Const(c) => Form::constant(Coef::of(self, c)),
             Node::Add(a, b) | Node::Sub(a, b) => {
                 let k = if matches!(self.nodes[e.index()], Node::Add(..)) {
                     1.0
@@ -270,28 +298,28 @@ impl Graph {
                 };
                 let mut f = self.form(pass, a);
                 let fb = self.form(pass, b);
-                f.add_scaled(&fb, k);
+                f.add_scaled(&fb, &Coef::number(k));
                 f.clean();
                 f
             }
             Node::Neg(a) => {
-                let mut f = Form::constant(0.0);
+                let mut f = Form::constant(Coef::number(0.0));
                 let fa = self.form(pass, a);
-                f.add_scaled(&fa, -1.0);
+                f.add_scaled(&fa, &Coef::number(-1.0));
                 f
             }
             Node::Mul(c, x) if self.as_const(c).is_some() => {
-                let k = self.as_const(c).unwrap_or(1.0);
+                let k = Coef::of(self, self.as_const(c).unwrap_or(1.0));
                 if self.is_sum(x) {
-                    let mut f = Form::constant(0.0);
+                    let mut f = Form::constant(Coef::number(0.0));
                     let fx = self.form(pass, x);
-                    f.add_scaled(&fx, k);
+                    f.add_scaled(&fx, &k);
                     f
                 } else {
                     Form::atom(x, k)
                 }
             }
-            _ => Form::atom(e, 1.0),
+            _ => Form::atom(e, Coef::number(1.0)),
         };
         pass.forms.insert(e, f.clone());
         f
@@ -337,14 +365,14 @@ impl Graph {
         // The same terms with another constant: `c + S`, where that sum `S` is used anyway.
         if let Some(((terms, _), flip)) = &key
             && f.terms.len() >= 2
-            && let Some(&(e, e_flip, k)) = pass.by_terms.get(terms)
+            && let Some((e, e_flip, k)) = pass.by_terms.get(terms).cloned()
         {
             let sign = if *flip { -1.0 } else { 1.0 };
             let e_sign = if e_flip { -1.0 } else { 1.0 };
             // f = c + sign * T, e = k + e_sign * T  =>  f = (c - sign e_sign k) + sign e_sign e
             let rel = sign * e_sign;
-            let c = f.constant.value - rel * k;
-            let kc = self.constant(c);
+            let c = f.constant.plus(&k.times(&Coef::number(-rel)));
+            let kc = self.labelled_constant(c.value, c.label);
             let r = if rel > 0.0 {
                 self.add(kc, e)
             } else {
@@ -360,7 +388,7 @@ impl Graph {
             if f.terms.len() >= 2 && self.is_sum(e) {
                 pass.by_terms
                     .entry(key.0.clone())
-                    .or_insert((e, flip, f.constant.value));
+                    .or_insert((e, flip, f.constant.clone()));
             }
             pass.built.entry(key).or_insert((e, flip));
         }
@@ -380,17 +408,18 @@ impl Graph {
             let Some(d0) = f.terms.get(&x0) else {
                 continue;
             };
-            let k = d0.value / c0.value;
+            let k = Coef::number(d0.value / c0.value);
             let fits = fs.terms.iter().all(|(x, c)| {
                 f.terms.get(x).is_some_and(|d| {
-                    (d.value - k * c.value).abs() <= 4.0 * f64::EPSILON * d.value.abs()
+                    (d.value - k.value * c.value).abs() <= 4.0 * f64::EPSILON * d.value.abs()
                 })
             });
             if !fits {
                 continue;
             }
+            let minus_k = Coef::number(-k.value);
             let constant_cancels =
-                f.constant.plus(fs.constant.times(-k)).vanishes() && !fs.constant.vanishes();
+                f.constant.plus(&fs.constant.times(&minus_k)).vanishes() && !fs.constant.vanishes();
             if fs.terms.len() < 2 && !constant_cancels {
                 continue;
             }
@@ -401,11 +430,11 @@ impl Graph {
             for x in fs.terms.keys() {
                 f.terms.remove(x);
             }
-            f.constant = f.constant.plus(fs.constant.times(-k));
+            f.constant = f.constant.plus(&fs.constant.times(&minus_k));
             if f.constant.vanishes() {
-                f.constant = Coef::new(0.0);
+                f.constant = Coef::number(0.0);
             }
-            f.terms.insert(s, Coef::new(k));
+            f.terms.insert(s, k);
         }
         self.pythagoras_form(&mut f);
         self.emit_form(&f)
@@ -429,20 +458,20 @@ impl Graph {
             let Some(&(xc, _, _)) = squares.iter().find(|&&(_, a, sin)| a == arg && !sin) else {
                 continue;
             };
-            let (Some(ks), Some(kc)) = (f.terms.get(&xs).copied(), f.terms.get(&xc).copied())
+            let (Some(ks), Some(kc)) = (f.terms.get(&xs).cloned(), f.terms.get(&xc).cloned())
             else {
                 continue;
             };
             f.terms.remove(&xc);
-            f.constant = f.constant.plus(kc);
-            let rest = ks.plus(kc.times(-1.0));
+            f.constant = f.constant.plus(&kc);
+            let rest = ks.plus(&kc.times(&Coef::number(-1.0)));
             if rest.vanishes() {
                 f.terms.remove(&xs);
             } else {
                 f.terms.insert(xs, rest);
             }
             if f.constant.vanishes() {
-                f.constant = Coef::new(0.0);
+                f.constant = Coef::number(0.0);
             }
         }
     }
@@ -459,23 +488,36 @@ impl Graph {
             let existing = self
                 .lookup(Node::Const(mag))
                 .and_then(|k| self.lookup(Node::Mul(k, x)));
+            // The label of the magnitude.
+            let label = c
+                .label
+                .as_ref()
+                .map(|l| if negative { l.scale(-1.0) } else { l.clone() });
             if mag != 1.0 && existing.is_some() {
-                groups.push((mag, false, vec![(x, negative)]));
+                groups.push((mag, false, vec![(x, negative)], label));
                 continue;
             }
             match groups
                 .iter_mut()
-                .find(|(m, open, _)| *open && m.to_bits() == mag.to_bits())
+                .find(|(m, open, _, _)| *open && m.to_bits() == mag.to_bits())
             {
-                Some((_, _, v)) => v.push((x, negative)),
-                None => groups.push((mag, true, vec![(x, negative)])),
+                Some((_, _, v, _)) => v.push((x, negative)),
+                None => groups.push((mag, true, vec![(x, negative)], label)),
             }
         }
+        let signed = |label: &Option<Label>, negative: bool| {
+            label
+                .as_ref()
+                .map(|l| if negative { l.scale(-1.0) } else { l.clone() })
+        };
         let mut pieces: Vec<(ExprId, ExprId)> = Vec::new(); // (order key, node)
-        for (mag, _, members) in groups {
+        for (mag, _, members, label) in groups {
             if mag == 1.0 || members.len() == 1 {
                 for (x, negative) in members {
-                    let k = self.constant(if negative { -mag } else { mag });
+                    let k = self.labelled_constant(
+                        if negative { -mag } else { mag },
+                        signed(&label, negative),
+                    );
                     let t = self.mul(k, x);
                     pieces.push((x, t));
                 }
@@ -492,14 +534,14 @@ impl Graph {
                         Some(a) => self.add(a, x),
                     });
                 }
-                let k = self.constant(if flip { -mag } else { mag });
+                let k = self.labelled_constant(if flip { -mag } else { mag }, signed(&label, flip));
                 let sum = acc.unwrap_or(members[0].0);
                 let t = self.mul(k, sum);
                 pieces.push((members[0].0, t));
             }
         }
         pieces.sort_by_key(|&(key, _)| key);
-        let mut acc = self.constant(f.constant.value);
+        let mut acc = self.labelled_constant(f.constant.value, f.constant.label.clone());
         for (_, t) in pieces {
             acc = self.add(acc, t);
         }
@@ -511,7 +553,7 @@ impl Graph {
 /// (rebuilt) node that computes it unfactored.
 #[derive(Clone, Debug)]
 struct Term {
-    coef: f64,
+    coef: Coef,
     factors: Vec<ExprId>,
     node: ExprId,
 }
@@ -525,7 +567,7 @@ impl Graph {
         let uses = self.use_counts(outputs);
         self.rebuild(outputs, true, |g, old, map| {
             let mut terms = Vec::new();
-            let mut constant = 0.0;
+            let mut constant = Coef::number(0.0);
             g.inline_terms(old, 1.0, &uses, map, true, &mut terms, &mut constant);
             let worth = {
                 let mut counts: FxHashMap<ExprId, u32> = FxHashMap::default();
@@ -538,7 +580,7 @@ impl Graph {
             };
             if worth {
                 let body = g.factor_terms(terms);
-                let k = g.constant(constant);
+                let k = g.labelled_constant(constant.value, constant.label);
                 g.add(k, body)
             } else {
                 g.rebuilt_sum(old, map)
@@ -566,11 +608,11 @@ impl Graph {
         map: &[ExprId],
         root: bool,
         terms: &mut Vec<Term>,
-        constant: &mut f64,
+        constant: &mut Coef,
     ) {
         let inline = root || uses[e.index()] == 1;
         match self.nodes[e.index()] {
-            Node::Const(c) => *constant += k * c,
+            Node::Const(c) => *constant = constant.plus(&Coef::number(k).times(&Coef::of(self, c))),
             Node::Add(a, b) if inline => {
                 self.inline_terms(a, k, uses, map, false, terms, constant);
                 self.inline_terms(b, k, uses, map, false, terms, constant);
@@ -581,24 +623,19 @@ impl Graph {
             }
             Node::Neg(a) if inline => self.inline_terms(a, -k, uses, map, false, terms, constant),
             _ => {
-                let mut coef = k;
+                let mut coef = Coef::number(k);
                 let mut factors = Vec::new();
                 if uses[e.index()] == 1 {
                     self.product_factors(e, uses, map, true, &mut coef, &mut factors);
                 } else {
                     factors.push(map[e.index()]);
                 }
+                // `node` computes `k * e`'s `e`; the sign and constant are in `coef`.
                 terms.push(Term {
                     coef,
                     factors,
                     node: map[e.index()],
                 });
-                // `node` computes `k * e`'s `e`; the sign and constant are in `coef`.
-                if let Some(t) = terms.last_mut() {
-                    t.node = map[e.index()];
-                    t.coef = coef;
-                }
-                let _ = k;
             }
         }
     }
@@ -610,11 +647,11 @@ impl Graph {
         uses: &[u32],
         map: &[ExprId],
         root: bool,
-        coef: &mut f64,
+        coef: &mut Coef,
         factors: &mut Vec<ExprId>,
     ) {
         match self.nodes[e.index()] {
-            Node::Const(c) => *coef *= c,
+            Node::Const(c) => *coef = coef.times(&Coef::of(self, c)),
             Node::Mul(a, b) if root || uses[e.index()] == 1 => {
                 self.product_factors(a, uses, map, false, coef, factors);
                 self.product_factors(b, uses, map, false, coef, factors);
@@ -645,7 +682,7 @@ impl Graph {
                 } else {
                     self.product(&t.factors)
                 };
-                let piece = self.scaled(t.coef, node);
+                let piece = self.scaled(&t.coef, node);
                 acc = self.add(acc, piece);
             }
             return acc;
@@ -682,9 +719,15 @@ impl Graph {
     }
 
     /// `k * x`.
-    fn scaled(&mut self, k: f64, x: ExprId) -> ExprId {
-        let c = self.constant(k);
+    fn scaled(&mut self, k: &Coef, x: ExprId) -> ExprId {
+        let c = self.labelled_constant(k.value, k.label.clone());
         self.mul(c, x)
+    }
+
+    /// The constant `v`, recording `label` as its provenance ([`Graph::record_label`]).
+    fn labelled_constant(&mut self, v: f64, label: Option<Label>) -> ExprId {
+        self.record_label(v, label);
+        self.constant(v)
     }
 }
 
@@ -702,41 +745,44 @@ impl Graph {
     pub fn merge_inline_constants(&mut self, outputs: &[ExprId]) -> Vec<ExprId> {
         let uses = self.use_counts(outputs);
         self.rebuild(outputs, false, |g, old, map| {
-            let mut terms: Vec<(ExprId, f64)> = Vec::new();
+            let mut terms: Vec<(ExprId, Coef)> = Vec::new();
             let mut constants = 0;
-            let mut constant = 0.0;
-            let mut stack = vec![(old, 1.0, true)];
+            let mut constant = Coef::number(0.0);
+            let mut stack = vec![(old, Coef::number(1.0), true)];
+            let minus_one = Coef::number(-1.0);
             while let Some((e, k, root)) = stack.pop() {
                 let inline = root || uses[e.index()] == 1;
                 match g.nodes[e.index()] {
                     Node::Const(c) => {
                         constants += 1;
-                        constant += k * c;
+                        constant = constant.plus(&k.times(&Coef::of(g, c)));
                     }
                     Node::Add(p, q) if inline => {
-                        stack.push((q, k, false));
+                        stack.push((q, k.clone(), false));
                         stack.push((p, k, false));
                     }
                     Node::Sub(p, q) if inline => {
-                        stack.push((q, -k, false));
+                        stack.push((q, k.times(&minus_one), false));
                         stack.push((p, k, false));
                     }
-                    Node::Neg(p) if inline => stack.push((p, -k, false)),
+                    Node::Neg(p) if inline => stack.push((p, k.times(&minus_one), false)),
                     Node::Mul(c, p)
                         if inline
                             && uses[p.index()] == 1
                             && matches!(g.nodes[p.index()], Node::Add(..) | Node::Sub(..))
                             && g.as_const(c).is_some() =>
                     {
-                        stack.push((p, k * g.as_const(c).unwrap_or(1.0), false));
+                        let kc = Coef::of(g, g.as_const(c).unwrap_or(1.0));
+                        stack.push((p, k.times(&kc), false));
                     }
                     _ => terms.push((map[e.index()], k)),
                 }
             }
             if constants >= 2 {
                 let mut f = Form::constant(constant);
+                let one = Coef::number(1.0);
                 for (x, k) in terms {
-                    f.add_scaled(&Form::atom(x, k), 1.0);
+                    f.add_scaled(&Form::atom(x, k), &one);
                 }
                 g.emit_form(&f)
             } else {

@@ -264,6 +264,8 @@ pub struct Graph {
     /// Parameters the generator derives from the spec's (the regrouped inertial parameters),
     /// by name ([`Graph::define_parameter`]).
     derived: std::collections::BTreeMap<String, Derived>,
+    /// The spec parameters' own values (absolute), by name (`Graph::label_link`).
+    parameter_values: std::collections::BTreeMap<String, f64>,
 }
 
 impl std::fmt::Debug for Graph {

@@ -300,6 +300,20 @@ impl Graph {
         self.constant(v)
     }
 
+    /// Record that `v` is the spec parameter `label` ([`Graph::record_label`]) and, for a
+    /// single parameter, its value (so that a fold that rounds to another value of it is told
+    /// apart, [`Graph::constant_names`]).
+    fn record_parameter(&mut self, v: f64, label: Label) {
+        if let [(m, c)] = label.terms.as_slice()
+            && m.len() == 1
+            && c.abs() == 1.0
+            && v != 0.0
+        {
+            self.parameter_values.entry(m[0].clone()).or_insert(v.abs());
+        }
+        self.record_label(v, Some(label));
+    }
+
     pub(super) fn record_label(&mut self, v: f64, label: Option<Label>) {
         let Some(label) = label else { return };
         if v == 0.0 || !v.is_finite() || is_round(v) || label.is_number() {
@@ -331,18 +345,18 @@ impl Graph {
     ) {
         let link = &spec.link;
         let p = |name: &str| Label::parameter(&format!("{name}{joint}"));
-        self.record_label(link.mass, Some(p("m")));
-        self.record_label(spec.rotor_inertia, Some(p("Ir")));
+        self.record_parameter(link.mass, p("m"));
+        self.record_parameter(spec.rotor_inertia, p("Ir"));
         // The placement's lengths: DH `a{joint}`, `d{joint}` (the row of this joint), or the
         // URDF origin `o{joint}x` ...
         match &spec.placement {
             vjoint_model::JointPlacement::Dh(row) => {
-                self.record_label(row.a, Some(p("a")));
-                self.record_label(row.d, Some(p("d")));
+                self.record_parameter(row.a, p("a"));
+                self.record_parameter(row.d, p("d"));
             }
             vjoint_model::JointPlacement::Urdf(u) => {
                 for (v, a) in u.xyz.into_iter().zip(["x", "y", "z"]) {
-                    self.record_label(v, Some(Label::parameter(&format!("o{joint}{a}"))));
+                    self.record_parameter(v, Label::parameter(&format!("o{joint}{a}")));
                 }
             }
         }
@@ -363,7 +377,7 @@ impl Graph {
             p(&format!("I{}{}", AXES[a], AXES[b]))
         };
         for a in 0..3 {
-            self.record_label(com[a], Some(c[a].clone()));
+            self.record_parameter(com[a], c[a].clone());
             self.record_label(link.mass * com[a], m.mul(&c[a]));
         }
         // As BodyInertia::constant folds them, in the same f64 operations.
@@ -373,7 +387,7 @@ impl Graph {
             for b in a..3 {
                 let delta = if a == b { 1.0 } else { 0.0 };
                 let ic = lab(inertia[a][b], i_name(a, b));
-                self.record_label(inertia[a][b], Some(ic.clone()));
+                self.record_parameter(inertia[a][b], ic.clone());
                 let io = inertia[a][b] + link.mass * (c2 * delta - com[a] * com[b]);
                 let io_label = c2_label
                     .as_ref()
@@ -388,7 +402,7 @@ impl Graph {
     /// Label the spec's gravity vector `gx`, `gy`, `gz` (base frame).
     pub fn label_gravity(&mut self, gravity: [f64; 3]) {
         for (v, name) in gravity.into_iter().zip(["gx", "gy", "gz"]) {
-            self.record_label(v, Some(Label::parameter(name)));
+            self.record_parameter(v, Label::parameter(name));
         }
     }
 
@@ -423,6 +437,7 @@ impl Graph {
             || !value.is_finite()
             || is_round(value)
             || self.labels.contains_key(&value.abs().to_bits())
+            || self.derived.get(name).is_some_and(|d| d.value != value)
         {
             return;
         }
@@ -440,6 +455,23 @@ impl Graph {
     /// The derived parameters ([`Graph::define_parameter`]), by name.
     pub fn derived_parameters(&self) -> &BTreeMap<String, Derived> {
         &self.derived
+    }
+
+    /// Whether the constant `c` (positive) has the label of one parameter, `d3` or `-XXR2`,
+    /// but another value than that parameter's own: a fold that rounded (`d2 - (d2 + d3)`).
+    fn is_rounded_parameter(&self, c: f64, label: &Label) -> bool {
+        let [(m, k)] = label.terms.as_slice() else {
+            return false;
+        };
+        if m.len() != 1 || k.abs() != 1.0 {
+            return false;
+        }
+        let own = self
+            .parameter_values
+            .get(&m[0])
+            .copied()
+            .or_else(|| self.derived.get(&m[0]).map(|d| d.value.abs()));
+        own.is_some_and(|o| o.to_bits() != c.to_bits())
     }
 
     /// The derived parameter `label` is, with its sign (`MXR3` or `-MXR3`).
@@ -514,11 +546,14 @@ impl Graph {
             let Some(label) = self.labels.get(&c.to_bits()) else {
                 continue;
             };
+            let rounded = self.is_rounded_parameter(c, label);
             if let Some((name, _)) = self.as_derived(label) {
                 derived.insert(name, &self.derived[name]);
-                continue;
+                if !rounded {
+                    continue;
+                }
             }
-            if !label.is_fold() {
+            if !label.is_fold() && !rounded {
                 continue;
             }
             for p in label.parameters() {
@@ -526,7 +561,8 @@ impl Graph {
                     derived.insert(name, d);
                 }
             }
-            let short = label.has_plain_coefficients()
+            let short = !rounded
+                && label.has_plain_coefficients()
                 && label.terms.len() <= NAME_TERMS
                 && label.render().len() <= NAME_LEN;
             let base = if short {

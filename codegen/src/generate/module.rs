@@ -113,6 +113,13 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
                     "folded from the spec"
                 };
                 let mut docs = vec![format!(" `{}` ({source}).", n.label.render())];
+                if !n.label.is_fold() {
+                    docs.push(String::new());
+                    docs.push(
+                        " Folded in floating point, it rounded to other digits than the spec's."
+                            .to_owned(),
+                    );
+                }
                 if !n.label.has_plain_coefficients() {
                     docs.push(String::new());
                     docs.push(
