@@ -6,7 +6,7 @@ use vjoint_runtime::margins::{self, Margin};
 use vjoint_runtime::{RateGuard, Robot};
 
 use crate::gains::{
-    ControllerSpec, DT, Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN,
+    ControllerSpec, DT, Gains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN,
     VELOCITY_LOOP,
 };
 use crate::robots::{RobotJob, with_robot};
@@ -195,4 +195,50 @@ pub fn first_unstable_gain(
         }
     }
     with_robot(model, Job(specs)).map(|(found, _)| found)
+}
+
+/// The margins of every controller's defaults ([`NAMES`], in order) on `model` at the period
+/// [`DT`]: what `vjoint check` prints.
+///
+/// # Errors
+/// A model whose dimensions no kernels are built for ([`crate::robots::with_robot`]).
+pub fn default_margins(
+    model: &vjoint_model::Model,
+) -> Result<Vec<(&'static str, Vec<Margin>)>, String> {
+    struct Job;
+    impl RobotJob for Job {
+        type Output = Vec<(&'static str, Vec<Margin>)>;
+        fn run<R, const N: usize, const D: usize, const M: usize>(self, robot: &R) -> Self::Output
+        where
+            R: Robot<N, D, M>,
+        {
+            NAMES
+                .iter()
+                .map(|&name| (name, margins(robot, &ControllerSpec::named(name))))
+                .collect()
+        }
+    }
+    with_robot(model, Job).map(|(found, _)| found)
+}
+
+/// The product a margin bounds, as its `why` names it (`kv dt`, `c dt / M_jj`).
+pub fn product(m: &Margin) -> &'static str {
+    m.why.split(':').next().unwrap_or(m.gain)
+}
+
+/// A margin that does not hold, in the words of the scenario loader and `vjoint check`:
+/// `unstable at the 1 ms control period on joint 4: c dt / M_jj = 2.500 > 1 (c dt / M_jj: the
+/// joint's velocity decays ...)`.
+pub fn unstable_words(m: &Margin) -> String {
+    let joint = m
+        .joint
+        .map_or(String::new(), |j| format!(" on joint {}", j + 1));
+    format!(
+        "unstable at the {} ms control period{joint}: {} = {:.3} > {} ({})",
+        DT * 1e3,
+        product(m),
+        m.value,
+        m.bound,
+        m.why
+    )
 }

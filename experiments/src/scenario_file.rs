@@ -392,20 +392,10 @@ pub fn from_str(
     if let Some((i, m)) = crate::margins::first_unstable_gain(&model, &controllers)
         .map_err(|m| error(file, "spec", m))?
     {
-        let joint = m
-            .joint
-            .map_or(String::new(), |j| format!(" on joint {}", j + 1));
         return Err(error(
             file,
             &format!("controllers[{i}].{}", m.gain),
-            format!(
-                "unstable at the {} ms control period{joint}: {} = {:.3} > {} ({})",
-                crate::gains::DT * 1e3,
-                m.why.split(':').next().unwrap_or(m.gain),
-                m.value,
-                m.bound,
-                m.why
-            ),
+            crate::margins::unstable_words(&m),
         ));
     }
     check_reach(file, &model, &path, &q0)?;

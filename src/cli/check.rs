@@ -40,8 +40,79 @@ pub fn report(model: &Model, spec: &Path) -> (String, Vec<String>) {
             kernels.op_count(kernel)
         );
     }
+    margins(model, spec, &mut out, &mut warnings);
     coverage(model, spec, &mut out, &mut warnings);
     (out, warnings)
+}
+
+/// The discrete-time stability margins of every controller's defaults on the arm at the
+/// control period (`vjoint_experiments::margins`): per controller, how many hold and the
+/// tightest (largest share of its bound); a default that breaks its bound is named with the
+/// bound and why, and warned about (a scenario may override the gain).
+fn margins(model: &Model, spec: &Path, out: &mut String, warnings: &mut Vec<String>) {
+    use vjoint_experiments::margins::{default_margins, product, unstable_words};
+    let period_ms = vjoint_experiments::gains::DT * 1e3;
+    let all = match default_margins(model) {
+        Ok(all) => all,
+        Err(why) => {
+            let _ = writeln!(out, "  stability margins: not computed ({why})");
+            return;
+        }
+    };
+    let _ = writeln!(
+        out,
+        "  stability margins of the controllers' defaults at the {period_ms} ms control period (product against its bound):"
+    );
+    for (name, margins) in &all {
+        let broken: Vec<_> = margins.iter().filter(|m| !m.holds()).collect();
+        if broken.is_empty() {
+            let tightest = margins
+                .iter()
+                .max_by(|a, b| (a.value / a.bound).total_cmp(&(b.value / b.bound)));
+            let line = match tightest {
+                Some(m) => format!(
+                    "{} hold; tightest {}: {} = {:.3} against {}",
+                    margins.len(),
+                    m.gain,
+                    product(m),
+                    m.value,
+                    m.bound
+                ),
+                None => "no gains to check".to_owned(),
+            };
+            let _ = writeln!(out, "    {name:<13} {line}");
+            continue;
+        }
+        for m in broken {
+            // A virtual joint's stiffness and damping are the spec's (chain index); the
+            // controllers' gains are overridden in a scenario (real joint index).
+            let virtual_joint = matches!(m.gain, "stiffness" | "damping");
+            let (of, fix) = match m.joint {
+                Some(k) if virtual_joint => (
+                    model
+                        .chain
+                        .get(k)
+                        .map_or(String::new(), |&j| format!(" of {}", model.joint_name(j))),
+                    "lower the virtual joint's stiffness or damping, or raise its inertia, in the spec",
+                ),
+                Some(j) => (
+                    model
+                        .joints
+                        .get(j)
+                        .map_or(String::new(), |x| format!(" on {}", x.name)),
+                    "a scenario must override it",
+                ),
+                None => (String::new(), "a scenario must override it"),
+            };
+            let words = unstable_words(m);
+            let _ = writeln!(out, "    {name:<13} UNSTABLE {}{of}: {words}", m.gain);
+            warnings.push(format!(
+                "{}: warning: controllers: {name}'s default {}{of} is {words}; {fix}",
+                spec.display(),
+                m.gain,
+            ));
+        }
+    }
 }
 
 fn fmt_q(q: &[f64]) -> String {
