@@ -20,8 +20,9 @@ use crate::run::{Run, simulate};
 use crate::scenario::Scenario;
 
 /// The runtime's integral term from the scenario's [`IntegralGains`], at the controller
-/// period [`DT`].
-fn integral_config<const M: usize>(gains: &IntegralGains) -> TaskIntegral<M> {
+/// period [`DT`]. Public so that every builder of these controllers (the Python package's)
+/// sets them as the scenarios do.
+pub fn integral_config<const M: usize>(gains: &IntegralGains) -> TaskIntegral<M> {
     let mut t = TaskIntegral::new(gains.ki, gains.max_acceleration, DT);
     if let Some(s) = gains.lost_sigma {
         t.lost_sigma = s;
@@ -51,8 +52,9 @@ where
 }
 
 /// Null-space joint damping of `virtual-osc`: the absolute `g.null_space_damping` where the
-/// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on [`damped`] joints.
-fn damp_virtual<const N: usize, const D: usize, const M: usize>(
+/// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on the damped joints
+/// (`g.damped_joints`, else the last three of a six-joint arm).
+pub fn damp_virtual<const N: usize, const D: usize, const M: usize>(
     config: &mut VirtualOscConfig<N, D, M>,
     g: &Gains,
 ) {
@@ -66,7 +68,7 @@ fn damp_virtual<const N: usize, const D: usize, const M: usize>(
 
 /// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
 /// (else the last three joints of a six-joint arm).
-fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
+pub fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
     let value = g.null_space_damping.unwrap_or(default);
     match &g.damped_joints {
         Some(joints) => {

@@ -5,13 +5,14 @@
 //! copies the state into arrays on the stack and allocates nothing.
 
 use vjoint_experiments::controllers::{
-    Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN, VELOCITY_LOOP,
+    Gains, K_RATE, KP, KV, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, damp,
+    damp_virtual, integral_config,
 };
 use vjoint_runtime::{
     ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, Fault,
     GravityCompensation, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, TaskIntegral, TaskTarget, VelocityToTorque, VirtualOsc,
-    VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
+    SingularDirectionRemoval, TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig,
+    VirtualRrc, VirtualRrcConfig,
 };
 
 use crate::arrays::array;
@@ -118,37 +119,6 @@ where
     })
 }
 
-/// Null-space joint damping as the scenarios set it: `g.null_space_damping` (else `default`)
-/// on `g.damped_joints` (else the last three joints of a six-joint arm).
-fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
-    let value = g.null_space_damping.unwrap_or(default);
-    match &g.damped_joints {
-        Some(joints) => {
-            for &j in joints {
-                if let Some(k) = kd.get_mut(j) {
-                    *k = value;
-                }
-            }
-        }
-        None if N == 6 => {
-            for k in kd.iter_mut().skip(3) {
-                *k = value;
-            }
-        }
-        None => {}
-    }
-}
-
-fn integral<const M: usize>(g: &Gains) -> Option<TaskIntegral<M>> {
-    g.integral.map(|i| {
-        let mut t = TaskIntegral::new(i.ki, i.max_acceleration, DT);
-        if let Some(s) = i.lost_sigma {
-            t.lost_sigma = s;
-        }
-        t
-    })
-}
-
 /// The controller `name` on `robot` with the scenarios' defaults overridden by `g` (as
 /// `vjoint_experiments::controllers::run_configured` builds it).
 ///
@@ -168,23 +138,17 @@ where
     Ok(match name {
         "virtual-osc" => {
             let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
-            // As the scenarios build it: the user's absolute damping where given, else the
-            // derived rate times each damped joint's M_jj(q).
-            match g.null_space_damping {
-                Some(_) => damp(&mut config.real_null.kd_posture, g, 0.0),
-                None => damp(
-                    &mut config.null_space_damping_rate,
-                    g,
-                    NULL_SPACE_DAMPING_RATE,
-                ),
-            }
-            if let Some(i) = integral(g) {
-                config.integral = i;
+            // As the scenarios build it (the experiments' own builders): the user's absolute
+            // damping where given, else the derived rate times each damped joint's M_jj(q).
+            damp_virtual(&mut config, g);
+            if let Some(i) = &g.integral {
+                config.integral = integral_config(i);
             }
             owned(robot, VirtualOsc { config })
         }
         "virtual-rrc" => {
             let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
+            config.virtual_weight = RRC_VIRTUAL_WEIGHT;
             for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
                 if v {
                     *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);
@@ -201,8 +165,8 @@ where
         "plain-osc" => {
             let mut config = PlainOscConfig::new(robot, kp, kv);
             damp(&mut config.real_null.kd_posture, g, 0.0);
-            if let Some(i) = integral(g) {
-                config.integral = i;
+            if let Some(i) = &g.integral {
+                config.integral = integral_config(i);
             }
             owned(robot, PlainOsc { config })
         }
