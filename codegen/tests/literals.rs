@@ -104,3 +104,21 @@ fn the_kernels_write_no_unexplained_literal_beyond_the_budget() {
     }
     assert!(over.is_empty(), "unexplained literals rose: {over:?}");
 }
+
+/// Not a test of the census: how long the symbolic stage of the Panda takes (printed).
+#[test]
+#[ignore]
+fn symbolic_stage_time() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../generated");
+    let model = vjoint_model::load(dir.join("robots/panda.toml"))
+        .unwrap()
+        .model;
+    for _ in 0..3 {
+        let t = std::time::Instant::now();
+        let _ = vjoint_codegen::sym::Kernels::build(&model);
+        eprintln!(
+            "Kernels::build(panda): {:.1} ms",
+            t.elapsed().as_secs_f64() * 1e3
+        );
+    }
+}

@@ -24,19 +24,78 @@
 //! changes the order of additions, which the equivalence tests bound (relative `1e-10`).
 
 use std::collections::BTreeMap;
+use std::rc::Rc;
 
 use super::hash::FxHashMap;
 use super::provenance::is_round;
 use super::{ExprId, Graph, Label, Node};
 
 /// A coefficient, the largest magnitude that contributed to it (for the cancellation test),
-/// and its label (the spec quantities it folds, [`super::provenance`]), combined as the
-/// coefficient is: the constants the passes merge keep their provenance.
+/// and how its label (the spec quantities it folds, [`super::provenance`]) is made from the
+/// labels of the constants it came from: the constants the passes merge keep their provenance.
 #[derive(Clone, Debug)]
 struct Coef {
     value: f64,
     scale: f64,
-    label: Option<Label>,
+    recipe: Option<Rc<Recipe>>,
+}
+
+/// Most label operations a [`Recipe`] holds (beyond it the label is unknown).
+const MAX_RECIPE: u32 = 24;
+
+/// How a coefficient's label is made: built in constant time per operation of the passes,
+/// turned into a label ([`Recipe::label`], the same operations on the labels) only when a
+/// constant is created for a value that has none yet ([`Graph::labelled_constant`]).
+#[derive(Debug)]
+enum Recipe {
+    Leaf(Label),
+    /// `(size, a, b)`: `a + b`.
+    Sum(u32, Rc<Recipe>, Rc<Recipe>),
+    /// `(size, a, b)`: `a * b`.
+    Product(u32, Rc<Recipe>, Rc<Recipe>),
+    /// `(size, a)`: `-a`.
+    Negated(u32, Rc<Recipe>),
+}
+
+impl Recipe {
+    fn leaf(label: Label) -> Rc<Recipe> {
+        Rc::new(Recipe::Leaf(label))
+    }
+
+    fn size(&self) -> u32 {
+        match self {
+            Recipe::Leaf(_) => 1,
+            Recipe::Sum(n, ..) | Recipe::Product(n, ..) | Recipe::Negated(n, _) => *n,
+        }
+    }
+
+    /// The label, if every operation keeps one.
+    fn label(&self) -> Option<Label> {
+        match self {
+            Recipe::Leaf(l) => Some(l.clone()),
+            Recipe::Sum(_, a, b) => a.label()?.add(&b.label()?),
+            Recipe::Product(_, a, b) => a.label()?.mul(&b.label()?),
+            Recipe::Negated(_, a) => Some(a.label()?.scale(-1.0)),
+        }
+    }
+
+    fn negated(a: &Option<Rc<Recipe>>) -> Option<Rc<Recipe>> {
+        let a = a.as_ref()?;
+        (a.size() < MAX_RECIPE).then(|| Rc::new(Recipe::Negated(a.size() + 1, a.clone())))
+    }
+
+    /// `a + b` (`sum`) or `a * b`, while small.
+    fn combine(a: &Option<Rc<Recipe>>, b: &Option<Rc<Recipe>>, sum: bool) -> Option<Rc<Recipe>> {
+        let (a, b) = a.as_ref().zip(b.as_ref())?;
+        let n = a.size() + b.size() + 1;
+        (n <= MAX_RECIPE).then(|| {
+            Rc::new(if sum {
+                Recipe::Sum(n, a.clone(), b.clone())
+            } else {
+                Recipe::Product(n, a.clone(), b.clone())
+            })
+        })
+    }
 }
 
 impl Coef {
@@ -45,7 +104,7 @@ impl Coef {
         Coef {
             value,
             scale: value.abs(),
-            label: is_round(value).then(|| Label::number(value)),
+            recipe: is_round(value).then(|| Recipe::leaf(Label::number(value))),
         }
     }
 
@@ -54,31 +113,37 @@ impl Coef {
         Coef {
             value,
             scale: value.abs(),
-            label: g.label_of_value(value),
+            recipe: g.label_of_value(value).map(Recipe::leaf),
         }
     }
 
     fn plus(&self, other: &Coef) -> Coef {
+        let recipe = if other.value == 0.0 {
+            self.recipe.clone()
+        } else if self.value == 0.0 {
+            other.recipe.clone()
+        } else {
+            Recipe::combine(&self.recipe, &other.recipe, true)
+        };
         Coef {
             value: self.value + other.value,
             scale: self.scale.max(other.scale),
-            label: self
-                .label
-                .as_ref()
-                .zip(other.label.as_ref())
-                .and_then(|(a, b)| a.add(b)),
+            recipe,
         }
     }
 
     fn times(&self, k: &Coef) -> Coef {
+        let recipe = if k.value == 1.0 {
+            self.recipe.clone()
+        } else if k.value == -1.0 {
+            Recipe::negated(&self.recipe)
+        } else {
+            Recipe::combine(&self.recipe, &k.recipe, false)
+        };
         Coef {
             value: self.value * k.value,
             scale: self.scale * k.value.abs(),
-            label: self
-                .label
-                .as_ref()
-                .zip(k.label.as_ref())
-                .and_then(|(a, b)| a.mul(b)),
+            recipe,
         }
     }
 
@@ -136,8 +201,8 @@ impl Form {
 }
 
 /// Terms of one coefficient magnitude: magnitude, open to more members, (atom, negative), the
-/// label of the magnitude.
-type Group = (f64, bool, Vec<(ExprId, bool)>, Option<Label>);
+/// recipe of the magnitude's label.
+type Group = (f64, bool, Vec<(ExprId, bool)>, Option<Rc<Recipe>>);
 
 /// State of one run of the pass.
 struct Pass {
@@ -372,7 +437,7 @@ impl Graph {
             // f = c + sign * T, e = k + e_sign * T  =>  f = (c - sign e_sign k) + sign e_sign e
             let rel = sign * e_sign;
             let c = f.constant.plus(&k.times(&Coef::number(-rel)));
-            let kc = self.labelled_constant(c.value, c.label);
+            let kc = self.labelled_constant(c.value, &c.recipe);
             let r = if rel > 0.0 {
                 self.add(kc, e)
             } else {
@@ -489,10 +554,11 @@ impl Graph {
                 .lookup(Node::Const(mag))
                 .and_then(|k| self.lookup(Node::Mul(k, x)));
             // The label of the magnitude.
-            let label = c
-                .label
-                .as_ref()
-                .map(|l| if negative { l.scale(-1.0) } else { l.clone() });
+            let label = if negative {
+                Recipe::negated(&c.recipe)
+            } else {
+                c.recipe.clone()
+            };
             if mag != 1.0 && existing.is_some() {
                 groups.push((mag, false, vec![(x, negative)], label));
                 continue;
@@ -505,10 +571,12 @@ impl Graph {
                 None => groups.push((mag, true, vec![(x, negative)], label)),
             }
         }
-        let signed = |label: &Option<Label>, negative: bool| {
-            label
-                .as_ref()
-                .map(|l| if negative { l.scale(-1.0) } else { l.clone() })
+        let signed = |label: &Option<Rc<Recipe>>, negative: bool| {
+            if negative {
+                Recipe::negated(label)
+            } else {
+                label.clone()
+            }
         };
         let mut pieces: Vec<(ExprId, ExprId)> = Vec::new(); // (order key, node)
         for (mag, _, members, label) in groups {
@@ -516,7 +584,7 @@ impl Graph {
                 for (x, negative) in members {
                     let k = self.labelled_constant(
                         if negative { -mag } else { mag },
-                        signed(&label, negative),
+                        &signed(&label, negative),
                     );
                     let t = self.mul(k, x);
                     pieces.push((x, t));
@@ -534,14 +602,15 @@ impl Graph {
                         Some(a) => self.add(a, x),
                     });
                 }
-                let k = self.labelled_constant(if flip { -mag } else { mag }, signed(&label, flip));
+                let k =
+                    self.labelled_constant(if flip { -mag } else { mag }, &signed(&label, flip));
                 let sum = acc.unwrap_or(members[0].0);
                 let t = self.mul(k, sum);
                 pieces.push((members[0].0, t));
             }
         }
         pieces.sort_by_key(|&(key, _)| key);
-        let mut acc = self.labelled_constant(f.constant.value, f.constant.label.clone());
+        let mut acc = self.labelled_constant(f.constant.value, &f.constant.recipe);
         for (_, t) in pieces {
             acc = self.add(acc, t);
         }
@@ -580,7 +649,7 @@ impl Graph {
             };
             if worth {
                 let body = g.factor_terms(terms);
-                let k = g.labelled_constant(constant.value, constant.label);
+                let k = g.labelled_constant(constant.value, &constant.recipe);
                 g.add(k, body)
             } else {
                 g.rebuilt_sum(old, map)
@@ -720,13 +789,22 @@ impl Graph {
 
     /// `k * x`.
     fn scaled(&mut self, k: &Coef, x: ExprId) -> ExprId {
-        let c = self.labelled_constant(k.value, k.label.clone());
+        let c = self.labelled_constant(k.value, &k.recipe);
         self.mul(c, x)
     }
 
-    /// The constant `v`, recording `label` as its provenance ([`Graph::record_label`]).
-    fn labelled_constant(&mut self, v: f64, label: Option<Label>) -> ExprId {
-        self.record_label(v, label);
+    /// The constant `v`, recording the label `recipe` makes as its provenance
+    /// ([`Graph::record_label`]), made only if `v` has none yet and can have one.
+    fn labelled_constant(&mut self, v: f64, recipe: &Option<Rc<Recipe>>) -> ExprId {
+        if v != 0.0
+            && v.is_finite()
+            && !is_round(v)
+            && !self.labels.contains_key(&v.abs().to_bits())
+            && let Some(r) = recipe
+        {
+            let label = r.label();
+            self.record_label(v, label);
+        }
         self.constant(v)
     }
 }
