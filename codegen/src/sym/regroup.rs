@@ -22,7 +22,7 @@
 //! ([`Graph::define_parameter`]) named in Khalil's notation with `R` for regrouped (`XXR3`,
 //! `ZZR2`, `MXR2`, `MR1`; `XGR1`, `XXGR1` for the centre of mass and the inertia about it,
 //! where the force is taken there), documented by what it folds and, where short, by its
-//! expression over the spec's parameters (followed alongside the numbers, [`ParamLabels`]).
+//! expression over the spec's parameters (followed alongside the numbers).
 
 use super::robot::SymRobot;
 use super::spatial::{C3, cmatmul, cmatvec, transpose};
@@ -149,7 +149,7 @@ impl LinkParams {
 /// The link parameters the Newton-Euler passes use: each link's own, with the axisymmetric
 /// part of every revolute link carried into the link before it where nothing rides between
 /// them (see the module documentation), from the tip inward. Every parameter that differs from
-/// the link's own is defined in `g` as a derived parameter ([`define_regrouped`]).
+/// the link's own is defined in `g` as a derived parameter (`XXR3`, ...).
 pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
     let own: Vec<LinkParams> = robot
         .joints
@@ -157,10 +157,9 @@ pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
         .map(|j| LinkParams::from_com(j.mass, j.com, &j.ic))
         .collect();
     let mut p = own.clone();
-    let mut labels: Vec<ParamLabels> = (0..p.len())
-        .map(|r| ParamLabels::of_link(robot, r))
-        .collect();
     let mut history = vec![Regrouping::default(); p.len()];
+    // The joints whose symmetric part moves, tip inward.
+    let mut moves = Vec::new();
     for r in (0..p.len()).rev() {
         let j = &robot.joints[r];
         if j.kind != JointKind::Revolute {
@@ -180,9 +179,8 @@ pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
         }
         let sym = p[r].axisymmetric_part();
         p[r] = p[r].minus(&sym);
-        let sym_labels = labels[r].axisymmetric_part();
-        labels[r] = labels[r].minus(&sym_labels);
         history[r].moved_out = true;
+        moves.push(r);
         if r > 0 {
             // into the parent's frame: along the axis by dz, the constant K, then p_K
             let moved = sym
@@ -190,24 +188,60 @@ pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
                 .rotated(&j.k)
                 .translated(j.p_k);
             p[r - 1] = p[r - 1].plus(&moved);
+            history[r - 1].carried_to = Some(history[r].carried_to.unwrap_or(r));
+        }
+    }
+    // The passes call this again on the same graph: the labels are followed only while a
+    // regrouped parameter still lacks one.
+    if (0..p.len()).any(|r| lacks_label(g, &own[r], &p[r])) {
+        let labels = regrouped_labels(g, robot, &moves);
+        for r in 0..p.len() {
+            define_regrouped(g, r, &own[r], &p[r], &labels[r], history[r]);
+        }
+    }
+    p
+}
+
+/// Whether one of the parameters [`define_regrouped`] would define for a link (those of `p`
+/// that differ from `own`, and its centre-of-mass form) has no label in `g` yet.
+fn lacks_label(g: &Graph, own: &LinkParams, p: &LinkParams) -> bool {
+    let lacks = |v: f64, was: f64| v.to_bits() != was.to_bits() && g.label_of_value(v).is_none();
+    let any3 = |f: &dyn Fn(usize, usize) -> bool| (0..3).any(|a| (0..3).any(|b| f(a, b)));
+    if lacks(p.m, own.m)
+        || (0..3).any(|a| lacks(p.h[a], own.h[a]))
+        || any3(&|a, b| lacks(p.io[a][b], own.io[a][b]))
+    {
+        return true;
+    }
+    let Some((c, ic)) = p.about_com() else {
+        return false;
+    };
+    let (c0, ic0) = own.about_com().unwrap_or(([0.0; 3], [[0.0; 3]; 3]));
+    (0..3).any(|a| lacks(c[a], c0[a])) || any3(&|a, b| lacks(ic[a][b], ic0[a][b]))
+}
+
+/// The labels of the regrouped parameters: [`regrouped`]'s `moves` (tip inward) replayed on
+/// the links' own labels.
+fn regrouped_labels(g: &Graph, robot: &SymRobot, moves: &[usize]) -> Vec<ParamLabels> {
+    let mut labels: Vec<ParamLabels> = (0..robot.joints.len())
+        .map(|r| ParamLabels::of_link(robot, r))
+        .collect();
+    for &r in moves {
+        let j = &robot.joints[r];
+        let sym = labels[r].axisymmetric_part();
+        labels[r] = labels[r].minus(&sym);
+        if r > 0 {
             let along = [
                 Some(Label::number(0.0)),
                 Some(Label::number(0.0)),
                 g.label(j.dz),
             ];
             let offset = j.p_k.map(|x| g.label_of_value(x));
-            let moved = sym_labels
-                .translated(&along)
-                .rotated(&j.k)
-                .translated(&offset);
+            let moved = sym.translated(&along).rotated(&j.k).translated(&offset);
             labels[r - 1] = labels[r - 1].plus(&moved);
-            history[r - 1].carried_to = Some(history[r].carried_to.unwrap_or(r));
         }
     }
-    for r in 0..p.len() {
-        define_regrouped(g, r, &own[r], &p[r], &labels[r], history[r]);
-    }
-    p
+    labels
 }
 
 /// What the regrouping did to one link: whether its axisymmetric part moved out, and the last
