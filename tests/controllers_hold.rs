@@ -100,10 +100,10 @@ fn panda_elbow_virtual_rrc_within_half_a_millimetre_unsaturated() {
     panda_elbow_within_half_a_millimetre_unsaturated("virtual-rrc");
 }
 
-/// Target of the issue, not met yet: the torque controller at the Panda's stretched elbow
-/// (7.7 mm, 13 % of the steps braked by the rate guard on the way back).
+/// The torque controller at the Panda's stretched elbow within 0.5 mm and never saturated
+/// (7.76 mm, 13.3 % of the steps braked by the rate guard on the way back, before its virtual
+/// joints were weighted `OSC_VIRTUAL_WEIGHT` and its self-motion damped at the derived rate).
 #[test]
-#[ignore = "issue 20 target not met: 7.7 mm"]
 fn panda_elbow_virtual_osc_within_half_a_millimetre_unsaturated() {
     panda_elbow_within_half_a_millimetre_unsaturated("virtual-osc");
 }

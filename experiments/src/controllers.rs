@@ -10,10 +10,11 @@ use vjoint_runtime::{
 
 pub use crate::gains::{
     ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
-    RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, describe, gain_names,
+    OSC_VIRTUAL_WEIGHT, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP,
+    VIRTUAL_OSC_BANDWIDTH, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV, describe, gain_names,
 };
-use crate::margins::damped;
 pub use crate::margins::margins;
+use crate::margins::virtual_osc_damped;
 use crate::plant::PlantOptions;
 use crate::robots::{Kernels, RobotJob, with_robot};
 use crate::run::{Run, simulate};
@@ -51,17 +52,51 @@ where
 }
 
 /// Null-space joint damping of `virtual-osc`: the absolute `g.null_space_damping` where the
-/// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on [`damped`] joints.
+/// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on
+/// [`virtual_osc_damped`] joints.
 fn damp_virtual<const N: usize, const D: usize, const M: usize>(
     config: &mut VirtualOscConfig<N, D, M>,
     g: &Gains,
 ) {
-    for j in damped::<N>(g) {
+    for j in virtual_osc_damped::<N, M>(g) {
         match g.null_space_damping {
             Some(c) => config.real_null.kd_posture[j] = c,
             None => config.null_space_damping_rate[j] = NULL_SPACE_DAMPING_RATE,
         }
     }
+}
+
+/// `virtual-osc` as the registry runs it with the overrides `g`: the task gains
+/// [`VIRTUAL_OSC_KP`], [`VIRTUAL_OSC_KV`] (bandwidth [`VIRTUAL_OSC_BANDWIDTH`]) unless
+/// overridden, the virtual joints that absorb position weighted [`OSC_VIRTUAL_WEIGHT`]
+/// (`VirtualOscConfig::virtual_weight`; those with angular task rows keep the spec's), the
+/// null-space damping of [`virtual_osc_damped`] joints, and the integral term if asked for.
+pub fn virtual_osc_config<R, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    g: &Gains,
+) -> VirtualOscConfig<N, D, M>
+where
+    R: Robot<N, D, M>,
+{
+    let (kp, kv) = (
+        g.kp.unwrap_or(VIRTUAL_OSC_KP),
+        g.kv.unwrap_or(VIRTUAL_OSC_KV),
+    );
+    let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
+    let rotational = vjoint_runtime::rotational_virtual_joints(robot);
+    for (k, w) in config.virtual_weight.iter_mut().enumerate() {
+        if config.is_virtual[k] && !rotational[k] {
+            *w = OSC_VIRTUAL_WEIGHT;
+        }
+    }
+    // Damp the self-motion in the null space: near q5 = 0, q4 turning against q6 moves
+    // nothing, so nothing else damps it and it rings after the pass; a redundant arm's
+    // self-motion likewise.
+    damp_virtual(&mut config, g);
+    if let Some(i) = &g.integral {
+        config.integral = integral_config(i);
+    }
+    config
 }
 
 /// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
@@ -104,15 +139,9 @@ where
     let inner = JointVelocityLoop::new(robot, g.velocity_loop.unwrap_or(VELOCITY_LOOP), DT);
     let run = match name {
         "virtual-osc" => {
-            let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
-            // Damp the wrist's self-motion in the null space: near q5 = 0, q4 turning against
-            // q6 moves nothing, so nothing else damps it and it rings after the pass. By
-            // default only on a six-joint arm's wrist (the last three joints).
-            damp_virtual(&mut config, g);
-            if let Some(i) = &g.integral {
-                config.integral = integral_config(i);
-            }
-            let c = VirtualOsc { config };
+            let c = VirtualOsc {
+                config: virtual_osc_config(robot, g),
+            };
             simulate(robot, model, name, &c, scenario, options)
         }
         "virtual-rrc" => {

@@ -27,7 +27,8 @@ pub fn describe(name: &str) -> &'static str {
     }
 }
 
-/// Operational-space gains: `kp = 400 1/s^2`, `kv = 40 1/s` (critically damped, 20 rad/s).
+/// Operational-space gains of `plain-osc` (the baseline; `virtual-osc` has
+/// [`VIRTUAL_OSC_KP`]): `kp = 400 1/s^2`, `kv = 40 1/s` (critically damped, 20 rad/s).
 /// Arm-independent: the law decouples the task into unit masses (`xdd = f*`), so the gains
 /// are accelerations per unit error whatever the arm; the sampled loop's margins
 /// ([`vjoint_runtime::margins::second_order`]) are `kv dt = 0.04` against 1 and
@@ -36,6 +37,46 @@ pub fn describe(name: &str) -> &'static str {
 pub const KP: f64 = 400.0;
 /// See [`KP`].
 pub const KV: f64 = 40.0;
+/// Task bandwidth of `virtual-osc` (rad/s): `omega = 0.04 / dt` (40 rad/s at 1 kHz), so
+/// `kp = omega^2` ([`VIRTUAL_OSC_KP`]), `kv = 2 omega` ([`VIRTUAL_OSC_KV`]), critically damped.
+/// The law decouples the task into unit masses, so the gains are arm-independent and bounded
+/// by the period only: `kv dt = 0.08` against 1 and `2 kv dt + kp dt^2 = 0.16` against 2
+/// ([`vjoint_runtime::margins::second_order`]); one period of command delay costs
+/// `omega dt = 0.04` rad (2.3 degrees) of phase at the crossover. What the bandwidth buys is the
+/// rejection of what the model does not know: a joint torque `d` the law does not compensate
+/// (the realistic plant's viscous friction, 0.05 N m s/rad) leaves a task error
+/// `J M^-1 d / omega^2`, which on light joints is not small (planar2's forearm, `M_22` 0.04
+/// kg m^2: 1.38 mm at 20 rad/s, 0.35 mm at 40; the UR5e tour's shoulder, wrist 3 at
+/// `M_66` about 1e-4 kg m^2: 0.59 mm / 0.19 mm). Measured at 80 rad/s (`0.08 / dt`): planar2
+/// 0.09 mm, no other change in the shipped scenarios and tours; 40 keeps a factor of two on
+/// the noise (`kv` times the 1e-3 rad/s velocity noise).
+pub const VIRTUAL_OSC_BANDWIDTH: f64 = 0.04 / DT;
+/// `kp` of `virtual-osc` (1/s^2): [`VIRTUAL_OSC_BANDWIDTH`] squared.
+pub const VIRTUAL_OSC_KP: f64 = VIRTUAL_OSC_BANDWIDTH * VIRTUAL_OSC_BANDWIDTH;
+/// `kv` of `virtual-osc` (1/s): twice [`VIRTUAL_OSC_BANDWIDTH`].
+pub const VIRTUAL_OSC_KV: f64 = 2.0 * VIRTUAL_OSC_BANDWIDTH;
+/// Weight of `virtual-osc`'s virtual joints that absorb position (prismatic, or revolute
+/// without angular task rows; `VirtualOscConfig::virtual_weight`): their own entries of `M`
+/// and their `k`, `c` taken 50 times the spec's. The law shares a lost direction's motion
+/// between the real arm (`sigma^2 / m_q`) and the virtual joint (`1 / m_v`), even at
+/// `sigma* = sqrt(m_q / m_v)`; with the spec's inertia (`vjoint suggest`: a prismatic joint twice
+/// the arm's link mass) `sigma*` is a fair fraction of the Jacobian's scale, and the virtual
+/// joints keep position error long before and after the singularity (the Panda's stretched
+/// elbow 3.3 mm, its return acting at `rho` of its rate). `w = 50` brings `sigma*` 7 times
+/// closer to the singularity; the real rate it costs, `v / (2 sigma*)` for a lost-direction
+/// speed `v`, grows as `sqrt(w)` and is bounded by the rate guard and the limit scaling. A
+/// ratio on the spec's own inertia, so arm-independent as [`RRC_VIRTUAL_WEIGHT`] is.
+/// Revolute joints that absorb orientation keep weight 1: there the virtual joint is what
+/// spares the wrist its flip (the exact solution's q4 and q6 turn by pi), and the error it
+/// takes lands in orientation. Measured with the other defaults of this module (ideal plant,
+/// max position error mm) for w = 1 / 5 / 20 / 50 / 200: Panda elbow 4.17 / 1.03 / 0.37 /
+/// 0.18 / 0.06 (saturated 10.9 / 6.1 / 0.3 / 0 / 0 %, peak q4 1.19 / 1.12 / 1.09 / 1.05 /
+/// 1.05 rad/s, the path's own 1.05), PUMA combined 0.214 / 0.061 / 0.021 / 0.010 / 0.003,
+/// PUMA wrist 0.113 / 0.023 / 0.006 / 0.002 / 0.001, planar2 0.88 / 0.29 / 0.11 / 0.05 /
+/// 0.02; UR5e wrist at 5 mrad 0.008 at every w (its one virtual joint is a rotation). 50, not
+/// 200: the weight is what lets the real arm be driven closer to the singularity, and 50 is
+/// where every shipped scenario and tour is within its targets.
+pub const OSC_VIRTUAL_WEIGHT: f64 = 50.0;
 /// Resolved-rate closed-loop gain (1/s): `K dt = 0.02` against 1, and half the velocity
 /// loop's bandwidth (the cascade's separation, `K <= omega / 2`).
 pub const K_RATE: f64 = 20.0;
@@ -45,7 +86,10 @@ pub const K_RATE: f64 = 20.0;
 pub const VELOCITY_LOOP: f64 = 40.0;
 /// Joint damping in the null space of the virtual-joint torque controller, as a rate (1/s):
 /// `-r M_jj(q) qd_j`, `M_jj` the mass matrix's diagonal at the current `q`
-/// (`VirtualOscConfig::null_space_damping_rate`). Self-motion then decays in `1/r = 0.1 s`
+/// (`VirtualOscConfig::null_space_damping_rate`), by default on a six-joint arm's wrist and on
+/// every joint of a redundant arm (more joints than task rows: its self-motion, the Panda's
+/// elbow swivel or its elbow coasting through the stretched pose onto the other branch, has
+/// nothing else damping it). Self-motion then decays in `1/r = 0.1 s`
 /// (the ringing the wrist pass leaves dies within the settle time) on any arm, and the sampled
 /// loop's margin is `r dt = 0.01` against 1, whatever the joint's inertia (an absolute 2 N m
 /// s/rad, the former default and about this on the PUMA's wrist with its rotors, `M_jj` about
@@ -89,9 +133,11 @@ pub struct IntegralGains {
 /// Gain overrides of one controller (`None`: the default constant of this module).
 #[derive(Clone, Debug, PartialEq, Default)]
 pub struct Gains {
-    /// Task stiffness of the torque controllers (1/s^2, default [`KP`]).
+    /// Task stiffness of the torque controllers (1/s^2, default [`VIRTUAL_OSC_KP`] for
+    /// `virtual-osc`, [`KP`] for `plain-osc`).
     pub kp: Option<f64>,
-    /// Task damping of the torque controllers (1/s, default [`KV`]).
+    /// Task damping of the torque controllers (1/s, default [`VIRTUAL_OSC_KV`] for
+    /// `virtual-osc`, [`KV`] for `plain-osc`).
     pub kv: Option<f64>,
     /// Closed-loop gain of the rate controllers (1/s, default [`K_RATE`]).
     pub k_rate: Option<f64>,
@@ -100,10 +146,11 @@ pub struct Gains {
     pub velocity_loop: Option<f64>,
     /// Null-space joint damping of the torque controllers (N m s/rad, absolute) on
     /// [`Gains::damped_joints`] (default: `virtual-osc` [`NULL_SPACE_DAMPING_RATE`] times the
-    /// joint's `M_jj(q)` on a six-joint arm's wrist, none otherwise).
+    /// joint's `M_jj(q)` on a six-joint arm's wrist and on every joint of a redundant arm;
+    /// `plain-osc` none).
     pub null_space_damping: Option<f64>,
     /// The real joints (indices in spec order) that `null_space_damping` acts on (default: the
-    /// last three of a six-joint arm, none otherwise).
+    /// last three of a six-joint arm; for `virtual-osc` every joint of a redundant arm).
     pub damped_joints: Option<Vec<usize>>,
     /// Virtual-state return rate of `virtual-rrc` (1/s, default [`RRC_VIRTUAL_RETURN`]).
     pub virtual_return: Option<f64>,

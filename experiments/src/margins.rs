@@ -7,7 +7,7 @@ use vjoint_runtime::{RateGuard, Robot};
 
 use crate::gains::{
     ControllerSpec, DT, Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN,
-    VELOCITY_LOOP,
+    VELOCITY_LOOP, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV,
 };
 use crate::robots::{RobotJob, with_robot};
 
@@ -18,6 +18,16 @@ pub(crate) fn damped<const N: usize>(g: &Gains) -> Vec<usize> {
         Some(joints) => joints.iter().copied().filter(|&j| j < N).collect(),
         None if N == 6 => (3..6).collect(),
         None => Vec::new(),
+    }
+}
+
+/// The real joints `virtual-osc`'s null-space damping acts on: `g.damped_joints`, else every
+/// joint of a redundant arm (`N > M`: its self-motion has nothing else damping it), else the
+/// last three of a six-joint arm.
+pub(crate) fn virtual_osc_damped<const N: usize, const M: usize>(g: &Gains) -> Vec<usize> {
+    match &g.damped_joints {
+        None if N > M => (0..N).collect(),
+        _ => damped::<N>(g),
     }
 }
 
@@ -79,9 +89,17 @@ where
     }
     let mut out = Vec::new();
     let torque = |out: &mut Vec<Margin>, default_damping: Option<f64>| {
-        let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
+        // virtual-osc (the one with a default damping rate) has its own task gains.
+        let (kp, kv, joints) = match default_damping {
+            Some(_) => (
+                g.kp.unwrap_or(VIRTUAL_OSC_KP),
+                g.kv.unwrap_or(VIRTUAL_OSC_KV),
+                virtual_osc_damped::<N, M>(g),
+            ),
+            None => (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV), damped::<N>(g)),
+        };
         out.extend(margins::second_order("kp", "kv", kp, kv, DT));
-        for j in damped::<N>(g) {
+        for j in joints {
             match (g.null_space_damping, default_damping) {
                 (Some(c), _) => out.push(margins::joint_damping(
                     "null_space_damping",

@@ -75,6 +75,7 @@ pub use velocity_loop::{
 };
 pub use virtual_osc::{
     VirtualOsc, VirtualOscConfig, VirtualOscWorkspace, VirtualState, offset_rotations,
+    rotational_virtual_joints,
 };
 pub use virtual_rrc::{VirtualRrc, VirtualRrcConfig, VirtualRrcWorkspace, Weighting};
 

@@ -43,17 +43,35 @@
 //!
 //! **Offset virtual rotations.** The error a virtual revolute joint absorbs is its rotation
 //! `theta` about its axis; if the axis misses the control point by `r`, the augmented
-//! control point also moves by `theta (a x r)`, and the feedback `J q_v` would leave that
-//! displacement as POSITION error of the real arm (the UR5e, flange 0.1-0.2 m off the wrist's
-//! axes: 1.6 mm at a 5 mrad tilt). Such joints ([`VirtualOscConfig::rotation_only`], found in
-//! [`VirtualOscConfig::new`]) count in the feedback as a rotation about a parallel axis
-//! through the control point: the position rows of their columns are left out of `J q_v`
-//! (and of `J qd_v` in the velocity error), done by shifting the target's position and
-//! velocity by them (one more Jacobian evaluation per step, only on such arms). At a lost
+//! control point also moves by `theta (a x r)`. Left in the law, that lever arm makes the
+//! joint a cheap POSITION joint (the UR5e's `v1`, 0.08 kg m^2 at 0.14 m: 4 kg along the lever,
+//! a tenth of the prismatic joints' 40 kg), which then takes the lost radial motion at the
+//! elbow while its feedback counts it as rotation (the UR5e tour's elbow: 17 mm, the joint
+//! ringing at 0.1 rad), and fed back as `J q_v` its displacement is left as position error of
+//! the real arm (1.6 mm at a 5 mrad tilt through the wrist). Such joints
+//! ([`VirtualOscConfig::rotation_only`], found in [`VirtualOscConfig::new`]) are taken as
+//! rotations about a parallel axis through the control point: the position rows of their
+//! Jacobian columns are zero in the whole law (`Lambda`, `J^T F`, the feedback `J q_v` and
+//! the velocity `J qd`), so the step runs on the runtime's algebra on such arms. At a lost
 //! orientation the lost left singular direction of the real Jacobian is a pure rotation
 //! whatever the control point (moving the point adds angular rows to the linear ones, which
 //! leaves a null vector `[0; a]` unchanged), so the real arm can still do the position: the
 //! absorbed error lands in orientation, bounded by the rotation the path asks for.
+//!
+//! **The virtual joints' weight.** Along a direction the real Jacobian is losing (singular
+//! value `sigma`, the real joints' inertia along it `m_q`), the law shares the task
+//! acceleration between the real arm and a virtual joint of inertia `m_v` in proportion to
+//! their mobilities `sigma^2 / m_q` and `1 / m_v`: the real arm takes
+//! `rho = sigma^2 m_v / (m_q + sigma^2 m_v)`, and the virtual joint's return (its `V_0`,
+//! through the null space) acts at `rho` times its own rate. The two are even at
+//! `sigma* = sqrt(m_q / m_v)`. [`VirtualOscConfig::virtual_weight`] `w` multiplies the virtual
+//! joint's own entry of `M` and its `k` and `c` (the return frequency `sqrt(k / m)` and the
+//! damping ratio stay the spec's, and so do the margins of [`crate::margins::virtual_joint`]):
+//! `sigma*` shrinks by `sqrt(w)`, the virtual joint takes only what the real arm nearly cannot
+//! do and hands it back as soon as it can. What it costs is the real rate along the lost
+//! direction, `v / (2 sigma*)` at most for a lost-direction speed `v`, which grows as `sqrt(w)`.
+//! With `w != 1` the step runs on the runtime's algebra (the generated step has the spec's
+//! `M`).
 //!
 //! References: Khatib 1987 (operational space, unified motion/force); Chang & Khatib 1995
 //! (dynamically consistent inverse `Jbar = M^-1 J^T Lambda`); Oetomo, Ang & Lim (virtual joints).
@@ -131,9 +149,14 @@ pub struct VirtualOscConfig<const N: usize, const D: usize, const M: usize> {
     /// Keep the command within the effort limits by cutting the null-space part, then scaling
     /// the task acceleration (module docs; default on). Off: clip joint by joint.
     pub limit_scaling: bool,
-    /// Virtual joints (chain index) whose displacement counts as a rotation about an axis
-    /// through the control point (module docs; found by [`VirtualOscConfig::new`]).
+    /// Virtual joints (chain index) taken as rotations about an axis through the control
+    /// point: the position rows of their Jacobian columns are zero in the law (module docs;
+    /// found by [`VirtualOscConfig::new`]).
     pub rotation_only: [bool; D],
+    /// The virtual joints' weight `w` by chain index (default 1, the spec's): their own
+    /// entries of the augmented mass matrix and their `V_0` stiffness and damping are taken
+    /// `w` times the spec's (module docs; real entries unused).
+    pub virtual_weight: [f64; D],
 }
 
 impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
@@ -158,6 +181,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
             null_space_damping_rate: [0.0; N],
             limit_scaling: true,
             rotation_only: offset_rotations(robot),
+            virtual_weight: [1.0; D],
         }
     }
 }
@@ -167,6 +191,29 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOscConfig<N, D, M> {
 /// middle of the joint ranges and at `q = 0`. None on an arm without angular task rows.
 pub fn offset_rotations<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
     robot: &R,
+) -> [bool; D] {
+    classify_virtual_columns(robot, |lin, ang| ang > 0.0 && lin > 1e-12 * ang)
+}
+
+/// The virtual joints of `robot` whose Jacobian column has angular task rows: the joints that
+/// absorb orientation error (at the middle of the joint ranges or at `q = 0`).
+pub fn rotational_virtual_joints<
+    const N: usize,
+    const D: usize,
+    const M: usize,
+    R: Robot<N, D, M>,
+>(
+    robot: &R,
+) -> [bool; D] {
+    classify_virtual_columns(robot, |_, ang| ang > 0.0)
+}
+
+/// Virtual joints for which `test(lin, ang)` holds at the middle of the joint ranges or at
+/// `q = 0`, `lin` and `ang` the squared norms of the position and angular task rows of the
+/// joint's Jacobian column.
+fn classify_virtual_columns<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    robot: &R,
+    test: impl Fn(f64, f64) -> bool,
 ) -> [bool; D] {
     let info = robot.info();
     let mid: [f64; N] = core::array::from_fn(|i| {
@@ -189,35 +236,11 @@ pub fn offset_rotations<const N: usize, const D: usize, const M: usize, R: Robot
                 let x = row[k] * row[k];
                 if r.index() < 3 { lin += x } else { ang += x }
             }
-            // A lever arm above a micrometre per radian.
-            *o |= ang > 0.0 && lin > 1e-12 * ang;
+            // (offset_rotations: a lever arm above a micrometre per radian.)
+            *o |= test(lin, ang);
         }
     }
     out
-}
-
-/// `target` with the position rows of the `rotation_only` columns of `j` times `q_v` added to
-/// its position, and times `qd_v` to its velocity (module docs).
-pub(crate) fn shift_target<const D: usize, const M: usize>(
-    target: &TaskTarget,
-    gains: &TaskGains<M>,
-    j: &[[f64; D]; M],
-    rotation_only: &[bool; D],
-    vs: &VirtualState<D>,
-) -> TaskTarget {
-    let mut t = *target;
-    for (row, &i) in j.iter().zip(gains.twist_index.iter()) {
-        if i >= 3 {
-            continue;
-        }
-        for k in 0..D {
-            if rotation_only[k] {
-                t.position[i] += row[k] * vs.q[k];
-                t.velocity[i] += row[k] * vs.qd[k];
-            }
-        }
-    }
-    t
 }
 
 /// The relative margin inside an effort or rate limit that [`largest_fitting`] aims at: far
@@ -350,14 +373,6 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
         let gamma0 = self.null_space_torque(robot, ws, state);
         let q_virtual = if c.virtual_feedback { vs.q } else { [0.0; D] };
-        let shifted;
-        let target = if c.virtual_feedback && c.rotation_only.iter().any(|&x| x) {
-            let j = robot.jacobian(q);
-            shifted = shift_target(target, &c.gains, &j, &c.rotation_only, &vs);
-            &shifted
-        } else {
-            target
-        };
         let nominal = match evaluate(robot, c, state, target, &qd, &q_virtual, &gamma0) {
             Ok(core) => core,
             Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
@@ -424,7 +439,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         let mut gamma0 = [0.0; D];
         for (k, g0) in gamma0.iter_mut().enumerate() {
             if c.is_virtual[k] {
-                *g0 = -c.virtual_stiffness[k] * vs.q[k] - c.virtual_damping[k] * vs.qd[k];
+                *g0 = -c.virtual_weight[k]
+                    * (c.virtual_stiffness[k] * vs.q[k] + c.virtual_damping[k] * vs.qd[k]);
             }
         }
         let rated = c.null_space_damping_rate.iter().any(|&r| r != 0.0);
@@ -564,7 +580,11 @@ fn generated_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D,
     q_virtual: &[f64; D],
     gamma0: &[f64; D],
 ) -> Option<Result<Core<D, M>, KernelError>> {
-    if !(c.full_compensation && rows_match(&c.gains, robot.info())) {
+    if !(c.full_compensation
+        && rows_match(&c.gains, robot.info())
+        && c.virtual_weight.iter().all(|&w| w == 1.0)
+        && !c.rotation_only.iter().any(|&r| r))
+    {
         return None;
     }
     let input = OscStepInput {
@@ -603,7 +623,21 @@ fn runtime_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M
     q_virtual: &[f64; D],
     gamma0: &[f64; D],
 ) -> Result<Core<D, M>, Fault> {
-    let terms = robot.dynamics_terms(&state.q, qd);
+    let mut terms = robot.dynamics_terms(&state.q, qd);
+    for (k, row) in terms.mass.iter_mut().enumerate() {
+        if c.is_virtual[k] {
+            row[k] *= c.virtual_weight[k];
+        }
+    }
+    for (row, &i) in terms.jacobian.iter_mut().zip(c.gains.twist_index.iter()) {
+        if i < 3 {
+            for (x, &r) in row.iter_mut().zip(c.rotation_only.iter()) {
+                if r {
+                    *x = 0.0;
+                }
+            }
+        }
+    }
     let (j, mass, g, b, jdq) = (
         terms.jacobian,
         terms.mass,
