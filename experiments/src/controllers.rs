@@ -11,7 +11,8 @@ use vjoint_runtime::{
 pub use crate::gains::{
     ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
     OSC_VIRTUAL_WEIGHT, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP,
-    VIRTUAL_OSC_BANDWIDTH, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV, describe, gain_names,
+    VIRTUAL_OSC_BANDWIDTH, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV, VIRTUAL_OSC_RATE_ONSET, describe,
+    gain_names,
 };
 pub use crate::margins::margins;
 use crate::margins::virtual_osc_damped;
@@ -68,7 +69,8 @@ fn damp_virtual<const N: usize, const D: usize, const M: usize>(
 
 /// `virtual-osc` as the registry runs it with the overrides `g`: the task gains
 /// [`VIRTUAL_OSC_KP`], [`VIRTUAL_OSC_KV`] (bandwidth [`VIRTUAL_OSC_BANDWIDTH`]) unless
-/// overridden, the virtual joints that absorb position weighted [`OSC_VIRTUAL_WEIGHT`]
+/// overridden, the rate guard from [`VIRTUAL_OSC_RATE_ONSET`] of the velocity limits, the
+/// virtual joints that absorb position weighted [`OSC_VIRTUAL_WEIGHT`]
 /// (`VirtualOscConfig::virtual_weight`; those with angular task rows keep the spec's), the
 /// null-space damping of [`virtual_osc_damped`] joints, and the integral term if asked for.
 pub fn virtual_osc_config<R, const N: usize, const D: usize, const M: usize>(
@@ -83,6 +85,7 @@ where
         g.kv.unwrap_or(VIRTUAL_OSC_KV),
     );
     let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
+    config.rate_guard.onset = VIRTUAL_OSC_RATE_ONSET;
     let rotational = vjoint_runtime::rotational_virtual_joints(robot);
     for (k, w) in config.virtual_weight.iter_mut().enumerate() {
         if config.is_virtual[k] && !rotational[k] {

@@ -37,24 +37,35 @@ pub fn describe(name: &str) -> &'static str {
 pub const KP: f64 = 400.0;
 /// See [`KP`].
 pub const KV: f64 = 40.0;
-/// Task bandwidth of `virtual-osc` (rad/s): `omega = 0.04 / dt` (40 rad/s at 1 kHz), so
+/// Task bandwidth of `virtual-osc` (rad/s): `omega = 0.08 / dt` (80 rad/s at 1 kHz), so
 /// `kp = omega^2` ([`VIRTUAL_OSC_KP`]), `kv = 2 omega` ([`VIRTUAL_OSC_KV`]), critically damped.
 /// The law decouples the task into unit masses, so the gains are arm-independent and bounded
-/// by the period only: `kv dt = 0.08` against 1 and `2 kv dt + kp dt^2 = 0.16` against 2
+/// by the period only: `kv dt = 0.16` against 1 and `2 kv dt + kp dt^2 = 0.33` against 2
 /// ([`vjoint_runtime::margins::second_order`]); one period of command delay costs
-/// `omega dt = 0.04` rad (2.3 degrees) of phase at the crossover. What the bandwidth buys is the
-/// rejection of what the model does not know: a joint torque `d` the law does not compensate
-/// (the realistic plant's viscous friction, 0.05 N m s/rad) leaves a task error
-/// `J M^-1 d / omega^2`, which on light joints is not small (planar2's forearm, `M_22` 0.04
-/// kg m^2: 1.38 mm at 20 rad/s, 0.35 mm at 40; the UR5e tour's shoulder, wrist 3 at
-/// `M_66` about 1e-4 kg m^2: 0.59 mm / 0.19 mm). Measured at 80 rad/s (`0.08 / dt`): planar2
-/// 0.09 mm, no other change in the shipped scenarios and tours; 40 keeps a factor of two on
-/// the noise (`kv` times the 1e-3 rad/s velocity noise).
-pub const VIRTUAL_OSC_BANDWIDTH: f64 = 0.04 / DT;
+/// `omega dt = 0.08` rad (4.6 degrees) of phase at the crossover. What the bandwidth buys is
+/// the rejection of what the model does not know: a joint torque `d` the law does not
+/// compensate (the realistic plant's viscous friction, 0.05 N m s/rad) leaves a task error
+/// `J M^-1 d / omega^2`, which on light joints is not small (noisy plant, max position error:
+/// planar2's forearm, `M_22` 0.04 kg m^2, 1.38 / 0.35 / 0.09 mm at 20 / 40 / 80 rad/s; the
+/// UR5e tour's shoulder, wrist 3 at `M_66` about 1e-4 kg m^2, 0.59 / 0.19 mm at 20 / 40; the
+/// tour's random arms with light wrists fail at 40 rad/s, 0.52 to 1.51 mm, and pass at 80).
+/// The velocity noise (1e-3 rad/s) it amplifies, `kv` times, stays below the friction's
+/// effect on every shipped arm.
+pub const VIRTUAL_OSC_BANDWIDTH: f64 = 0.08 / DT;
 /// `kp` of `virtual-osc` (1/s^2): [`VIRTUAL_OSC_BANDWIDTH`] squared.
 pub const VIRTUAL_OSC_KP: f64 = VIRTUAL_OSC_BANDWIDTH * VIRTUAL_OSC_BANDWIDTH;
 /// `kv` of `virtual-osc` (1/s): twice [`VIRTUAL_OSC_BANDWIDTH`].
 pub const VIRTUAL_OSC_KV: f64 = 2.0 * VIRTUAL_OSC_BANDWIDTH;
+/// Where `virtual-osc`'s rate guard starts braking, as a fraction of each velocity limit
+/// (`RateGuard::onset`; its braking rate stays the runtime's 400 1/s, `gain dt = 0.4`). The
+/// runtime's 50 % band brakes any path whose exact solution asks more than half a limit (the
+/// Panda's stretched elbow asks 1.05 rad/s of q4 against 2.175, and was braked 13 % of its
+/// steps; a random arm's wrist pass 12.5 %), and braking is saturation. With the virtual
+/// joints weighted ([`OSC_VIRTUAL_WEIGHT`]) the real rates stay near the exact solution's, so
+/// the band starts at 80 %: no run of the shipped scenarios, the tours of the shipped arms, the
+/// URDF test arms or the 20 random arms crosses a limit with it (the tables count a crossing
+/// as a failure).
+pub const VIRTUAL_OSC_RATE_ONSET: f64 = 0.8;
 /// Weight of `virtual-osc`'s virtual joints that absorb position (prismatic, or revolute
 /// without angular task rows; `VirtualOscConfig::virtual_weight`): their own entries of `M`
 /// and their `k`, `c` taken 50 times the spec's. The law shares a lost direction's motion
