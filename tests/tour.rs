@@ -71,13 +71,12 @@ fn shipped_tour(name: &str) {
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 0.85/0.86 mm, virtual-rrc 2.05 mm; family 3 (shoulder) virtual-rrc 2.53 mm (ideal/noisy)"]
 fn tour_puma560() {
     shipped_tour("puma560");
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 1.08/1.66 mm, virtual-rrc 1.78/1.76 mm; family 3 (shoulder) virtual-osc 2.99 mm 2.6 % saturated / 1.22 mm, virtual-rrc 0.63/0.65 mm"]
+#[ignore = "fails today: family 2 (elbow) virtual-rrc 0.46/0.57 mm (ideal/noisy); virtual-osc passes every family (at most 0.09 mm)"]
 fn tour_ur5e() {
     shipped_tour("ur5e");
 }
@@ -89,7 +88,6 @@ fn tour_panda() {
 }
 
 #[test]
-#[ignore = "fails today: family 1 (elbow) virtual-osc 0.65/1.01 mm, virtual-rrc 1.10/1.12 mm"]
 fn tour_planar2() {
     shipped_tour("planar2");
 }
