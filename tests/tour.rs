@@ -338,7 +338,6 @@ fn urdf_spec(file: &str, tip: Option<&str>, task: Option<&str>) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails today: puma560.urdf (light wrist, no rotor inertia) wrist virtual-osc saturated 98.5 % past q4/q6 velocity limits, elbow and shoulder > 0.5 mm; ur5 shoulder; skew6 both families; scara elbow virtual-rrc 0.501 mm noisy; arm_gripper elbow virtual-rrc 0.57 mm and family 2 virtual-rrc 9.6 mm, 35 % saturated, wrist past its position limit; see the tables with --ignored --nocapture"]
 fn tour_urdf_test_arms() {
     let arms: [(&str, Option<&str>, Option<&str>); 5] = [
         ("puma560.urdf", None, None),
@@ -365,7 +364,7 @@ fn tour_urdf_test_arms() {
 /// offset flanges, limits). To bound the time on the reference kernels: the judged
 /// controllers only, the ideal plant and the noisy one, a 2 s path and 0.2 s settle.
 #[test]
-#[ignore = "fails today: of 49 families 3 pass, 40 fail (virtual-osc > 0.5 mm or saturated or past velocity limits on light wrists, virtual-rrc > 0.5 mm), 6 not crossed; see the tables with --ignored --nocapture"]
+#[ignore = "fails today: virtual-rrc on 10 of its 86 judged runs (> 0.5 mm on the noisy plant, 0.53 to 0.99 mm; 0.54 mm ideal; one wrist saturated 2.3 %), 6 families not crossed; virtual-osc passes all 43 crossed families on both plants (at most 0.41 mm); see the tables with --ignored --nocapture"]
 fn tour_random_arms() {
     let options = TourOptions {
         controllers: tour::JUDGED.iter().map(|s| s.to_string()).collect(),
