@@ -82,9 +82,9 @@ impl<'a, R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>
 {
     fn new(inner: &'a R, weight: [f64; D], through_point: [bool; D]) -> Self {
         let mut info = *inner.info();
-        for k in 0..D {
-            info.virtual_stiffness[k] *= weight[k];
-            info.virtual_damping[k] *= weight[k];
+        for (k, w) in weight.iter().enumerate() {
+            info.virtual_stiffness[k] *= w;
+            info.virtual_damping[k] *= w;
         }
         Reweighted {
             inner,
@@ -200,7 +200,7 @@ fn a_weight_is_a_heavier_stiffer_virtual_joint() {
             50.0
         }
     });
-    assert!(weight.iter().any(|&w| w == 50.0) && weight.iter().any(|&w| w == 3.0));
+    assert!(weight.contains(&50.0) && weight.contains(&3.0));
     let mut weighted = VirtualOscConfig::new(&robot, 1600.0, 80.0, 1e-3);
     weighted.virtual_weight = weight;
     let twin = Reweighted::new(&robot, weight, [false; 10]);
