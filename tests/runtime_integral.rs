@@ -161,7 +161,8 @@ fn the_published_wrist_numbers_are_unchanged() {
     let v =
         summarize(&run_named(&Puma560, &model, "virtual-osc", &s, PlantOptions::IDEAL).unwrap());
     let worst = v.max_error_mm.iter().fold(0.0f64, |m, &x| m.max(x));
-    assert_eq!(format!("{worst:.3} {:.2}", v.peak_rate_max.0), "0.113 0.64");
+    // 0.113 mm before virtual-osc's position virtual joints were weighted 50 (issue 20).
+    assert_eq!(format!("{worst:.3} {:.2}", v.peak_rate_max.0), "0.002 0.64");
     let p = summarize(&run_named(&Puma560, &model, "plain-osc", &s, PlantOptions::IDEAL).unwrap());
     assert_eq!(
         format!(

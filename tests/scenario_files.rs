@@ -571,7 +571,11 @@ fn model_error_and_the_integral_term_reach_the_runs() {
         let f = d.join("y.toml");
         std::fs::write(
             &f,
-            format!("{base}\n[[controllers]]\nname = \"virtual-osc\"\n{integral}{plant}"),
+            // The gains this integral gain was chosen for (plain-osc's; virtual-osc's own
+            // bandwidth is four times higher, and its offset under model error smaller).
+            format!(
+                "{base}\n[[controllers]]\nname = \"virtual-osc\"\nkp = 400.0\nkv = 40.0\n{integral}{plant}"
+            ),
         )
         .unwrap();
         let s = vjoint::experiments::scenarios::load(&f).unwrap();

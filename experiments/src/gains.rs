@@ -132,7 +132,8 @@ pub const RRC_VIRTUAL_RETURN: f64 = 0.5 / DT;
 /// value below `lost_sigma`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegralGains {
-    /// Integral gain (1/s^3); stable below `kv kp` (16000 with the default gains).
+    /// Integral gain (1/s^3); stable below `kv kp` (1.02e6 with `virtual-osc`'s default
+    /// gains, 16000 with `plain-osc`'s).
     pub ki: f64,
     /// Clamp of the term per task row (m/s^2 or rad/s^2).
     pub max_acceleration: f64,
