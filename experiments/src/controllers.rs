@@ -72,7 +72,8 @@ fn damp_virtual<const N: usize, const D: usize, const M: usize>(
 /// overridden, the rate guard from [`VIRTUAL_OSC_RATE_ONSET`] of the velocity limits, the
 /// virtual joints that absorb position weighted [`OSC_VIRTUAL_WEIGHT`]
 /// (`VirtualOscConfig::virtual_weight`; those with angular task rows keep the spec's), the
-/// null-space damping of [`virtual_osc_damped`] joints, and the integral term if asked for.
+/// null-space damping on a six-joint arm's wrist or every joint of a redundant arm (unless
+/// `g.damped_joints` says otherwise), and the integral term if asked for.
 pub fn virtual_osc_config<R, const N: usize, const D: usize, const M: usize>(
     robot: &R,
     g: &Gains,
