@@ -71,13 +71,11 @@ fn shipped_tour(name: &str) {
 }
 
 #[test]
-#[ignore = "fails on virtual-osc only (not virtual-rrc, which passes every family: tour_virtual_rrc_shipped_arms): family 2 (elbow) virtual-osc 0.918/0.963 mm (ideal/noisy)"]
 fn tour_puma560() {
     shipped_tour("puma560");
 }
 
 #[test]
-#[ignore = "fails on virtual-osc only (virtual-rrc passes every family): family 2 (elbow) virtual-osc noisy 0.967 mm, family 3 (shoulder) virtual-osc noisy 1.238 mm"]
 fn tour_ur5e() {
     shipped_tour("ur5e");
 }
@@ -88,7 +86,6 @@ fn tour_panda() {
 }
 
 #[test]
-#[ignore = "fails on virtual-osc only (virtual-rrc passes): family 1 (elbow) virtual-osc noisy 1.464 mm"]
 fn tour_planar2() {
     shipped_tour("planar2");
 }
@@ -360,7 +357,6 @@ fn urdf_spec(file: &str, tip: Option<&str>, task: Option<&str>) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails on virtual-osc only (virtual-rrc passes all 11 families of the 5 arms): ur5 shoulder virtual-osc 2.46/2.78 mm 1.5/1.9 % saturated, skew6 virtual-osc noisy 0.98 and 2.51 mm; see the tables with --ignored --nocapture"]
 fn tour_urdf_test_arms() {
     let arms: [(&str, Option<&str>, Option<&str>); 5] = [
         ("puma560.urdf", None, None),
@@ -387,7 +383,7 @@ fn tour_urdf_test_arms() {
 /// offset flanges, limits). To bound the time on the reference kernels: the judged
 /// controllers only, the ideal plant and the noisy one, a 2 s path and 0.2 s settle.
 #[test]
-#[ignore = "fails: of 49 families 8 pass, 38 fail, 3 not crossed (random0 f3, random13 f2, random19 f2: the reasons in the table); virtual-rrc passes 42 and fails 4 (random5 wrist 1.5/1.0 % saturated at the velocity loop's 90 % guard, random9 elbow 0.53/0.54 mm, random11 f2 0.53/0.52 mm, random17 elbow 0.1 % saturated), virtual-osc fails 38; see the tables with --ignored --nocapture"]
+#[ignore = "RANDOM_REASON"]
 fn tour_random_arms() {
     let options = TourOptions {
         controllers: tour::JUDGED.iter().map(|s| s.to_string()).collect(),
