@@ -65,7 +65,7 @@ fn check_prints_the_margins_of_the_defaults() {
     );
     let rrc = margins_line(&out, "virtual-rrc");
     assert!(
-        rrc.contains("k_rate: K <= omega / 2 = 20.000 against 20"),
+        rrc.contains("tightest return_rate_cap:") && rrc.contains("= 150.000 against 150"),
         "{rrc}"
     );
     assert!(

@@ -272,3 +272,36 @@ fn the_loader_names_an_unstable_override() {
         }
     }
 }
+
+/// What the Python package reports as the defaults (`default_gain`) is what the registry
+/// builds: read back from the configurations `virtual_osc_config` and `virtual_rrc_config`
+/// make on a shipped arm, and from the loop the rate controllers run behind.
+#[test]
+fn reported_defaults_are_the_built_ones() {
+    use vjoint::experiments::controllers::{
+        default_gain, velocity_loop_bandwidth, virtual_osc_config, virtual_rrc_config,
+    };
+    let g = Gains::default();
+    let robot = vjoint_generated::puma560::Puma560;
+    let osc = virtual_osc_config(&robot, &g);
+    assert_eq!(default_gain("virtual-osc", "kp"), Some(osc.gains.kp[0]));
+    assert_eq!(default_gain("virtual-osc", "kv"), Some(osc.gains.kv[0]));
+    let rrc = virtual_rrc_config(&robot, &g);
+    assert_eq!(default_gain("virtual-rrc", "k_rate"), Some(rrc.gains.kp[0]));
+    assert_eq!(
+        default_gain("virtual-rrc", "return_rate_cap"),
+        Some(rrc.return_rate_cap)
+    );
+    for name in ["virtual-rrc", "dls", "sdr"] {
+        assert_eq!(
+            default_gain(name, "velocity_loop"),
+            Some(velocity_loop_bandwidth(name, &g))
+        );
+    }
+    // The baselines keep their settings: the virtual-joint controllers' faster loops are theirs.
+    assert_ne!(
+        default_gain("plain-osc", "kp"),
+        default_gain("virtual-osc", "kp")
+    );
+    assert_eq!(default_gain("virtual-osc", "k_rate"), None);
+}

@@ -383,7 +383,7 @@ fn tour_urdf_test_arms() {
 /// offset flanges, limits). To bound the time on the reference kernels: the judged
 /// controllers only, the ideal plant and the noisy one, a 2 s path and 0.2 s settle.
 #[test]
-#[ignore = "RANDOM_REASON"]
+#[ignore = "fails: 46 of 49 families crossed (random0 f3, random13 f2, random19 f2 not crossed: the reasons in the table); virtual-rrc fails 4 (random5 wrist 1.5/1.0 % braked at the velocity loop's 90 % guard, random17 elbow 0.1 %, random9 elbow 0.53/0.54 mm, random11 f2 0.53/0.52 mm); virtual-osc passed all 43 families of the previous paths (<= 0.41 mm), not rerun on the out-and-back paths; see the tables with --ignored --nocapture"]
 fn tour_random_arms() {
     let options = TourOptions {
         controllers: tour::JUDGED.iter().map(|s| s.to_string()).collect(),

@@ -12,7 +12,7 @@ pub use crate::gains::{
     ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
     OSC_VIRTUAL_WEIGHT, RRC_RETURN_RATE_CAP, RRC_VELOCITY_LOOP, RRC_VIRTUAL_RETURN,
     RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, VIRTUAL_OSC_BANDWIDTH, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV,
-    VIRTUAL_OSC_RATE_ONSET, describe, gain_names,
+    VIRTUAL_OSC_RATE_ONSET, default_gain, describe, gain_names,
 };
 pub use crate::margins::margins;
 use crate::margins::virtual_osc_damped;
@@ -104,6 +104,41 @@ where
     config
 }
 
+/// Bandwidth (rad/s) of the joint velocity loop behind the rate controller `name`:
+/// `g.velocity_loop` where the user wrote one, else [`RRC_VELOCITY_LOOP`] for `virtual-rrc` and
+/// [`VELOCITY_LOOP`] for the baselines (`dls`, `dls-adaptive`, `sdr`).
+pub fn velocity_loop_bandwidth(name: &str, g: &Gains) -> f64 {
+    g.velocity_loop.unwrap_or(if name == "virtual-rrc" {
+        RRC_VELOCITY_LOOP
+    } else {
+        VELOCITY_LOOP
+    })
+}
+
+/// `virtual-rrc` as the registry runs it with the overrides `g`: rate gain [`K_RATE`], the
+/// virtual joints weighted [`RRC_VIRTUAL_WEIGHT`], returned at [`RRC_VIRTUAL_RETURN`] with the
+/// return capped at the velocity loop's bandwidth ([`velocity_loop_bandwidth`]) unless
+/// overridden.
+pub fn virtual_rrc_config<R, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    g: &Gains,
+) -> VirtualRrcConfig<N, D, M>
+where
+    R: Robot<N, D, M>,
+{
+    let mut config = VirtualRrcConfig::new(robot, g.k_rate.unwrap_or(K_RATE), DT);
+    config.virtual_weight = RRC_VIRTUAL_WEIGHT;
+    config.return_rate_cap = g
+        .return_rate_cap
+        .unwrap_or(velocity_loop_bandwidth("virtual-rrc", g));
+    for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
+        if v {
+            *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);
+        }
+    }
+    config
+}
+
 /// Null-space joint damping: `g.null_space_damping` (else `default`) on `g.damped_joints`
 /// (else the last three joints of a six-joint arm).
 pub fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
@@ -141,12 +176,7 @@ where
     let g = &spec.gains;
     let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
     let k_rate = g.k_rate.unwrap_or(K_RATE);
-    let omega = g.velocity_loop.unwrap_or(if name == "virtual-rrc" {
-        RRC_VELOCITY_LOOP
-    } else {
-        VELOCITY_LOOP
-    });
-    let inner = JointVelocityLoop::new(robot, omega, DT);
+    let inner = JointVelocityLoop::new(robot, velocity_loop_bandwidth(name, g), DT);
     let run = match name {
         "virtual-osc" => {
             let c = VirtualOsc {
@@ -155,16 +185,10 @@ where
             simulate(robot, model, name, &c, scenario, options)
         }
         "virtual-rrc" => {
-            let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
-            config.virtual_weight = RRC_VIRTUAL_WEIGHT;
-            config.return_rate_cap = g.return_rate_cap.unwrap_or(omega);
-            for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
-                if v {
-                    *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);
-                }
-            }
             let c = VelocityToTorque {
-                outer: VirtualRrc { config },
+                outer: VirtualRrc {
+                    config: virtual_rrc_config(robot, g),
+                },
                 inner,
             };
             simulate(robot, model, name, &c, scenario, options)

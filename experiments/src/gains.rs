@@ -205,6 +205,36 @@ pub struct Gains {
     pub integral: Option<IntegralGains>,
 }
 
+/// The default of gain `key` of controller `name` as the registry builds it, or `None` where
+/// the default is derived from the arm at run time (`null_space_damping` of `virtual-osc`:
+/// [`NULL_SPACE_DAMPING_RATE`] times each damped joint's `M_jj(q)`) or the key is not a number
+/// (`damped_joints`, `integral`) or not the controller's.
+pub fn default_gain(name: &str, key: &str) -> Option<f64> {
+    let osc = name == "virtual-osc";
+    let rrc = name == "virtual-rrc";
+    let loop_bandwidth = if rrc {
+        RRC_VELOCITY_LOOP
+    } else {
+        VELOCITY_LOOP
+    };
+    if !gain_names(name).contains(&key) {
+        return None;
+    }
+    match key {
+        "kp" => Some(if osc { VIRTUAL_OSC_KP } else { KP }),
+        "kv" => Some(if osc { VIRTUAL_OSC_KV } else { KV }),
+        "k_rate" => Some(K_RATE),
+        "velocity_loop" => Some(loop_bandwidth),
+        "return_rate_cap" => Some(loop_bandwidth),
+        "null_space_damping" if osc => None,
+        "null_space_damping" => Some(0.0),
+        "virtual_return" => Some(RRC_VIRTUAL_RETURN),
+        "damping" | "threshold" => Some(0.04),
+        "lambda_max" | "epsilon" => Some(0.08),
+        _ => None,
+    }
+}
+
 /// The gain names each controller takes (scenario files refuse the others).
 pub fn gain_names(controller: &str) -> &'static [&'static str] {
     match controller {

@@ -271,7 +271,29 @@ pub fn robot_name_problem(name: &str) -> Option<String> {
             "gives the type name `{ty}`, a name of Rust's prelude the generated type would shadow: choose another name"
         ));
     }
+    if is_regrouped_parameter_name(&ty) {
+        return Some(format!(
+            "gives the type name `{ty}`, the name of a regrouped inertial parameter the generated module may define as a constant (`MR1`, `XXR4`, `MXR2`, ...): choose another name"
+        ));
+    }
     None
+}
+
+/// Khalil's names of the regrouped inertial parameters the generated module defines as
+/// constants, each followed by the joint's number (`MR1`, `XXR4`, `MXR2`; `XGR3`, `XXGR3` for a
+/// regrouped link's centre of mass and the inertia about it).
+pub const REGROUPED_PARAMETER_PREFIXES: [&str; 19] = [
+    "MR", "MXR", "MYR", "MZR", "XXR", "XYR", "XZR", "YYR", "YZR", "ZZR", "XGR", "YGR", "ZGR",
+    "XXGR", "XYGR", "XZGR", "YYGR", "YZGR", "ZZGR",
+];
+
+/// Whether `name` is a regrouped parameter's name: one of [`REGROUPED_PARAMETER_PREFIXES`]
+/// followed by a joint number.
+pub fn is_regrouped_parameter_name(name: &str) -> bool {
+    REGROUPED_PARAMETER_PREFIXES.iter().any(|p| {
+        name.strip_prefix(p)
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    })
 }
 
 /// The Unicode codepoints that change the visible direction of text, which rustc denies in
@@ -283,6 +305,16 @@ pub fn is_text_direction_codepoint(c: char) -> bool {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn regrouped_parameter_names_are_refused_as_robot_names() {
+        for name in ["MR1", "XXR4", "mXR2", "XXGR_3"] {
+            assert!(robot_name_problem(name).is_some(), "{name}");
+        }
+        for name in ["MR", "mr_arm", "Xxr4", "puma560"] {
+            assert!(robot_name_problem(name).is_none(), "{name}");
+        }
+    }
 
     #[test]
     fn type_name_matches_the_documented_examples() {

@@ -5,14 +5,13 @@
 //! copies the state into arrays on the stack and allocates nothing.
 
 use vjoint_experiments::controllers::{
-    Gains, K_RATE, KP, KV, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, damp,
-    damp_virtual, integral_config,
+    Gains, K_RATE, KP, KV, damp, integral_config, velocity_loop_bandwidth, virtual_osc_config,
+    virtual_rrc_config,
 };
 use vjoint_runtime::{
     ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, Fault,
     GravityCompensation, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, TaskTarget, VelocityToTorque, VirtualOsc, VirtualOscConfig,
-    VirtualRrc, VirtualRrcConfig,
+    SingularDirectionRemoval, TaskTarget, VelocityToTorque, VirtualOsc, VirtualRrc,
 };
 
 use crate::arrays::array;
@@ -134,34 +133,23 @@ where
 {
     let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
     let k_rate = g.k_rate.unwrap_or(K_RATE);
-    let inner = JointVelocityLoop::new(robot, g.velocity_loop.unwrap_or(VELOCITY_LOOP), DT);
+    let inner = JointVelocityLoop::new(robot, velocity_loop_bandwidth(name, g), DT);
     Ok(match name {
-        "virtual-osc" => {
-            let mut config = VirtualOscConfig::new(robot, kp, kv, DT);
-            // As the scenarios build it (the experiments' own builders): the user's absolute
-            // damping where given, else the derived rate times each damped joint's M_jj(q).
-            damp_virtual(&mut config, g);
-            if let Some(i) = &g.integral {
-                config.integral = integral_config(i);
-            }
-            owned(robot, VirtualOsc { config })
-        }
-        "virtual-rrc" => {
-            let mut config = VirtualRrcConfig::new(robot, k_rate, DT);
-            config.virtual_weight = RRC_VIRTUAL_WEIGHT;
-            for (gain, &v) in config.virtual_gain.iter_mut().zip(&config.is_virtual) {
-                if v {
-                    *gain = g.virtual_return.unwrap_or(RRC_VIRTUAL_RETURN);
-                }
-            }
-            owned(
-                robot,
-                VelocityToTorque {
-                    outer: VirtualRrc { config },
-                    inner,
+        "virtual-osc" => owned(
+            robot,
+            VirtualOsc {
+                config: virtual_osc_config(robot, g),
+            },
+        ),
+        "virtual-rrc" => owned(
+            robot,
+            VelocityToTorque {
+                outer: VirtualRrc {
+                    config: virtual_rrc_config(robot, g),
                 },
-            )
-        }
+                inner,
+            },
+        ),
         "plain-osc" => {
             let mut config = PlainOscConfig::new(robot, kp, kv);
             damp(&mut config.real_null.kd_posture, g, 0.0);

@@ -403,7 +403,6 @@ fn unreachable_gain(name: &str, key: &str) -> PyResult<()> {
 
 /// The defaults of controller `name`'s gains.
 pub fn defaults<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>> {
-    use controllers::{K_RATE, KP, KV, RRC_VIRTUAL_RETURN, VELOCITY_LOOP};
     if !crate::controller::NAMES.contains(&name) {
         return Err(SpecError::new_err(format!(
             "controller: unknown name {name:?}; expected one of {}",
@@ -412,20 +411,7 @@ pub fn defaults<'py>(py: Python<'py>, name: &str) -> PyResult<Bound<'py, PyDict>
     }
     let d = PyDict::new(py);
     for key in controllers::gain_names(name) {
-        let value: Option<f64> = match *key {
-            "kp" => Some(KP),
-            "kv" => Some(KV),
-            "k_rate" => Some(K_RATE),
-            "velocity_loop" => Some(VELOCITY_LOOP),
-            // Derived: NULL_SPACE_DAMPING_RATE (1/s) times each joint's M_jj(q).
-            "null_space_damping" if name == "virtual-osc" => None,
-            "null_space_damping" => Some(0.0),
-            "virtual_return" => Some(RRC_VIRTUAL_RETURN),
-            "damping" => Some(0.04),
-            "lambda_max" | "epsilon" => Some(0.08),
-            "threshold" => Some(0.04),
-            _ => None,
-        };
+        let value = controllers::default_gain(name, key);
         d.set_item(*key, value)?;
     }
     Ok(d)
