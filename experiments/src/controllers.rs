@@ -55,7 +55,7 @@ where
 
 /// Null-space joint damping of `virtual-osc`: the absolute `g.null_space_damping` where the
 /// user wrote one, else [`NULL_SPACE_DAMPING_RATE`] times `M_jj(q)`, on
-/// [`virtual_osc_damped`] joints.
+/// the joints `virtual_osc_damped` picks (a six-joint arm's wrist, every joint of a redundant arm).
 pub fn damp_virtual<const N: usize, const D: usize, const M: usize>(
     config: &mut VirtualOscConfig<N, D, M>,
     g: &Gains,
