@@ -611,11 +611,11 @@ fn check_segment(
     p.positive(&format!("{prefix}duration"), s.duration);
     check_segment_fields(p, prefix, s);
     match s.kind {
-        SegmentKind::Line => check_line(p, prefix, s, model),
+        SegmentKind::Line => check_end_point(p, prefix, s, model),
         SegmentKind::Arc => check_arc(p, prefix, s),
         SegmentKind::Hold => {}
         SegmentKind::Parabola => check_parabola(p, prefix, s, model),
-        SegmentKind::Reach => check_reach_segment(p, prefix, s, model),
+        SegmentKind::Reach => check_end_point(p, prefix, s, model),
     }
     check_segment_orientation(p, prefix, s, model, rotating);
 }
@@ -659,22 +659,25 @@ fn check_segment_fields(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec) {
     }
 }
 
-/// A line: exactly one of `to`, `to_at`, `offset`, `to_start`, each well formed.
-fn check_line(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
+/// The end point of a line or the turning point of a reach: exactly one of `to`, `to_at`,
+/// `offset` (a line also `to_start`), each well formed.
+fn check_end_point(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
     let f = |name: &str| format!("{prefix}{name}");
-    let n = [
+    let line = s.kind == SegmentKind::Line;
+    let given = [
         s.to.is_some(),
         s.to_at.is_some(),
         s.offset.is_some(),
-        s.to_start.is_some(),
-    ]
-    .iter()
-    .filter(|&&b| b)
-    .count();
-    if n != 1 {
+        line && s.to_start.is_some(),
+    ];
+    if given.iter().filter(|&&b| b).count() != 1 {
         p.add(
             f("to"),
-            "a line segment needs exactly one of to, to_at, offset, to_start",
+            if line {
+                "a line segment needs exactly one of to, to_at, offset, to_start"
+            } else {
+                "a reach segment needs exactly one of to, to_at, offset (its turning point)"
+            },
         );
     }
     if let Some(v) = &s.to {
@@ -686,33 +689,8 @@ fn check_line(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model
     if let Some(q) = &s.to_at {
         p.configuration(&f("to_at"), q, model);
     }
-    if s.to_start == Some(false) {
+    if line && s.to_start == Some(false) {
         p.add(f("to_start"), "only `to_start = true` means something");
-    }
-}
-
-/// A reach (out to a turning point and back without stopping there): exactly one of `to`,
-/// `to_at`, `offset`, each well formed.
-fn check_reach_segment(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
-    let f = |name: &str| format!("{prefix}{name}");
-    let n = [s.to.is_some(), s.to_at.is_some(), s.offset.is_some()]
-        .iter()
-        .filter(|&&b| b)
-        .count();
-    if n != 1 {
-        p.add(
-            f("to"),
-            "a reach segment needs exactly one of to, to_at, offset (its turning point)",
-        );
-    }
-    if let Some(v) = &s.to {
-        p.vector(&f("to"), v);
-    }
-    if let Some(v) = &s.offset {
-        p.vector(&f("offset"), v);
-    }
-    if let Some(q) = &s.to_at {
-        p.configuration(&f("to_at"), q, model);
     }
 }
 
@@ -1174,40 +1152,33 @@ impl RobotJob for BuildPath<'_> {
             Some(s) if s.kind == SegmentKind::Parabola => parabola(s).sample(0.0).0,
             _ => position(&pose0),
         };
+        // A line's end or a reach's turning point: `to`, `to_at`, `offset` from `at`, or (a
+        // line's `to_start`) the start (the check admits exactly one).
+        let end_point = |s: &SegmentSpec, at: [f64; 3]| {
+            if let Some(to) = s.to {
+                to
+            } else if let Some(q) = &s.to_at {
+                position(&pose_at(q))
+            } else if let Some(d) = s.offset {
+                add(at, d)
+            } else {
+                start_position
+            }
+        };
         let mut at = start_position;
         let mut segments = Vec::new();
         for (k, s) in raw.path.iter().enumerate() {
             let curve = match s.kind {
-                SegmentKind::Line => {
-                    let to = if let Some(to) = s.to {
-                        to
-                    } else if let Some(q) = &s.to_at {
-                        position(&pose_at(q))
-                    } else if let Some(d) = s.offset {
-                        add(at, d)
-                    } else {
-                        start_position
-                    };
-                    Curve::Line {
-                        from: at,
-                        to,
-                        duration: s.duration,
-                    }
-                }
-                SegmentKind::Reach => {
-                    let to = if let Some(to) = s.to {
-                        to
-                    } else if let Some(q) = &s.to_at {
-                        position(&pose_at(q))
-                    } else {
-                        add(at, s.offset.unwrap_or([0.0; 3]))
-                    };
-                    Curve::Reach {
-                        from: at,
-                        to,
-                        duration: s.duration,
-                    }
-                }
+                SegmentKind::Line => Curve::Line {
+                    from: at,
+                    to: end_point(s, at),
+                    duration: s.duration,
+                },
+                SegmentKind::Reach => Curve::Reach {
+                    from: at,
+                    to: end_point(s, at),
+                    duration: s.duration,
+                },
                 SegmentKind::Hold => Curve::Hold {
                     at,
                     duration: s.duration,
