@@ -3,22 +3,23 @@
 //! simulation.
 
 use vjoint_runtime::{
-    Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc, VirtualOscConfig,
-    VirtualRrc, VirtualRrcConfig,
+    Controller, Damping, Dls, DlsConfig, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot,
+    SdrConfig, SingularDirectionRemoval, TaskIntegral, VelocityToTorque, VirtualOsc,
+    VirtualOscConfig, VirtualRrc, VirtualRrcConfig,
 };
 
 pub use crate::gains::{
-    ControllerSpec, DT, Gains, IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE,
-    OSC_VIRTUAL_WEIGHT, RRC_RETURN_RATE_CAP, RRC_VELOCITY_LOOP, RRC_VIRTUAL_RETURN,
-    RRC_VIRTUAL_WEIGHT, VELOCITY_LOOP, VIRTUAL_OSC_BANDWIDTH, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV,
-    VIRTUAL_OSC_RATE_ONSET, default_gain, describe, gain_names,
+    ControllerSpec, DLS_ADAPTIVE_EPSILON, DLS_ADAPTIVE_LAMBDA_MAX, DLS_DAMPING, DT, Gains,
+    IntegralGains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE, OSC_VIRTUAL_WEIGHT,
+    RRC_RETURN_RATE_CAP, RRC_VELOCITY_LOOP, RRC_VIRTUAL_RETURN, RRC_VIRTUAL_WEIGHT, SDR_THRESHOLD,
+    VELOCITY_LOOP, VIRTUAL_OSC_BANDWIDTH, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV, VIRTUAL_OSC_RATE_ONSET,
+    default_gain, describe, gain_names,
 };
 pub use crate::margins::margins;
 use crate::margins::virtual_osc_damped;
 use crate::plant::PlantOptions;
 use crate::robots::{Kernels, RobotJob, with_robot};
-use crate::run::{Run, simulate};
+use crate::run::{Run, VirtualView, simulate};
 use crate::scenario::Scenario;
 
 /// The runtime's integral term from the scenario's [`IntegralGains`], at the controller
@@ -160,8 +161,112 @@ pub fn damp<const N: usize>(kd: &mut [f64; N], g: &Gains, default: f64) {
     }
 }
 
-/// Run `spec` (a controller and its gain overrides) on `scenario`; `None` for an unknown
-/// controller name.
+/// What to do with a controller once [`build`] has made it (run it on a scenario, box it
+/// behind a dynamic interface): generic over the controller's type, which differs per name.
+pub trait WithController<const N: usize, const D: usize, const M: usize> {
+    /// What the use returns.
+    type Output;
+    /// Use `controller`.
+    fn with<C>(self, controller: C) -> Self::Output
+    where
+        C: Controller<N, D, M> + Send + Sync + 'static,
+        C::Workspace: VirtualView + Send + Sync + 'static;
+}
+
+/// The registry: the controller `name` on `robot` with the defaults of [`crate::gains`]
+/// overridden by `g`, handed to `then` (`None` for an unknown name). The one place that
+/// builds each controller: `vjoint simulate` ([`run_configured`]) and the Python package
+/// both call it. Rate controllers run behind the joint velocity loop
+/// ([`velocity_loop_bandwidth`]).
+pub fn build<R, W, const N: usize, const D: usize, const M: usize>(
+    robot: &R,
+    name: &str,
+    g: &Gains,
+    then: W,
+) -> Option<W::Output>
+where
+    R: Robot<N, D, M>,
+    W: WithController<N, D, M>,
+{
+    let k_rate = g.k_rate.unwrap_or(K_RATE);
+    let inner = JointVelocityLoop::new(robot, velocity_loop_bandwidth(name, g), DT);
+    Some(match name {
+        "virtual-osc" => then.with(VirtualOsc {
+            config: virtual_osc_config(robot, g),
+        }),
+        "virtual-rrc" => then.with(VelocityToTorque {
+            outer: VirtualRrc {
+                config: virtual_rrc_config(robot, g),
+            },
+            inner,
+        }),
+        "plain-osc" => {
+            let mut config = PlainOscConfig::new(robot, g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
+            damp(&mut config.real_null.kd_posture, g, 0.0);
+            if let Some(i) = &g.integral {
+                config.integral = integral_config(i);
+            }
+            then.with(PlainOsc { config })
+        }
+        "dls" | "dls-adaptive" => {
+            let damping = if name == "dls" {
+                Damping::Fixed(g.damping.unwrap_or(DLS_DAMPING))
+            } else {
+                Damping::Adaptive {
+                    lambda_max: g.lambda_max.unwrap_or(DLS_ADAPTIVE_LAMBDA_MAX),
+                    epsilon: g.epsilon.unwrap_or(DLS_ADAPTIVE_EPSILON),
+                }
+            };
+            then.with(VelocityToTorque {
+                outer: Dls {
+                    config: DlsConfig::new(robot, k_rate, damping),
+                },
+                inner,
+            })
+        }
+        "sdr" => then.with(VelocityToTorque {
+            outer: SingularDirectionRemoval {
+                config: SdrConfig::new(robot, k_rate, g.threshold.unwrap_or(SDR_THRESHOLD)),
+            },
+            inner,
+        }),
+        _ => return None,
+    })
+}
+
+/// [`build`]'s use by [`run_configured`]: simulate the scenario.
+struct Simulating<'a, R> {
+    robot: &'a R,
+    model: &'a vjoint_model::Model,
+    name: &'a str,
+    scenario: &'a Scenario,
+    options: PlantOptions,
+}
+
+impl<R, const N: usize, const D: usize, const M: usize> WithController<N, D, M>
+    for Simulating<'_, R>
+where
+    R: Robot<N, D, M>,
+{
+    type Output = Run;
+    fn with<C>(self, controller: C) -> Run
+    where
+        C: Controller<N, D, M> + Send + Sync + 'static,
+        C::Workspace: VirtualView + Send + Sync + 'static,
+    {
+        simulate(
+            self.robot,
+            self.model,
+            self.name,
+            &controller,
+            self.scenario,
+            self.options,
+        )
+    }
+}
+
+/// Run `spec` (a controller and its gain overrides, built by [`build`]) on `scenario`;
+/// `None` for an unknown controller name.
 pub fn run_configured<R, const N: usize, const D: usize, const M: usize>(
     robot: &R,
     model: &vjoint_model::Model,
@@ -172,65 +277,14 @@ pub fn run_configured<R, const N: usize, const D: usize, const M: usize>(
 where
     R: Robot<N, D, M>,
 {
-    let name = spec.name.as_str();
-    let g = &spec.gains;
-    let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
-    let k_rate = g.k_rate.unwrap_or(K_RATE);
-    let inner = JointVelocityLoop::new(robot, velocity_loop_bandwidth(name, g), DT);
-    let run = match name {
-        "virtual-osc" => {
-            let c = VirtualOsc {
-                config: virtual_osc_config(robot, g),
-            };
-            simulate(robot, model, name, &c, scenario, options)
-        }
-        "virtual-rrc" => {
-            let c = VelocityToTorque {
-                outer: VirtualRrc {
-                    config: virtual_rrc_config(robot, g),
-                },
-                inner,
-            };
-            simulate(robot, model, name, &c, scenario, options)
-        }
-        "plain-osc" => {
-            let mut config = PlainOscConfig::new(robot, kp, kv);
-            damp(&mut config.real_null.kd_posture, g, 0.0);
-            if let Some(i) = &g.integral {
-                config.integral = integral_config(i);
-            }
-            let c = PlainOsc { config };
-            simulate(robot, model, name, &c, scenario, options)
-        }
-        "dls" | "dls-adaptive" => {
-            let damping = if name == "dls" {
-                Damping::Fixed(g.damping.unwrap_or(0.04))
-            } else {
-                Damping::Adaptive {
-                    lambda_max: g.lambda_max.unwrap_or(0.08),
-                    epsilon: g.epsilon.unwrap_or(0.08),
-                }
-            };
-            let c = VelocityToTorque {
-                outer: Dls {
-                    config: DlsConfig::new(robot, k_rate, damping),
-                },
-                inner,
-            };
-            simulate(robot, model, name, &c, scenario, options)
-        }
-        "sdr" => {
-            let c = VelocityToTorque {
-                outer: SingularDirectionRemoval {
-                    config: SdrConfig::new(robot, k_rate, g.threshold.unwrap_or(0.04)),
-                },
-                inner,
-            };
-            simulate(robot, model, name, &c, scenario, options)
-        }
-        _ => return None,
+    let then = Simulating {
+        robot,
+        model,
+        name: &spec.name,
+        scenario,
+        options,
     };
-    Some(run)
+    build(robot, &spec.name, &spec.gains, then)
 }
 
 /// Every controller of `controllers` on every plant of `plants` (in that order: plants

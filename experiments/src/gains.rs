@@ -108,6 +108,15 @@ pub const VELOCITY_LOOP: f64 = 40.0;
 /// s/rad, the former default and about this on the PUMA's wrist with its rotors, `M_jj` about
 /// 0.2 kg m^2, is `c dt / M_jj = 2.5` on a wrist of 8e-4 kg m^2: unstable).
 pub const NULL_SPACE_DAMPING_RATE: f64 = 10.0;
+/// Fixed damping of the `dls` baseline (its published setting; not derived: the baselines
+/// keep their settings so that the comparison stays honest).
+pub const DLS_DAMPING: f64 = 0.04;
+/// Largest damping of the `dls-adaptive` baseline (Nakamura & Hanafusa's variable damping).
+pub const DLS_ADAPTIVE_LAMBDA_MAX: f64 = 0.08;
+/// Where `dls-adaptive` starts damping, in `sigma_min`.
+pub const DLS_ADAPTIVE_EPSILON: f64 = 0.08;
+/// Switching region of the `sdr` baseline, in `sigma_min`.
+pub const SDR_THRESHOLD: f64 = 0.04;
 /// Controller period (s): 1 kHz.
 pub const DT: f64 = 1e-3;
 /// The virtual joints' weight in `virtual-rrc`'s inertia weighting, relative to their own
@@ -193,13 +202,13 @@ pub struct Gains {
     /// arm (1/s, default the velocity loop's bandwidth, [`RRC_RETURN_RATE_CAP`] unless
     /// `velocity_loop` is given; `VirtualRrcConfig::return_rate_cap`).
     pub return_rate_cap: Option<f64>,
-    /// Fixed damping of `dls` (default 0.04).
+    /// Fixed damping of `dls` (default [`DLS_DAMPING`]).
     pub damping: Option<f64>,
-    /// Largest damping of `dls-adaptive` (default 0.08).
+    /// Largest damping of `dls-adaptive` (default [`DLS_ADAPTIVE_LAMBDA_MAX`]).
     pub lambda_max: Option<f64>,
-    /// Where `dls-adaptive` starts damping, in `sigma_min` (default 0.08).
+    /// Where `dls-adaptive` starts damping, in `sigma_min` (default [`DLS_ADAPTIVE_EPSILON`]).
     pub epsilon: Option<f64>,
-    /// Switching region of `sdr`, in `sigma_min` (default 0.04).
+    /// Switching region of `sdr`, in `sigma_min` (default [`SDR_THRESHOLD`]).
     pub threshold: Option<f64>,
     /// The task-space integral term of `virtual-osc` and `plain-osc` (default off).
     pub integral: Option<IntegralGains>,
@@ -229,8 +238,10 @@ pub fn default_gain(name: &str, key: &str) -> Option<f64> {
         "null_space_damping" if osc => None,
         "null_space_damping" => Some(0.0),
         "virtual_return" => Some(RRC_VIRTUAL_RETURN),
-        "damping" | "threshold" => Some(0.04),
-        "lambda_max" | "epsilon" => Some(0.08),
+        "damping" => Some(DLS_DAMPING),
+        "threshold" => Some(SDR_THRESHOLD),
+        "lambda_max" => Some(DLS_ADAPTIVE_LAMBDA_MAX),
+        "epsilon" => Some(DLS_ADAPTIVE_EPSILON),
         _ => None,
     }
 }

@@ -4,20 +4,13 @@
 //! owns a copy of its robot, its configuration, its workspace and its last output: a step
 //! copies the state into arrays on the stack and allocates nothing.
 
-use vjoint_experiments::controllers::{
-    Gains, K_RATE, KP, KV, damp, integral_config, velocity_loop_bandwidth, virtual_osc_config,
-    virtual_rrc_config,
-};
+use vjoint_experiments::controllers::{self, Gains, WithController};
+use vjoint_experiments::run::VirtualView;
 use vjoint_runtime::{
-    ArmState, CommandKind, ControlOutput, Controller, Damping, Dls, DlsConfig, Fault,
-    GravityCompensation, JointVelocityLoop, PlainOsc, PlainOscConfig, Robot, SdrConfig,
-    SingularDirectionRemoval, TaskTarget, VelocityToTorque, VirtualOsc, VirtualRrc,
+    ArmState, CommandKind, ControlOutput, Controller, Fault, GravityCompensation, Robot, TaskTarget,
 };
 
 use crate::arrays::array;
-
-/// The controller period of every scenario (s).
-const DT: f64 = vjoint_experiments::controllers::DT;
 
 /// Every controller name `Controller(...)` takes: the scenario controllers and gravity
 /// compensation.
@@ -118,8 +111,28 @@ where
     })
 }
 
-/// The controller `name` on `robot` with the scenarios' defaults overridden by `g` (as
-/// `vjoint_experiments::controllers::run_configured` builds it).
+/// [`build`]'s use of the experiments' registry: box the controller with its robot.
+struct Boxing<'a, R> {
+    robot: &'a R,
+}
+
+impl<R, const N: usize, const D: usize, const M: usize> WithController<N, D, M> for Boxing<'_, R>
+where
+    R: Robot<N, D, M> + Clone + Send + Sync + 'static,
+{
+    type Output = Box<dyn DynController>;
+    fn with<C>(self, controller: C) -> Box<dyn DynController>
+    where
+        C: Controller<N, D, M> + Send + Sync + 'static,
+        C::Workspace: VirtualView + Send + Sync + 'static,
+    {
+        owned(self.robot, controller)
+    }
+}
+
+/// The controller `name` on `robot` with the scenarios' defaults overridden by `g`: built by
+/// the experiments' registry (`vjoint_experiments::controllers::build`, the one `vjoint
+/// simulate` runs), gravity compensation here.
 ///
 /// # Errors
 /// An unknown name.
@@ -131,67 +144,13 @@ pub fn build<R, const N: usize, const D: usize, const M: usize>(
 where
     R: Robot<N, D, M> + Clone + Send + Sync + 'static,
 {
-    let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
-    let k_rate = g.k_rate.unwrap_or(K_RATE);
-    let inner = JointVelocityLoop::new(robot, velocity_loop_bandwidth(name, g), DT);
-    Ok(match name {
-        "virtual-osc" => owned(
-            robot,
-            VirtualOsc {
-                config: virtual_osc_config(robot, g),
-            },
-        ),
-        "virtual-rrc" => owned(
-            robot,
-            VelocityToTorque {
-                outer: VirtualRrc {
-                    config: virtual_rrc_config(robot, g),
-                },
-                inner,
-            },
-        ),
-        "plain-osc" => {
-            let mut config = PlainOscConfig::new(robot, kp, kv);
-            damp(&mut config.real_null.kd_posture, g, 0.0);
-            if let Some(i) = &g.integral {
-                config.integral = integral_config(i);
-            }
-            owned(robot, PlainOsc { config })
-        }
-        "dls" | "dls-adaptive" => {
-            let damping = if name == "dls" {
-                Damping::Fixed(g.damping.unwrap_or(0.04))
-            } else {
-                Damping::Adaptive {
-                    lambda_max: g.lambda_max.unwrap_or(0.08),
-                    epsilon: g.epsilon.unwrap_or(0.08),
-                }
-            };
-            owned(
-                robot,
-                VelocityToTorque {
-                    outer: Dls {
-                        config: DlsConfig::new(robot, k_rate, damping),
-                    },
-                    inner,
-                },
-            )
-        }
-        "sdr" => owned(
-            robot,
-            VelocityToTorque {
-                outer: SingularDirectionRemoval {
-                    config: SdrConfig::new(robot, k_rate, g.threshold.unwrap_or(0.04)),
-                },
-                inner,
-            },
-        ),
-        "gravity-compensation" => owned(robot, GravityCompensation::new(robot)),
-        _ => {
-            return Err(format!(
-                "controller: unknown name {name:?}; expected one of {}",
-                NAMES.join(", ")
-            ));
-        }
+    if name == "gravity-compensation" {
+        return Ok(owned(robot, GravityCompensation::new(robot)));
+    }
+    controllers::build(robot, name, g, Boxing { robot }).ok_or_else(|| {
+        format!(
+            "controller: unknown name {name:?}; expected one of {}",
+            NAMES.join(", ")
+        )
     })
 }
