@@ -37,21 +37,27 @@ pub fn describe(name: &str) -> &'static str {
 pub const KP: f64 = 400.0;
 /// See [`KP`].
 pub const KV: f64 = 40.0;
-/// Task bandwidth of `virtual-osc` (rad/s): `omega = 0.08 / dt` (80 rad/s at 1 kHz), so
-/// `kp = omega^2` ([`VIRTUAL_OSC_KP`]), `kv = 2 omega` ([`VIRTUAL_OSC_KV`]), critically damped.
+/// Task bandwidth of `virtual-osc` (rad/s): `omega = 0.15 / dt` (150 rad/s at 1 kHz), so
+/// `kp = omega^2` ([`VIRTUAL_OSC_KP`]), `kv = 2 omega` ([`VIRTUAL_OSC_KV`]), critically damped:
+/// the same bandwidth and margin as `virtual-rrc`'s velocity loop ([`RRC_VELOCITY_LOOP`]).
 /// The law decouples the task into unit masses, so the gains are arm-independent and bounded
-/// by the period only: `kv dt = 0.16` against 1 and `2 kv dt + kp dt^2 = 0.33` against 2
-/// ([`vjoint_runtime::margins::second_order`]); one period of command delay costs
-/// `omega dt = 0.08` rad (4.6 degrees) of phase at the crossover. What the bandwidth buys is
-/// the rejection of what the model does not know: a joint torque `d` the law does not
-/// compensate (the realistic plant's viscous friction, 0.05 N m s/rad) leaves a task error
-/// `J M^-1 d / omega^2`, which on light joints is not small (noisy plant, max position error:
-/// planar2's forearm, `M_22` 0.04 kg m^2, 1.38 / 0.35 / 0.09 mm at 20 / 40 / 80 rad/s; the
-/// UR5e tour's shoulder, wrist 3 at `M_66` about 1e-4 kg m^2, 0.59 / 0.19 mm at 20 / 40; the
-/// tour's random arms with light wrists fail at 40 rad/s, 0.52 to 1.51 mm, and pass at 80).
-/// The velocity noise (1e-3 rad/s) it amplifies, `kv` times, stays below the friction's
-/// effect on every shipped arm.
-pub const VIRTUAL_OSC_BANDWIDTH: f64 = 0.08 / DT;
+/// by the period only: with one period of command delay the sampled loop holds for `kv dt < 1`
+/// and `2 kv dt + kp dt^2 < 2` ([`vjoint_runtime::margins::second_order`]), `omega dt < 0.449`;
+/// at 0.15 the products are 0.30 and 0.62, a factor 3, and the delay costs `omega dt = 0.15`
+/// rad (8.6 degrees) of phase at the crossover. What sets it from below is what the model
+/// does not know: a joint torque `d` the law does not compensate (the realistic plant's viscous
+/// friction, 0.05 N m s/rad) leaves a task error `J M^-1 d / omega^2`, which on light joints is
+/// not small (noisy plant, max position error: planar2's forearm, `M_22` 0.04 kg m^2, 1.38 /
+/// 0.35 / 0.09 mm at 20 / 40 / 80 rad/s; the UR5e tour's shoulder, wrist 3 at `M_66` about
+/// 1e-4 kg m^2, 0.59 / 0.19 mm at 20 / 40; random arm 2's third family, a light wrist at 0.8
+/// rad/s, largest axis 0.59 / 0.38 / 0.26 / 0.17 mm at 80 / 100 / 120 / 150). The task loop must
+/// also outrun the slow modes of the augmented arm's self-motion that nothing else damps:
+/// random arm 16's elbow (a revolute virtual joint of 0.5 kg m^2 after q1, its axis nearly
+/// q1's) rang up at 8 Hz from rest at 20, 40 and 80 rad/s (2 s path and 1.5 s hold, ideal
+/// plant: 53 mm 18 % saturated, 50 mm past q1's rate limit, diverged), and holds at 120 and
+/// 150 (largest axis 0.023 / 0.013 mm). The velocity noise (1e-3 rad/s) it amplifies, `kv`
+/// times, stays below the friction's effect on every arm of the tours.
+pub const VIRTUAL_OSC_BANDWIDTH: f64 = 0.15 / DT;
 /// `kp` of `virtual-osc` (1/s^2): [`VIRTUAL_OSC_BANDWIDTH`] squared.
 pub const VIRTUAL_OSC_KP: f64 = VIRTUAL_OSC_BANDWIDTH * VIRTUAL_OSC_BANDWIDTH;
 /// `kv` of `virtual-osc` (1/s): twice [`VIRTUAL_OSC_BANDWIDTH`].
@@ -164,7 +170,7 @@ pub const RRC_VELOCITY_LOOP: f64 = 0.15 / DT;
 /// value below `lost_sigma`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntegralGains {
-    /// Integral gain (1/s^3); stable below `kv kp` (1.02e6 with `virtual-osc`'s default
+    /// Integral gain (1/s^3); stable below `kv kp` (6.75e6 with `virtual-osc`'s default
     /// gains, 16000 with `plain-osc`'s).
     pub ki: f64,
     /// Clamp of the term per task row (m/s^2 or rad/s^2).

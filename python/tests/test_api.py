@@ -153,10 +153,10 @@ def test_controllers_and_their_errors(puma):
         vjoint.Controller(puma, "dls", kp=3.0)
     with pytest.raises(vjoint.SpecError, match="not a finite number"):
         vjoint.Controller(puma, "virtual-osc", kp=float("nan"))
-    # virtual-osc's task bandwidth is 0.08 / dt at the 1 ms period (kp = omega^2, kv = 2 omega);
-    # the plain-OSC baseline keeps kp = 400, kv = 40.
+    # virtual-osc's task bandwidth is 0.15 / dt at the 1 ms period (kp = omega^2, kv = 2 omega),
+    # virtual-rrc's velocity loop's; the plain-OSC baseline keeps kp = 400, kv = 40.
     osc = vjoint.controller_defaults("virtual-osc")
-    assert osc["kp"] == pytest.approx((0.08 / 1e-3) ** 2) and osc["kv"] == pytest.approx(2 * 0.08 / 1e-3)
+    assert osc["kp"] == pytest.approx((0.15 / 1e-3) ** 2) and osc["kv"] == pytest.approx(2 * 0.15 / 1e-3)
     assert vjoint.controller_defaults("plain-osc")["kp"] == 400.0
     assert vjoint.controller_defaults("virtual-rrc")["velocity_loop"] == pytest.approx(0.15 / 1e-3)
     for name in vjoint.CONTROLLERS:

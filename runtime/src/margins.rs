@@ -22,8 +22,8 @@
 //!   `2 kv dt + kp dt^2 < 2`), the margin for the one period of delay.
 //!
 //! The defaults of `vjoint-experiments` at 1 kHz and where they sit against these bounds:
-//! `virtual-osc` `kp = 6400, kv = 160` (`omega = 0.08 / dt`; `kv dt = 0.16`, `2 kv dt + kp
-//! dt^2 = 0.33`), `plain-osc` `kp = 400, kv = 40` (`kv dt = 0.04`), `virtual-osc`'s virtual
+//! `virtual-osc` `kp = 22500, kv = 300` (`omega = 0.15 / dt`; `kv dt = 0.30`, `2 kv dt + kp
+//! dt^2 = 0.62`), `plain-osc` `kp = 400, kv = 40` (`kv dt = 0.04`), `virtual-osc`'s virtual
 //! weight 50 (it scales `k`, `c` and the joint's own `M_vv` alike: the virtual joint's margins
 //! are the spec's), the velocity loop `omega = 40 rad/s` (`2 omega dt =
 //! 0.08`), the rate loop `K = 20 1/s` (`K dt = 0.02`, and `K <= omega / 2`, the cascade's
