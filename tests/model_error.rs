@@ -313,8 +313,11 @@ fn cli_model_error_plant_runs_three_seeds_on_the_reference() {
     assert!(note.contains("rows in seed order [1, 2, 3]"), "{note}");
 }
 
-/// The controllers of the model-error table: the experiments' `virtual-osc` and `plain-osc`
-/// (same gains and null-space damping as `run_named`), with the integral term `integral`.
+/// The controllers of the model-error table, at the paper's task gains `KP`, `KV` (400 1/s^2,
+/// 40 1/s, plain OSC's defaults) so that the model error leaves an offset for the integral
+/// term to remove: `virtual-osc` with the wrist's null-space damping rate and its virtual
+/// joints unweighted (not the registry's defaults: bandwidth 150 rad/s and weight 50 leave
+/// offsets of a few micrometres), `plain-osc`, both with the integral term `integral`.
 fn run_with_integral(
     scenario_name: &str,
     controller: &str,
