@@ -254,6 +254,7 @@ fn every_capitalised_name_of_the_generated_module_is_reserved() {
                     *n == own
                         || folded
                         || vjoint_model::ident::is_regrouped_parameter_name(n)
+                        || vjoint_model::ident::is_body_parameter_name(n)
                         || GENERATED_ITEMS.contains(&n.as_str())
                         || PRELUDE_TYPES.contains(&n.as_str()),
                     "{spec}: the generated code uses `{n}`, which vjoint_model::ident does not reserve"

@@ -7,7 +7,7 @@
 //! parameters the labels read (`XXR3`, ...) are checked against their expression over the
 //! spec's parameters where they write one (their dynamics against the reference elsewhere).
 
-use vjoint_codegen::expr::NamedConstant;
+use vjoint_codegen::expr::{DerivedKind, NamedConstant};
 use vjoint_codegen::sym::{Kernel, Kernels};
 use vjoint_model::Model;
 use vjoint_test_support::Rng;
@@ -95,13 +95,22 @@ fn check(model: &Model) -> usize {
     let derived = k.graph.derived_parameters();
     for n in &named {
         if let Some(d) = &n.derived {
-            // A regrouped parameter: its expression over the spec's parameters, where it
-            // writes one, gives its value.
+            // A derived parameter: its expression over the spec's parameters (and the
+            // body-frame parameters, each checked here against its own), where it writes one,
+            // gives its value.
             assert_eq!(d.value, n.value, "{}: {}", model.name, n.name);
+            let body = |p: &str| {
+                derived
+                    .get(p)
+                    .filter(|d| d.kind == DerivedKind::Body)
+                    .map(|d| d.value)
+            };
             if let Some(e) = &d.expression {
-                let want = e.eval(&|p| parameter(model, p)).unwrap_or_else(|| {
-                    panic!("{}: {} = {}: no spec value", model.name, n.name, e.render())
-                });
+                let want = e
+                    .eval(&|p| parameter(model, p).or_else(|| body(p)))
+                    .unwrap_or_else(|| {
+                        panic!("{}: {} = {}: no spec value", model.name, n.name, e.render())
+                    });
                 let scale = e.parameters().count() as f64;
                 assert!(
                     (want - n.value).abs() <= 1e-13 * scale * n.value.abs().max(1e-3),
@@ -189,9 +198,7 @@ fn named_constants_of_the_shipped_robots_are_what_their_labels_say() {
     // The plain PUMA's folds the issue quotes get names.
     let model = shipped("puma560_plain");
     let src = vjoint_codegen::generate(&model).expect("generates").source;
-    assert!(src.contains(
-        "/// `m6 * rc6z` (folded from the spec).\npub const M6_RC6Z: f64 = 0.0028799999999999997;"
-    ));
+    assert!(src.contains("/// `MYR5 = -m6 * rc6z`\npub const MYR5: f64 = -0.0028799999999999997;"));
     assert!(src.contains("pub const M2_RC2Y: f64 = 0.10439999999999999;"));
 }
 

@@ -276,6 +276,11 @@ pub fn robot_name_problem(name: &str) -> Option<String> {
             "gives the type name `{ty}`, the name of a regrouped inertial parameter the generated module may define as a constant (`MR1`, `XXR4`, `MXR2`, ...): choose another name"
         ));
     }
+    if is_body_parameter_name(&ty) {
+        return Some(format!(
+            "gives the type name `{ty}`, the name of a body-frame inertial parameter the generated module may define as a constant (`MX4`, `XX4`, ...): choose another name"
+        ));
+    }
     None
 }
 
@@ -296,6 +301,21 @@ pub fn is_regrouped_parameter_name(name: &str) -> bool {
     })
 }
 
+/// Khalil's names of a link's first moments of mass and inertia about its body origin, which
+/// the generated module defines as constants, each followed by the joint's number (`MX4`,
+/// `XX4`), where the body frame the kernels use is not the one the spec gives the link in.
+pub const BODY_PARAMETER_PREFIXES: [&str; 9] =
+    ["MX", "MY", "MZ", "XX", "XY", "XZ", "YY", "YZ", "ZZ"];
+
+/// Whether `name` is a body-frame parameter's name: one of [`BODY_PARAMETER_PREFIXES`]
+/// followed by a joint number.
+pub fn is_body_parameter_name(name: &str) -> bool {
+    BODY_PARAMETER_PREFIXES.iter().any(|p| {
+        name.strip_prefix(p)
+            .is_some_and(|n| !n.is_empty() && n.bytes().all(|b| b.is_ascii_digit()))
+    })
+}
+
 /// The Unicode codepoints that change the visible direction of text, which rustc denies in
 /// comments and literals (`text_direction_codepoint_in_comment`, CVE-2021-42574).
 pub fn is_text_direction_codepoint(c: char) -> bool {
@@ -308,7 +328,7 @@ mod tests {
 
     #[test]
     fn regrouped_parameter_names_are_refused_as_robot_names() {
-        for name in ["MR1", "XXR4", "mXR2", "XXGR_3"] {
+        for name in ["MR1", "XXR4", "mXR2", "XXGR_3", "XX4", "MZ_2"] {
             assert!(robot_name_problem(name).is_some(), "{name}");
         }
         for name in ["MR", "mr_arm", "Xxr4", "puma560"] {

@@ -48,7 +48,11 @@ const MAX_RECIPE: u32 = 24;
 /// constant is created for a value that has none yet ([`Graph::labelled_constant`]).
 #[derive(Debug)]
 enum Recipe {
-    Leaf(Label),
+    /// A round number (its own label, made only when asked for).
+    Number(f64),
+    /// A graph constant that has a label (looked up when asked for: the first label of a
+    /// value is never replaced).
+    Constant(f64),
     /// `(size, a, b)`: `a + b`.
     Sum(u32, Rc<Recipe>, Rc<Recipe>),
     /// `(size, a, b)`: `a * b`.
@@ -58,24 +62,21 @@ enum Recipe {
 }
 
 impl Recipe {
-    fn leaf(label: Label) -> Rc<Recipe> {
-        Rc::new(Recipe::Leaf(label))
-    }
-
     fn size(&self) -> u32 {
         match self {
-            Recipe::Leaf(_) => 1,
+            Recipe::Number(_) | Recipe::Constant(_) => 1,
             Recipe::Sum(n, ..) | Recipe::Product(n, ..) | Recipe::Negated(n, _) => *n,
         }
     }
 
     /// The label, if every operation keeps one.
-    fn label(&self) -> Option<Label> {
+    fn label(&self, g: &Graph) -> Option<Label> {
         match self {
-            Recipe::Leaf(l) => Some(l.clone()),
-            Recipe::Sum(_, a, b) => a.label()?.add(&b.label()?),
-            Recipe::Product(_, a, b) => a.label()?.mul(&b.label()?),
-            Recipe::Negated(_, a) => Some(a.label()?.scale(-1.0)),
+            Recipe::Number(v) => Some(Label::number(*v)),
+            Recipe::Constant(v) => g.label_of_value(*v),
+            Recipe::Sum(_, a, b) => a.label(g)?.add(&b.label(g)?),
+            Recipe::Product(_, a, b) => a.label(g)?.mul(&b.label(g)?),
+            Recipe::Negated(_, a) => Some(a.label(g)?.scale(-1.0)),
         }
     }
 
@@ -104,7 +105,7 @@ impl Coef {
         Coef {
             value,
             scale: value.abs(),
-            recipe: is_round(value).then(|| Recipe::leaf(Label::number(value))),
+            recipe: is_round(value).then(|| Rc::new(Recipe::Number(value))),
         }
     }
 
@@ -113,7 +114,13 @@ impl Coef {
         Coef {
             value,
             scale: value.abs(),
-            recipe: g.label_of_value(value).map(Recipe::leaf),
+            recipe: g.has_label(value).then(|| {
+                Rc::new(if is_round(value) {
+                    Recipe::Number(value)
+                } else {
+                    Recipe::Constant(value)
+                })
+            }),
         }
     }
 
@@ -802,7 +809,7 @@ impl Graph {
             && !self.labels.contains_key(&v.abs().to_bits())
             && let Some(r) = recipe
         {
-            let label = r.label();
+            let label = r.label(self);
             self.record_label(v, label);
         }
         self.constant(v)

@@ -122,7 +122,8 @@ use std::collections::HashMap;
 
 pub use count::OpCount;
 pub use emit::{EmitOptions, Emitter, SECTION_MACRO, float_literal, format_source, section_marker};
-pub use provenance::{Derived, Label, NamedConstant};
+pub(crate) use provenance::is_round;
+pub use provenance::{BodyFrame, Derived, DerivedKind, Label, NamedConstant, lab};
 
 use hash::FxHashMap;
 

@@ -26,7 +26,7 @@ use std::fmt::Write as _;
 use super::{ExprId, Graph, Node};
 
 /// Most terms a label keeps while folding (beyond it the label is dropped).
-const MAX_TERMS: usize = 6;
+const MAX_TERMS: usize = 16;
 /// Most factors of one monomial while folding.
 const MAX_DEGREE: usize = 4;
 /// Most terms of a label that names a constant.
@@ -260,7 +260,7 @@ impl Label {
 
 /// Whether `c` is a round number that folds as a number, never as a parameter: an integer or
 /// a multiple of 1/64 up to 64 in magnitude.
-pub(super) fn is_round(c: f64) -> bool {
+pub(crate) fn is_round(c: f64) -> bool {
     let x = c.abs() * 64.0;
     c.abs() <= 64.0 && x == x.trunc()
 }
@@ -279,10 +279,23 @@ pub struct NamedConstant {
     pub derived: Option<Derived>,
 }
 
+/// The kinds of [`Derived`] parameters.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum DerivedKind {
+    /// A regrouped inertial parameter (`XXR4`: part of a link's inertia moved into the link
+    /// before it, Khalil & Kleinfinger 1987).
+    Regrouped,
+    /// A link's own parameter in the body frame the kernels use (`XX4`, `MX4`), where that is
+    /// not the frame the spec gives the link in.
+    Body,
+}
+
 /// A parameter the generator derives from the spec's ([`Graph::define_parameter`]): a
-/// regrouped inertial parameter.
+/// regrouped inertial parameter, or a link's parameter in a body frame other than its spec's.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Derived {
+    /// Which kind of parameter.
+    pub kind: DerivedKind,
     /// Its value.
     pub value: f64,
     /// What it is and what it folds, in words, one clause a line (`link 5's inertia ZZ about
@@ -291,6 +304,94 @@ pub struct Derived {
     /// Its expression over the spec's parameters, where short enough to know.
     pub expression: Option<Label>,
 }
+
+/// Khalil's names of the first moments of mass in a body frame.
+const MOMENT_NAMES: [&str; 3] = ["MX", "MY", "MZ"];
+/// Khalil's names of the inertia entries about a body frame's origin.
+const INERTIA_NAMES: [[&str; 3]; 3] = [["XX", "XY", "XZ"], ["XY", "YY", "YZ"], ["XZ", "YZ", "ZZ"]];
+/// Longest expression a body-frame parameter's documentation writes out.
+const EXPRESSION_LEN: usize = 72;
+
+/// A link's body frame where it is not the frame its spec gives the link in (standard DH,
+/// URDF axes other than `z`): `x_body = rot x_spec + pos`.
+#[derive(Clone, Debug)]
+pub struct BodyFrame {
+    /// The rotation.
+    pub rot: [[f64; 3]; 3],
+    /// The offset.
+    pub pos: [f64; 3],
+    /// What the frame is, in words (`DH frame 4 before its TransX(a4) RotX(alpha4)`).
+    pub words: String,
+}
+
+impl BodyFrame {
+    /// The labels of a centre of mass and an inertia about it carried into the body frame:
+    /// `rot c + pos`, `rot I rot^T`; unknown where the rotation has an entry other than `0`
+    /// and `+-1` or an offset has no label.
+    fn carry(&self, g: &Graph, c: &[Lab; 3], ic: &[[Lab; 3]; 3]) -> ([Lab; 3], [[Lab; 3]; 3]) {
+        let entry = |x: f64| (x == 0.0 || x.abs() == 1.0).then(|| Label::number(x));
+        let k: [[Lab; 3]; 3] = self.rot.map(|row| row.map(entry));
+        let pos: [Lab; 3] = self.pos.map(|x| g.label_of_value(x));
+        let apply = |a: usize, v: &dyn Fn(usize) -> Lab| {
+            (0..3).fold(lab::number(0.0), |acc, b| {
+                lab::add(&acc, &lab::mul(&k[a][b], &v(b)))
+            })
+        };
+        let cb = std::array::from_fn(|a| lab::add(&apply(a, &|b| c[b].clone()), &pos[a]));
+        let ki: [[Lab; 3]; 3] =
+            std::array::from_fn(|a| std::array::from_fn(|d| apply(a, &|b| ic[b][d].clone())));
+        let ib = std::array::from_fn(|a| std::array::from_fn(|b| apply(b, &|d| ki[a][d].clone())));
+        (cb, ib)
+    }
+
+    /// Define link `joint`'s body-frame parameter `{name}{joint}` of value `v`, with its
+    /// expression over the spec's parameters where short.
+    fn define(&self, g: &mut Graph, joint: usize, name: &str, quantity: &str, v: f64, l: Lab) {
+        let description = format!("link {joint}'s {quantity},\nin {}", self.words);
+        let expression = l.filter(|l| l.render().len() <= EXPRESSION_LEN);
+        g.define_parameter(
+            &format!("{name}{joint}"),
+            v,
+            DerivedKind::Body,
+            description,
+            expression,
+        );
+    }
+}
+
+/// Labels that may be unknown, and their arithmetic (unknown in, unknown out; a known zero
+/// times anything is zero).
+pub mod lab {
+    use super::Label;
+
+    /// A label or none (unknown).
+    pub type Lab = Option<Label>;
+
+    /// `a + b`.
+    pub fn add(a: &Lab, b: &Lab) -> Lab {
+        a.as_ref()?.add(b.as_ref()?)
+    }
+
+    /// `a - b`.
+    pub fn sub(a: &Lab, b: &Lab) -> Lab {
+        a.as_ref()?.sub(b.as_ref()?)
+    }
+
+    /// `a * b`: zero if either is a known zero.
+    pub fn mul(a: &Lab, b: &Lab) -> Lab {
+        let zero = |x: &Lab| x.as_ref().is_some_and(Label::is_zero);
+        if zero(a) || zero(b) {
+            return Some(Label::number(0.0));
+        }
+        a.as_ref()?.mul(b.as_ref()?)
+    }
+
+    /// The number `c`.
+    pub fn number(c: f64) -> Lab {
+        Some(Label::number(c))
+    }
+}
+use lab::Lab;
 
 impl Graph {
     /// Record that the constant `v` is the spec quantity `label` (the first label of a value
@@ -314,6 +415,12 @@ impl Graph {
         self.record_label(v, Some(label));
     }
 
+    /// Whether [`Graph::record_label`] would keep a label for `v`: not zero, round or
+    /// already labelled.
+    pub(super) fn can_take_label(&self, v: f64) -> bool {
+        v != 0.0 && v.is_finite() && !is_round(v) && !self.labels.contains_key(&v.abs().to_bits())
+    }
+
     pub(super) fn record_label(&mut self, v: f64, label: Option<Label>) {
         let Some(label) = label else { return };
         if v == 0.0 || !v.is_finite() || is_round(v) || label.is_number() {
@@ -334,12 +441,15 @@ impl Graph {
     /// generator folds from them before they enter the graph (`BodyInertia::constant`): the
     /// first moments `m c` and the inertia about the link frame's origin,
     /// `I + m (|c|^2 1 - c c^T)`. `com` and `inertia` are the values in the frame the graph
-    /// uses; they are labelled only when they are the spec's own (`link`), i.e. when no post
-    /// transform moved them.
+    /// uses: the spec's own where `frame` is `None`; otherwise `frame` moved them there, their
+    /// labels follow it (exactly where its rotation is a signed permutation), and the first
+    /// moments and the inertia about the body origin are defined as body-frame parameters in
+    /// Khalil's notation (`MX4`, `XX4`, [`Graph::define_parameter`]).
     pub fn label_link(
         &mut self,
         joint: usize,
         spec: &vjoint_model::Joint,
+        frame: Option<&BodyFrame>,
         com: [f64; 3],
         inertia: &[[f64; 3]; 3],
     ) {
@@ -360,42 +470,96 @@ impl Graph {
                 }
             }
         }
-        if com != link.com || *inertia != link.inertia {
-            return;
-        }
         const AXES: [&str; 3] = ["x", "y", "z"];
         let m = p("m");
-        let c: Vec<Label> = AXES
-            .iter()
-            .map(|a| Label::parameter(&format!("rc{joint}{a}")))
-            .collect();
-        // The labels of the values themselves (zero entries are exact zeros: no term).
-        let lab = |v: f64, l: Label| if v == 0.0 { Label::number(0.0) } else { l };
-        let c: Vec<Label> = (0..3).map(|a| lab(com[a], c[a].clone())).collect();
-        let i_name = |a: usize, b: usize| {
-            let (a, b) = (a.min(b), a.max(b));
-            p(&format!("I{}{}", AXES[a], AXES[b]))
+        // The spec's own labels (zero entries are exact zeros: no term).
+        let own = |v: f64, name: String| {
+            if v == 0.0 {
+                lab::number(0.0)
+            } else {
+                Some(Label::parameter(&name))
+            }
         };
+        let c: [Lab; 3] =
+            std::array::from_fn(|a| own(link.com[a], format!("rc{joint}{}", AXES[a])));
+        let ic: [[Lab; 3]; 3] = std::array::from_fn(|a| {
+            std::array::from_fn(|b| {
+                let (a, b) = (a.min(b), a.max(b));
+                own(
+                    link.inertia[a][b],
+                    format!("I{}{}{joint}", AXES[a], AXES[b]),
+                )
+            })
+        });
+        let (c, ic) = match frame {
+            None => (c, ic),
+            Some(f) => f.carry(self, &c, &ic),
+        };
+        // The labels of the values themselves: an exact zero has no term.
+        let zero_or = |v: f64, l: &Lab| {
+            if v == 0.0 {
+                lab::number(0.0)
+            } else {
+                l.clone()
+            }
+        };
+        let c: [Lab; 3] = std::array::from_fn(|a| zero_or(com[a], &c[a]));
         for a in 0..3 {
-            self.record_parameter(com[a], c[a].clone());
-            self.record_label(link.mass * com[a], m.mul(&c[a]));
+            if let Some(l) = &c[a] {
+                self.record_parameter(com[a], l.clone());
+            }
+            let h = lab::mul(&Some(m.clone()), &c[a]);
+            match frame {
+                None => self.record_label(link.mass * com[a], h),
+                Some(f) => {
+                    let name = MOMENT_NAMES[a];
+                    let quantity =
+                        format!("first moment of mass `{name}` about its body origin (kg m)");
+                    f.define(self, joint, name, &quantity, link.mass * com[a], h);
+                }
+            }
         }
         // As BodyInertia::constant folds them, in the same f64 operations.
         let c2 = com[0] * com[0] + com[1] * com[1] + com[2] * com[2];
-        let c2_label = (0..3).try_fold(Label::number(0.0), |acc, k| acc.add(&c[k].mul(&c[k])?));
+        let c2_label = (0..3).fold(lab::number(0.0), |acc, k| {
+            lab::add(&acc, &lab::mul(&c[k], &c[k]))
+        });
         for a in 0..3 {
             for b in a..3 {
                 let delta = if a == b { 1.0 } else { 0.0 };
-                let ic = lab(inertia[a][b], i_name(a, b));
-                self.record_parameter(inertia[a][b], ic.clone());
+                let ic_ab = zero_or(inertia[a][b], &ic[a][b]);
+                if let Some(l) = &ic_ab {
+                    self.record_parameter(inertia[a][b], l.clone());
+                }
                 let io = inertia[a][b] + link.mass * (c2 * delta - com[a] * com[b]);
-                let io_label = c2_label
-                    .as_ref()
-                    .and_then(|c2l| c2l.scale(delta).sub(&c[a].mul(&c[b])?))
-                    .and_then(|k| m.mul(&k))
-                    .and_then(|k| ic.add(&k));
-                self.record_label(io, io_label);
+                let io_label = lab::add(
+                    &ic_ab,
+                    &lab::mul(
+                        &Some(m.clone()),
+                        &lab::sub(
+                            &lab::mul(&c2_label, &lab::number(delta)),
+                            &lab::mul(&c[a], &c[b]),
+                        ),
+                    ),
+                );
+                match frame {
+                    None => self.record_label(io, io_label),
+                    Some(f) => {
+                        let name = INERTIA_NAMES[a][b];
+                        let quantity = format!("inertia `{name}` about its body origin (kg m^2)");
+                        f.define(self, joint, name, &quantity, io, io_label);
+                    }
+                }
             }
+        }
+    }
+
+    /// Give the value `v` the label of `like` (the same quantity computed in another order),
+    /// unless it has one: a regrouping's copy of a link's own parameters.
+    pub fn label_like(&mut self, v: f64, like: f64) {
+        if self.can_take_label(v) {
+            let label = self.label_of_value(like);
+            self.record_label(v, label);
         }
     }
 
@@ -424,27 +588,35 @@ impl Graph {
     }
 
     /// Define the derived parameter `name` (an identifier without `_`: `XXR3`) of value
-    /// `value`: from now on `value` is labelled `name` (unless it already has a label, or is
-    /// zero or round: then nothing is defined), and [`Graph::constant_names`] names it.
+    /// `value`: from now on `value` is labelled `name` (unless it is already a parameter's
+    /// value, or zero, or round: then nothing is defined; a fold's label gives way), and
+    /// [`Graph::constant_names`] names it.
     pub fn define_parameter(
         &mut self,
         name: &str,
         value: f64,
+        kind: DerivedKind,
         description: String,
         expression: Option<Label>,
     ) {
         if value == 0.0
             || !value.is_finite()
             || is_round(value)
-            || self.labels.contains_key(&value.abs().to_bits())
+            || self
+                .labels
+                .get(&value.abs().to_bits())
+                .is_some_and(|l| !l.is_fold())
             || self.derived.get(name).is_some_and(|d| d.value != value)
         {
             return;
         }
+        // A fold's label the value had gives way: the parameter documents what it folds.
+        self.labels.remove(&value.abs().to_bits());
         self.record_label(value, Some(Label::parameter(name)));
         self.derived.insert(
             name.to_owned(),
             Derived {
+                kind,
                 value,
                 description,
                 expression,
@@ -495,6 +667,20 @@ impl Graph {
         Some(if v < 0.0 { l.scale(-1.0) } else { l.clone() })
     }
 
+    /// Whether the value `v` has a label ([`Graph::label_of_value`] is `Some`), without making
+    /// it.
+    pub fn has_label(&self, v: f64) -> bool {
+        is_round(v) || self.labels.contains_key(&v.abs().to_bits())
+    }
+
+    /// Whether the value `v` is labelled as one parameter (a spec's, or a derived one's), its
+    /// sign aside.
+    pub fn is_parameter_value(&self, v: f64) -> bool {
+        self.labels
+            .get(&v.abs().to_bits())
+            .is_some_and(|l| !l.is_fold() && !l.is_number())
+    }
+
     /// The label of the constant node `e`, if it is a labelled constant.
     pub fn label(&self, e: ExprId) -> Option<Label> {
         self.label_of_value(self.as_const(e)?)
@@ -508,11 +694,15 @@ impl Graph {
         v: f64,
         op: fn(&Label, &Label) -> Option<Label>,
     ) -> ExprId {
-        let label = match (self.label_of_value(x), self.label_of_value(y)) {
-            (Some(a), Some(b)) => op(&a, &b),
-            _ => None,
-        };
-        self.record_label(v, label);
+        // The first label of a value wins: a value that has one (or can have none) costs no
+        // label arithmetic.
+        if self.can_take_label(v) {
+            let label = match (self.label_of_value(x), self.label_of_value(y)) {
+                (Some(a), Some(b)) => op(&a, &b),
+                _ => None,
+            };
+            self.record_label(v, label);
+        }
         self.constant(v)
     }
 

@@ -7,7 +7,7 @@ use vjoint_model::{ChainJoint, Model};
 
 use super::sections::int;
 use super::{fingerprint, upper_camel};
-use crate::expr::{NamedConstant, float_literal as lit};
+use crate::expr::{DerivedKind, NamedConstant, float_literal as lit};
 use crate::sym::Kernels;
 
 /// The constants: name, fingerprint, dimensions, joint roles, task rows, gravity, virtual
@@ -91,7 +91,13 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
     let items = named.iter().map(|n| {
         let docs: Vec<String> = match &n.derived {
             Some(d) => {
-                let mut docs = vec![" Regrouped parameter (Khalil & Kleinfinger 1987):".to_owned()];
+                let heading = match d.kind {
+                    DerivedKind::Regrouped => " Regrouped parameter (Khalil & Kleinfinger 1987):",
+                    DerivedKind::Body => {
+                        " Body-frame parameter (Khalil & Kleinfinger 1987 notation):"
+                    }
+                };
+                let mut docs = vec![heading.to_owned()];
                 docs.extend(d.description.lines().map(|l| format!(" {l}")));
                 if let Some(last) = docs.last_mut() {
                     last.push('.');

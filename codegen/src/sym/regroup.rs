@@ -26,7 +26,8 @@
 
 use super::robot::SymRobot;
 use super::spatial::{C3, cmatmul, cmatvec, transpose};
-use crate::expr::{Graph, Label};
+use crate::expr::lab::{Lab, add, mul, number, sub};
+use crate::expr::{DerivedKind, Graph, Label, is_round};
 use vjoint_model::JointKind;
 
 /// A link's inertial parameters as numbers, in its body frame: mass, first moment of mass
@@ -156,6 +157,9 @@ pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
         .iter()
         .map(|j| LinkParams::from_com(j.mass, j.com, &j.ic))
         .collect();
+    for (j, own) in robot.joints.iter().zip(&own) {
+        label_own(g, j, own);
+    }
     let mut p = own.clone();
     let mut history = vec![Regrouping::default(); p.len()];
     // The joints whose symmetric part moves, tip inward.
@@ -202,10 +206,37 @@ pub fn regrouped(g: &mut Graph, robot: &SymRobot) -> Vec<LinkParams> {
     p
 }
 
+/// Give link `j`'s own parameters as [`LinkParams`] computes them (`own`) the labels of the
+/// same quantities in the body inertia the graph holds (`BodyInertia::constant` folds them in
+/// another order, so the last digit may differ), and their centre-of-mass form the labels of
+/// the centre of mass and the inertia about it.
+fn label_own(g: &mut Graph, j: &super::robot::SymJoint, own: &LinkParams) {
+    let full = j.inertia.i.full();
+    for a in 0..3 {
+        if let Some(like) = g.as_const(j.inertia.h[a]) {
+            g.label_like(own.h[a], like);
+        }
+        for b in 0..3 {
+            if let Some(like) = g.as_const(full[a][b]) {
+                g.label_like(own.io[a][b], like);
+            }
+        }
+    }
+    if let Some((c, ic)) = own.about_com() {
+        for a in 0..3 {
+            g.label_like(c[a], j.com[a]);
+            for b in 0..3 {
+                g.label_like(ic[a][b], j.ic[a][b]);
+            }
+        }
+    }
+}
+
 /// Whether one of the parameters [`define_regrouped`] would define for a link (those of `p`
 /// that differ from `own`, and its centre-of-mass form) has no label in `g` yet.
 fn lacks_label(g: &Graph, own: &LinkParams, p: &LinkParams) -> bool {
-    let lacks = |v: f64, was: f64| v.to_bits() != was.to_bits() && g.label_of_value(v).is_none();
+    let lacks =
+        |v: f64, was: f64| v.to_bits() != was.to_bits() && !is_round(v) && !g.is_parameter_value(v);
     let any3 = |f: &dyn Fn(usize, usize) -> bool| (0..3).any(|a| (0..3).any(|b| f(a, b)));
     if lacks(p.m, own.m)
         || (0..3).any(|a| lacks(p.h[a], own.h[a]))
@@ -224,7 +255,7 @@ fn lacks_label(g: &Graph, own: &LinkParams, p: &LinkParams) -> bool {
 /// the links' own labels.
 fn regrouped_labels(g: &Graph, robot: &SymRobot, moves: &[usize]) -> Vec<ParamLabels> {
     let mut labels: Vec<ParamLabels> = (0..robot.joints.len())
-        .map(|r| ParamLabels::of_link(robot, r))
+        .map(|r| ParamLabels::of_link(g, robot, r))
         .collect();
     for &r in moves {
         let j = &robot.joints[r];
@@ -293,7 +324,13 @@ fn define_regrouped(
     let define = |g: &mut Graph, name: &str, quantity: &str, v: f64, was: f64, l: Lab| {
         if v.to_bits() != was.to_bits() {
             let description = format!("link {joint}'s {quantity},\n{what}");
-            g.define_parameter(&format!("{name}{joint}"), v, description, l);
+            g.define_parameter(
+                &format!("{name}{joint}"),
+                v,
+                DerivedKind::Regrouped,
+                description,
+                l,
+            );
         }
     };
     define(g, "MR", "mass (kg)", p.m, own.m, short(&labels.m));
@@ -364,30 +401,6 @@ fn regrouping_words(r: usize, history: Regrouping) -> String {
     parts.join(",\n")
 }
 
-/// A label or none (unknown).
-type Lab = Option<Label>;
-
-fn add(a: &Lab, b: &Lab) -> Lab {
-    a.as_ref()?.add(b.as_ref()?)
-}
-
-fn sub(a: &Lab, b: &Lab) -> Lab {
-    a.as_ref()?.sub(b.as_ref()?)
-}
-
-/// `a * b`: zero if either is a known zero.
-fn mul(a: &Lab, b: &Lab) -> Lab {
-    let zero = |x: &Lab| x.as_ref().is_some_and(Label::is_zero);
-    if zero(a) || zero(b) {
-        return Some(Label::number(0.0));
-    }
-    a.as_ref()?.mul(b.as_ref()?)
-}
-
-fn number(c: f64) -> Lab {
-    Some(Label::number(c))
-}
-
 /// The labels of a link's parameters ([`LinkParams`]): polynomials over the spec's
 /// parameters, `None` where unknown. They follow the numbers through the regrouping, in the
 /// same operations, so that each regrouped parameter can say what it folds.
@@ -401,22 +414,32 @@ struct ParamLabels {
 impl ParamLabels {
     /// The labels of link `r`'s own parameters (as [`LinkParams::from_com`] folds them and
     /// [`Graph::label_link`] labels them): mass `m{j}`, centre of mass `rc{j}x` ..., inertia
-    /// `Ixx{j}` ... about it (unknown where a post transform moved them), zero where zero.
-    fn of_link(robot: &SymRobot, r: usize) -> ParamLabels {
+    /// `Ixx{j}` ... about it, zero where zero; where a post transform moved them into the body
+    /// frame, the labels of the body inertia's constants (the body-frame parameters `MX{j}`,
+    /// `XX{j}` ...).
+    fn of_link(g: &Graph, robot: &SymRobot, r: usize) -> ParamLabels {
         const AXES: [&str; 3] = ["x", "y", "z"];
         let j = &robot.joints[r];
         let joint = r + 1;
-        let known = |v: f64, name: String| {
-            if v == 0.0 {
-                number(0.0)
-            } else {
-                j.spec_inertia.then(|| Label::parameter(&name))
-            }
-        };
         let m = if j.mass == 0.0 {
             number(0.0)
         } else {
             Some(Label::parameter(&format!("m{joint}")))
+        };
+        if !j.spec_inertia {
+            let full = j.inertia.i.full();
+            return ParamLabels {
+                m,
+                h: j.inertia.h.map(|e| g.label(e)),
+                io: full.map(|row| row.map(|e| g.label(e))),
+            };
+        }
+        let known = |v: f64, name: String| {
+            if v == 0.0 {
+                number(0.0)
+            } else {
+                Some(Label::parameter(&name))
+            }
         };
         let c: [Lab; 3] = std::array::from_fn(|a| known(j.com[a], format!("rc{joint}{}", AXES[a])));
         let c2 = (0..3).fold(number(0.0), |acc, k| add(&acc, &mul(&c[k], &c[k])));

@@ -32,7 +32,7 @@ use vjoint_model::{
 };
 
 use super::spatial::*;
-use crate::expr::{ExprId, Graph};
+use crate::expr::{BodyFrame, ExprId, Graph};
 
 /// One real joint and its link, ready for symbolic recursion.
 #[derive(Clone, Debug)]
@@ -301,6 +301,28 @@ fn steps(model: &Model) -> Vec<Step> {
     }
 }
 
+/// Body frame `r`'s map from the joint's own frame (its post transform), for the labels of
+/// the link's parameters moved into it, and what the frame is in words.
+fn body_frame(model: &Model, r: usize, st: &Step) -> BodyFrame {
+    let joint = r + 1;
+    let words = match model.placement {
+        Placement::Dh(_) => format!(
+            "body frame {joint} (DH frame {joint} before its `TransX(a{joint}) RotX(alpha{joint})`)"
+        ),
+        Placement::Urdf if st.post_pos == [0.0; 3] => {
+            format!("body frame {joint} (joint {joint}'s frame turned so that its axis is `z`)")
+        }
+        Placement::Urdf => format!(
+            "body frame {joint} (joint {joint}'s frame turned so that its axis is `z`,\nits origin slid along the axis)"
+        ),
+    };
+    BodyFrame {
+        rot: st.post_rot,
+        pos: st.post_pos,
+        words,
+    }
+}
+
 /// Number of non-zero entries.
 fn nnz(v: [f64; 3]) -> usize {
     v.iter().filter(|x| **x != 0.0).count()
@@ -415,7 +437,9 @@ impl SymRobot {
             let (prot, ppos) = post(r);
             let (com, ic) = inertia_to_body(&prot, ppos, j.link.com, &j.link.inertia);
             let inertia = BodyInertia::constant(g, j.link.mass, com, &ic);
-            g.label_link(r + 1, j, com, &ic);
+            let frame = (com != j.link.com || ic != j.link.inertia)
+                .then(|| body_frame(model, r, &steps[r]));
+            g.label_link(r + 1, j, frame.as_ref(), com, &ic);
             joints.push(SymJoint {
                 kind: j.kind,
                 k,
