@@ -13,16 +13,16 @@ use vjoint_codegen::{GenerateOptions, generate_with};
 /// Most unexplained literals each shipped spec's kernels may write (occurrences). Before the
 /// regrouped parameters had names: panda 487, panda_plain 434, planar2 45, puma560 486,
 /// puma560_plain 328, ur5e 736, ur5e_plain 435; before the body-frame parameters (`MX4`,
-/// `XX4`) and the long folds had names: panda 248, panda_plain 86, planar2 14, puma560 158,
-/// puma560_plain 71, ur5e 337, ur5e_plain 147.
+/// `XX4`), the long folds and the pivots' reciprocals (`INV_...`) had names: panda 248,
+/// panda_plain 86, planar2 14, puma560 158, puma560_plain 71, ur5e 337, ur5e_plain 147.
 const BUDGET: &[(&str, usize)] = &[
-    ("panda", 124),
-    ("panda_plain", 22),
-    ("planar2", 7),
-    ("puma560", 117),
-    ("puma560_plain", 41),
-    ("ur5e", 92),
-    ("ur5e_plain", 33),
+    ("panda", 106),
+    ("panda_plain", 8),
+    ("planar2", 0),
+    ("puma560", 14),
+    ("puma560_plain", 13),
+    ("ur5e", 82),
+    ("ur5e_plain", 19),
 ];
 
 /// Every number (float or integer) the TOML text writes, as an absolute value.

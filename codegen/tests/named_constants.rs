@@ -99,15 +99,18 @@ fn check(model: &Model) -> usize {
             // body-frame parameters, each checked here against its own), where it writes one,
             // gives its value.
             assert_eq!(d.value, n.value, "{}: {}", model.name, n.name);
+            // (A reciprocal's expression is its pivot's, over any parameter.)
+            let reciprocal = d.kind == DerivedKind::Reciprocal;
             let body = |p: &str| {
                 derived
                     .get(p)
-                    .filter(|d| d.kind == DerivedKind::Body)
+                    .filter(|d| reciprocal || d.kind == DerivedKind::Body)
                     .map(|d| d.value)
             };
             if let Some(e) = &d.expression {
                 let want = e
                     .eval(&|p| parameter(model, p).or_else(|| body(p)))
+                    .map(|v| if reciprocal { 1.0 / v } else { v })
                     .unwrap_or_else(|| {
                         panic!("{}: {} = {}: no spec value", model.name, n.name, e.render())
                     });

@@ -288,6 +288,9 @@ pub enum DerivedKind {
     /// A link's own parameter in the body frame the kernels use (`XX4`, `MX4`), where that is
     /// not the frame the spec gives the link in.
     Body,
+    /// The reciprocal of a constant pivot (`INV_XXR5`): its expression is the pivot's, the
+    /// value `1 / expression`.
+    Reciprocal,
 }
 
 /// A parameter the generator derives from the spec's ([`Graph::define_parameter`]): a
@@ -622,6 +625,42 @@ impl Graph {
                 expression,
             },
         );
+    }
+
+    /// The constant `1 / c` (a constant pivot's reciprocal). Where `c` has a label, `1 / c` is
+    /// defined as a parameter of its own, `INV_` and the pivot's name (`INV_XXR5`,
+    /// `INV_IR6_PLUS_IZZ6`), documented by the pivot's expression, so that the folds it enters
+    /// keep a label.
+    pub fn reciprocal_constant(&mut self, c: f64) -> ExprId {
+        let r = 1.0 / c;
+        if self.can_take_label(r)
+            && let Some(label) = self.label_of_value(c).filter(|l| !l.is_number())
+        {
+            let pivot = match label.terms.as_slice() {
+                [(m, k)] if m.len() == 1 && k.abs() == 1.0 => m[0].to_uppercase(),
+                _ if label.has_plain_coefficients()
+                    && label.terms.len() <= NAME_TERMS
+                    && label.render().len() <= NAME_LEN =>
+                {
+                    label.const_name()
+                }
+                _ => label.fold_name(),
+            };
+            let base = format!("INV_{pivot}");
+            let name = (1..)
+                .map(|i| {
+                    if i == 1 {
+                        base.clone()
+                    } else {
+                        format!("{base}_{i}")
+                    }
+                })
+                .find(|n| self.derived.get(n).is_none_or(|d| d.value == r))
+                .unwrap_or(base);
+            let description = "a factorisation multiplies by it instead of dividing".to_owned();
+            self.define_parameter(&name, r, DerivedKind::Reciprocal, description, Some(label));
+        }
+        self.constant(r)
     }
 
     /// The derived parameters ([`Graph::define_parameter`]), by name.

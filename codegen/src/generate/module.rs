@@ -86,7 +86,8 @@ pub(super) fn constants(model: &Model, k: &Kernels, kp: &TokenStream) -> TokenSt
 /// The folded inertial constants the kernels name, one `pub const` each, documented by the
 /// spec quantities it folds (parameters: `m{i}` mass, `rc{i}x` centre of mass, `Ixx{i}` ...
 /// inertia about the centre of mass, all in joint `i`'s frame; `Ir{i}` rotor inertia; `gz`
-/// gravity; the regrouped parameters `XXR{i}` ..., each a constant of its own, first).
+/// gravity; the derived parameters, each a constant of its own, first: the regrouped
+/// `XXR{i}` ..., the body-frame `XX{i}`, `MX{i}` ..., the pivots' reciprocals `INV_...`).
 pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
     let items = named.iter().map(|n| {
         let docs: Vec<String> = match &n.derived {
@@ -96,6 +97,7 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
                     DerivedKind::Body => {
                         " Body-frame parameter (Khalil & Kleinfinger 1987 notation):"
                     }
+                    DerivedKind::Reciprocal => " Reciprocal of a constant pivot:",
                 };
                 let mut docs = vec![heading.to_owned()];
                 docs.extend(d.description.lines().map(|l| format!(" {l}")));
@@ -104,7 +106,10 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
                 }
                 if let Some(e) = &d.expression {
                     docs.push(String::new());
-                    docs.push(format!(" `{} = {}`", n.name, e.render()));
+                    docs.push(match d.kind {
+                        DerivedKind::Reciprocal => format!(" `{} = 1 / ({})`", n.name, e.render()),
+                        _ => format!(" `{} = {}`", n.name, e.render()),
+                    });
                 }
                 docs
             }
@@ -114,7 +119,7 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
                     .parameters()
                     .any(|p| named.iter().any(|o| o.derived.is_some() && o.name == p));
                 let source = if regrouped {
-                    "folded from the spec and the regrouped parameters"
+                    "folded from the spec and the derived parameters above"
                 } else {
                     "folded from the spec"
                 };

@@ -32,7 +32,7 @@ pub struct Ldl {
 fn reciprocal(g: &mut Graph, d: ExprId) -> ExprId {
     let one = g.one();
     match g.as_const(d) {
-        Some(c) => g.constant(1.0 / c),
+        Some(c) => g.reciprocal_constant(c),
         None => g.div(one, d),
     }
 }
