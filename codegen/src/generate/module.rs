@@ -7,7 +7,7 @@ use vjoint_model::{ChainJoint, Model};
 
 use super::sections::int;
 use super::{fingerprint, upper_camel};
-use crate::expr::{NamedConstant, float_literal as lit};
+use crate::expr::{DerivedKind, NamedConstant, float_literal as lit};
 use crate::sym::Kernels;
 
 /// The constants: name, fingerprint, dimensions, joint roles, task rows, gravity, virtual
@@ -86,19 +86,30 @@ pub(super) fn constants(model: &Model, k: &Kernels, kp: &TokenStream) -> TokenSt
 /// The folded inertial constants the kernels name, one `pub const` each, documented by the
 /// spec quantities it folds (parameters: `m{i}` mass, `rc{i}x` centre of mass, `Ixx{i}` ...
 /// inertia about the centre of mass, all in joint `i`'s frame; `Ir{i}` rotor inertia; `gz`
-/// gravity; the regrouped parameters `XXR{i}` ..., each a constant of its own, first).
+/// gravity; the derived parameters, each a constant of its own, first: the regrouped
+/// `XXR{i}` ..., the body-frame `XX{i}`, `MX{i}` ..., the pivots' reciprocals `INV_...`).
 pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
     let items = named.iter().map(|n| {
         let docs: Vec<String> = match &n.derived {
             Some(d) => {
-                let mut docs = vec![" Regrouped parameter (Khalil & Kleinfinger 1987):".to_owned()];
+                let heading = match d.kind {
+                    DerivedKind::Regrouped => " Regrouped parameter (Khalil & Kleinfinger 1987):",
+                    DerivedKind::Body => {
+                        " Body-frame parameter (Khalil & Kleinfinger 1987 notation):"
+                    }
+                    DerivedKind::Reciprocal => " Reciprocal of a constant pivot:",
+                };
+                let mut docs = vec![heading.to_owned()];
                 docs.extend(d.description.lines().map(|l| format!(" {l}")));
                 if let Some(last) = docs.last_mut() {
                     last.push('.');
                 }
                 if let Some(e) = &d.expression {
                     docs.push(String::new());
-                    docs.push(format!(" `{} = {}`", n.name, e.render()));
+                    docs.push(match d.kind {
+                        DerivedKind::Reciprocal => format!(" `{} = 1 / ({})`", n.name, e.render()),
+                        _ => format!(" `{} = {}`", n.name, e.render()),
+                    });
                 }
                 docs
             }
@@ -108,7 +119,7 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
                     .parameters()
                     .any(|p| named.iter().any(|o| o.derived.is_some() && o.name == p));
                 let source = if regrouped {
-                    "folded from the spec and the regrouped parameters"
+                    "folded from the spec and the derived parameters above"
                 } else {
                     "folded from the spec"
                 };
