@@ -24,7 +24,7 @@ use std::path::{Path, PathBuf};
 use std::time::{Duration, SystemTime};
 
 use criterion::Criterion;
-use vjoint_generated::{puma560, puma560_plain};
+use vjoint_generated::{panda, panda_plain, puma560, puma560_plain, ur5e, ur5e_plain};
 use vjoint_model::Model;
 use vjoint_reference as reference;
 use vjoint_runtime::{
@@ -222,6 +222,37 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
         |i| robot.operational_space_inertia(black_box(&inp.q[i])),
         reference::lambda(model, black_box(&inp.qa[i]))
     );
+    if label != "puma560_plain" {
+        let qdd: Vec<[f64; D]> = draws::vectors(draws::SEED_QDD, NCFG, D, 2.0)
+            .iter()
+            .map(|t| arr(t))
+            .collect();
+        // The one Newton-Euler pass with qdd (the generated kernel).
+        let id = |q: &[f64; N], qd: &[f64; D], qdd: &[f64; D]| robot.inverse_dynamics(q, qd, qdd);
+        let mut worst = 0.0f64;
+        for i in 0..NCFG {
+            let want = reference::inverse_dynamics(model, &inp.qa[i], &inp.qda[i], &qdd[i]);
+            worst = worst.max(rel_err(&id(&inp.q[i], &inp.qd[i], &qdd[i]), &want));
+        }
+        assert!(
+            worst < 1e-9,
+            "{label}: inverse dynamics disagree ({worst:e})"
+        );
+        pair!(
+            "inverse_dynamics",
+            |i| id(
+                black_box(&inp.q[i]),
+                black_box(&inp.qd[i]),
+                black_box(&qdd[i])
+            ),
+            reference::inverse_dynamics(
+                model,
+                black_box(&inp.qa[i]),
+                black_box(&inp.qda[i]),
+                black_box(&qdd[i])
+            )
+        );
+    }
     pair!(
         "mass_matrix_inverse",
         |i| robot.mass_matrix_inverse(black_box(&inp.q[i])),
@@ -385,6 +416,123 @@ fn controller<C, R, const N: usize, const D: usize, const M: usize>(
 }
 
 const DT: f64 = 1e-3;
+
+/// The OSC step of one of the other arms: `PlainOsc` on a plain arm, `VirtualOsc` on an arm
+/// with virtual joints (generated step, runtime algebra on the generated kernels, reference).
+fn osc_step<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
+    c: &mut Criterion,
+    label: &str,
+    robot: &R,
+    model: &Model,
+    inp: &Inputs<N, D>,
+) {
+    let refr = ReferenceRobot::<N, D, M>::new(model).expect("dimensions");
+    if robot.info().is_virtual.iter().any(|&v| v) {
+        let osc = VirtualOsc {
+            config: VirtualOscConfig::new(robot, 100.0, 20.0, DT),
+        };
+        controller(
+            c,
+            &format!("{label}/step_virtual_osc"),
+            &osc,
+            robot,
+            &refr,
+            inp,
+            true,
+        );
+    } else {
+        let osc = PlainOsc {
+            config: PlainOscConfig::new(robot, 100.0, 20.0),
+        };
+        controller(
+            c,
+            &format!("{label}/step_plain_osc"),
+            &osc,
+            robot,
+            &refr,
+            inp,
+            true,
+        );
+    }
+}
+
+/// The batch kernels of one robot module over all `NCFG` configurations per iteration
+/// (`lanes`: `<kernel>_batch`, `LANES` states at a time; `one_state`: the one-state kernel in a
+/// loop over the same states), after checking them equal bit for bit. Per state: the median
+/// divided by `NCFG`.
+macro_rules! batches {
+    ($c:expr, $label:expr, $m:ident, $inp:expr) => {{
+        use $m::{DOF, TASK_DIM};
+        let inp = $inp;
+        let tau: Vec<[f64; DOF]> = draws::vectors(draws::SEED_TAU, NCFG, DOF, 20.0)
+            .iter()
+            .map(|t| arr(t))
+            .collect();
+        let mut mass = vec![[[0.0; DOF]; DOF]; NCFG];
+        let mut fd = vec![Ok([0.0; DOF]); NCFG];
+        let mut lambda = vec![Ok([[0.0; TASK_DIM]; TASK_DIM]); NCFG];
+        $m::mass_matrix_batch(&inp.q, &mut mass);
+        $m::forward_dynamics_batch(&inp.q, &inp.qd, &tau, &mut fd);
+        $m::operational_space_inertia_batch(&inp.q, &mut lambda);
+        for i in 0..NCFG {
+            assert!(mass[i] == $m::mass_matrix(&inp.q[i]), "{}: batch M", $label);
+            assert!(fd[i] == $m::forward_dynamics(&inp.q[i], &inp.qd[i], &tau[i]));
+            assert!(lambda[i] == $m::operational_space_inertia(&inp.q[i]));
+        }
+        let mut g = $c.benchmark_group(format!("{}/batch_mass_matrix", $label));
+        g.throughput(criterion::Throughput::Elements(NCFG as u64));
+        g.bench_function("lanes", |b| {
+            b.iter(|| $m::mass_matrix_batch(black_box(&inp.q), black_box(&mut mass)))
+        });
+        g.bench_function("one_state", |b| {
+            b.iter(|| {
+                for (o, q) in mass.iter_mut().zip(black_box(&inp.q)) {
+                    *o = $m::mass_matrix(q);
+                }
+            })
+        });
+        g.finish();
+        let mut g = $c.benchmark_group(format!("{}/batch_forward_dynamics", $label));
+        g.throughput(criterion::Throughput::Elements(NCFG as u64));
+        g.bench_function("lanes", |b| {
+            b.iter(|| {
+                $m::forward_dynamics_batch(
+                    black_box(&inp.q),
+                    black_box(&inp.qd),
+                    black_box(&tau),
+                    black_box(&mut fd),
+                )
+            })
+        });
+        g.bench_function("one_state", |b| {
+            b.iter(|| {
+                for (i, o) in fd.iter_mut().enumerate() {
+                    *o = $m::forward_dynamics(
+                        black_box(&inp.q[i]),
+                        black_box(&inp.qd[i]),
+                        black_box(&tau[i]),
+                    );
+                }
+            })
+        });
+        g.finish();
+        let mut g = $c.benchmark_group(format!("{}/batch_operational_space_inertia", $label));
+        g.throughput(criterion::Throughput::Elements(NCFG as u64));
+        g.bench_function("lanes", |b| {
+            b.iter(|| {
+                $m::operational_space_inertia_batch(black_box(&inp.q), black_box(&mut lambda))
+            })
+        });
+        g.bench_function("one_state", |b| {
+            b.iter(|| {
+                for (o, q) in lambda.iter_mut().zip(black_box(&inp.q)) {
+                    *o = $m::operational_space_inertia(q);
+                }
+            })
+        });
+        g.finish();
+    }};
+}
 
 fn controllers_augmented(c: &mut Criterion, model: &Model, inp: &Inputs<6, 10>) {
     let robot = puma560::Puma560;
@@ -774,10 +922,13 @@ fn summary(since: SystemTime) {
 
 fn main() {
     let since = SystemTime::now() - Duration::from_secs(1);
+    // Short windows (the whole run, six arms, about 6 minutes); `--measurement-time` and
+    // `--warm-up-time` on the command line override them.
     let mut c = Criterion::default()
-        .warm_up_time(Duration::from_millis(500))
-        .measurement_time(Duration::from_secs(2))
-        .sample_size(50)
+        .warm_up_time(Duration::from_millis(300))
+        .measurement_time(Duration::from_millis(1200))
+        .sample_size(40)
+        .nresamples(20_000)
         .configure_from_args();
 
     let plain = load("puma560_plain");
@@ -800,6 +951,35 @@ fn main() {
     controllers_augmented(&mut c, &aug, &inp_aug);
     osc_parts(&mut c, &inp_aug);
     controllers_plain(&mut c, &plain, &inp_plain);
+    batches!(&mut c, "puma560_plain", puma560_plain, &inp_plain);
+    batches!(&mut c, "puma560", puma560, &inp_aug);
+
+    // The UR5e and the Panda, plain and with their virtual joints: every kernel, the OSC step
+    // and the batch kernels, each arm's groups under its own prefix (the plain arms on the
+    // configurations the Pinocchio export writes, `draws::SEED_PLAIN`).
+    macro_rules! arm {
+        ($name:literal, $m:ident, $robot:expr, $seed:expr) => {{
+            let model = load($name);
+            let inp = Inputs::new(&$robot, &model, $seed);
+            kernels(&mut c, $name, &$robot, &model, &inp);
+            osc_step(&mut c, $name, &$robot, &model, &inp);
+            batches!(&mut c, $name, $m, &inp);
+        }};
+    }
+    arm!(
+        "ur5e_plain",
+        ur5e_plain,
+        ur5e_plain::Ur5ePlain,
+        draws::SEED_PLAIN
+    );
+    arm!("ur5e", ur5e, ur5e::Ur5e, 42);
+    arm!(
+        "panda_plain",
+        panda_plain,
+        panda_plain::PandaPlain,
+        draws::SEED_PLAIN
+    );
+    arm!("panda", panda, panda::Panda, 44);
 
     c.final_summary();
     summary(since);

@@ -53,6 +53,37 @@ fn panda_plain_source() {
     insta::assert_snapshot!("panda_plain", snapshot("panda_plain"));
 }
 
+/// The batch kernels of one arm on their own (`<kernel>_lanes` and `<kernel>_batch`, from the
+/// first to the last): the part of the plain PUMA's source a change to the batch emitter moves.
+fn batch_section(src: &str) -> String {
+    let lines: Vec<&str> = src.lines().collect();
+    let first = lines
+        .iter()
+        .position(|l| l.starts_with("pub fn mass_matrix_lanes"))
+        .expect("the batch kernels are emitted");
+    let start = (0..first)
+        .rev()
+        .take_while(|&i| lines[i].starts_with("///") || lines[i].starts_with("#["))
+        .last()
+        .unwrap_or(first);
+    let last = lines
+        .iter()
+        .position(|l| l.starts_with("pub fn operational_space_inertia_batch"))
+        .expect("the last batch entry point");
+    let end = (last..lines.len())
+        .find(|&i| lines[i] == "}")
+        .expect("its closing brace");
+    lines[start..=end].join("\n")
+}
+
+#[test]
+fn puma560_plain_batch_kernels() {
+    insta::assert_snapshot!(
+        "puma560_plain_batch",
+        batch_section(&snapshot("puma560_plain"))
+    );
+}
+
 /// Generation does not depend on the process: `vjoint generate`, run as a separate process
 /// (its own hash seeds, allocation addresses and thread), writes byte for byte the source this
 /// process generates. An iteration over a randomly seeded hash map, or anything keyed by an

@@ -6,7 +6,7 @@
 # 1. a virtual environment under the target directory with Pinocchio 4.1.0 and Eigen from PyPI
 #    (`pin==4.1.0`, `cmeel-eigen`): headers and shared libraries only, nothing system-wide;
 # 2. the C++ harness (benches/pinocchio/harness.cpp) built against them, -O3 -march=native;
-# 3. per spec (default: generated/robots/puma560_plain.toml), the export of the model, the
+# 3. per spec (default: the plain PUMA 560, UR5e and Panda), the export of the model, the
 #    bench's configurations and vjoint's results (examples/pinocchio_export.rs), and the
 #    harness's check that Pinocchio computes the same (1e-9 relative): a disagreement stops here;
 # 4. unless --check-only: the harness's timings and the matching criterion benches of
@@ -32,7 +32,7 @@ for a in "$@"; do
         *) specs+=("$a") ;;
     esac
 done
-[ ${#specs[@]} -gt 0 ] || specs=(generated/robots/puma560_plain.toml)
+[ ${#specs[@]} -gt 0 ] || specs=(generated/robots/puma560_plain.toml generated/robots/ur5e_plain.toml generated/robots/panda_plain.toml)
 target=${CARGO_TARGET_DIR:-$root/target}
 work=$target/pinocchio
 venv=${PINOCCHIO_VENV:-$work/venv}
@@ -90,11 +90,12 @@ for out in "${exports[@]}"; do
     echo "== Pinocchio: $(basename "$out" .txt) (${pin[*]:-not pinned})"
     "${pin[@]}" "$harness" "$out" | tee "$out.times"
 done
-echo "== vjoint: criterion, the matching kernels of puma560_plain (${pin[*]:-not pinned})"
+arms=$(for out in "${exports[@]}"; do basename "$out" .txt; done | paste -sd'|')
+echo "== vjoint: criterion, the matching kernels of $arms (${pin[*]:-not pinned})"
 since=$(date +%s)
 "${pin[@]}" cargo bench --bench kernels --quiet -- \
-    '^puma560_plain/((mass_matrix|jacobian|gravity|inverse_dynamics|forward_dynamics|mass_matrix_inverse)/generated|step_plain_osc/generated_step)$' \
-    2>&1 | grep -E '^(puma560_plain/|time:)' || true
+    "^($arms)/((mass_matrix|jacobian|gravity|inverse_dynamics|forward_dynamics|mass_matrix_inverse)/generated|step_plain_osc/generated_step)\$" \
+    2>&1 | grep -E "^(($arms)/|time:)" || true
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
 echo "== the table"

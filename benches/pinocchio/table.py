@@ -93,12 +93,12 @@ def main():
     ]
     for path in a.times:
         model, times = harness_times(path)
-        vj = model == "puma560_plain"
+        vj = any(g.startswith(f"{model}/") for g, _ in crit)
         lines.append(f"| {model} | vjoint (generated) | Pinocchio | vjoint / Pinocchio | Pinocchio / vjoint |")
         lines.append("| --- | ---: | ---: | ---: | ---: |")
         for row, pk, group, entry in ROWS:
             p = times.get(pk)
-            v = crit.get((f"puma560_plain/{group}", entry)) if vj else None
+            v = crit.get((f"{model}/{group}", entry)) if vj else None
             pc = f"{ns(p[0])} ({ns(p[1])})" if p else "—"
             vc = f"{ns(v[0])} ({ns(v[1])})" if v else "—"
             r1 = f"{v[0] / p[0]:.2f}" if v and p else ""
@@ -106,7 +106,7 @@ def main():
             lines.append(f"| {row} | {vc} | {pc} | {r1} | {r2} |")
         lines.append("")
         if not vj:
-            lines.append(f"({model}: no criterion bench of its generated kernels yet; Pinocchio only.)")
+            lines.append(f"({model}: no criterion results of its generated kernels in this run; Pinocchio only.)")
             lines.append("")
     text = "\n".join(lines)
     with open(a.out, "w") as f:

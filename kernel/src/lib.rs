@@ -17,6 +17,7 @@
 
 use core::fmt;
 
+pub mod lanes;
 pub mod ldlt;
 pub mod osc;
 pub mod rotation;

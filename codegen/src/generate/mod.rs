@@ -18,6 +18,7 @@ use vjoint_model::Model;
 use crate::expr::{ExprId, OpCount, format_source};
 use crate::sym::{Kernel, Kernels, Steps};
 
+mod batch;
 mod kernels;
 mod module;
 mod sections;
@@ -162,6 +163,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
     let kernel_fns = Kernel::ALL.iter().map(|&kn| kernels::kernel_fn(kn, &cx));
     let fused_fn = kernels::fused_fn(&cx);
     let step_fns = step::step_fns(&cx, &steps);
+    let batch_fns = batch::batch_fns(&cx);
     let robot_impl = module::robot_impl(model, &kp, &opts.kernel_path);
     let file = quote! {
         #constants
@@ -180,6 +182,7 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
         #(#kernel_fns)*
         #fused_fn
         #step_fns
+        #batch_fns
         #robot_impl
     };
     let formatted = format_source(file).map_err(|e| GenerateError::Unparsable {

@@ -209,39 +209,88 @@ pub(super) fn emit(
     sections: &[Section<'_>],
     fused: bool,
 ) -> TokenStream {
+    emit_with(e, g, sections, fused, None)
+}
+
+/// [`emit`] for the batch kernels: values are `Lanes`, so an output that is a constant is
+/// written `place = splat(c)` (the emitter writes a constant inline, as an `f64`).
+pub(super) fn emit_lanes(
+    e: &mut Emitter,
+    g: &Graph,
+    sections: &[Section<'_>],
+    splat: &TokenStream,
+) -> TokenStream {
+    emit_with(e, g, sections, false, Some(splat))
+}
+
+fn emit_with(
+    e: &mut Emitter,
+    g: &Graph,
+    sections: &[Section<'_>],
+    fused: bool,
+    splat: Option<&TokenStream>,
+) -> TokenStream {
     let mut body = TokenStream::new();
     for s in sections {
         let name = if fused { s.fused } else { s.local };
-        let targets = match s.values {
-            Values::Full(m) => matrix_targets(name, m, false, g),
-            Values::Upper(m) => matrix_targets(name, m, true, g),
-            Values::Vector(v) => vector_targets(name, v, g),
-            Values::UpperColumn(m, j) => matrix_targets(name, m, true, g)
-                .into_iter()
-                .zip(
-                    (0..m.len())
-                        .flat_map(|i| (0..m.len()).map(move |jj| (i, jj)))
-                        .filter(|&(i, jj)| i <= jj && !g.is_zero(m[i][jj])),
-                )
-                .filter(|(_, (_, jj))| *jj == j)
-                .map(|(t, _)| t)
-                .collect(),
-            Values::Entry(v, i) => vector_targets(name, v, g)
-                .into_iter()
-                .zip((0..v.len()).filter(|&ii| !g.is_zero(v[ii])))
-                .filter(|(_, ii)| *ii == i)
-                .map(|(t, _)| t)
-                .collect(),
-        };
-        if targets.is_empty() {
+        let mut targets = section_targets(s, name, g);
+        let mut constants = TokenStream::new();
+        if let Some(splat) = splat {
+            targets.retain(|(n, place)| match g.as_const(*n) {
+                Some(c) => {
+                    let c = match g.constant_name(c) {
+                        Some(id) if c < 0.0 => {
+                            let id = Ident::new(id, Span::call_site());
+                            quote!(-#id)
+                        }
+                        Some(id) => {
+                            let id = Ident::new(id, Span::call_site());
+                            quote!(#id)
+                        }
+                        None => crate::expr::float_literal(c),
+                    };
+                    constants.extend(quote!(#place = #splat(#c);));
+                    false
+                }
+                None => true,
+            });
+        }
+        if targets.is_empty() && constants.is_empty() {
             continue;
         }
         body.extend(match &s.title {
+            Some(title) if targets.is_empty() => crate::expr::section_marker(title),
             Some(title) => e.emit_section(g, title, &targets),
             None => e.emit_assignments(g, &targets),
         });
+        body.extend(constants);
     }
     body
+}
+
+/// The `(node, place)` pairs one section assigns.
+fn section_targets(s: &Section<'_>, name: &str, g: &Graph) -> Vec<(ExprId, TokenStream)> {
+    match s.values {
+        Values::Full(m) => matrix_targets(name, m, false, g),
+        Values::Upper(m) => matrix_targets(name, m, true, g),
+        Values::Vector(v) => vector_targets(name, v, g),
+        Values::UpperColumn(m, j) => matrix_targets(name, m, true, g)
+            .into_iter()
+            .zip(
+                (0..m.len())
+                    .flat_map(|i| (0..m.len()).map(move |jj| (i, jj)))
+                    .filter(|&(i, jj)| i <= jj && !g.is_zero(m[i][jj])),
+            )
+            .filter(|(_, (_, jj))| *jj == j)
+            .map(|(t, _)| t)
+            .collect(),
+        Values::Entry(v, i) => vector_targets(name, v, g)
+            .into_iter()
+            .zip((0..v.len()).filter(|&ii| !g.is_zero(v[ii])))
+            .filter(|(_, ii)| *ii == i)
+            .map(|(t, _)| t)
+            .collect(),
+    }
 }
 
 /// An unsuffixed integer literal (`3`, not `3usize`).

@@ -49,13 +49,146 @@ fn upper(name: &str, m: &[Vec<ExprId>], g: &Graph) -> Vec<(ExprId, TokenStream)>
     out
 }
 
-fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
-    let (k, g) = (cx.k, &cx.k.graph);
-    let kp = cx.kernel_path;
-    let err = quote!(#kp::KernelError);
-    let all = s.outputs();
+/// What differs between the virtual and the plain step function.
+struct Variant {
+    name: Ident,
+    kdim: TokenStream,
+    doc: &'static str,
+    qd_bind: TokenStream,
+    qv_bind: TokenStream,
+    uqv: TokenStream,
+    jqv_sub: TokenStream,
+    jqv_decl: TokenStream,
+    error_mut: TokenStream,
+}
+
+const VIRTUAL_DOC: &str = " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
+    compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
+    forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
+    and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
+    `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
+    `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).";
+
+const PLAIN_DOC: &str = " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
+    `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
+    real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
+    its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
+    `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.";
+
+fn variant(s: &StepNodes, g: &Graph, uqv: TokenStream) -> Variant {
+    if s.is_virtual {
+        let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
+            quote!(mut)
+        } else {
+            TokenStream::new()
+        };
+        Variant {
+            name: Ident::new("virtual_osc_step", Span::call_site()),
+            kdim: quote!(DOF),
+            doc: VIRTUAL_DOC,
+            qd_bind: quote!(let qd = &input.qd;),
+            qv_bind: quote!(let q_virtual = &input.q_virtual;),
+            uqv,
+            jqv_sub: quote! {
+                for (e, d) in error.iter_mut().zip(jqv.iter()) {
+                    *e -= d;
+                }
+            },
+            jqv_decl: quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
+            error_mut: quote!(mut),
+        }
+    } else {
+        Variant {
+            name: Ident::new("plain_osc_step", Span::call_site()),
+            kdim: quote!(N_REAL),
+            doc: PLAIN_DOC,
+            qd_bind: quote! {
+                let mut qd = [0.0_f64; DOF];
+                for (&c, &x) in REAL_INDEX.iter().zip(input.qd.iter()) {
+                    qd[c] = x;
+                }
+            },
+            qv_bind: TokenStream::new(),
+            uqv: TokenStream::new(),
+            jqv_sub: TokenStream::new(),
+            jqv_decl: TokenStream::new(),
+            error_mut: TokenStream::new(),
+        }
+    }
+}
+
+/// The doc comment, one `#[doc]` per line (so the formatter writes `///` lines).
+fn doc_lines(doc: &str) -> Vec<String> {
+    let doc = format!(
+        "{doc}\n\n # Errors\n `NonFiniteInput` if `q`, `qd`, `q_virtual` or a target entry is NaN or infinite;\n \
+         `NotPositiveDefinite {{ index }}` for the first pivot of M that is NaN, not positive or at\n \
+         or below `input.pivot_tolerance` times M's largest diagonal entry; `RankDeficient {{ row }}`\n \
+         for the first such pivot of `J M^-1 J^T` (the task Jacobian lost rank). The tests of\n \
+         the runtime's `Ldlt`, in the same order."
+    );
+    doc.lines()
+        .map(|l| {
+            if l.is_empty() || l.starts_with(' ') {
+                l.to_owned()
+            } else {
+                format!(" {l}")
+            }
+        })
+        .collect()
+}
+
+/// The input check, the runtime's pivot tests and the numeric task law between the phases.
+fn checks(err: &TokenStream) -> (TokenStream, TokenStream, TokenStream) {
+    let finite = quote! {
+        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
+        if !(finite(&input.q)
+            && finite(&input.qd)
+            && finite(&input.q_virtual)
+            && finite(&input.position)
+            && input.rotation.iter().all(|r| finite(r))
+            && finite(&input.velocity)
+            && finite(&input.acceleration)
+            && finite(&input.force))
+        {
+            return Err(#err::NonFiniteInput);
+        }
+    };
+    let pivots = quote! {
+        // The runtime's pivot tests, in its order.
+        let mass_scale = out.mass_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let threshold = input.pivot_tolerance * mass_scale;
+        for (index, &d) in mass_pivots.iter().enumerate() {
+            if d.is_nan() || d <= threshold || d <= 0.0 {
+                return Err(#err::NotPositiveDefinite { index });
+            }
+        }
+        let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
+        let threshold = input.pivot_tolerance * task_scale;
+        for (row, &d) in task_pivots.iter().enumerate() {
+            if d.is_nan() || d <= threshold || d <= 0.0 {
+                return Err(#err::RankDeficient { row });
+            }
+        }
+    };
+    let law = quote! {
+        let mut f_star = [0.0_f64; TASK_DIM];
+        for i in 0..TASK_DIM {
+            f_star[i] = if input.motion[i] {
+                input.acceleration[i]
+                    + input.kv[i] * (input.velocity[i] - xd[i])
+                    + input.kp[i] * error[i]
+            } else {
+                -input.kv[i] * xd[i]
+            };
+        }
+    };
+    (finite, pivots, law)
+}
+
+/// The emitted sections: phase 1 (pose, rates, factors), phase 2 (Lambda, Gamma, `qdd`).
+fn sections(g: &Graph, s: &StepNodes, task_dim: usize) -> [TokenStream; 6] {
     let mut e = Emitter::new();
-    e.declare_outputs(g, &all);
+    e.declare_outputs(g, &s.outputs());
     let mut p1 = Vec::new();
     for (i, row) in s.pose.iter().enumerate() {
         for (j, &x) in row.iter().enumerate() {
@@ -91,7 +224,8 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     );
     let body2b = e.emit_section(
         g,
-        "Gamma = J^T (Lambda (f* - Jdot qd - J M^-1 Gamma_0) + F_force) + Gamma_0 + b + g",
+        "Gamma = J^T (Lambda (f* - Jdot qd - J M^-1 Gamma_0) + F_force) + Gamma_0 + b + g \
+         (a square J of full rank: J^T Lambda J M^-1 = I, Gamma_0's terms cancel)",
         &vector("out.gamma", &s.gamma, g),
     );
     let body2c = if s.is_virtual {
@@ -103,104 +237,42 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     } else {
         TokenStream::new()
     };
-    let m = k.task_dim;
-    let fill = if m > 1 {
+    let fill = if task_dim > 1 {
         let mut ts = section_marker("Lower triangle of Lambda by symmetry");
         ts.extend(quote!(fill_lower(&mut out.lambda);));
         ts
     } else {
         TokenStream::new()
     };
+    [body1, body1b, body2, fill, body2b, body2c]
+}
+
+fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
+    let (k, g) = (cx.k, &cx.k.graph);
+    let kp = cx.kernel_path;
+    let err = quote!(#kp::KernelError);
+    let all = s.outputs();
+    let [body1, body1b, body2, fill, body2b, body2c] = sections(g, s, k.task_dim);
     let used = |inputs: &[ExprId], name: &str| touch_unused(g, &all, inputs, name);
-    let uq = used(&k.q, "q");
-    let uqd = used(&k.qd, "qd");
-    let ug0 = used(&steps.gamma0, "gamma0");
-    let uforce = used(&steps.force, "force");
-    let ufs = used(&steps.f_star, "f_star");
-    let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
-        quote!(mut)
-    } else {
-        TokenStream::new()
-    };
-    let (name, kdim, doc, qd_bind, qv_bind, uqv, jqv_sub, jqv_decl) = if s.is_virtual {
-        let uqv = used(&steps.q_virtual, "q_virtual");
-        (
-            Ident::new("virtual_osc_step", Span::call_site()),
-            quote!(DOF),
-            " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
-             compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
-             forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
-             and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
-             `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
-             `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).",
-            quote!(let qd = &input.qd;),
-            quote!(let q_virtual = &input.q_virtual;),
-            uqv,
-            quote! {
-                for (e, d) in error.iter_mut().zip(jqv.iter()) {
-                    *e -= d;
-                }
-            },
-            quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
-        )
-    } else {
-        (
-            Ident::new("plain_osc_step", Span::call_site()),
-            quote!(N_REAL),
-            " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
-             `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
-             real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
-             its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
-             `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.",
-            quote! {
-                let mut qd = [0.0_f64; DOF];
-                for (&c, &x) in REAL_INDEX.iter().zip(input.qd.iter()) {
-                    qd[c] = x;
-                }
-            },
-            TokenStream::new(),
-            TokenStream::new(),
-            TokenStream::new(),
-            TokenStream::new(),
-        )
-    };
-    let doc = format!(
-        "{doc}\n\n # Errors\n `NonFiniteInput` if `q`, `qd`, `q_virtual` or a target entry is NaN or infinite;\n \
-         `NotPositiveDefinite {{ index }}` for the first pivot of M that is NaN, not positive or at\n \
-         or below `input.pivot_tolerance` times M's largest diagonal entry; `RankDeficient {{ row }}`\n \
-         for the first such pivot of `J M^-1 J^T` (the task Jacobian lost rank). The tests of\n \
-         the runtime's `Ldlt`, in the same order."
+    let (uq, uqd, ug0) = (
+        used(&k.q, "q"),
+        used(&k.qd, "qd"),
+        used(&steps.gamma0, "gamma0"),
     );
-    let error_mut = if s.is_virtual {
-        quote!(mut)
-    } else {
-        TokenStream::new()
-    };
-    let finite = quote! {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(&input.q)
-            && finite(&input.qd)
-            && finite(&input.q_virtual)
-            && finite(&input.position)
-            && input.rotation.iter().all(|r| finite(r))
-            && finite(&input.velocity)
-            && finite(&input.acceleration)
-            && finite(&input.force))
-        {
-            return Err(#err::NonFiniteInput);
-        }
-    };
-    // One `#[doc]` per line, so the formatter writes `///` lines.
-    let doc_lines: Vec<String> = doc
-        .lines()
-        .map(|l| {
-            if l.is_empty() || l.starts_with(' ') {
-                l.to_owned()
-            } else {
-                format!(" {l}")
-            }
-        })
-        .collect();
+    let (uforce, ufs) = (used(&steps.force, "force"), used(&steps.f_star, "f_star"));
+    let Variant {
+        name,
+        kdim,
+        doc,
+        qd_bind,
+        qv_bind,
+        uqv,
+        jqv_sub,
+        jqv_decl,
+        error_mut,
+    } = variant(s, g, used(&steps.q_virtual, "q_virtual"));
+    let doc_lines = doc_lines(doc);
+    let (finite, pivot_tests, task_law) = checks(&err);
     quote! {
         #(#[doc = #doc_lines])*
         #[allow(clippy::needless_range_loop)]
@@ -234,21 +306,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             let mut task_pivots = [0.0_f64; TASK_DIM];
             #body1
             #body1b
-            // The runtime's pivot tests, in its order.
-            let mass_scale = out.mass_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
-            let threshold = input.pivot_tolerance * mass_scale;
-            for (index, &d) in mass_pivots.iter().enumerate() {
-                if d.is_nan() || d <= threshold || d <= 0.0 {
-                    return Err(#err::NotPositiveDefinite { index });
-                }
-            }
-            let task_scale = task_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
-            let threshold = input.pivot_tolerance * task_scale;
-            for (row, &d) in task_pivots.iter().enumerate() {
-                if d.is_nan() || d <= threshold || d <= 0.0 {
-                    return Err(#err::RankDeficient { row });
-                }
-            }
+            #pivot_tests
             // The task error and the task force f*, row by row (motion or force row).
             let #error_mut error = #kp::rotation::pose_error(
                 &pose,
@@ -257,16 +315,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
                 &TASK_ROWS,
             );
             #jqv_sub
-            let mut f_star = [0.0_f64; TASK_DIM];
-            for i in 0..TASK_DIM {
-                f_star[i] = if input.motion[i] {
-                    input.acceleration[i]
-                        + input.kv[i] * (input.velocity[i] - xd[i])
-                        + input.kp[i] * error[i]
-                } else {
-                    -input.kv[i] * xd[i]
-                };
-            }
+            #task_law
             #ufs
             out.error = error;
             #body2

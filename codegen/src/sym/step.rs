@@ -9,7 +9,12 @@
 //! pivots the runtime tests, phase 2 starts from the task force `f*` (graph inputs `f_star[i]`).
 //!
 //! Phase 1, with `K` the law's joint space (all `D` chain joints, or the `N` real ones):
-//! 1. `M = L D L^T` ([`Ldl`], the runtime's order: `l_ij = w_ij / d_j`);
+//! 1. `M = L D L^T` ([`Ldl`]: `l_ij = w_ij / d_j`) in the cheapest of the candidate elimination
+//!    orders (chain order, tip first, the base's virtual joints first, the real joints tip first
+//!    and the virtual joints last; every candidate is built and the one with the fewest
+//!    operations kept). The pivots are tested by chain joint, as the runtime indexes them; `A =
+//!    J M^-1 J^T` below is the same matrix whatever the order, so its pivots (the rank test) are
+//!    the runtime's;
 //! 2. `Y = L^-1 J^T`, `Z = D^-1 Y`, `A = J M^-1 J^T = Y^T Z` (upper triangle), the pivots of
 //!    `A = L_A D_A L_A^T` and its diagonal (the scale of the rank test);
 //! 3. `xd = J qd`, `J q_v` (virtual columns only).
@@ -23,7 +28,14 @@
 //!    `vjoint_runtime::osc` (`Gamma = J^T (F - Jbar^T Gamma_0) + Gamma_0`, `F = Lambda (f* -
 //!    Jdot qd) + F_force`, `+ b + g`);
 //! 6. virtual step: `qdd = M^-1 (Gamma - b - g) = L^-T (Z f_net + D^-1 L^-1 Gamma_0)`, its
-//!    virtual rows (what the runtime integrates into the virtual state).
+//!    virtual rows (what the runtime integrates into the virtual state): with the virtual joints
+//!    last in the elimination order they need only the virtual rows of the back substitution.
+//!
+//! A square J (`K = m`: 6 real joints, 6 task rows) of full rank (the rank test guarantees it)
+//! has `J^T Lambda J M^-1 = J^T J^-T M J^-1 J M^-1 = I`, so the null-space term `Gamma_0 - J^T
+//! Lambda J M^-1 Gamma_0` is exactly zero: steps 4-5 leave `J M^-1 Gamma_0` and `Gamma_0` out
+//! (the runtime computes the same zero to rounding). Last, the step's own sums go through the
+//! linear pass ([`Graph::cancel_sums`], [`Graph::factor_sums`]) where that saves operations.
 //!
 //! The plain step reads the real columns of J, the real block of M, and `b + g`, `Jdot qd` with
 //! the virtual rates at zero (as `PlainOsc` calls the kernels with `qd = [qd_r; 0]`):
@@ -34,7 +46,7 @@ use std::collections::HashMap;
 use vjoint_model::{ChainJoint, Model};
 
 use super::dynamics::{control_point_acceleration, newton_euler};
-use super::factor::Ldl;
+use super::factor::{Ldl, elimination_orders, permuted};
 use super::kernels::Kernels;
 use super::robot::SymRobot;
 use crate::expr::{ExprId, Graph, Node, OpCount};
@@ -113,6 +125,37 @@ impl StepNodes {
         v.extend(&self.gamma);
         v.extend(&self.qdd);
         v
+    }
+
+    /// Replace every output, given in the order of [`StepNodes::outputs`].
+    fn set_outputs(&mut self, new: &[ExprId]) {
+        let mut it = new.iter().copied();
+        let mut next = |v: &mut Vec<ExprId>| {
+            for e in v.iter_mut() {
+                *e = it.next().unwrap_or(*e);
+            }
+        };
+        for row in &mut self.pose {
+            next(row);
+        }
+        for v in [
+            &mut self.xd,
+            &mut self.jqv,
+            &mut self.mass_diagonal,
+            &mut self.mass_pivots,
+            &mut self.task_diagonal,
+            &mut self.task_pivots,
+        ] {
+            next(v);
+        }
+        let m = self.lambda.len();
+        for i in 0..m {
+            let mut row = self.lambda[i][i..].to_vec();
+            next(&mut row);
+            self.lambda[i][i..].copy_from_slice(&row);
+        }
+        next(&mut self.gamma);
+        next(&mut self.qdd);
     }
 
     /// Every output of the step function.
@@ -254,23 +297,16 @@ fn back(g: &mut Graph, ldl: &Ldl, z: &[ExprId]) -> Vec<ExprId> {
     x
 }
 
-/// The step on the joint space `joints` (chain indices): see the module docs.
-fn step(
-    g: &mut Graph,
-    t: &Terms,
-    joints: &[usize],
-    is_virtual: &[bool],
-    io: &StepInputs<'_>,
-    virtual_step: bool,
-) -> StepNodes {
+/// The law's `J` (`m x K`) and `M` (upper triangle, `K x K`), in the law's joint order.
+fn law_matrices(g: &mut Graph, t: &Terms, joints: &[usize]) -> LawMatrices {
     let kdim = joints.len();
-    let m = t.jacobian.len();
     let zero = g.zero();
-    // The law's J (m x K) and M (upper triangle).
-    let jac: Vec<Vec<ExprId>> = (0..m)
-        .map(|r| joints.iter().map(|&c| t.jacobian[r][c]).collect())
+    let jac = t
+        .jacobian
+        .iter()
+        .map(|row| joints.iter().map(|&c| row[c]).collect())
         .collect();
-    let mass: Vec<Vec<ExprId>> = (0..kdim)
+    let mass = (0..kdim)
         .map(|a| {
             (0..kdim)
                 .map(|b| {
@@ -283,48 +319,69 @@ fn step(
                 .collect()
         })
         .collect();
-    let mass_diagonal: Vec<ExprId> = (0..kdim).map(|a| mass[a][a]).collect();
-    let ldl = Ldl::new(g, &mass);
-    // Y = L^-1 J^T, Z = D^-1 Y, A = Y^T Z.
-    let jt: Vec<Vec<ExprId>> = (0..kdim)
-        .map(|a| (0..m).map(|r| jac[r][a]).collect())
-        .collect();
-    let y = ldl.forward(g, &jt);
-    let z: Vec<Vec<ExprId>> = (0..kdim)
-        .map(|a| (0..m).map(|c| g.mul(y[a][c], ldl.inv_d[a])).collect())
-        .collect();
-    let mut amat = vec![vec![zero; m]; m];
-    for r in 0..m {
-        for c in r..m {
-            let mut s = zero;
-            for a in 0..kdim {
-                let p = g.mul(z[a][r], y[a][c]);
-                s = g.add(s, p);
+    LawMatrices { jac, mass }
+}
+
+struct LawMatrices {
+    jac: Vec<Vec<ExprId>>,
+    mass: Vec<Vec<ExprId>>,
+}
+
+/// `M = L D L^T` in an elimination `order` (local indices of the law's joint space) and what
+/// phase 1 derives from it: `Y = L^-1 J^T`, `Z = D^-1 Y` (rows in elimination order), `A = J
+/// M^-1 J^T = Y^T Z` (upper triangle; the same matrix whatever the order) and its factors.
+struct Factors {
+    order: Vec<usize>,
+    ldl: Ldl,
+    z: Vec<Vec<ExprId>>,
+    amat: Vec<Vec<ExprId>>,
+    la: Ldl,
+}
+
+impl Factors {
+    fn new(g: &mut Graph, law: &LawMatrices, order: &[usize]) -> Factors {
+        let m = law.jac.len();
+        let zero = g.zero();
+        let ldl = Ldl::new(g, &permuted(&law.mass, order));
+        let jt: Vec<Vec<ExprId>> = order
+            .iter()
+            .map(|&a| (0..m).map(|r| law.jac[r][a]).collect())
+            .collect();
+        let y = ldl.forward(g, &jt);
+        let z: Vec<Vec<ExprId>> = (0..order.len())
+            .map(|i| (0..m).map(|c| g.mul(y[i][c], ldl.inv_d[i])).collect())
+            .collect();
+        let mut amat = vec![vec![zero; m]; m];
+        for r in 0..m {
+            for c in r..m {
+                let terms: Vec<ExprId> =
+                    (0..order.len()).map(|i| g.mul(z[i][r], y[i][c])).collect();
+                amat[r][c] = g.sum(&terms);
             }
-            amat[r][c] = s;
+        }
+        let la = Ldl::new(g, &amat);
+        Factors {
+            order: order.to_vec(),
+            ldl,
+            z,
+            amat,
+            la,
         }
     }
-    let task_diagonal: Vec<ExprId> = (0..m).map(|i| amat[i][i]).collect();
-    let la = Ldl::new(g, &amat);
-    // xd = J qd; J q_v over the virtual columns.
-    let qd: Vec<ExprId> = joints.iter().map(|&c| t.qd[c]).collect();
-    let xd: Vec<ExprId> = (0..m).map(|r| g.dot(&jac[r], &qd)).collect();
-    let jqv: Vec<ExprId> = (0..m)
-        .map(|r| {
-            let mut s = zero;
-            if virtual_step {
-                for (a, &c) in joints.iter().enumerate() {
-                    if is_virtual[c] {
-                        let p = g.mul(jac[r][a], io.q_virtual[c]);
-                        s = g.add(s, p);
-                    }
-                }
-            }
-            s
-        })
-        .collect();
 
-    // Phase 2. Lambda = X^T D_A^-1 X, X = L_A^-1.
+    /// The pivots of `M` by law joint (what the runtime's chain-order test indexes).
+    fn mass_pivots(&self) -> Vec<ExprId> {
+        let mut p = self.ldl.d.clone();
+        for (i, &a) in self.order.iter().enumerate() {
+            p[a] = self.ldl.d[i];
+        }
+        p
+    }
+}
+
+/// `Lambda = L_A^-T D_A^-1 L_A^-1 = X^T D_A^-1 X`, `X = L_A^-1`, upper triangle.
+fn lambda_from(g: &mut Graph, la: &Ldl) -> Vec<Vec<ExprId>> {
+    let m = la.d.len();
     let identity: Vec<Vec<ExprId>> = (0..m)
         .map(|i| {
             (0..m)
@@ -333,30 +390,131 @@ fn step(
         })
         .collect();
     let x = la.forward(g, &identity);
+    let zero = g.zero();
     let mut lambda = vec![vec![zero; m]; m];
     for r in 0..m {
         for c in r..m {
-            let mut s = zero;
-            for k in c..m {
-                let xr = g.mul(x[k][r], la.inv_d[k]);
-                let p = g.mul(xr, x[k][c]);
-                s = g.add(s, p);
-            }
-            lambda[r][c] = s;
+            let terms: Vec<ExprId> = (c..m)
+                .map(|k| {
+                    let xr = g.mul(x[k][r], la.inv_d[k]);
+                    g.mul(xr, x[k][c])
+                })
+                .collect();
+            lambda[r][c] = g.sum(&terms);
         }
     }
+    lambda
+}
+
+/// Candidate elimination orders of the law's joint space (local indices): chain order, tip
+/// first, the base's virtual joints first and the rest tip first, and the real joints tip
+/// first with the virtual joints last (whose `qdd` rows then need only the virtual rows of
+/// the back substitution).
+fn law_orders(virtual_local: &[bool]) -> Vec<Vec<usize>> {
+    let kdim = virtual_local.len();
+    let lead = virtual_local.iter().take_while(|&&v| v).count();
+    let mut orders = elimination_orders(kdim, lead);
+    if virtual_local.iter().any(|&v| v) {
+        let real_rev = (0..kdim).rev().filter(|&a| !virtual_local[a]);
+        orders.push(
+            real_rev
+                .chain((0..kdim).filter(|&a| virtual_local[a]))
+                .collect(),
+        );
+    }
+    orders
+}
+
+/// The step on the joint space `joints` (chain indices): see the module docs. Every candidate
+/// elimination order of M is built and the cheapest kept.
+fn step(
+    g: &mut Graph,
+    t: &Terms,
+    joints: &[usize],
+    is_virtual: &[bool],
+    io: &StepInputs<'_>,
+    virtual_step: bool,
+) -> StepNodes {
+    let law = law_matrices(g, t, joints);
+    let virtual_local: Vec<bool> = joints
+        .iter()
+        .map(|&c| virtual_step && is_virtual[c])
+        .collect();
+    let cands: Vec<StepNodes> = law_orders(&virtual_local)
+        .iter()
+        .map(|order| {
+            let f = Factors::new(g, &law, order);
+            step_on(g, t, &law, &f, joints, &virtual_local, io, virtual_step)
+        })
+        .collect();
+    let mut best: Option<(usize, StepNodes)> = None;
+    for c in cands {
+        let cost = g.op_count(&c.outputs()).arithmetic();
+        if best.as_ref().is_none_or(|(b, _)| cost < *b) {
+            best = Some((cost, c));
+        }
+    }
+    let (cost, mut best) = best.expect("at least one elimination order");
+    // The linear pass over the step's own sums, kept where it saves operations.
+    let outs = best.outputs();
+    let cancelled = g.cancel_sums(&outs);
+    let factored = g.factor_sums(&cancelled);
+    let factored = g.cancel_sums(&factored);
+    let (c1, c2) = (
+        g.op_count(&cancelled).arithmetic(),
+        g.op_count(&factored).arithmetic(),
+    );
+    if c1.min(c2) < cost {
+        best.set_outputs(if c2 < c1 { &factored } else { &cancelled });
+    }
+    best
+}
+
+/// The step's nodes from one factorisation `f`.
+#[allow(clippy::too_many_arguments)]
+fn step_on(
+    g: &mut Graph,
+    t: &Terms,
+    law: &LawMatrices,
+    f: &Factors,
+    joints: &[usize],
+    virtual_local: &[bool],
+    io: &StepInputs<'_>,
+    virtual_step: bool,
+) -> StepNodes {
+    let (kdim, m) = (joints.len(), law.jac.len());
+    let zero = g.zero();
+    let jac = &law.jac;
+    // xd = J qd; J q_v over the virtual columns.
+    let qd: Vec<ExprId> = joints.iter().map(|&c| t.qd[c]).collect();
+    let xd: Vec<ExprId> = jac.iter().map(|row| g.dot(row, &qd)).collect();
+    let jqv: Vec<ExprId> = jac
+        .iter()
+        .map(|row| {
+            let terms: Vec<ExprId> = (0..kdim)
+                .filter(|&a| virtual_local[a])
+                .map(|a| g.mul(row[a], io.q_virtual[joints[a]]))
+                .collect();
+            g.sum(&terms)
+        })
+        .collect();
+    let lambda = lambda_from(g, &f.la);
     let lam = |r: usize, c: usize| if r <= c { lambda[r][c] } else { lambda[c][r] };
-    // J M^-1 Gamma_0 = Y^T D^-1 L^-1 Gamma_0 = Z^T y0, y0 = L^-1 Gamma_0 (no back substitution).
-    let g0: Vec<Vec<ExprId>> = io.gamma0.iter().map(|&e| vec![e]).collect();
-    let y0 = ldl.forward(g, &g0);
-    let z0: Vec<ExprId> = (0..kdim).map(|a| g.mul(y0[a][0], ldl.inv_d[a])).collect();
+    // A square J (K = m) of full rank (the rank test) has J^T Lambda J M^-1 = I: the null-space
+    // term `Gamma_0 - J^T Lambda J M^-1 Gamma_0` is exactly zero and is left out.
+    let square = kdim == m;
+    // J M^-1 Gamma_0 = Y^T D^-1 L^-1 Gamma_0 = Z^T y0, y0 = L^-1 Gamma_0 (elimination order).
+    let g0: Vec<Vec<ExprId>> = f.order.iter().map(|&a| vec![io.gamma0[a]]).collect();
+    let y0: Vec<ExprId> = f.ldl.forward(g, &g0).into_iter().map(|r| r[0]).collect();
     // v = f* - Jdot qd - J M^-1 Gamma_0; f_net = Lambda v + F_force.
     let v: Vec<ExprId> = (0..m)
         .map(|r| {
-            let zr: Vec<ExprId> = (0..kdim).map(|a| z[a][r]).collect();
-            let y0c: Vec<ExprId> = (0..kdim).map(|a| y0[a][0]).collect();
-            let ju = g.dot(&zr, &y0c);
             let d = g.sub(io.f_star[r], t.jdot_qdot[r]);
+            if square {
+                return d;
+            }
+            let zr: Vec<ExprId> = f.z.iter().map(|row| row[r]).collect();
+            let ju = g.dot(&zr, &y0);
             g.sub(d, ju)
         })
         .collect();
@@ -372,35 +530,41 @@ fn step(
         .map(|a| {
             let col: Vec<ExprId> = (0..m).map(|r| jac[r][a]).collect();
             let jtf = g.dot(&col, &f_net);
-            let s = g.add(jtf, io.gamma0[a]);
+            let s = if square {
+                jtf
+            } else {
+                g.add(jtf, io.gamma0[a])
+            };
             g.add(s, t.nonlinear[joints[a]])
         })
         .collect();
-    // qdd = L^-T (Z f_net + z0), virtual rows.
-    let qdd = if virtual_step {
+    // qdd = L^-T (Z f_net + D^-1 y0), virtual rows (only the rows they reach are built).
+    let mut qdd = vec![zero; kdim];
+    if virtual_step {
         let w: Vec<ExprId> = (0..kdim)
-            .map(|a| {
-                let zf = g.dot(&z[a], &f_net);
-                g.add(zf, z0[a])
+            .map(|i| {
+                let zf = g.dot(&f.z[i], &f_net);
+                let z0 = g.mul(y0[i], f.ldl.inv_d[i]);
+                g.add(zf, z0)
             })
             .collect();
-        let all = back(g, &ldl, &w);
-        (0..kdim)
-            .map(|a| if is_virtual[joints[a]] { all[a] } else { zero })
-            .collect()
-    } else {
-        vec![zero; kdim]
-    };
+        let x = back(g, &f.ldl, &w);
+        for (i, &a) in f.order.iter().enumerate() {
+            if virtual_local[a] {
+                qdd[a] = x[i];
+            }
+        }
+    }
     StepNodes {
         is_virtual: virtual_step,
         joints: joints.to_vec(),
         pose: t.pose.clone(),
         xd,
         jqv,
-        mass_diagonal,
-        mass_pivots: ldl.d,
-        task_diagonal,
-        task_pivots: la.d,
+        mass_diagonal: (0..kdim).map(|a| law.mass[a][a]).collect(),
+        mass_pivots: f.mass_pivots(),
+        task_diagonal: (0..m).map(|i| f.amat[i][i]).collect(),
+        task_pivots: f.la.d.clone(),
         lambda,
         gamma,
         qdd,
