@@ -16,10 +16,10 @@ use vjoint_model::{Checked, Diagnostic, Model, Severity, SpecError, rpy_matrix};
 use vjoint_runtime::linalg::{mat3_mul, mat3_mul_t, rotation_about, rotation_vector};
 use vjoint_runtime::{Robot, TaskGains, TaskTarget};
 
-use crate::controllers::{self, ControllerSpec, Gains, IntegralGains};
+use crate::gains::{self, ControllerSpec, Gains, IntegralGains};
+use crate::plant::{ModelErrorSpec, PlantModel, PlantOptions, PlantRuns, ScenarioPlant};
 use crate::robots::{self, RobotJob};
-use crate::run::{PlantModel, PlantOptions};
-use crate::scenarios::{ModelErrorSpec, PlantRuns, Scenario, ScenarioPlant};
+use crate::scenario::Scenario;
 use crate::trajectory::{Path as Curve, Segment, TaskPath, Turn};
 
 /// The file as written.
@@ -343,9 +343,11 @@ pub fn from_str(
             "needs at least one segment ([[path]] with kind and duration)",
         );
     }
-    let rotating = model.task_rows.iter().any(|r| r.twist_index() >= 3);
-    for (k, seg) in raw.path.iter().enumerate() {
-        check_segment(&mut p, &format!("path[{k}]."), seg, &model, rotating);
+    let rotating = model.task_rows.iter().any(|r| r.index() >= 3);
+    if check_size(&mut p, &raw, settle) {
+        for (k, seg) in raw.path.iter().enumerate() {
+            check_segment(&mut p, &format!("path[{k}]."), seg, &model, rotating);
+        }
     }
     if !rotating && (raw.start.rpy.is_some() || raw.start.turn.is_some()) {
         p.add(
@@ -387,6 +389,26 @@ pub fn from_str(
             ),
         )
     })?;
+    if let Some((i, m)) = crate::margins::first_unstable_gain(&model, &controllers)
+        .map_err(|m| error(file, "spec", m))?
+    {
+        let joint = m
+            .joint
+            .map_or(String::new(), |j| format!(" on joint {}", j + 1));
+        return Err(error(
+            file,
+            &format!("controllers[{i}].{}", m.gain),
+            format!(
+                "unstable at the {} ms control period{joint}: {} = {:.3} > {} ({})",
+                crate::gains::DT * 1e3,
+                m.why.split(':').next().unwrap_or(m.gain),
+                m.value,
+                m.bound,
+                m.why
+            ),
+        ));
+    }
+    check_reach(file, &model, &path, &q0)?;
     let title = raw.title.clone().unwrap_or_else(|| name.clone());
     let description = describe(raw.description.as_deref(), &q0, &path, &kernels, &model);
     Ok(Scenario {
@@ -453,6 +475,113 @@ fn describe(
     s
 }
 
+/// Most simulated time a scenario may ask for, path and settle together (s). Every run holds
+/// a record per 1 ms step (about 0.5 kB for a 6-joint arm, 1.3 kB for a 32-joint one), and a
+/// scenario runs each of its controllers on one or two plants (and per model-error seed): at
+/// 60 s a run keeps 60 000 records, some 30-80 MB, and takes seconds. The shipped scenarios
+/// last 4.5-6.5 s; a minute is ten times the longest.
+pub const MAX_SIMULATED_TIME: f64 = 60.0;
+/// Most `[[path]]` segments (the shipped scenarios have one to four; each is checked for
+/// reachability at up to [`crate::reach::MAX_SAMPLES`] poses before any run).
+pub const MAX_SEGMENTS: usize = 100;
+/// Most `plant.model_error.seeds` (each seed is one more run of every controller).
+pub const MAX_MODEL_ERROR_SEEDS: usize = 16;
+
+/// The scenario's size within the bounds: segment count, simulated time (each segment's
+/// duration, the settle time, their sum). Returns whether the segments are few enough to be
+/// checked one by one.
+fn check_size(p: &mut Problems<'_>, raw: &ScenarioFile, settle: f64) -> bool {
+    let max = MAX_SIMULATED_TIME;
+    let why = "every run records each 1 ms step";
+    if raw.path.len() > MAX_SEGMENTS {
+        p.add(
+            "path",
+            format!(
+                "{} segments: a scenario has at most {MAX_SEGMENTS}",
+                raw.path.len()
+            ),
+        );
+        return false;
+    }
+    if settle.is_finite() && settle > max {
+        p.add(
+            "settle",
+            format!("{settle} s: a scenario simulates at most {max} s ({why})"),
+        );
+    }
+    let mut total = settle.max(0.0);
+    for (k, seg) in raw.path.iter().enumerate() {
+        if seg.duration.is_finite() && seg.duration > max {
+            p.add(
+                format!("path[{k}].duration"),
+                format!(
+                    "{} s: a scenario simulates at most {max} s ({why})",
+                    seg.duration
+                ),
+            );
+        }
+        total += seg.duration.max(0.0);
+    }
+    if total.is_finite()
+        && total > max
+        && settle <= max
+        && raw.path.iter().all(|s| s.duration <= max)
+    {
+        p.add(
+            "path",
+            format!(
+                "the segments and settle last {total} s in all: a scenario simulates at most {max} s ({why})"
+            ),
+        );
+    }
+    true
+}
+
+/// The start configuration within the spec's position limits, and the path within reach of
+/// the real arm from there ([`crate::reach`]): an error naming the segment and where along it.
+fn check_reach(file: &str, model: &Model, path: &TaskPath, q0: &[f64]) -> Result<(), SpecError> {
+    for (i, (j, &q)) in model.joints.iter().zip(q0).enumerate() {
+        if let Some([lo, hi]) = j.limits.position
+            && !(lo..=hi).contains(&q)
+        {
+            return Err(error(
+                file,
+                "start.q",
+                format!(
+                    "the start configuration has {} = {q:.4} (joint {i}), outside its position limits [{lo}, {hi}]",
+                    j.name
+                ),
+            ));
+        }
+    }
+    let job = crate::reach::PathReach { path, q0 };
+    let (reached, _) = robots::with_real_arm(model, job).map_err(|m| error(file, "spec", m))?;
+    let Err(u) = reached else { return Ok(()) };
+    let mut gap = format!("{:.3} m", u.position_gap);
+    if u.orientation_gap > crate::reach::REACH_TOLERANCE {
+        gap += &format!(" and {:.3} rad", u.orientation_gap);
+    }
+    let within = if u.at_limits.is_empty() {
+        String::new()
+    } else {
+        let names: Vec<&str> = u
+            .at_limits
+            .iter()
+            .map(|&j| model.joints[j].name.as_str())
+            .collect();
+        format!(" within the joint limits ({} at a limit)", names.join(", "))
+    };
+    Err(error(
+        file,
+        &format!("path[{}]", u.segment),
+        format!(
+            "the pose at {:.0} % (t = {:.2} s) is out of reach{within}: {gap} from the nearest pose the arm reaches",
+            100.0 * u.fraction,
+            u.t
+        ),
+    ))
+}
+
 fn check_turn(p: &mut Problems<'_>, field: &str, t: &TurnSpec) {
     p.direction(&format!("{field}.axis"), t.axis);
     p.finite(&format!("{field}.angle"), t.angle);
@@ -478,6 +607,8 @@ fn check_start(p: &mut Problems<'_>, s: &StartSpec, model: &Model) {
     }
 }
 
+/// One `[[path]]` segment: its duration, the fields of its kind and no other, its
+/// orientation.
 fn check_segment(
     p: &mut Problems<'_>,
     prefix: &str,
@@ -485,8 +616,19 @@ fn check_segment(
     model: &Model,
     rotating: bool,
 ) {
-    let f = |name: &str| format!("{prefix}{name}");
-    p.positive(&f("duration"), s.duration);
+    p.positive(&format!("{prefix}duration"), s.duration);
+    check_segment_fields(p, prefix, s);
+    match s.kind {
+        SegmentKind::Line => check_line(p, prefix, s, model),
+        SegmentKind::Arc => check_arc(p, prefix, s),
+        SegmentKind::Hold => {}
+        SegmentKind::Parabola => check_parabola(p, prefix, s, model),
+    }
+    check_segment_orientation(p, prefix, s, model, rotating);
+}
+
+/// The fields given that the segment's kind does not take.
+fn check_segment_fields(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec) {
     let used: &[&str] = match s.kind {
         SegmentKind::Line => &["to", "to_at", "offset", "to_start"],
         SegmentKind::Arc => &["center", "center_offset", "axis", "angle"],
@@ -512,7 +654,7 @@ fn check_segment(
     for (name, set) in given {
         if set && !used.contains(&name) {
             p.add(
-                f(name),
+                format!("{prefix}{name}"),
                 format!(
                     "not a field of a {kind} segment (it takes duration{}{}, and rpy, rotation_at or turn)",
                     if used.is_empty() { "" } else { ", " },
@@ -521,106 +663,125 @@ fn check_segment(
             );
         }
     }
-    match s.kind {
-        SegmentKind::Line => {
-            let n = [
-                s.to.is_some(),
-                s.to_at.is_some(),
-                s.offset.is_some(),
-                s.to_start.is_some(),
-            ]
-            .iter()
-            .filter(|&&b| b)
-            .count();
-            if n != 1 {
-                p.add(
-                    f("to"),
-                    "a line segment needs exactly one of to, to_at, offset, to_start",
-                );
-            }
-            if let Some(v) = &s.to {
-                p.vector(&f("to"), v);
-            }
-            if let Some(v) = &s.offset {
-                p.vector(&f("offset"), v);
-            }
-            if let Some(q) = &s.to_at {
-                p.configuration(&f("to_at"), q, model);
-            }
-            if s.to_start == Some(false) {
-                p.add(f("to_start"), "only `to_start = true` means something");
-            }
-        }
-        SegmentKind::Arc => {
-            if s.center.is_some() == s.center_offset.is_some() {
-                p.add(
-                    f("center"),
-                    "an arc segment needs exactly one of center, center_offset",
-                );
-            }
-            for (name, v) in [("center", s.center), ("center_offset", s.center_offset)] {
-                if let Some(v) = v {
-                    p.vector(&f(name), &v);
-                }
-            }
-            match s.axis {
-                Some(a) => {
-                    p.direction(&f("axis"), a);
-                }
-                None => p.add(f("axis"), "an arc segment needs its axis"),
-            }
-            match s.angle {
-                Some(a) => {
-                    p.finite(&f("angle"), a);
-                }
-                None => p.add(f("angle"), "an arc segment needs its angle (rad)"),
-            }
-        }
-        SegmentKind::Hold => {}
-        SegmentKind::Parabola => {
-            if s.apex.is_some() == s.apex_at.is_some() {
-                p.add(
-                    f("apex"),
-                    "a parabola segment needs exactly one of apex, apex_at",
-                );
-            }
-            if let Some(v) = &s.apex {
-                p.vector(&f("apex"), v);
-            }
-            if let Some(q) = &s.apex_at {
-                p.configuration(&f("apex_at"), q, model);
-            }
-            match s.along {
-                Some(a) => {
-                    if let Some(u) = p.direction(&f("along"), a)
-                        && u[2].abs() > 1e-12
-                    {
-                        p.add(f("along"), format!("must be horizontal (z = 0), got {a:?}"));
-                    }
-                }
-                None => p.add(
-                    f("along"),
-                    "a parabola segment needs its direction of travel",
-                ),
-            }
-            match s.half_width {
-                Some(w) => p.positive(&f("half_width"), w),
-                None => p.add(
-                    f("half_width"),
-                    "a parabola segment needs its half width (m)",
-                ),
-            }
-            match s.curvature {
-                Some(c) => {
-                    p.finite(&f("curvature"), c);
-                }
-                None => p.add(
-                    f("curvature"),
-                    "a parabola segment needs its curvature (1/m)",
-                ),
-            }
+}
+
+/// A line: exactly one of `to`, `to_at`, `offset`, `to_start`, each well formed.
+fn check_line(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
+    let f = |name: &str| format!("{prefix}{name}");
+    let n = [
+        s.to.is_some(),
+        s.to_at.is_some(),
+        s.offset.is_some(),
+        s.to_start.is_some(),
+    ]
+    .iter()
+    .filter(|&&b| b)
+    .count();
+    if n != 1 {
+        p.add(
+            f("to"),
+            "a line segment needs exactly one of to, to_at, offset, to_start",
+        );
+    }
+    if let Some(v) = &s.to {
+        p.vector(&f("to"), v);
+    }
+    if let Some(v) = &s.offset {
+        p.vector(&f("offset"), v);
+    }
+    if let Some(q) = &s.to_at {
+        p.configuration(&f("to_at"), q, model);
+    }
+    if s.to_start == Some(false) {
+        p.add(f("to_start"), "only `to_start = true` means something");
+    }
+}
+
+/// An arc: exactly one of `center`, `center_offset`; an axis and an angle.
+fn check_arc(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec) {
+    let f = |name: &str| format!("{prefix}{name}");
+    if s.center.is_some() == s.center_offset.is_some() {
+        p.add(
+            f("center"),
+            "an arc segment needs exactly one of center, center_offset",
+        );
+    }
+    for (name, v) in [("center", s.center), ("center_offset", s.center_offset)] {
+        if let Some(v) = v {
+            p.vector(&f(name), &v);
         }
     }
+    match s.axis {
+        Some(a) => {
+            p.direction(&f("axis"), a);
+        }
+        None => p.add(f("axis"), "an arc segment needs its axis"),
+    }
+    match s.angle {
+        Some(a) => {
+            p.finite(&f("angle"), a);
+        }
+        None => p.add(f("angle"), "an arc segment needs its angle (rad)"),
+    }
+}
+
+/// A parabola: exactly one of `apex`, `apex_at`; a horizontal direction of travel, a half
+/// width and a curvature.
+fn check_parabola(p: &mut Problems<'_>, prefix: &str, s: &SegmentSpec, model: &Model) {
+    let f = |name: &str| format!("{prefix}{name}");
+    if s.apex.is_some() == s.apex_at.is_some() {
+        p.add(
+            f("apex"),
+            "a parabola segment needs exactly one of apex, apex_at",
+        );
+    }
+    if let Some(v) = &s.apex {
+        p.vector(&f("apex"), v);
+    }
+    if let Some(q) = &s.apex_at {
+        p.configuration(&f("apex_at"), q, model);
+    }
+    match s.along {
+        Some(a) => {
+            if let Some(u) = p.direction(&f("along"), a)
+                && u[2].abs() > 1e-12
+            {
+                p.add(f("along"), format!("must be horizontal (z = 0), got {a:?}"));
+            }
+        }
+        None => p.add(
+            f("along"),
+            "a parabola segment needs its direction of travel",
+        ),
+    }
+    match s.half_width {
+        Some(w) => p.positive(&f("half_width"), w),
+        None => p.add(
+            f("half_width"),
+            "a parabola segment needs its half width (m)",
+        ),
+    }
+    match s.curvature {
+        Some(c) => {
+            p.finite(&f("curvature"), c);
+        }
+        None => p.add(
+            f("curvature"),
+            "a parabola segment needs its curvature (1/m)",
+        ),
+    }
+}
+
+/// At most one of `rpy`, `rotation_at`, `turn`, each well formed, and only on a task with
+/// orientation rows.
+fn check_segment_orientation(
+    p: &mut Problems<'_>,
+    prefix: &str,
+    s: &SegmentSpec,
+    model: &Model,
+    rotating: bool,
+) {
+    let f = |name: &str| format!("{prefix}{name}");
     p.at_most_one(
         prefix,
         &[
@@ -656,7 +817,7 @@ fn check_controllers(
     model: &Model,
 ) -> Vec<ControllerSpec> {
     let Some(entries) = entries else {
-        return controllers::NAMES
+        return gains::NAMES
             .iter()
             .map(|n| ControllerSpec::named(n))
             .collect();
@@ -667,16 +828,28 @@ fn check_controllers(
             "lists no controller (leave it out to run all)",
         );
     }
+    if entries.len() > gains::NAMES.len() {
+        p.add(
+            "controllers",
+            format!(
+                "{} entries, but there are {} controllers ({}): some are listed twice",
+                entries.len(),
+                gains::NAMES.len(),
+                gains::NAMES.join(", ")
+            ),
+        );
+        return Vec::new();
+    }
     let mut out = Vec::new();
     for (k, e) in entries.iter().enumerate() {
         let f = |name: &str| format!("controllers[{k}].{name}");
-        if !controllers::NAMES.contains(&e.name.as_str()) {
+        if !gains::NAMES.contains(&e.name.as_str()) {
             p.add(
                 f("name"),
                 format!(
                     "unknown controller {:?} (known: {})",
                     e.name,
-                    controllers::NAMES.join(", ")
+                    gains::NAMES.join(", ")
                 ),
             );
             continue;
@@ -684,7 +857,7 @@ fn check_controllers(
         if entries[..k].iter().any(|o| o.name == e.name) {
             p.add(f("name"), format!("{} is listed twice", e.name));
         }
-        let takes = controllers::gain_names(&e.name);
+        let takes = gains::gain_names(&e.name);
         let values = [
             ("kp", e.kp),
             ("kv", e.kv),
@@ -861,7 +1034,16 @@ fn check_plant(p: &mut Problems<'_>, spec: Option<&PlantSpec>) -> ScenarioPlant 
         if e.seeds.is_empty() {
             p.add("plant.model_error.seeds", "needs at least one seed");
         }
-        for (k, &s) in e.seeds.iter().enumerate() {
+        if e.seeds.len() > MAX_MODEL_ERROR_SEEDS {
+            p.add(
+                "plant.model_error.seeds",
+                format!(
+                    "{} seeds: at most {MAX_MODEL_ERROR_SEEDS} (each is one more run of every controller)",
+                    e.seeds.len()
+                ),
+            );
+        }
+        for (k, &s) in e.seeds.iter().take(MAX_MODEL_ERROR_SEEDS).enumerate() {
             if s < 0 {
                 p.add(
                     format!("plant.model_error.seeds[{k}]"),

@@ -7,22 +7,41 @@ use vjoint_model::{Attachment, ChainJoint, DhConvention, JointPlacement, Model, 
 
 use super::{CliError, load_model};
 
-/// Validate the spec and print the summary.
+/// Validate the spec and print the summary (warnings to stderr).
 pub fn run(spec: &Path) -> Result<(), CliError> {
     let model = load_model(spec, true)?;
-    print!("{}", summary(&model, spec));
+    let (text, warnings) = report(&model, spec);
+    print!("{text}");
+    for w in warnings {
+        eprintln!("{w}");
+    }
+    Ok(())
+}
+
+/// What `vjoint check` prints for a validated model: the report (standard output) and the
+/// coverage warnings (standard error, one line each, in the diagnostics' format). The spec's
+/// own validation warnings are not included (they come with the loaded model).
+pub fn report(model: &Model, spec: &Path) -> (String, Vec<String>) {
+    let mut out = summary(model, spec);
+    let mut warnings = Vec::new();
     let start = std::time::Instant::now();
-    let kernels = vjoint_codegen::sym::Kernels::build(&model);
+    let kernels = vjoint_codegen::sym::Kernels::build(model);
     let elapsed = start.elapsed();
-    println!(
+    let _ = writeln!(
+        out,
         "  generated kernels (symbolic stage {:.1} ms), operations after sharing:",
         elapsed.as_secs_f64() * 1e3
     );
     for kernel in vjoint_codegen::sym::Kernel::ALL {
-        println!("    {:<26} {}", kernel.name(), kernels.op_count(kernel));
+        let _ = writeln!(
+            out,
+            "    {:<26} {}",
+            kernel.name(),
+            kernels.op_count(kernel)
+        );
     }
-    coverage(&model, spec);
-    Ok(())
+    coverage(model, spec, &mut out, &mut warnings);
+    (out, warnings)
 }
 
 fn fmt_q(q: &[f64]) -> String {
@@ -31,14 +50,15 @@ fn fmt_q(q: &[f64]) -> String {
 }
 
 /// Search the real arm's singular families and report how the virtual joints cover each;
-/// gaps and useless virtual joints are warnings on stderr (what to change), in the
+/// gaps and useless virtual joints are warnings (stderr in the CLI) (what to change), in the
 /// diagnostics' format.
-fn coverage(model: &Model, spec: &Path) {
+fn coverage(model: &Model, spec: &Path, out: &mut String, warnings: &mut Vec<String>) {
     const STARTS: usize = 24;
     let report = crate::coverage::check_rank_coverage(model, STARTS);
-    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.name()).collect();
     let st = &report.stats;
-    println!(
+    let _ = writeln!(
+        out,
         "  singularity analysis ({} starts, {} iterations, {} Jacobian evaluations): {} famil{} of the real arm, {} singular configuration(s)",
         st.starts,
         st.iterations,
@@ -62,7 +82,8 @@ fn coverage(model: &Model, spec: &Path) {
                 )
             })
             .collect();
-        println!(
+        let _ = writeln!(
+            out,
             "    {} start(s) gave up without reaching a singularity: {}",
             st.gave_up.len(),
             parts.join("; ")
@@ -74,11 +95,7 @@ fn coverage(model: &Model, spec: &Path) {
         let status = if model.n_virtual() == 0 {
             "no virtual joints".to_string()
         } else {
-            let min = fc
-                .augmented_sigma
-                .iter()
-                .copied()
-                .fold(f64::INFINITY, f64::min);
+            let min = fc.smallest_augmented_sigma();
             if fc.covered {
                 format!("covered, augmented smallest singular value >= {min:.3e}")
             } else {
@@ -98,17 +115,16 @@ fn coverage(model: &Model, spec: &Path) {
             .filter(|(_, v)| v.abs() > 1e-3)
             .map(|(r, v)| format!("{v:+.3} {r}"))
             .collect();
-        let kind = match f.loss {
-            crate::singular::Loss::Position => "a position",
-            crate::singular::Loss::Orientation => "an orientation",
-        };
-        println!(
+        let kind = f.loss.what();
+        let _ = writeln!(
+            out,
             "    {}: {} ({} point(s); {status})",
             f.label,
             f.condition,
             f.points.len()
         );
-        println!(
+        let _ = writeln!(
+            out,
             "      at q = {}: loses {kind} along [{:.3}, {:.3}, {:.3}] (base frame); lost task direction {}; null motion {}",
             fmt_q(&p.q),
             p.lost_axis[0],
@@ -125,37 +141,31 @@ fn coverage(model: &Model, spec: &Path) {
         .filter(|f| !f.covered && model.n_virtual() > 0)
     {
         let f = &fc.family;
-        let (k, p) = fc
-            .augmented_sigma
-            .iter()
-            .zip(&f.points)
-            .min_by(|a, b| a.0.total_cmp(b.0))
-            .map(|(s, p)| (*s, p))
-            .unwrap_or((0.0, &f.points[0]));
+        let (k, p) = fc.weakest_point();
         let dir: Vec<String> = rows
             .iter()
             .zip(&p.lost_direction)
             .filter(|(_, v)| v.abs() > 1e-3)
             .map(|(r, v)| format!("{v:+.3} {r}"))
             .collect();
-        eprintln!(
+        warnings.push(format!(
             "{file}: warning: virtual_joints: the virtual joints do not restore rank at the {} family ({}) at q = {} (augmented smallest singular value {k:.1e}); the lost task direction is {}: add a virtual joint along it (`vjoint suggest` proposes one)",
             f.label,
             f.condition,
             fmt_q(&p.q),
             dir.join(" ")
-        );
+        ));
     }
     for name in &report.useless_virtual {
-        eprintln!(
+        warnings.push(format!(
             "{file}: warning: virtual_joints: {name} adds no direction at any of the {} singular configurations found: remove it or move it to a lost direction",
             report.singular.len()
-        );
+        ));
     }
     for (v, r) in &report.duplicates {
-        eprintln!(
+        warnings.push(format!(
             "{file}: warning: virtual_joints: {v} has the same Jacobian column as {r} everywhere (parallel axes through the same points): it can never add a direction; move it"
-        );
+        ));
     }
 }
 
@@ -174,7 +184,7 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         Placement::Dh(DhConvention::Standard) => "standard DH",
         Placement::Urdf => "URDF-style placements",
     };
-    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.as_str()).collect();
+    let rows: Vec<&str> = model.task_rows.iter().map(|r| r.name()).collect();
     let _ = writeln!(s, "{} ({}): ok", model.name, spec.display());
     let _ = writeln!(
         s,
@@ -190,9 +200,17 @@ pub fn summary(model: &Model, spec: &Path) -> String {
     let total: f64 = model.joints.iter().map(|j| j.link.mass).sum();
     let _ = writeln!(s, "  total link mass {total} kg");
     let _ = writeln!(s, "  augmented chain:");
+    // Names as wide as the longest (URDF joint names run to 20 characters and more).
+    let width = model
+        .chain
+        .iter()
+        .map(|&j| model.joint_name(j).chars().count())
+        .max()
+        .unwrap_or(0)
+        .max(8);
     let _ = writeln!(
         s,
-        "    {:>2}  {:<8} {:<9} {:<8} details",
+        "    {:>2}  {:<width$} {:<9} {:<8} details",
         "#", "name", "kind", "role"
     );
     for (k, &j) in model.chain.iter().enumerate() {
@@ -243,7 +261,7 @@ pub fn summary(model: &Model, spec: &Path) -> String {
         };
         let _ = writeln!(
             s,
-            "    {k:>2}  {name:<8} {kind:<9} {role:<8} {}",
+            "    {k:>2}  {name:<width$} {kind:<9} {role:<8} {}",
             details.trim_end()
         );
     }

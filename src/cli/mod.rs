@@ -8,12 +8,14 @@ use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
 
-mod check;
+pub mod check;
 mod eval;
+mod export;
 mod generate;
 mod import;
 mod simulate;
 mod suggest;
+mod tour;
 
 /// Exit status for a rejected spec or bad command-line input.
 pub const EXIT_BAD_INPUT: u8 = 2;
@@ -45,6 +47,10 @@ pub enum Command {
     ///
     /// Example: vjoint generate generated/robots/puma560.toml -o puma560.rs
     Generate(generate::GenerateArgs),
+    /// Write the real arm of a spec (no virtual joints) as a MuJoCo model (MJCF).
+    ///
+    /// Example: vjoint export generated/robots/puma560.toml --mjcf puma560.xml
+    Export(export::ExportArgs),
     /// Write a spec (URDF-style joint placements) from a URDF file.
     ///
     /// Example: vjoint import ur5_robot.urdf --tip tool0 -o ur5.toml
@@ -62,6 +68,15 @@ pub enum Command {
     ///
     /// Example: vjoint simulate experiments/scenarios/example.toml --plant ideal
     Simulate(simulate::SimulateArgs),
+    /// Drive every controller through every singular family of the real arm: for each family a
+    /// path whose exact solution crosses it (a start near the family, a few centimetres at
+    /// constant orientation with a small tilt), on the ideal plant, the noisy plant and under
+    /// model error; prints one table (max error, peak rate against the limit, saturation,
+    /// limits crossed, pass or fail) and writes the scenario files. A family no path within the
+    /// joint limits can cross is listed with why.
+    ///
+    /// Example: vjoint tour generated/robots/ur5e.toml -o out/tour-ur5e --seed 1
+    Tour(tour::TourArgs),
     /// The flagship demo (what `vjoint` runs without arguments): the paper's two PUMA
     /// experiments, the planar arm, the non-singular yardstick, the UR5e's wrist pass and the
     /// Panda's stretched elbow, every controller, ideal and noisy plant; prints the
@@ -84,10 +99,12 @@ pub fn main() -> ExitCode {
         Command::Demo { out } => simulate::demo(&out),
         Command::Check { spec } => check::run(&spec),
         Command::Eval(args) => eval::run(&args),
+        Command::Export(args) => export::run(&args),
         Command::Generate(args) => generate::run(&args),
         Command::Import(args) => import::run(&args),
         Command::Simulate(args) => simulate::run(&args),
         Command::Suggest(args) => suggest::run(&args),
+        Command::Tour(args) => tour::run(&args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -108,20 +108,42 @@ pub const MAX_INERTIA: f64 = 1e6;
 /// Largest gravity component accepted (m/s^2, a hundred times the Earth's).
 pub const MAX_GRAVITY: f64 = 1e3;
 
-/// `v / |v|` for a finite direction, computed without overflow or underflow (scaled by its
-/// largest component first: `[1e300, 1e300, 1e300]` is a fine direction, and its plain norm is
-/// infinite); `None` for a zero or near-zero vector (`|v| < 1e-9`), which names no direction.
-pub(crate) fn unit_vector(v: [f64; 3]) -> Option<[f64; 3]> {
+/// Most joints a spec may have, real and virtual together (`joints` plus `virtual_joints`).
+///
+/// The generated kernels are fixed-size (`[f64; N]`, `[[f64; D]; D]` on the stack) and their
+/// size grows as `D^2` to `D^3` (the mass matrix inverse has `D^2` outputs, each a sum over the
+/// factor): at 32 joints the symbolic stage of `vjoint check` already takes about 3 s and the
+/// generated source runs to megabytes, at 64 it would take minutes. Real arms have 6 or 7
+/// joints, with virtual joints up to about 13; snake-like chains stay in the twenties.
+pub const MAX_JOINTS: usize = 32;
+
+/// Largest spec file read (bytes). A spec of [`MAX_JOINTS`] joints is about 15 kB of TOML
+/// (well under 100 kB with comments), so a larger file cannot be a spec: it is refused unread
+/// (no unbounded read of `/dev/zero`, no second spent parsing a 6 MB chain only to count its
+/// joints).
+pub const MAX_SPEC_BYTES: u64 = 1 << 20;
+
+/// `v / |v|` for a finite direction; `None` for a zero or near-zero vector (`|v| < 1e-9`),
+/// which names no direction. The plain norm where its square neither overflows nor underflows
+/// (so a direction already written as a unit vector, `[0.0, 0.6, 0.8]`, comes back digit for
+/// digit); otherwise scaled by its largest component first (`[1e300, 1e300, 1e300]` is a fine
+/// direction, and its plain norm is infinite).
+pub fn unit_vector(v: [f64; 3]) -> Option<[f64; 3]> {
     let big = v.iter().fold(0.0f64, |m, x| m.max(x.abs()));
     if !big.is_finite() || big == 0.0 {
         return None;
     }
-    let w = v.map(|x| x / big);
-    let norm = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt() * big;
-    if norm < 1e-9 {
+    let square = v[0] * v[0] + v[1] * v[1] + v[2] * v[2];
+    let plain = square.is_finite() && square >= f64::MIN_POSITIVE;
+    let (w, scale) = if plain {
+        (v, 1.0)
+    } else {
+        (v.map(|x| x / big), big)
+    };
+    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
+    if n * scale < 1e-9 {
         return None;
     }
-    let n = (w[0] * w[0] + w[1] * w[1] + w[2] * w[2]).sqrt();
     Some(w.map(|x| x / n))
 }
 
@@ -145,6 +167,14 @@ pub fn from_toml_str(src: &str, file: &str) -> Result<Checked, SpecError> {
             });
         }
     };
+    // Before any per-joint check: a 20 000-joint spec is one line, not 20 000, and no heavy
+    // work starts on it.
+    if !chain::check_joint_count(&spec, &mut c) {
+        return Err(SpecError {
+            errors: c.errors,
+            warnings: c.warnings,
+        });
+    }
     let model = build(&spec, &mut c);
     if c.errors.is_empty() {
         Ok(Checked {
