@@ -6,6 +6,7 @@ use numpy::{PyArray1, PyArrayMethods, PyReadonlyArray1, PyReadonlyArray2};
 use pyo3::prelude::*;
 use pyo3::types::{PyDict, PyList};
 use vjoint_experiments::report::{self, Summary};
+use vjoint_experiments::run::determinant;
 use vjoint_experiments::run::{
     Outcome, PlantModel, RUNAWAY_ERROR, RUNAWAY_RATE, Record, Run, split_error,
 };
@@ -32,32 +33,6 @@ fn pose_rows(pose: &[[f64; 4]; 4]) -> Vec<f64> {
     pose.iter().flatten().copied().collect()
 }
 
-fn determinant(a: &[Vec<f64>]) -> f64 {
-    let n = a.len();
-    let mut m = a.to_vec();
-    let mut det = 1.0;
-    for c in 0..n {
-        let p = (c..n)
-            .max_by(|&i, &j| m[i][c].abs().total_cmp(&m[j][c].abs()))
-            .unwrap_or(c);
-        if m[p][c] == 0.0 {
-            return 0.0;
-        }
-        if p != c {
-            m.swap(p, c);
-            det = -det;
-        }
-        det *= m[c][c];
-        for r in c + 1..n {
-            let f = m[r][c] / m[c][c];
-            for k in c..n {
-                m[r][k] -= f * m[c][k];
-            }
-        }
-    }
-    det
-}
-
 fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict>> {
     let d = PyDict::new(py);
     d.set_item("scenario", &s.scenario)?;
@@ -65,6 +40,8 @@ fn summary_dict<'py>(py: Python<'py>, s: &Summary) -> PyResult<Bound<'py, PyDict
     d.set_item("realistic", s.realistic)?;
     d.set_item("status", &s.status)?;
     d.set_item("completed", s.completed)?;
+    d.set_item("limits_crossed", s.limits_crossed.clone())?;
+    d.set_item("passed", s.passed)?;
     d.set_item("max_error_mm", s.max_error_mm.to_vec())?;
     d.set_item("rms_error_mm", s.rms_error_mm.to_vec())?;
     d.set_item("max_orientation_error_mrad", s.max_orientation_error_mrad)?;
@@ -410,13 +387,14 @@ impl Scenario {
             task_rows: model
                 .task_rows
                 .iter()
-                .map(|r| r.as_str().to_string())
+                .map(|r| r.name().to_string())
                 .collect(),
             real_index: real_cols,
             records,
             outcome,
             plant_model: PlantModel::Reference,
             model_error: None,
+            limits_crossed: Vec::new(),
         })
     }
 }
@@ -442,6 +420,8 @@ fn summary_from_dict(d: &Bound<'_, PyDict>) -> PyResult<Summary> {
         model_error_seed: get(d, "model_error_seed")?,
         status: get(d, "status")?,
         completed: get(d, "completed")?,
+        limits_crossed: get(d, "limits_crossed")?,
+        passed: get(d, "passed")?,
         max_error_mm: get(d, "max_error_mm")?,
         rms_error_mm: get(d, "rms_error_mm")?,
         max_orientation_error_mrad: get(d, "max_orientation_error_mrad")?,
