@@ -13,8 +13,7 @@ use std::hint::black_box;
 
 use vjoint_generated::{puma560, puma560_plain};
 use vjoint_runtime::{
-    ArmState, Controller, PlainOsc, PlainOscConfig, Robot, TaskTarget, VirtualOsc,
-    VirtualOscConfig,
+    ArmState, Controller, PlainOsc, PlainOscConfig, Robot, TaskTarget, VirtualOsc, VirtualOscConfig,
 };
 use vjoint_test_support::Rng;
 
@@ -54,8 +53,7 @@ fn run<C: Controller<6, D, 6>, R: Robot<6, D, 6>, const D: usize>(
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = "usage: step_profile plain|virtual CALLS";
-    let (Some(which), Some(calls)) = (args.get(1), args.get(2).and_then(|c| c.parse().ok()))
-    else {
+    let (Some(which), Some(calls)) = (args.get(1), args.get(2).and_then(|c| c.parse().ok())) else {
         eprintln!("{usage}");
         std::process::exit(2);
     };

@@ -326,8 +326,11 @@ fn batch_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     };
     let tail_args = ids.iter().map(|id| quote!(&#id[i]));
     let len = ids.iter().map(|id| quote!(.min(#id.len())));
+    // The kernel crate's path as the doc names it (`vjoint_kernel` by default).
+    let path = kp.to_string().replace(' ', "");
+    let path = path.trim_start_matches("::");
     let doc = wrap(&format!(
-        "[`{one}`] of every state of a slice, `vjoint_kernel::lanes::LANES` at a time by \
+        "[`{one}`] of every state of a slice, `{path}::lanes::LANES` at a time by \
          [`{lanes_name}`] (the remainder by [`{one}`]): `out[i]` equals [`{one}`] of state `i` \
          bit for bit. Returns the number of states written, the shortest of the slices' \
          lengths (`out` included); allocation-free."
