@@ -290,6 +290,20 @@ fn bad_files_are_refused_with_file_field_and_problem() {
             "error: path[0].to: a line segment needs exactly one of to, to_at, offset, to_start",
         ),
         (
+            "reach-without-turning-point",
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"reach\"\nduration = 1.0\n"
+            )),
+            "error: path[0].to: a reach segment needs exactly one of to, to_at, offset (its turning point)",
+        ),
+        (
+            "reach-to-start",
+            puma_scenario(&format!(
+                "{START}[[path]]\nkind = \"reach\"\nto_start = true\noffset = [0.0, 0.0, 0.01]\nduration = 1.0\n"
+            )),
+            "error: path[0].to_start: not a field of a reach segment",
+        ),
+        (
             "field-of-another-kind",
             puma_scenario(&format!("{START}{LINE}angle = 1.0\n")),
             "error: path[0].angle: not a field of a line segment",
@@ -571,7 +585,11 @@ fn model_error_and_the_integral_term_reach_the_runs() {
         let f = d.join("y.toml");
         std::fs::write(
             &f,
-            format!("{base}\n[[controllers]]\nname = \"virtual-osc\"\n{integral}{plant}"),
+            // The gains this integral gain was chosen for (plain-osc's; virtual-osc's own
+            // bandwidth is four times higher, and its offset under model error smaller).
+            format!(
+                "{base}\n[[controllers]]\nname = \"virtual-osc\"\nkp = 400.0\nkv = 40.0\n{integral}{plant}"
+            ),
         )
         .unwrap();
         let s = vjoint::experiments::scenarios::load(&f).unwrap();

@@ -71,27 +71,44 @@ fn shipped_tour(name: &str) {
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 0.85/0.86 mm, virtual-rrc 2.05 mm; family 3 (shoulder) virtual-rrc 2.53 mm (ideal/noisy)"]
 fn tour_puma560() {
     shipped_tour("puma560");
 }
 
 #[test]
-#[ignore = "fails today: family 2 (elbow) virtual-osc 1.08/1.66 mm, virtual-rrc 1.78/1.76 mm; family 3 (shoulder) virtual-osc 2.99 mm 2.6 % saturated / 1.22 mm, virtual-rrc 0.63/0.65 mm"]
 fn tour_ur5e() {
     shipped_tour("ur5e");
 }
 
 #[test]
-#[ignore = "fails today: family 2 (the stretched elbow) not crossed (no real branch through the crossing for any of the candidate paths)"]
 fn tour_panda() {
     shipped_tour("panda");
 }
 
 #[test]
-#[ignore = "fails today: family 1 (elbow) virtual-osc 0.65/1.01 mm, virtual-rrc 1.10/1.12 mm"]
 fn tour_planar2() {
     shipped_tour("planar2");
+}
+
+/// `virtual-rrc` alone (the tour's verdict on its rows only) on every shipped arm, ideal and
+/// noisy plant: every family crossed, every run within 0.5 mm, unsaturated, inside the limits.
+#[test]
+fn tour_virtual_rrc_shipped_arms() {
+    let options = TourOptions {
+        controllers: vec!["virtual-rrc".into()],
+        plants: vec![TourPlant::Ideal, TourPlant::Noisy],
+        ..TourOptions::default()
+    };
+    for name in ["puma560", "ur5e", "panda", "planar2"] {
+        let spec = shipped(name);
+        let tour = run(&spec, &format!("rrc-{name}"), &options);
+        assert!(
+            tour.families
+                .iter()
+                .all(|f| f.rows.len() == 2 || matches!(f.plan, Plan::Uncrossable(_)))
+        );
+        assert_passes(&tour, families_of(&spec));
+    }
 }
 
 /// The scenario files read back to the crossing's own targets, and the start is the
@@ -340,7 +357,6 @@ fn urdf_spec(file: &str, tip: Option<&str>, task: Option<&str>) -> PathBuf {
 }
 
 #[test]
-#[ignore = "fails today: puma560.urdf (light wrist, no rotor inertia) wrist virtual-osc saturated 98.5 % past q4/q6 velocity limits, elbow and shoulder > 0.5 mm; ur5 shoulder; skew6 both families; scara elbow virtual-rrc 0.501 mm noisy; arm_gripper elbow virtual-rrc 0.57 mm and family 2 virtual-rrc 9.6 mm, 35 % saturated, wrist past its position limit; see the tables with --ignored --nocapture"]
 fn tour_urdf_test_arms() {
     let arms: [(&str, Option<&str>, Option<&str>); 5] = [
         ("puma560.urdf", None, None),
@@ -367,7 +383,7 @@ fn tour_urdf_test_arms() {
 /// offset flanges, limits). To bound the time on the reference kernels: the judged
 /// controllers only, the ideal plant and the noisy one, a 2 s path and 0.2 s settle.
 #[test]
-#[ignore = "fails today: of 49 families 3 pass, 40 fail (virtual-osc > 0.5 mm or saturated or past velocity limits on light wrists, virtual-rrc > 0.5 mm), 6 not crossed; see the tables with --ignored --nocapture"]
+#[ignore = "fails: 46 of 49 families crossed (random0 f3, random13 f2, random19 f2 not crossed: the reasons in the table); virtual-rrc fails 4 (random5 wrist 1.5/1.0 % braked at the velocity loop's 90 % guard, random17 elbow 0.1 %, random9 elbow 0.53/0.54 mm, random11 f2 0.53/0.52 mm); virtual-osc passed all 43 families of the previous paths (<= 0.41 mm), not rerun on the out-and-back paths; see the tables with --ignored --nocapture"]
 fn tour_random_arms() {
     let options = TourOptions {
         controllers: tour::JUDGED.iter().map(|s| s.to_string()).collect(),

@@ -6,8 +6,8 @@ use vjoint_runtime::margins::{self, Margin};
 use vjoint_runtime::{RateGuard, Robot};
 
 use crate::gains::{
-    ControllerSpec, DT, Gains, K_RATE, KP, KV, NULL_SPACE_DAMPING_RATE, RRC_VIRTUAL_RETURN,
-    VELOCITY_LOOP,
+    ControllerSpec, DT, Gains, K_RATE, KP, KV, NAMES, NULL_SPACE_DAMPING_RATE, RRC_RETURN_RATE_CAP,
+    RRC_VELOCITY_LOOP, RRC_VIRTUAL_RETURN, VELOCITY_LOOP, VIRTUAL_OSC_KP, VIRTUAL_OSC_KV,
 };
 use crate::robots::{RobotJob, with_robot};
 
@@ -18,6 +18,16 @@ pub(crate) fn damped<const N: usize>(g: &Gains) -> Vec<usize> {
         Some(joints) => joints.iter().copied().filter(|&j| j < N).collect(),
         None if N == 6 => (3..6).collect(),
         None => Vec::new(),
+    }
+}
+
+/// The real joints `virtual-osc`'s null-space damping acts on: `g.damped_joints`, else every
+/// joint of a redundant arm (`N > M`: its self-motion has nothing else damping it), else the
+/// last three of a six-joint arm.
+pub(crate) fn virtual_osc_damped<const N: usize, const M: usize>(g: &Gains) -> Vec<usize> {
+    match &g.damped_joints {
+        None if N > M => (0..N).collect(),
+        _ => damped::<N>(g),
     }
 }
 
@@ -79,9 +89,17 @@ where
     }
     let mut out = Vec::new();
     let torque = |out: &mut Vec<Margin>, default_damping: Option<f64>| {
-        let (kp, kv) = (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV));
+        // virtual-osc (the one with a default damping rate) has its own task gains.
+        let (kp, kv, joints) = match default_damping {
+            Some(_) => (
+                g.kp.unwrap_or(VIRTUAL_OSC_KP),
+                g.kv.unwrap_or(VIRTUAL_OSC_KV),
+                virtual_osc_damped::<N, M>(g),
+            ),
+            None => (g.kp.unwrap_or(KP), g.kv.unwrap_or(KV), damped::<N>(g)),
+        };
         out.extend(margins::second_order("kp", "kv", kp, kv, DT));
-        for j in damped::<N>(g) {
+        for j in joints {
             match (g.null_space_damping, default_damping) {
                 (Some(c), _) => out.push(margins::joint_damping(
                     "null_space_damping",
@@ -122,7 +140,11 @@ where
     };
     let rate = |out: &mut Vec<Margin>| {
         let k = g.k_rate.unwrap_or(K_RATE);
-        let omega = g.velocity_loop.unwrap_or(VELOCITY_LOOP);
+        let omega = g.velocity_loop.unwrap_or(if spec.name == "virtual-rrc" {
+            RRC_VELOCITY_LOOP
+        } else {
+            VELOCITY_LOOP
+        });
         out.push(margins::first_order(
             "k_rate",
             k,
@@ -166,6 +188,16 @@ where
                 DT,
                 "g dt: the virtual state's pole 1 - g dt",
             ));
+            out.push(Margin {
+                gain: "return_rate_cap",
+                joint: None,
+                value: g
+                    .return_rate_cap
+                    .or(g.velocity_loop)
+                    .unwrap_or(RRC_RETURN_RATE_CAP),
+                bound: g.velocity_loop.unwrap_or(RRC_VELOCITY_LOOP),
+                why: "the return closes the virtual displacement through the real arm, an outer loop like K: at most the velocity loop's bandwidth (phase margin 63 degrees there)",
+            });
         }
         "dls" | "dls-adaptive" | "sdr" => rate(&mut out),
         _ => {}
@@ -195,4 +227,50 @@ pub fn first_unstable_gain(
         }
     }
     with_robot(model, Job(specs)).map(|(found, _)| found)
+}
+
+/// The margins of every controller's defaults ([`NAMES`], in order) on `model` at the period
+/// [`DT`]: what `vjoint check` prints.
+///
+/// # Errors
+/// A model whose dimensions no kernels are built for ([`crate::robots::with_robot`]).
+pub fn default_margins(
+    model: &vjoint_model::Model,
+) -> Result<Vec<(&'static str, Vec<Margin>)>, String> {
+    struct Job;
+    impl RobotJob for Job {
+        type Output = Vec<(&'static str, Vec<Margin>)>;
+        fn run<R, const N: usize, const D: usize, const M: usize>(self, robot: &R) -> Self::Output
+        where
+            R: Robot<N, D, M>,
+        {
+            NAMES
+                .iter()
+                .map(|&name| (name, margins(robot, &ControllerSpec::named(name))))
+                .collect()
+        }
+    }
+    with_robot(model, Job).map(|(found, _)| found)
+}
+
+/// The product a margin bounds, as its `why` names it (`kv dt`, `c dt / M_jj`).
+pub fn product(m: &Margin) -> &'static str {
+    m.why.split(':').next().unwrap_or(m.gain)
+}
+
+/// A margin that does not hold, in the words of the scenario loader and `vjoint check`:
+/// `unstable at the 1 ms control period on joint 4: c dt / M_jj = 2.500 > 1 (c dt / M_jj: the
+/// joint's velocity decays ...)`.
+pub fn unstable_words(m: &Margin) -> String {
+    let joint = m
+        .joint
+        .map_or(String::new(), |j| format!(" on joint {}", j + 1));
+    format!(
+        "unstable at the {} ms control period{joint}: {} = {:.3} > {} ({})",
+        DT * 1e3,
+        product(m),
+        m.value,
+        m.bound,
+        m.why
+    )
 }

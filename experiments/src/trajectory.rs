@@ -65,6 +65,24 @@ pub enum Path {
         /// Total time (s).
         duration: f64,
     },
+    /// Out to `to` and back to `from` on a straight line, turning at `to` without a stop:
+    /// `p(t) = to + (from - to) sigma^2`, `sigma = -1 + 2 s(t / duration)` with the quintic `s`.
+    /// The target reaches `to` with zero velocity and a finite deceleration, so that where `to`
+    /// lies on a fold of the workspace (the stretched elbow: the distance to the boundary is
+    /// `|from - to| sigma^2`) the exact solution that crosses over to the other branch is as
+    /// smooth as the timing (`q - q_s` linear in `sigma` near the fold), with bounded joint rates
+    /// and accelerations; the one that turns back has a corner there. Two quintic halves that
+    /// stop at `to` ([`Path::OutAndBack`]) leave a contact of third order in time instead: joint
+    /// rates like `|t - t_c|^(1/2)` on either branch, accelerations unbounded, and the target
+    /// lingering by the singular set.
+    Reach {
+        /// Start and end position (m).
+        from: [f64; 3],
+        /// Turning point (m).
+        to: [f64; 3],
+        /// Total time (s).
+        duration: f64,
+    },
     /// A parabola in the vertical plane through `apex`, along `along` (unit, horizontal):
     /// `p(u) = apex + u along - curvature u^2 e_z` for `u` from `-half_width` to `+half_width`
     /// with quintic timing. At the apex the path is horizontal: no velocity along `e_z`.
@@ -106,6 +124,7 @@ impl Path {
             | Path::Hold { duration, .. }
             | Path::Arc { duration, .. }
             | Path::OutAndBack { duration, .. }
+            | Path::Reach { duration, .. }
             | Path::Parabola { duration, .. } => duration,
         }
     }
@@ -157,6 +176,20 @@ impl Path {
                     .sample(t - half)
                 }
             }
+            Path::Reach { from, to, duration } => {
+                let (s, ds, dds) = quintic(t / duration);
+                let (sigma, dsigma, ddsigma) = (
+                    -1.0 + 2.0 * s,
+                    2.0 * ds / duration,
+                    2.0 * dds / (duration * duration),
+                );
+                let d = [from[0] - to[0], from[1] - to[1], from[2] - to[2]];
+                (
+                    add(to, d, sigma * sigma),
+                    d.map(|x| x * 2.0 * sigma * dsigma),
+                    d.map(|x| x * 2.0 * (dsigma * dsigma + sigma * ddsigma)),
+                )
+            }
             Path::Parabola {
                 apex,
                 along,
@@ -203,7 +236,7 @@ impl Path {
         match *self {
             Path::Line { to, .. } => to,
             Path::Hold { at, .. } => at,
-            Path::OutAndBack { from, .. } => from,
+            Path::OutAndBack { from, .. } | Path::Reach { from, .. } => from,
             Path::Arc { .. } | Path::Parabola { .. } => self.sample(self.duration()).0,
         }
     }
@@ -399,6 +432,11 @@ mod tests {
                 to: [0.9, 0.0, 0.0],
                 duration: 4.0,
             },
+            Path::Reach {
+                from: [0.5, 0.1, 0.0],
+                to: [0.9, -0.2, 0.3],
+                duration: 3.0,
+            },
             Path::Parabola {
                 apex: [0.0, 0.15, 0.9],
                 along: [1.0, 0.0, 0.0],
@@ -440,6 +478,34 @@ mod tests {
             let (_, v_end, _) = path.sample(path.duration());
             assert!(v_end.iter().all(|x| x.abs() < 1e-12), "ends at rest");
         }
+    }
+
+    /// A reach turns at its point half way without a stop: there at rest, decelerating by
+    /// `2 |from - to| sigma'^2` (`sigma' = 2 s'(1/2) / T`, the quintic's `s'(1/2) = 15/8`), on the
+    /// segment between its two points throughout, back at `from` at the end.
+    #[test]
+    fn reach_turns_at_its_point() {
+        let (from, to, duration) = ([0.5, 0.1, 0.0], [0.9, -0.2, 0.3], 3.0);
+        let reach = Path::Reach { from, to, duration };
+        let (p, v, a) = reach.sample(0.5 * duration);
+        let d = [from[0] - to[0], from[1] - to[1], from[2] - to[2]];
+        let rate = 2.0 * 1.875 / duration;
+        for i in 0..3 {
+            assert!((p[i] - to[i]).abs() < 1e-15 && v[i].abs() < 1e-15);
+            assert!((a[i] - 2.0 * d[i] * rate * rate).abs() < 1e-12, "{a:?}");
+        }
+        for k in 0..=30 {
+            let (p, _, _) = reach.sample(duration * k as f64 / 30.0);
+            let f = (0..3).map(|i| (p[i] - to[i]) * d[i]).sum::<f64>()
+                / (0..3).map(|i| d[i] * d[i]).sum::<f64>();
+            assert!((-1e-15..=1.0 + 1e-15).contains(&f));
+            for i in 0..3 {
+                assert!((p[i] - to[i] - f * d[i]).abs() < 1e-15, "off the line");
+            }
+        }
+        assert_eq!(reach.end(), from);
+        let (p, _, _) = reach.sample(duration);
+        assert!((0..3).all(|i| (p[i] - from[i]).abs() < 1e-15));
     }
 
     /// An arc keeps its distance from the axis and ends turned by its angle.
