@@ -239,13 +239,13 @@ fn emit_with(
             targets.retain(|(n, place)| match g.as_const(*n) {
                 Some(c) => {
                     let c = match g.constant_name(c) {
-                        Some(id) if c < 0.0 => {
+                        Some((id, negated)) => {
                             let id = Ident::new(id, Span::call_site());
-                            quote!(-#id)
-                        }
-                        Some(id) => {
-                            let id = Ident::new(id, Span::call_site());
-                            quote!(#id)
+                            if negated {
+                                quote!(-#id)
+                            } else {
+                                quote!(#id)
+                            }
                         }
                         None => crate::expr::float_literal(c),
                     };
