@@ -918,32 +918,22 @@ fn main() {
     batches!(&mut c, "puma560_plain", puma560_plain, &inp_plain);
     batches!(&mut c, "puma560", puma560, &inp_aug);
 
-    // The UR5e and the Panda, plain and with their virtual joints: every kernel, the OSC step
-    // and the batch kernels, each arm's groups under its own prefix (the plain arms on the
-    // configurations the Pinocchio export writes, `draws::SEED_PLAIN`).
+    // The UR5e and the Panda, plain and with their virtual joints: every kernel and the OSC
+    // step, each arm's groups under its own prefix (the plain arms on the configurations the
+    // Pinocchio export writes, `draws::SEED_PLAIN`). They ship no batch kernels
+    // (`vjoint_generated::BATCH_ROBOTS`).
     macro_rules! arm {
-        ($name:literal, $m:ident, $robot:expr, $seed:expr) => {{
+        ($name:literal, $robot:expr, $seed:expr) => {{
             let model = load($name);
             let inp = Inputs::new(&$robot, &model, $seed);
             kernels(&mut c, $name, &$robot, &model, &inp);
             osc_step(&mut c, $name, &$robot, &model, &inp);
-            batches!(&mut c, $name, $m, &inp);
         }};
     }
-    arm!(
-        "ur5e_plain",
-        ur5e_plain,
-        ur5e_plain::Ur5ePlain,
-        draws::SEED_PLAIN
-    );
-    arm!("ur5e", ur5e, ur5e::Ur5e, 42);
-    arm!(
-        "panda_plain",
-        panda_plain,
-        panda_plain::PandaPlain,
-        draws::SEED_PLAIN
-    );
-    arm!("panda", panda, panda::Panda, 44);
+    arm!("ur5e_plain", ur5e_plain::Ur5ePlain, draws::SEED_PLAIN);
+    arm!("ur5e", ur5e::Ur5e, 42);
+    arm!("panda_plain", panda_plain::PandaPlain, draws::SEED_PLAIN);
+    arm!("panda", panda::Panda, 44);
 
     c.final_summary();
     summary(since);

@@ -3,6 +3,8 @@
 
 use std::path::PathBuf;
 
+include!("src/batch_robots.rs");
+
 fn main() -> Result<(), vjoint_codegen::BuildError> {
     let mut specs: Vec<PathBuf> = std::fs::read_dir("robots")
         .map_err(|e| vjoint_codegen::BuildError::from_io("robots", e))?
@@ -12,10 +14,12 @@ fn main() -> Result<(), vjoint_codegen::BuildError> {
     specs.sort();
     // A new or removed spec changes the directory.
     println!("cargo:rerun-if-changed=robots");
+    println!("cargo:rerun-if-changed=src/batch_robots.rs");
     vjoint_codegen::configure()
         // The PUMA's link 1 lists only Izz (AKB 1986): its triangle-inequality warning is known.
         .print_warnings(false)
         .index_file("robots.rs")
+        .batch_robots(&BATCH_ROBOTS)
         .compile(&specs)?;
     Ok(())
 }

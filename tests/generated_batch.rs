@@ -1,13 +1,14 @@
 //! The generated batch kernels (`<kernel>_lanes`, `<kernel>_batch`) against the one-state
 //! kernels, bit for bit: the lane kernels are the same expressions in the same order on each
 //! lane, so every output must have the same bits (not merely agree to a tolerance), over many
-//! random states of every shipped arm, with slices whose length is not a multiple of the lane
-//! count (the remainder), lanes of different lane counts, non-finite inputs in some lanes and
-//! singular configurations (the rank test of Lambda failing in one lane, not in the others).
+//! random states of every shipped arm that has them (`vjoint_generated::BATCH_ROBOTS`: the
+//! PUMA 560 with and without virtual joints), with slices whose length is not a multiple of
+//! the lane count (the remainder), non-finite inputs in some lanes and singular configurations
+//! (the rank test of Lambda failing in one lane, not in the others).
 
-use vjoint_generated::{panda, panda_plain, planar2, puma560, puma560_plain, ur5e, ur5e_plain};
+use vjoint_generated::{puma560, puma560_plain};
 use vjoint_kernel::KernelError;
-use vjoint_kernel::lanes::{Lanes, gather, lane, lane_matrix};
+use vjoint_kernel::lanes::{LANES, Lanes, gather, lane, lane_matrix};
 use vjoint_test_support::Rng;
 use vjoint_test_support::puma::singular_configurations;
 
@@ -93,27 +94,25 @@ macro_rules! check_module {
             }
         }
         assert!(faults >= 3, "the non-finite states fault");
-        // Other lane counts, straight through the lane kernels.
-        let q8: [Lanes<8>; N_REAL] = gather(&q[0..8]);
-        let qd8: [Lanes<8>; DOF] = gather(&qd[0..8]);
-        let tau8: [Lanes<8>; DOF] = gather(&tau[0..8]);
-        let m8 = $m::mass_matrix_lanes(&q8);
-        let (fd8, st8) = $m::forward_dynamics_lanes(&q8, &qd8, &tau8);
-        let q2: [Lanes<2>; N_REAL] = gather(&q[0..2]);
-        let (lam2, _) = $m::operational_space_inertia_lanes(&q2);
-        for l in 0..8 {
-            same_bits(&lane_matrix(&m8, l).concat(), &mass[l].concat());
-            match (st8[l], fd[l]) {
-                (Ok(()), Ok(v)) => same_bits(&lane(&fd8, l), &v),
+        // Straight through the lane kernels, states 4..8 (the NaN of state 5 in lane 1).
+        let q4: [Lanes; N_REAL] = gather(&q[4..4 + LANES]);
+        let qd4: [Lanes; DOF] = gather(&qd[4..4 + LANES]);
+        let tau4: [Lanes; DOF] = gather(&tau[4..4 + LANES]);
+        let m4 = $m::mass_matrix_lanes(&q4);
+        let (fd4, st4) = $m::forward_dynamics_lanes(&q4, &qd4, &tau4);
+        let (lam4, _) = $m::operational_space_inertia_lanes(&q4);
+        for l in 0..LANES {
+            same_bits(&lane_matrix(&m4, l).concat(), &mass[4 + l].concat());
+            match (st4[l], fd[4 + l]) {
+                (Ok(()), Ok(v)) => same_bits(&lane(&fd4, l), &v),
                 (Err(a), Err(b)) => assert_eq!(a, b),
                 (a, b) => panic!("lane {l}: status {a:?} against {b:?}"),
             }
-        }
-        for l in 0..2 {
-            if let Ok(want) = lambda[l] {
-                same_bits(&lane_matrix(&lam2, l).concat(), &want.concat());
+            if let Ok(want) = lambda[4 + l] {
+                same_bits(&lane_matrix(&lam4, l).concat(), &want.concat());
             }
         }
+        assert!(st4[1].is_err(), "state 5's NaN faults in lane 1");
         faults
     }};
 }
@@ -132,23 +131,6 @@ fn puma560_batches_equal_the_one_state_kernels_bit_for_bit() {
 }
 
 #[test]
-fn ur5e_batches_equal_the_one_state_kernels_bit_for_bit() {
-    check_module!(ur5e_plain, 33, vec![[0.0; 6]]);
-    check_module!(ur5e, 34, vec![[0.0; 6]]);
-}
-
-#[test]
-fn panda_batches_equal_the_one_state_kernels_bit_for_bit() {
-    check_module!(panda_plain, 35, vec![[0.0; 7]]);
-    check_module!(panda, 36, vec![[0.0; 7]]);
-}
-
-#[test]
-fn planar2_batches_equal_the_one_state_kernels_bit_for_bit() {
-    check_module!(planar2, 37, vec![[0.4, 0.0], [-1.0, std::f64::consts::PI]]);
-}
-
-#[test]
 fn a_failing_lane_does_not_touch_the_others() {
     use puma560_plain::{N_REAL, forward_dynamics, forward_dynamics_lanes};
     let mut rng = Rng::new(38);
@@ -156,7 +138,7 @@ fn a_failing_lane_does_not_touch_the_others() {
     q[2][3] = f64::NAN;
     let qd: Vec<[f64; 6]> = states(&mut rng, 4, 1.0);
     let tau: Vec<[f64; 6]> = states(&mut rng, 4, 20.0);
-    let (out, status) = forward_dynamics_lanes::<4>(&gather(&q), &gather(&qd), &gather(&tau));
+    let (out, status) = forward_dynamics_lanes(&gather(&q), &gather(&qd), &gather(&tau));
     assert_eq!(status[2], Err(KernelError::NonFiniteInput));
     for l in [0, 1, 3] {
         assert_eq!(status[l], Ok(()));

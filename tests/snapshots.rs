@@ -3,7 +3,8 @@
 //! `INSTA_UPDATE=no`, so an unreviewed change fails.
 //!
 //! The source is generated exactly as `generated/build.rs` does (same spec path in the header,
-//! same kernel path), so the snapshot is the file the build compiles.
+//! same kernel path, the batch kernels for the robots of `vjoint_generated::BATCH_ROBOTS`), so
+//! the snapshot is the file the build compiles.
 
 use vjoint_codegen::{GenerateOptions, generate_with};
 
@@ -13,9 +14,15 @@ fn snapshot(robot: &str) -> String {
     let model = vjoint_model::load(dir.join(&rel)).unwrap().model;
     let opts = GenerateOptions {
         spec_name: rel,
+        batch: has_batch(robot),
         ..GenerateOptions::default()
     };
     generate_with(&model, &opts).unwrap().source
+}
+
+/// Whether the shipped module of `robot` has the batch kernels.
+fn has_batch(robot: &str) -> bool {
+    vjoint_generated::BATCH_ROBOTS.contains(&robot)
 }
 
 #[test]
@@ -55,6 +62,7 @@ fn panda_plain_source() {
 
 /// The batch kernels of one arm on their own (`<kernel>_lanes` and `<kernel>_batch`, from the
 /// first to the last): the part of the plain PUMA's source a change to the batch emitter moves.
+/// (The virtual PUMA's are in its whole-source snapshot; the other arms have none.)
 fn batch_section(src: &str) -> String {
     let lines: Vec<&str> = src.lines().collect();
     let first = lines
@@ -92,9 +100,14 @@ fn puma560_plain_batch_kernels() {
 fn another_process_generates_the_same_source() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated");
     for robot in vjoint_test_support::shipped::NAMES {
+        let spec = format!("robots/{robot}.toml");
+        let mut args = vec!["generate", &spec];
+        if has_batch(robot) {
+            args.push("--batch");
+        }
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
             .current_dir(&dir)
-            .args(["generate", &format!("robots/{robot}.toml")])
+            .args(&args)
             .output()
             .expect("vjoint runs");
         assert!(
@@ -128,6 +141,7 @@ fn spec_text_order_does_not_change_the_source() {
                 .model;
             let opts = GenerateOptions {
                 spec_name: rel.clone(),
+                batch: has_batch(robot),
                 ..GenerateOptions::default()
             };
             assert!(

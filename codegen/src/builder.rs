@@ -93,6 +93,23 @@ pub struct Builder {
     print_warnings: bool,
     kernel_path: String,
     index_file: Option<String>,
+    batch: BatchSelection,
+}
+
+/// Which robots get the batch kernels ([`Builder::batch`], [`Builder::batch_robots`]).
+#[derive(Clone, Debug, PartialEq, Eq)]
+enum BatchSelection {
+    All,
+    Named(Vec<String>),
+}
+
+impl BatchSelection {
+    fn includes(&self, robot: &str) -> bool {
+        match self {
+            BatchSelection::All => true,
+            BatchSelection::Named(names) => names.iter().any(|n| n == robot),
+        }
+    }
 }
 
 /// A builder with the defaults: `OUT_DIR` from the environment, `cargo:rerun-if-changed` lines
@@ -104,6 +121,7 @@ pub fn configure() -> Builder {
         print_warnings: true,
         kernel_path: DEFAULT_KERNEL_PATH.into(),
         index_file: None,
+        batch: BatchSelection::Named(Vec::new()),
     }
 }
 
@@ -155,6 +173,24 @@ impl Builder {
         self
     }
 
+    /// Whether every spec's module also gets the batch kernels (`<kernel>_lanes`,
+    /// `<kernel>_batch`; see [`GenerateOptions::batch`]); default false.
+    pub fn batch(mut self, yes: bool) -> Self {
+        self.batch = if yes {
+            BatchSelection::All
+        } else {
+            BatchSelection::Named(Vec::new())
+        };
+        self
+    }
+
+    /// The batch kernels for the robots of these names only (the `name` of their specs). A
+    /// name that none of the compiled specs has is a build error.
+    pub fn batch_robots(mut self, robots: &[&str]) -> Self {
+        self.batch = BatchSelection::Named(robots.iter().map(|r| r.to_string()).collect());
+        self
+    }
+
     /// Also write an index file with one `pub mod <robot> { include!(...) }` per spec, so a
     /// crate can expose every robot with a single `include!`.
     pub fn index_file(mut self, name: &str) -> Self {
@@ -196,6 +232,7 @@ impl Builder {
                     let opts = GenerateOptions {
                         spec_name: spec.display().to_string(),
                         kernel_path: self.kernel_path.clone(),
+                        batch: self.batch.includes(&checked.model.name),
                     };
                     match generate_with(&checked.model, &opts) {
                         Ok(g) => generated.push((
@@ -215,6 +252,21 @@ impl Builder {
                     spec.display(),
                     other.display()
                 ));
+            }
+        }
+        // (A robot whose spec failed is not reported a second time.)
+        if let (BatchSelection::Named(names), true) = (&self.batch, errors.is_empty()) {
+            for name in names {
+                if !generated.iter().any(|(n, _, _)| n == name) {
+                    errors.push(format!(
+                        "batch_robots: no spec defines robot {name:?} (the robots compiled: {})",
+                        generated
+                            .iter()
+                            .map(|(n, _, _)| n.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
+                }
             }
         }
         if !errors.is_empty() {

@@ -232,3 +232,40 @@ fn a_spec_path_with_a_line_break_or_a_comment_end_leaves_the_file_valid() {
     let header: Vec<&str> = src.lines().take_while(|l| !l.is_empty()).collect();
     assert!(header.iter().all(|l| l.starts_with("//")), "{header:?}");
 }
+
+#[test]
+fn batch_kernels_only_for_the_robots_that_ask() {
+    let dir = scratch("batch");
+    let specs = [dir.join("planar2.toml"), dir.join("puma560_plain.toml")];
+    std::fs::write(&specs[0], shipped("planar2.toml")).unwrap();
+    std::fs::write(&specs[1], shipped("puma560_plain.toml")).unwrap();
+    let build = |b: vjoint_codegen::Builder, out: &str| {
+        let out = dir.join(out);
+        b.out_dir(&out)
+            .emit_rerun_if_changed(false)
+            .print_warnings(false)
+            .compile(&specs)
+            .map(|_| {
+                ["planar2", "puma560_plain"]
+                    .map(|r| std::fs::read_to_string(out.join(format!("{r}.rs"))).unwrap())
+            })
+    };
+    let has_batch = |src: &str| {
+        src.contains("pub fn forward_dynamics_lanes(") && src.contains("pub fn mass_matrix_batch(")
+    };
+    let default = build(configure(), "default").unwrap();
+    assert!(!has_batch(&default[0]) && !has_batch(&default[1]));
+    let all = build(configure().batch(true), "all").unwrap();
+    assert!(has_batch(&all[0]) && has_batch(&all[1]));
+    let named = build(configure().batch_robots(&["puma560_plain"]), "named").unwrap();
+    assert!(!has_batch(&named[0]) && has_batch(&named[1]));
+    // Without batch kernels the module is the same as the batch one minus them.
+    assert!(all[0].len() > default[0].len() && named[1] == all[1] && default[0] == named[0]);
+    let err = build(configure().batch_robots(&["puma"]), "unknown").unwrap_err();
+    assert!(
+        err.message().contains("batch_robots")
+            && err.message().contains("\"puma\"")
+            && err.message().contains("planar2, puma560_plain"),
+        "{err}"
+    );
+}

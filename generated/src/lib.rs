@@ -5,7 +5,10 @@
 //! `mass_matrix`, `gravity`, `bias`, `jdot_qdot`, `operational_space_inertia`,
 //! `inverse_dynamics`, `mass_matrix_inverse` and `forward_dynamics`, the dimensions
 //! as constants, and a unit type implementing [`vjoint_kernel::Robot`] (the trait the
-//! controllers of `vjoint-runtime` drive).
+//! controllers of `vjoint-runtime` drive). The robots of [`BATCH_ROBOTS`] also have the batch
+//! kernels: `<kernel>_lanes` over `vjoint_kernel::lanes::LANES` states at once and
+//! `<kernel>_batch` over a slice of states, for M, g, the inverse dynamics, `M^-1`, the forward
+//! dynamics and Lambda, each state bit for bit the one-state kernel's result.
 //!
 //! - [`puma560`]: the PUMA 560 with the paper's virtual joints (10-joint mechanism);
 //! - [`puma560_plain`]: the same arm without virtual joints;
@@ -27,6 +30,7 @@
 #![warn(missing_docs)]
 
 include!(concat!(env!("OUT_DIR"), "/robots.rs"));
+include!("batch_robots.rs");
 
 /// The shipped specs these kernels were generated from, as `(path in the repository, TOML
 /// text)`, for programs that show or rerun them (the `vjoint` CLI's shipped scenarios).

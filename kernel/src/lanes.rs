@@ -1,20 +1,26 @@
-//! Lanes of `f64` for the generated batch kernels: [`Lanes<L>`] holds one value of `L`
+//! Lanes of `f64` for the generated batch kernels: [`Lanes`] holds one value of [`LANES`]
 //! independent states (structure of arrays), and every arithmetic operator on it is a loop over
 //! the lanes of the same IEEE operation, so LLVM turns it into vector instructions (SSE2 on the
 //! x86_64 baseline: two lanes per `addpd`/`mulpd`/`divpd`; AVX with `-C target-cpu`).
 //!
 //! The batch kernels (`mass_matrix_lanes`, `forward_dynamics_lanes`, ...) are the one-state
 //! kernels' own expressions, emitted from the same graph in the same order, with `f64` replaced
-//! by `Lanes<L>`: lane `l` performs exactly the operations of the one-state kernel on state `l`,
+//! by [`Lanes`]: lane `l` performs exactly the operations of the one-state kernel on state `l`,
 //! in the same order and rounding (Rust never contracts `a * b + c` into a fused multiply-add),
 //! so its results are bit for bit those of the one-state kernel. The sines and cosines are
 //! `libm`'s, called per lane.
 //!
-//! `no_std`, no allocation, no `unsafe`, no panics (the lane loops index within `0..L`).
+//! The lane count is fixed (not a const parameter) and the generated lane kernels are plain,
+//! non-generic functions: they are compiled once, in the crate that generates them, not again
+//! in every crate that calls them (a generic lane kernel monomorphised per caller made one test
+//! file cost 35 CPU-minutes to compile).
+//!
+//! `no_std`, no allocation, no `unsafe`, no panics (the lane loops index within `0..LANES`).
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
 
-/// The lane count of the generated batch entry points (`mass_matrix_batch`, ...).
+/// The lane count of [`Lanes`] and so of the generated batch kernels (`mass_matrix_lanes`,
+/// `mass_matrix_batch`, ...).
 ///
 /// Four: on the x86_64 baseline (SSE2, 16 registers of two `f64`) a four-lane value is two
 /// registers, so every operation is two independent vector instructions (some latency hidden)
@@ -22,41 +28,35 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 /// the spills for no fewer instructions per state (`BENCHMARKS.md`, the batch table).
 pub const LANES: usize = 4;
 
-/// One `f64` per lane: the same quantity of `L` independent states.
+/// One `f64` per lane: the same quantity of [`LANES`] independent states.
 #[derive(Clone, Copy, Debug, PartialEq)]
 #[repr(transparent)]
-pub struct Lanes<const L: usize>(pub [f64; L]);
+pub struct Lanes(pub [f64; LANES]);
 
-impl<const L: usize> Lanes<L> {
+impl Lanes {
     /// Every lane zero.
-    pub const ZERO: Self = Lanes([0.0; L]);
+    pub const ZERO: Self = Lanes([0.0; LANES]);
 
     /// Every lane `x`.
     #[inline(always)]
     pub const fn splat(x: f64) -> Self {
-        Lanes([x; L])
+        Lanes([x; LANES])
     }
 
     #[inline(always)]
     fn map(self, f: impl Fn(f64) -> f64) -> Self {
-        let mut r = [0.0; L];
-        for (r, a) in r.iter_mut().zip(self.0) {
-            *r = f(a);
-        }
-        Lanes(r)
-    }
-
-    #[inline(always)]
-    fn zip(self, o: Self, f: impl Fn(f64, f64) -> f64) -> Self {
-        let mut r = [0.0; L];
-        for ((r, a), b) in r.iter_mut().zip(self.0).zip(o.0) {
-            *r = f(a, b);
-        }
-        Lanes(r)
+        let a = self.0;
+        Lanes([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
     }
 }
 
-impl<const L: usize> Default for Lanes<L> {
+// The operators below write the four lanes out (no loop, no closure): the lane kernels are
+// thousands of operations each, and a loop per operation that the optimiser must unroll first
+// made them about 25 times costlier to compile (the same machine code: 52 CPU-s against 1.9
+// for the plain PUMA's module, standalone rustc).
+const _: () = assert!(LANES == 4, "the lane operators write four lanes out");
+
+impl Default for Lanes {
     fn default() -> Self {
         Self::ZERO
     }
@@ -64,25 +64,28 @@ impl<const L: usize> Default for Lanes<L> {
 
 macro_rules! binary {
     ($tr:ident, $f:ident, $op:tt) => {
-        impl<const L: usize> $tr for Lanes<L> {
-            type Output = Lanes<L>;
+        impl $tr for Lanes {
+            type Output = Lanes;
             #[inline(always)]
-            fn $f(self, o: Lanes<L>) -> Lanes<L> {
-                self.zip(o, |a, b| a $op b)
+            fn $f(self, o: Lanes) -> Lanes {
+                let (a, b) = (self.0, o.0);
+                Lanes([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
             }
         }
-        impl<const L: usize> $tr<f64> for Lanes<L> {
-            type Output = Lanes<L>;
+        impl $tr<f64> for Lanes {
+            type Output = Lanes;
             #[inline(always)]
-            fn $f(self, o: f64) -> Lanes<L> {
-                self.map(|a| a $op o)
+            fn $f(self, b: f64) -> Lanes {
+                let a = self.0;
+                Lanes([a[0] $op b, a[1] $op b, a[2] $op b, a[3] $op b])
             }
         }
-        impl<const L: usize> $tr<Lanes<L>> for f64 {
-            type Output = Lanes<L>;
+        impl $tr<Lanes> for f64 {
+            type Output = Lanes;
             #[inline(always)]
-            fn $f(self, o: Lanes<L>) -> Lanes<L> {
-                o.map(|b| self $op b)
+            fn $f(self, o: Lanes) -> Lanes {
+                let b = o.0;
+                Lanes([self $op b[0], self $op b[1], self $op b[2], self $op b[3]])
             }
         }
     };
@@ -93,47 +96,49 @@ binary!(Sub, sub, -);
 binary!(Mul, mul, *);
 binary!(Div, div, /);
 
-impl<const L: usize> Neg for Lanes<L> {
-    type Output = Lanes<L>;
+impl Neg for Lanes {
+    type Output = Lanes;
     #[inline(always)]
-    fn neg(self) -> Lanes<L> {
-        self.map(|a| -a)
+    fn neg(self) -> Lanes {
+        let a = self.0;
+        Lanes([-a[0], -a[1], -a[2], -a[3]])
     }
 }
 
 /// `libm::sin` per lane.
 #[inline]
-pub fn sin<const L: usize>(x: Lanes<L>) -> Lanes<L> {
+pub fn sin(x: Lanes) -> Lanes {
     x.map(libm::sin)
 }
 
 /// `libm::cos` per lane.
 #[inline]
-pub fn cos<const L: usize>(x: Lanes<L>) -> Lanes<L> {
+pub fn cos(x: Lanes) -> Lanes {
     x.map(libm::cos)
 }
 
 /// `libm::sqrt` per lane.
 #[inline]
-pub fn sqrt<const L: usize>(x: Lanes<L>) -> Lanes<L> {
+pub fn sqrt(x: Lanes) -> Lanes {
     x.map(libm::sqrt)
 }
 
 /// `libm::sincos` per lane: `(sin x, cos x)`.
 #[inline]
-pub fn sincos<const L: usize>(x: Lanes<L>) -> (Lanes<L>, Lanes<L>) {
-    let (mut s, mut c) = ([0.0; L], [0.0; L]);
-    for ((s, c), a) in s.iter_mut().zip(c.iter_mut()).zip(x.0) {
-        (*s, *c) = libm::sincos(a);
-    }
-    (Lanes(s), Lanes(c))
+pub fn sincos(x: Lanes) -> (Lanes, Lanes) {
+    let a = x.0;
+    let (s0, c0) = libm::sincos(a[0]);
+    let (s1, c1) = libm::sincos(a[1]);
+    let (s2, c2) = libm::sincos(a[2]);
+    let (s3, c3) = libm::sincos(a[3]);
+    (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
 }
 
-/// The states `states[0..L]` as lanes (structure of arrays); missing states are zeros.
+/// The states `states[0..LANES]` as lanes (structure of arrays); missing states are zeros.
 #[inline]
-pub fn gather<const L: usize, const N: usize>(states: &[[f64; N]]) -> [Lanes<L>; N] {
+pub fn gather<const N: usize>(states: &[[f64; N]]) -> [Lanes; N] {
     let mut out = [Lanes::ZERO; N];
-    for (l, s) in states.iter().take(L).enumerate() {
+    for (l, s) in states.iter().take(LANES).enumerate() {
         for (o, &x) in out.iter_mut().zip(s) {
             if let Some(v) = o.0.get_mut(l) {
                 *v = x;
@@ -145,7 +150,7 @@ pub fn gather<const L: usize, const N: usize>(states: &[[f64; N]]) -> [Lanes<L>;
 
 /// Lane `l` of a vector of lanes.
 #[inline]
-pub fn lane<const L: usize, const N: usize>(v: &[Lanes<L>; N], l: usize) -> [f64; N] {
+pub fn lane<const N: usize>(v: &[Lanes; N], l: usize) -> [f64; N] {
     let mut out = [0.0; N];
     for (o, x) in out.iter_mut().zip(v) {
         *o = x.0.get(l).copied().unwrap_or(0.0);
@@ -155,10 +160,7 @@ pub fn lane<const L: usize, const N: usize>(v: &[Lanes<L>; N], l: usize) -> [f64
 
 /// Lane `l` of a matrix of lanes.
 #[inline]
-pub fn lane_matrix<const L: usize, const R: usize, const C: usize>(
-    m: &[[Lanes<L>; C]; R],
-    l: usize,
-) -> [[f64; C]; R] {
+pub fn lane_matrix<const R: usize, const C: usize>(m: &[[Lanes; C]; R], l: usize) -> [[f64; C]; R] {
     let mut out = [[0.0; C]; R];
     for (o, row) in out.iter_mut().zip(m) {
         *o = lane(row, l);
@@ -168,7 +170,7 @@ pub fn lane_matrix<const L: usize, const R: usize, const C: usize>(
 
 /// Whether every entry of lane `l` of `v` is finite.
 #[inline]
-pub fn lane_is_finite<const L: usize>(v: &[Lanes<L>], l: usize) -> bool {
+pub fn lane_is_finite(v: &[Lanes], l: usize) -> bool {
     v.iter().all(|x| x.0.get(l).is_some_and(|x| x.is_finite()))
 }
 
@@ -210,7 +212,7 @@ mod tests {
     #[test]
     fn gather_and_lane_round_trip() {
         let states = [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]];
-        let v: [Lanes<4>; 2] = gather(&states);
+        let v: [Lanes; 2] = gather(&states);
         assert_eq!(lane(&v, 2), [5.0, 6.0]);
         assert_eq!(lane(&v, 3), [0.0, 0.0]);
         assert!(lane_is_finite(&v, 0));

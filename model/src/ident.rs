@@ -146,10 +146,8 @@ pub const GENERATED_ITEMS: &[&str] = &[
     "RankDeficient",
     // The const parameter of the module's private `fill_lower<const K: usize>`.
     "K",
-    // The batch kernels: the lane count of `<kernel>_lanes<const L: usize>`, the lane type the
-    // module imports (`use vjoint_kernel::lanes::{self, Lanes}`) and the lane count the
-    // `<kernel>_batch` entry points import (`use lanes::LANES`).
-    "L",
+    // The batch kernels: the lane type and the lane count the module imports
+    // (`use vjoint_kernel::lanes::{self, LANES, Lanes}`).
     "Lanes",
     "LANES",
 ];

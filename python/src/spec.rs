@@ -279,6 +279,7 @@ impl Spec {
             spec_name: self.file.clone(),
             kernel_path: kernel_path
                 .unwrap_or_else(|| vjoint_codegen::generate::DEFAULT_KERNEL_PATH.to_string()),
+            ..Default::default()
         };
         let generated = vjoint_codegen::generate::generate_with(&self.model, &opts)
             .map_err(|e| SpecError::new_err(e.to_string()))?;

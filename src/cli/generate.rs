@@ -19,6 +19,10 @@ pub struct GenerateArgs {
     /// file depends on `vjoint-kernel` and `libm`).
     #[arg(long = "kernel-path", value_name = "PATH", default_value = vjoint_codegen::generate::DEFAULT_KERNEL_PATH)]
     pub kernel_path: String,
+    /// Also emit the batch kernels (`<kernel>_lanes` over `vjoint_kernel::lanes::LANES` states,
+    /// `<kernel>_batch` over a slice of states) for M, g, ID, `M^-1`, FD and Lambda.
+    #[arg(long = "batch")]
+    pub batch: bool,
 }
 
 /// Run `vjoint generate`: the source to stdout or the file, op counts to stderr.
@@ -27,6 +31,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
     let opts = GenerateOptions {
         spec_name: args.spec.display().to_string(),
         kernel_path: args.kernel_path.clone(),
+        batch: args.batch,
     };
     let generated = generate_with(&model, &opts).map_err(|e| match e {
         GenerateError::InvalidKernelPath { .. } => CliError::bad_input(e.to_string()),

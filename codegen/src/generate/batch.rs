@@ -1,13 +1,19 @@
-//! The batch kernels: `<kernel>_lanes::<L>` over `L` states at once (structure of arrays,
-//! `vjoint_kernel::lanes::Lanes<L>` per quantity) and `<kernel>_batch` over a slice of states.
+//! The batch kernels: `<kernel>_lanes` over `LANES` = 4 states at once (structure of arrays,
+//! `vjoint_kernel::lanes::Lanes` per quantity) and `<kernel>_batch` over a slice of states.
+//! Emitted only when asked for ([`GenerateOptions::batch`](crate::GenerateOptions::batch),
+//! `Builder::batch`): they are the largest functions of a module to compile.
 //!
 //! A lane kernel is the one-state kernel's body emitted again from the same graph, the same
-//! sections in the same order, with the arithmetic on `Lanes<L>` (each operator a loop of the
+//! sections in the same order, with the arithmetic on `Lanes` (each operator a loop of the
 //! same `f64` operation over the lanes) and `libm`'s sine and cosine per lane: every lane does
 //! the one-state kernel's operations in its order, so the results are equal to the last bit.
 //! Each lane keeps its own fault: the input check, the pivot tests of M and of `J M^-1 J^T`
 //! are the one-state kernel's, lane by lane, in a status array (`Ok(())` or the error the
 //! one-state kernel returns for that state).
+//!
+//! Both are plain functions, neither generic nor `#[inline]`: they are compiled once, in the
+//! crate that includes the module, however many crates call them. (A lane kernel generic over
+//! its lane count was compiled again in every caller, for every lane count it was used with.)
 
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
@@ -102,7 +108,7 @@ fn shape(kernel: Kernel) -> Shape {
     }
 }
 
-/// The `f64` type written as lanes: `[[f64; DOF]; DOF]` -> `[[Lanes<L>; DOF]; DOF]`.
+/// The `f64` type written as lanes: `[[f64; DOF]; DOF]` -> `[[Lanes; DOF]; DOF]`.
 fn laned(ty: &TokenStream, lanes: &TokenStream) -> TokenStream {
     let text = ty.to_string().replace("f64", &lanes.to_string());
     text.parse().unwrap_or_default()
@@ -128,7 +134,7 @@ fn wrap(text: &str) -> Vec<String> {
 /// Every batch kernel of the robot.
 pub(super) fn batch_fns(cx: &Context<'_>) -> TokenStream {
     let kp = cx.kernel_path;
-    let mut ts = quote!(use #kp::lanes::{self, Lanes};);
+    let mut ts = quote!(use #kp::lanes::{self, LANES, Lanes};);
     for kernel in BATCHED {
         ts.extend(lanes_fn(kernel, cx));
         ts.extend(batch_fn(kernel, cx));
@@ -169,7 +175,7 @@ fn status(s: &Shape, err: &TokenStream) -> TokenStream {
         Pivots::MassAndTask => (mass, task),
     };
     quote! {
-        let mut status = [Ok(()); L];
+        let mut status = [Ok(()); LANES];
         for (l, st) in status.iter_mut().enumerate() {
             if !(#(#finite)&&*) {
                 *st = Err(#err::NonFiniteInput);
@@ -184,7 +190,7 @@ fn status(s: &Shape, err: &TokenStream) -> TokenStream {
 fn lanes_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     let (k, kp) = (cx.k, cx.kernel_path);
     let s = shape(kernel);
-    let lanes_ty = quote!(Lanes<L>);
+    let lanes_ty = quote!(Lanes);
     let err = quote!(#kp::KernelError);
     let opts = EmitOptions {
         sin: quote!(lanes::sin),
@@ -214,7 +220,7 @@ fn lanes_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     });
     let (out, out_ty) = (Ident::new(s.output.0, Span::call_site()), &s.output.1);
     let lane_out = laned(out_ty, &lanes_ty);
-    let zero_out = laned(out_ty, &quote!(Lanes::<L>::ZERO));
+    let zero_out = laned(out_ty, &quote!(Lanes::ZERO));
     let fill = if s.symmetric {
         quote!(lanes::fill_lower(&mut #out);)
     } else {
@@ -222,11 +228,11 @@ fn lanes_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     };
     let decls = match s.pivots {
         Pivots::None => TokenStream::new(),
-        Pivots::Mass => quote!(let mut mass_pivots = [Lanes::<L>::ZERO; DOF];),
+        Pivots::Mass => quote!(let mut mass_pivots = [Lanes::ZERO; DOF];),
         Pivots::MassAndTask => quote! {
-            let mut mass_pivots = [Lanes::<L>::ZERO; DOF];
-            let mut task_diagonal = [Lanes::<L>::ZERO; TASK_DIM];
-            let mut task_pivots = [Lanes::<L>::ZERO; TASK_DIM];
+            let mut mass_pivots = [Lanes::ZERO; DOF];
+            let mut task_diagonal = [Lanes::ZERO; TASK_DIM];
+            let mut task_pivots = [Lanes::ZERO; TASK_DIM];
         },
     };
     let name = Ident::new(&format!("{}_lanes", kernel.name()), Span::call_site());
@@ -237,7 +243,7 @@ fn lanes_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     } else {
         let status = status(&s, &err);
         (
-            quote!((#lane_out, [Result<(), #err>; L])),
+            quote!((#lane_out, [Result<(), #err>; LANES])),
             quote! {
                 use lanes::{lane, lane_is_finite};
                 #status
@@ -251,7 +257,7 @@ fn lanes_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
         )
     };
     let doc = format!(
-        "{what} of `L` states at once, lane `l` holding state `l` (structure of arrays): \
+        "{what} of `LANES` states at once, lane `l` holding state `l` (structure of arrays): \
          [`{one}`]'s operations in its order on each lane, so each lane equals [`{one}`] of that \
          state bit for bit."
     );
@@ -263,7 +269,7 @@ fn lanes_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     quote! {
         #(#[doc = #doc])*
         #[allow(clippy::needless_range_loop)]
-        pub fn #name<const L: usize>(#(#args),*) -> #ret_ty {
+        pub fn #name(#(#args),*) -> #ret_ty {
             #(#unused)*
             let mut #out = #zero_out;
             #decls
@@ -303,7 +309,7 @@ fn batch_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     };
     let gathers = ids
         .iter()
-        .map(|id| quote!(let #id = lanes::gather::<LANES, _>(&#id[s..s + LANES]);));
+        .map(|id| quote!(let #id = lanes::gather(&#id[s..s + LANES]);));
     let scatter = if s.pivots == Pivots::None {
         quote! {
             let value = #lane_out(&value, l);
@@ -335,18 +341,15 @@ fn batch_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
          bit for bit. Returns the number of states written, the shortest of the slices' \
          lengths (`out` included); allocation-free."
     ));
-    // `#[inline]`: compiled where it is called (a robot crate whose users call no batch pays
-    // nothing for it).
+    // Not `#[inline]`: compiled once, in the crate that includes the module.
     quote! {
         #(#[doc = #doc])*
-        #[inline]
         pub fn #name(#(#args,)* out: &mut [#elem]) -> usize {
-            use lanes::LANES;
             let n = out.len() #(#len)*;
             let mut s = 0;
             while s + LANES <= n {
                 #(#gathers)*
-                let #value_pat = #lanes_name::<LANES>(#(&#ids),*);
+                let #value_pat = #lanes_name(#(&#ids),*);
                 for (l, #zip_status) in #iter {
                     #scatter
                 }

@@ -49,6 +49,13 @@ pub struct GenerateOptions {
     /// trait, `RobotInfo`, `TwistRow`, `KernelError` and pivot tolerance); default
     /// `::vjoint_kernel`. Another path (`crate::kernel`, say) serves a crate that re-exports it.
     pub kernel_path: String,
+    /// Also emit the batch kernels (default false): `<kernel>_lanes`, one kernel over
+    /// `vjoint_kernel::lanes::LANES` states at once, and `<kernel>_batch` over a slice of
+    /// states, for M, g, the inverse dynamics, `M^-1`, the forward dynamics and Lambda, each
+    /// state bit for bit the one-state kernel's result. Off by default: they are about as much
+    /// source again as the one-state kernels, compiled in the crate that includes the module,
+    /// which a robot whose users never evaluate many states at once need not carry.
+    pub batch: bool,
 }
 
 impl Default for GenerateOptions {
@@ -56,6 +63,7 @@ impl Default for GenerateOptions {
         GenerateOptions {
             spec_name: "<memory>".into(),
             kernel_path: DEFAULT_KERNEL_PATH.into(),
+            batch: false,
         }
     }
 }
@@ -168,7 +176,11 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
     let kernel_fns = Kernel::ALL.iter().map(|&kn| kernels::kernel_fn(kn, &cx));
     let fused_fn = kernels::fused_fn(&cx);
     let step_fns = step::step_fns(&cx, &steps);
-    let batch_fns = batch::batch_fns(&cx);
+    let batch_fns = if opts.batch {
+        batch::batch_fns(&cx)
+    } else {
+        TokenStream::new()
+    };
     let robot_impl = module::robot_impl(model, &kp, &opts.kernel_path);
     let file = quote! {
         #constants
