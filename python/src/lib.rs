@@ -122,7 +122,23 @@ impl Robot {
             let views: Vec<_> = others.iter().map(|a| a.as_array()).collect();
             let mut rw = out.try_readwrite()?;
             let slice = rw.as_slice_mut()?;
-            for (k, chunk) in slice.chunks_exact_mut(size.max(1)).enumerate().take(rows) {
+            // The generated batch kernels where the robot has them (bit for bit the loop below;
+            // the robots of `vjoint_generated::BATCH_ROBOTS`, the PUMA 560 arms).
+            let q_flat: Vec<f64> = qv.iter().copied().collect();
+            let extra_flat: Vec<Vec<f64>> =
+                views.iter().map(|v| v.iter().copied().collect()).collect();
+            let extra_refs: Vec<&[f64]> = extra_flat.iter().map(Vec::as_slice).collect();
+            let status = self.inner.batch(kernel, &q_flat, &extra_refs, slice);
+            if let Some((k, Err(e))) = status
+                .iter()
+                .flatten()
+                .enumerate()
+                .find(|(_, s)| s.is_err())
+            {
+                return Err(KernelError::new_err(format!("row {k}: {e}")));
+            }
+            let rest = if status.is_some() { 0 } else { rows };
+            for (k, chunk) in slice.chunks_exact_mut(size.max(1)).enumerate().take(rest) {
                 let q = batch_row(&qv, k);
                 let mut bufs = [[0.0; MAX_ROW]; 2];
                 for (b, v) in bufs.iter_mut().zip(&views) {

@@ -13,6 +13,7 @@ use vjoint_sim::ReferenceRobot;
 
 use crate::arrays::array;
 use crate::controller::{self, DynController};
+use crate::kernels::Kernel;
 
 /// One robot with dynamic sizes. Slices are checked by the Python layer: `q` has `n` entries,
 /// `qd`, `qdd`, `tau` have `dof`, outputs have the size of the quantity (row-major).
@@ -47,6 +48,20 @@ pub trait DynRobot: Send + Sync {
     ) -> Result<(), KernelError>;
     /// `M^-1` (`dof * dof`).
     fn mass_matrix_inverse(&self, q: &[f64], out: &mut [f64]) -> Result<(), KernelError>;
+    /// `kernel` over `rows` states at once by the robot's generated batch kernels
+    /// (`<kernel>_batch` of `vjoint-generated`, bit for bit the one-state kernels): `q` holds
+    /// `rows * n` entries, each of `extra` `rows * dof` (row-major), `out` `rows` outputs. `None`
+    /// where the robot has no batch form of `kernel` (the reference robots, the kernels without
+    /// one): the caller evaluates state by state. Otherwise each state's status.
+    fn batch(
+        &self,
+        _kernel: Kernel,
+        _q: &[f64],
+        _extra: &[&[f64]],
+        _out: &mut [f64],
+    ) -> Option<Vec<Result<(), KernelError>>> {
+        None
+    }
     /// A controller on this robot.
     fn controller(
         &self,
@@ -59,6 +74,61 @@ pub trait DynRobot: Send + Sync {
 pub struct Fixed<R, const N: usize, const D: usize, const M: usize> {
     robot: R,
     kernels: String,
+    batch: Option<BatchKernels<N, D, M>>,
+}
+
+/// `Result` of one state of a batch kernel that can fail.
+type Each<T> = Result<T, KernelError>;
+
+/// The batch kernels of one generated robot module (`<kernel>_batch`), as function pointers.
+pub struct BatchKernels<const N: usize, const D: usize, const M: usize> {
+    /// `mass_matrix_batch`.
+    pub mass_matrix: fn(&[[f64; N]], &mut [[[f64; D]; D]]) -> usize,
+    /// `gravity_batch`.
+    pub gravity: fn(&[[f64; N]], &mut [[f64; D]]) -> usize,
+    /// `inverse_dynamics_batch`.
+    pub inverse_dynamics: fn(&[[f64; N]], &[[f64; D]], &[[f64; D]], &mut [[f64; D]]) -> usize,
+    /// `mass_matrix_inverse_batch`.
+    pub mass_matrix_inverse: fn(&[[f64; N]], &mut [Each<[[f64; D]; D]>]) -> usize,
+    /// `forward_dynamics_batch`.
+    pub forward_dynamics: fn(&[[f64; N]], &[[f64; D]], &[[f64; D]], &mut [Each<[f64; D]>]) -> usize,
+    /// `operational_space_inertia_batch`.
+    pub operational_space_inertia: fn(&[[f64; N]], &mut [Each<[[f64; M]; M]>]) -> usize,
+}
+
+/// The [`BatchKernels`] of a generated module.
+macro_rules! batch_kernels {
+    ($m:path) => {{
+        use $m as module;
+        Some(BatchKernels {
+            mass_matrix: module::mass_matrix_batch,
+            gravity: module::gravity_batch,
+            inverse_dynamics: module::inverse_dynamics_batch,
+            mass_matrix_inverse: module::mass_matrix_inverse_batch,
+            forward_dynamics: module::forward_dynamics_batch,
+            operational_space_inertia: module::operational_space_inertia_batch,
+        })
+    }};
+}
+
+/// Rows of `C` entries of a row-major slice.
+fn states<const C: usize>(flat: &[f64]) -> Vec<[f64; C]> {
+    flat.chunks_exact(C).map(array).collect()
+}
+
+/// The outputs of a batch whose states can fail into `out` (`size` entries each), the status
+/// of each state returned.
+fn write_each<T>(
+    values: &[Each<T>],
+    size: usize,
+    out: &mut [f64],
+    write: impl Fn(&T, &mut [f64]),
+) -> Vec<Result<(), KernelError>> {
+    values
+        .iter()
+        .zip(out.chunks_exact_mut(size.max(1)))
+        .map(|(v, chunk)| v.as_ref().map(|x| write(x, chunk)).map_err(|e| *e))
+        .collect()
 }
 
 fn write_rows<const C: usize>(rows: &[[f64; C]], out: &mut [f64]) {
@@ -124,6 +194,54 @@ where
         write_rows(&self.robot.mass_matrix_inverse(&array(q))?, out);
         Ok(())
     }
+    fn batch(
+        &self,
+        kernel: Kernel,
+        q: &[f64],
+        extra: &[&[f64]],
+        out: &mut [f64],
+    ) -> Option<Vec<Result<(), KernelError>>> {
+        let f = self.batch.as_ref()?;
+        let q = states::<N>(q);
+        let rows = q.len();
+        let input = |k: usize| states::<D>(extra[k]);
+        Some(match kernel {
+            Kernel::MassMatrix => {
+                let mut v = vec![[[0.0; D]; D]; rows];
+                (f.mass_matrix)(&q, &mut v);
+                write_rows(v.as_flattened(), out);
+                vec![Ok(()); rows]
+            }
+            Kernel::Gravity => {
+                let mut v = vec![[0.0; D]; rows];
+                (f.gravity)(&q, &mut v);
+                write_rows(&v, out);
+                vec![Ok(()); rows]
+            }
+            Kernel::InverseDynamics => {
+                let mut v = vec![[0.0; D]; rows];
+                (f.inverse_dynamics)(&q, &input(0), &input(1), &mut v);
+                write_rows(&v, out);
+                vec![Ok(()); rows]
+            }
+            Kernel::MassMatrixInverse => {
+                let mut v = vec![Ok([[0.0; D]; D]); rows];
+                (f.mass_matrix_inverse)(&q, &mut v);
+                write_each(&v, D * D, out, |m, chunk| write_rows(m, chunk))
+            }
+            Kernel::ForwardDynamics => {
+                let mut v = vec![Ok([0.0; D]); rows];
+                (f.forward_dynamics)(&q, &input(0), &input(1), &mut v);
+                write_each(&v, D, out, |x, chunk| chunk.copy_from_slice(x))
+            }
+            Kernel::Lambda => {
+                let mut v = vec![Ok([[0.0; M]; M]); rows];
+                (f.operational_space_inertia)(&q, &mut v);
+                write_each(&v, M * M, out, |m, chunk| write_rows(m, chunk))
+            }
+            _ => return None,
+        })
+    }
     fn controller(
         &self,
         name: &str,
@@ -136,11 +254,16 @@ where
 fn fixed<R, const N: usize, const D: usize, const M: usize>(
     robot: R,
     kernels: String,
+    batch: Option<BatchKernels<N, D, M>>,
 ) -> Box<dyn DynRobot>
 where
     R: Robot<N, D, M> + Clone + Send + Sync + 'static,
 {
-    Box::new(Fixed::<R, N, D, M> { robot, kernels })
+    Box::new(Fixed::<R, N, D, M> {
+        robot,
+        kernels,
+        batch,
+    })
 }
 
 /// The dimensions the reference robots are built for: the experiments' list (a test checks
@@ -150,7 +273,7 @@ macro_rules! reference_dispatch {
         match ($model.n_real(), $model.dof(), $model.task_dim()) {
             $(
                 ($n, $d, $m) => ReferenceRobot::<$n, $d, $m>::new($model)
-                    .map(|r| fixed::<_, $n, $d, $m>(r, "reference".to_string()))
+                    .map(|r| fixed::<_, $n, $d, $m>(r, "reference".to_string(), None))
                     .map_err(|e| e.to_string()),
             )*
             _ => Err(vjoint_experiments::robots::unsupported($model)),
@@ -196,44 +319,55 @@ pub fn generated_robot(model: &Model) -> Option<Box<dyn DynRobot>> {
     let name = vjoint_experiments::robots::compiled_name(model)?;
     let label = format!("generated ({name})");
     Some(match name {
-        "puma560" => {
-            fixed::<_, { g::puma560::N_REAL }, { g::puma560::DOF }, { g::puma560::TASK_DIM }>(
-                g::puma560::Puma560,
-                label,
-            )
-        }
+        "puma560" => fixed::<
+            _,
+            { g::puma560::N_REAL },
+            { g::puma560::DOF },
+            { g::puma560::TASK_DIM },
+        >(g::puma560::Puma560, label, batch_kernels!(g::puma560)),
         "puma560_plain" => fixed::<
             _,
             { g::puma560_plain::N_REAL },
             { g::puma560_plain::DOF },
             { g::puma560_plain::TASK_DIM },
-        >(g::puma560_plain::Puma560Plain, label),
-        "planar2" => {
-            fixed::<_, { g::planar2::N_REAL }, { g::planar2::DOF }, { g::planar2::TASK_DIM }>(
-                g::planar2::Planar2,
-                label,
-            )
-        }
+        >(
+            g::puma560_plain::Puma560Plain,
+            label,
+            batch_kernels!(g::puma560_plain),
+        ),
+        "planar2" => fixed::<
+            _,
+            { g::planar2::N_REAL },
+            { g::planar2::DOF },
+            { g::planar2::TASK_DIM },
+        >(g::planar2::Planar2, label, None),
         "ur5e" => fixed::<_, { g::ur5e::N_REAL }, { g::ur5e::DOF }, { g::ur5e::TASK_DIM }>(
             g::ur5e::Ur5e,
             label,
+            None,
         ),
         "ur5e_plain" => {
             fixed::<_, { g::ur5e_plain::N_REAL }, { g::ur5e_plain::DOF }, { g::ur5e_plain::TASK_DIM }>(
                 g::ur5e_plain::Ur5ePlain,
                 label,
+                None,
             )
         }
         "panda" => fixed::<_, { g::panda::N_REAL }, { g::panda::DOF }, { g::panda::TASK_DIM }>(
             g::panda::Panda,
             label,
+            None,
         ),
         "panda_plain" => fixed::<
             _,
             { g::panda_plain::N_REAL },
             { g::panda_plain::DOF },
             { g::panda_plain::TASK_DIM },
-        >(g::panda_plain::PandaPlain, label),
+        >(
+            g::panda_plain::PandaPlain,
+            label,
+            None,
+        ),
         _ => return None,
     })
 }

@@ -183,3 +183,31 @@ def test_non_finite_state_faults_with_a_safe_command(puma):
     q[2] = np.nan
     tau = c.step(q, np.zeros(6), np.eye(4))
     assert c.fault == "non-finite input" and np.all(np.isfinite(tau))
+
+
+@pytest.mark.parametrize("name", ["puma560", "puma560_plain", "ur5e"])
+def test_every_batch_kernel_equals_the_one_state_calls_bit_for_bit(name, rng):
+    """The PUMA arms' batch calls go through the generated `<kernel>_batch` (four states per
+    lane kernel, the remainder state by state), the UR5e's through the one-state loop: each
+    row equals the one-state call exactly, and a failing row is named."""
+    r = vjoint.Robot(vjoint.shipped_spec(name))
+    rows = 11
+    q = random_q(rng, r.spec, rows)
+    qd, qdd, tau = (rng.uniform(-1, 1, (rows, r.dof)) for _ in range(3))
+    calls = [
+        ("mass_matrix", (q,)),
+        ("gravity", (q,)),
+        ("inverse_dynamics", (q, qd, qdd)),
+        ("mass_matrix_inverse", (q,)),
+        ("forward_dynamics", (q, qd, 20 * tau)),
+        ("operational_space_inertia", (q,)),
+    ]
+    for kernel, args in calls:
+        batch = getattr(r, kernel + "_batch")(*args)
+        for k in range(rows):
+            one = getattr(r, kernel)(*(a[k] for a in args))
+            assert np.array_equal(batch[k], one), (name, kernel, k)
+    bad = q.copy()
+    bad[6, 0] = np.nan
+    with pytest.raises(vjoint.KernelError, match="row 6"):
+        r.forward_dynamics_batch(bad, qd, tau)
