@@ -13,6 +13,7 @@
 use vjoint_generated::planar2::Planar2;
 use vjoint_generated::puma560::Puma560;
 use vjoint_generated::puma560_plain::Puma560Plain;
+use vjoint_generated::ur5e::{self, Ur5e};
 use vjoint_runtime::linalg;
 use vjoint_runtime::{
     ArmState, Controller, KernelError, OscStepInput, PlainOsc, PlainOscConfig, Robot, TaskTarget,
@@ -22,7 +23,7 @@ use vjoint_test_support::Rng;
 use vjoint_test_support::measure::rel_err;
 use vjoint_test_support::pose::displace;
 use vjoint_test_support::puma::singular_configurations;
-use vjoint_test_support::robots::KernelsOnly;
+use vjoint_test_support::robots::{KernelsOnly, StepCounter};
 
 /// The relative agreement the issue asks for, where `J M^-1 J^T` is well conditioned.
 const TOL: f64 = 1e-12;
@@ -179,13 +180,19 @@ fn flat<const M: usize>(m: &[[f64; M]; M]) -> Vec<f64> {
 }
 
 /// `VirtualOsc` on `robot` (generated step) and on its runtime route, one step each from the
-/// same workspace.
+/// same workspace. `weighted`: random virtual weights (1 to 200) and random `rotation_only`
+/// flags on the revolute virtual joints (the joints with angular task rows), else the
+/// configuration of `VirtualOscConfig::new`. Every case must have gone through the robot's
+/// generated step.
 fn compare_virtual<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M> + Copy>(
     robot: R,
     seed: u64,
     extra: &[[f64; N]],
+    weighted: bool,
 ) -> Agreement {
     let slow = KernelsOnly(&robot);
+    let counted = StepCounter::new(&robot);
+    let revolute = vjoint_runtime::rotational_virtual_joints(&robot);
     let mut rng = Rng::new(seed);
     let mut agree = Agreement::new();
     let mut cases: Vec<_> = (0..1000).map(|_| random_case(&robot, &mut rng)).collect();
@@ -200,11 +207,24 @@ fn compare_virtual<const N: usize, const D: usize, const M: usize, R: Robot<N, D
         };
         randomise_gains(&mut rng, &mut ctrl.config.gains, &mut ctrl.config.real_null);
         ctrl.config.virtual_feedback = rng.coin(0.8);
+        if weighted {
+            for (k, &rev) in revolute.iter().enumerate() {
+                if ctrl.config.is_virtual[k] {
+                    ctrl.config.virtual_weight[k] = rng.range(1.0, 200.0);
+                    ctrl.config.rotation_only[k] = rev && rng.coin(0.5);
+                }
+            }
+        }
         let (mut w1, mut w2) = (ctrl.workspace(), ctrl.workspace());
         w1.virtual_state = *vs;
         w2.virtual_state = *vs;
-        let a = ctrl.step(&robot, &mut w1, state, target);
+        let before = counted.answered.get();
+        let a = ctrl.step(&counted, &mut w1, state, target);
         let b = ctrl.step(&slow, &mut w2, state, target);
+        assert!(
+            counted.answered.get() > before,
+            "case {n}: the generated step was not used"
+        );
         assert_eq!(a.fault, b.fault, "case {n}: faults differ");
         agree.cases += 1;
         if a.fault.is_some() {
@@ -310,6 +330,8 @@ fn the_generated_steps_are_provided_and_the_wrapper_hides_them() {
         kp: [1.0; 6],
         kv: [1.0; 6],
         motion: [true; 6],
+        virtual_weight: [1.0; 10],
+        rotation_only: [false; 10],
         pivot_tolerance: 1e-10,
     };
     assert!(matches!(Puma560.virtual_osc_step(&input), Some(Ok(_))));
@@ -357,18 +379,137 @@ fn input_plain(i: &OscStepInput<6, 10, 6>) -> OscStepInput<6, 6, 6> {
         kp: i.kp,
         kv: i.kv,
         motion: i.motion,
+        virtual_weight: [1.0; 6],
+        rotation_only: [false; 6],
         pivot_tolerance: i.pivot_tolerance,
     }
 }
 
 #[test]
 fn puma560_virtual_step_equals_the_runtime_step() {
-    let a = compare_virtual(Puma560, 15, &puma_singular());
+    let a = compare_virtual(Puma560, 15, &puma_singular(), false);
     report("puma560 virtual_osc_step", &a);
     assert_eq!(
         a.widened, 0,
         "the augmented arm's Lambda is well conditioned"
     );
+}
+
+#[test]
+fn puma560_weighted_virtual_step_equals_the_runtime_step() {
+    let a = compare_virtual(Puma560, 21, &puma_singular(), true);
+    report("puma560 virtual_osc_step, weighted", &a);
+    assert_eq!(a.widened, 0);
+}
+
+#[test]
+fn ur5e_virtual_step_with_weights_and_rotation_only_equals_the_runtime_step() {
+    // The UR5e's offset virtual rotation (`v1`) is rotation-only by default; the weights and
+    // the other flags random.
+    assert!(
+        VirtualOscConfig::new(&Ur5e, 1.0, 1.0, 1e-3)
+            .rotation_only
+            .iter()
+            .any(|&r| r)
+    );
+    let d = compare_virtual(Ur5e, 23, &[], false);
+    report("ur5e virtual_osc_step, defaults", &d);
+    let a = compare_virtual(Ur5e, 22, &[], true);
+    report("ur5e virtual_osc_step, weighted", &a);
+    assert!(
+        d.widened <= 10,
+        "{} comparisons needed 10 cond eps",
+        d.widened
+    );
+    // Heavy virtual joints (up to 200 times the spec's) leave the augmented Lambda nearly the
+    // real arm's, ill conditioned near its singularities: 167 of 6000 comparisons at seed 22
+    // needed 10 cond eps (of the unweighted law, the smaller), the worst 4e-11.
+    assert!(
+        a.widened <= 300,
+        "{} comparisons needed 10 cond eps",
+        a.widened
+    );
+    assert!(a.worst_widened <= 1e-10, "worst {:.1e}", a.worst_widened);
+}
+
+/// The step covers `rotation_only` on the revolute virtual joints only: the flag on a real
+/// joint or a prismatic virtual one is answered `None` (the runtime's algebra).
+#[test]
+fn a_rotation_only_flag_the_step_does_not_cover_is_answered_none() {
+    let info = Ur5e.info();
+    let revolute = vjoint_runtime::rotational_virtual_joints(&Ur5e);
+    let q = [0.3, -0.6, 0.5, 0.4, 0.9, 0.2];
+    let pose = Ur5e.pose(&q);
+    let config = VirtualOscConfig::new(&Ur5e, 100.0, 20.0, 1e-3);
+    let mut input = OscStepInput {
+        q,
+        qd: [0.0; ur5e::DOF],
+        q_virtual: [0.0; ur5e::DOF],
+        gamma0: [0.0; ur5e::DOF],
+        position: [pose[0][3], pose[1][3], pose[2][3]],
+        rotation: std::array::from_fn(|i| std::array::from_fn(|j| pose[i][j])),
+        velocity: [0.0; 6],
+        acceleration: [0.0; 6],
+        force: [0.0; 6],
+        kp: [1.0; 6],
+        kv: [1.0; 6],
+        motion: [true; 6],
+        virtual_weight: [1.0; ur5e::DOF],
+        rotation_only: [false; ur5e::DOF],
+        pivot_tolerance: 1e-10,
+    };
+    for (k, &rev) in revolute.iter().enumerate() {
+        input.rotation_only = [false; ur5e::DOF];
+        input.rotation_only[k] = true;
+        let covered = info.is_virtual[k] && rev;
+        assert_eq!(
+            Ur5e.virtual_osc_step(&input).is_some(),
+            covered,
+            "joint {k}"
+        );
+    }
+    input.rotation_only = config.rotation_only;
+    assert!(matches!(Ur5e.virtual_osc_step(&input), Some(Ok(_))));
+}
+
+/// The experiments' default `virtual-osc` (weight 50 on the virtual joints that absorb
+/// position, the offset virtual rotations rotation-only) runs the generated step on the shipped
+/// arms that have such joints.
+#[test]
+fn the_default_virtual_osc_config_goes_through_the_generated_step() {
+    fn check<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(robot: &R) {
+        let name = robot.info().name;
+        let config =
+            vjoint_experiments::controllers::virtual_osc_config(robot, &Default::default());
+        assert!(
+            config.virtual_weight.iter().any(|&w| w != 1.0),
+            "{name}: the default weights some virtual joints"
+        );
+        let ctrl = VirtualOsc { config };
+        let counted = StepCounter::new(robot);
+        let mut ws = ctrl.workspace();
+        let q: [f64; N] = std::array::from_fn(|i| 0.3 + 0.1 * i as f64);
+        let state = ArmState::at_rest(q);
+        let target = TaskTarget::hold(&robot.pose(&q));
+        for _ in 0..10 {
+            let out = ctrl.step(&counted, &mut ws, &state, &target);
+            assert_eq!(out.fault, None, "{name}");
+        }
+        assert!(
+            counted.answered.get() >= 10,
+            "{name}: the generated step was not used"
+        );
+    }
+    assert!(
+        vjoint_experiments::controllers::virtual_osc_config(&Ur5e, &Default::default())
+            .rotation_only
+            .iter()
+            .any(|&r| r),
+        "the UR5e's default has a rotation-only joint"
+    );
+    check(&Ur5e);
+    check(&Puma560);
+    check(&vjoint_generated::panda::Panda);
 }
 
 #[test]
@@ -401,7 +542,7 @@ fn puma560_plain_step_equals_the_runtime_step() {
 fn planar2_steps_equal_the_runtime_steps() {
     // The stretched and folded elbow.
     let singular = [[0.4, 0.0], [-1.0, std::f64::consts::PI]];
-    let v = compare_virtual(Planar2, 18, &singular);
+    let v = compare_virtual(Planar2, 18, &singular, false);
     report("planar2 virtual_osc_step", &v);
     assert_eq!(v.widened, 0);
     let p = compare_plain(Planar2, 19, &singular);

@@ -270,8 +270,10 @@ pub trait Robot<const N: usize, const D: usize, const M: usize> {
 
     /// The core of one virtual-joint operational-space step (`vjoint_runtime::VirtualOsc`,
     /// full compensation) in one generated function: see [`osc`] for what it computes. `None`
-    /// (the default): the robot has no generated step, and the controller runs its own
-    /// algebra on the kernels above. Generated robots with virtual joints override it.
+    /// (the default): the robot has no generated step, or its step does not cover this input
+    /// (a `rotation_only` flag on a joint other than a revolute virtual one), and the
+    /// controller runs its own algebra on the kernels above. Generated robots with virtual
+    /// joints override it.
     ///
     /// # Errors
     /// (Inside the `Some`) `NonFiniteInput` for a non-finite `q`, `qd`, `q_virtual` or target

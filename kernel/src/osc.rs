@@ -14,6 +14,9 @@
 //! - `Gamma = J^T (Lambda (f* - Jdot qd) + F_force - Jbar^T Gamma_0) + Gamma_0 + b + g`
 //!   (the full compensation of `vjoint_runtime::osc`);
 //! - `qdd = M^-1 (Gamma - b - g)` (the virtual-joint step only).
+//!
+//! In the virtual-joint step, `M` has each virtual joint's own diagonal entry times its
+//! `virtual_weight`, and `J` zero position rows in the columns of the `rotation_only` joints.
 
 /// One step's inputs (see the [module docs](self)).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -45,6 +48,16 @@ pub struct OscStepInput<const N: usize, const K: usize, const M: usize> {
     pub kv: [f64; M],
     /// Selection: `true` = motion-controlled row, `false` = force-controlled row.
     pub motion: [bool; M],
+    /// The virtual joints' weight `w` (chain order; only the virtual rows are read): each
+    /// multiplies its joint's own diagonal entry of `M` (`vjoint_runtime`'s
+    /// `VirtualOscConfig::virtual_weight`; ones: the spec's `M`). The plain step ignores it.
+    pub virtual_weight: [f64; K],
+    /// Joints taken as rotations about an axis through the control point (chain order): the
+    /// position rows of their Jacobian columns are zero in the law (`Lambda`, `J^T F`, `J q_v`,
+    /// `xd`; `VirtualOscConfig::rotation_only`). A generated step covers the revolute virtual
+    /// joints; the flag on another joint makes the robot's `virtual_osc_step` answer `None`.
+    /// The plain step ignores it.
+    pub rotation_only: [bool; K],
     /// Relative pivot tolerance of both factorisations (normally
     /// [`RELATIVE_PIVOT_TOLERANCE`](crate::RELATIVE_PIVOT_TOLERANCE)).
     pub pivot_tolerance: f64,

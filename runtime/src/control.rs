@@ -27,10 +27,12 @@ impl<const N: usize> ArmState<N> {
         }
     }
 
-    fn is_finite(&self) -> bool {
-        linalg::all_finite(&self.q)
-            && linalg::all_finite(&self.qd)
-            && linalg::all_finite(&self.wrench)
+    /// [`linalg::finite_residue`] of every entry.
+    #[inline]
+    fn finite_residue(&self) -> f64 {
+        linalg::finite_residue(&self.q)
+            + linalg::finite_residue(&self.qd)
+            + linalg::finite_residue(&self.wrench)
     }
 }
 
@@ -70,12 +72,18 @@ impl TaskTarget {
         }
     }
 
-    fn is_finite(&self) -> bool {
-        linalg::all_finite(&self.position)
-            && linalg::all_finite_mat(&self.rotation)
-            && linalg::all_finite(&self.velocity)
-            && linalg::all_finite(&self.acceleration)
-            && linalg::all_finite(&self.wrench)
+    /// [`linalg::finite_residue`] of every entry.
+    #[inline]
+    fn finite_residue(&self) -> f64 {
+        linalg::finite_residue(&self.position)
+            + self
+                .rotation
+                .iter()
+                .map(linalg::finite_residue)
+                .sum::<f64>()
+            + linalg::finite_residue(&self.velocity)
+            + linalg::finite_residue(&self.acceleration)
+            + linalg::finite_residue(&self.wrench)
     }
 }
 
@@ -427,7 +435,7 @@ impl<const N: usize> RateGuard<N> {
 
 /// Input check shared by all controllers.
 pub(crate) fn inputs_finite<const N: usize>(state: &ArmState<N>, target: &TaskTarget) -> bool {
-    state.is_finite() && target.is_finite()
+    state.finite_residue() + target.finite_residue() == 0.0
 }
 
 /// The real rows of an augmented vector (`D`), real joint order.

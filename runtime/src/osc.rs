@@ -17,9 +17,59 @@
 //! `k q_v` balances it (3 cm on the shipped PUMA), and the real rows of `Gamma` carry that
 //! error; with full compensation the real rows get exactly the real arm's `g_r`.
 
-use crate::RobotInfo;
-use crate::control::{Inverse, TaskGains, TaskTarget};
+use crate::control::{ArmState, Inverse, TaskGains, TaskTarget};
 use crate::linalg;
+use crate::{OscStepInput, RobotInfo};
+
+/// The operands of one evaluation of the law's core (the joint space `K`: the augmented `D`
+/// or the real `N`), by reference: what both routes (the generated step and the runtime's
+/// algebra) read besides the configuration.
+#[derive(Clone, Copy)]
+pub(crate) struct CoreArgs<'a, const N: usize, const K: usize> {
+    /// The measured state (real joints).
+    pub(crate) state: &'a ArmState<N>,
+    /// The task target.
+    pub(crate) target: &'a TaskTarget,
+    /// Joint rates of the law's joint space.
+    pub(crate) qd: &'a [f64; K],
+    /// The virtual displacement fed back as `J q_v` (zeros: none).
+    pub(crate) q_virtual: &'a [f64; K],
+    /// Null-space torque `Gamma_0`.
+    pub(crate) gamma0: &'a [f64; K],
+}
+
+impl<const N: usize, const K: usize> CoreArgs<'_, N, K> {
+    /// The generated step's input for these operands, `gains` and `pivot_tolerance`, with the
+    /// virtual joints' `virtual_weight` and `rotation_only` (ones and `false` for the plain
+    /// step, which reads neither).
+    #[inline]
+    pub(crate) fn step_input<const M: usize>(
+        &self,
+        gains: &TaskGains<M>,
+        pivot_tolerance: f64,
+        virtual_weight: &[f64; K],
+        rotation_only: &[bool; K],
+    ) -> OscStepInput<N, K, M> {
+        let t = self.target;
+        OscStepInput {
+            q: self.state.q,
+            qd: *self.qd,
+            q_virtual: *self.q_virtual,
+            gamma0: *self.gamma0,
+            position: t.position,
+            rotation: t.rotation,
+            velocity: gains.select(&t.velocity),
+            acceleration: gains.select(&t.acceleration),
+            force: force_rows(gains, t, &self.state.wrench),
+            kp: gains.kp,
+            kv: gains.kv,
+            motion: gains.motion,
+            virtual_weight: *virtual_weight,
+            rotation_only: *rotation_only,
+            pivot_tolerance,
+        }
+    }
+}
 
 /// Inputs of one OSC evaluation (all in the `K`-dimensional joint space of the law).
 pub(crate) struct OscTerms<'a, const K: usize, const M: usize> {

@@ -82,8 +82,8 @@ use crate::control::{
 };
 use crate::integral::{IntegralState, TaskIntegral};
 use crate::linalg;
-use crate::osc::{OscTerms, force_rows, osc_torque, rows_match};
-use crate::{KernelError, OscStepInput, RELATIVE_PIVOT_TOLERANCE, Robot};
+use crate::osc::{CoreArgs, OscTerms, osc_torque, rows_match};
+use crate::{KernelError, OscStepOutput, RELATIVE_PIVOT_TOLERANCE, Robot};
 
 /// Position and velocity of the virtual joints, by chain index (real entries stay 0).
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -104,6 +104,11 @@ impl<const D: usize> Default for VirtualState<D> {
 }
 
 impl<const D: usize> VirtualState<D> {
+    /// Whether every position and velocity is finite (one pass).
+    fn is_finite(&self) -> bool {
+        linalg::finite_residue(&self.q) + linalg::finite_residue(&self.qd) == 0.0
+    }
+
     /// Largest `|q_v|`.
     pub fn max_abs_q(&self) -> f64 {
         linalg::max_abs(&self.q)
@@ -365,7 +370,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         if !control::inputs_finite(state, target) {
             return control::faulted(robot, kind, c.safe, &state.q, Fault::NonFiniteInput);
         }
-        if !(linalg::all_finite(&ws.virtual_state.q) && linalg::all_finite(&ws.virtual_state.qd)) {
+        if !ws.virtual_state.is_finite() {
             ws.virtual_state = VirtualState::default();
         }
         let q = &state.q;
@@ -373,55 +378,55 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
         let gamma0 = self.null_space_torque(robot, ws, state);
         let q_virtual = if c.virtual_feedback { vs.q } else { [0.0; D] };
-        let nominal = match evaluate(robot, c, state, target, &qd, &q_virtual, &gamma0) {
+        let args = CoreArgs {
+            state,
+            target,
+            qd: &qd,
+            q_virtual: &q_virtual,
+            gamma0: &gamma0,
+        };
+        let nominal = match evaluate(robot, c, &args) {
             Ok(core) => core,
             Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
         };
         let inertia = control::real_rows(&c.real_index, &nominal.mass_diagonal);
         let mut brake = [0.0; N];
         let braked = c.rate_guard.apply(&mut brake, &state.qd, &inertia);
-        let (core, flagged) =
-            match self.fit_limits(robot, state, target, &qd, &q_virtual, &nominal, &brake) {
-                Ok(Some((core, scales, binding))) => {
-                    ws.scales = scales;
-                    let mut f = braked;
-                    for (x, b) in f.iter_mut().zip(binding) {
-                        *x |= b;
-                    }
-                    (core, f)
-                }
-                Ok(None) => {
-                    ws.scales = (1.0, 1.0);
-                    (nominal, braked)
-                }
-                Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
-            };
-        let Core {
-            gamma,
-            qdd,
-            error,
-            lambda,
-            mass_diagonal,
-        } = core;
+        // The command sent: the real rows of Gamma with the brake.
+        let sent = |g: &[f64; D]| -> [f64; N] {
+            core::array::from_fn(|i| g.get(c.real_index[i]).copied().unwrap_or(0.0) + brake[i])
+        };
+        let tau = sent(&nominal.gamma);
+        let fitted = match self.fit_limits(robot, &args, &nominal, &tau, &sent) {
+            Ok(fitted) => fitted,
+            Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
+        };
+        let (core, raw, flagged) = match &fitted {
+            Some((core, scales, binding)) => {
+                ws.scales = *scales;
+                let flagged: [bool; N] = core::array::from_fn(|i| braked[i] | binding[i]);
+                (core, sent(&core.gamma), flagged)
+            }
+            None => {
+                ws.scales = (1.0, 1.0);
+                (&nominal, tau, braked)
+            }
+        };
         let mut next = vs;
         for k in 0..D {
             if c.is_virtual[k] {
-                next.qd[k] += c.dt * qdd[k];
+                next.qd[k] += c.dt * core.qdd[k];
                 next.q[k] += c.dt * next.qd[k];
             }
         }
-        if !(linalg::all_finite(&next.q) && linalg::all_finite(&next.qd)) {
+        if !next.is_finite() {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
         ws.virtual_state = next;
-        ws.gamma = gamma;
-        ws.error = error;
-        ws.lambda = lambda;
-        ws.mass_diagonal = mass_diagonal;
-        let mut raw = control::real_rows(&c.real_index, &gamma);
-        for (r, b) in raw.iter_mut().zip(brake.iter()) {
-            *r += b;
-        }
+        ws.gamma = core.gamma;
+        ws.error = core.error;
+        ws.lambda = core.lambda;
+        ws.mass_diagonal = core.mass_diagonal;
         control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, flagged)
     }
 
@@ -460,53 +465,43 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         gamma0
     }
 
-    /// The limit fitting of the module docs: `None` when the nominal command (with the
-    /// brake) fits or scaling is off; else the scaled core, `(s, r)` and the joints that
-    /// bind when `s < 1`.
-    #[allow(clippy::too_many_arguments, clippy::type_complexity)]
+    /// The limit fitting of the module docs: `None` when the nominal command `tau` (with the
+    /// brake; `sent` gives it for any `Gamma`) fits or scaling is off; else the scaled core,
+    /// `(s, r)` and the joints that bind when `s < 1`.
+    #[allow(clippy::type_complexity)]
     fn fit_limits<R: Robot<N, D, M>>(
         &self,
         robot: &R,
-        state: &ArmState<N>,
-        target: &TaskTarget,
-        qd: &[f64; D],
-        q_virtual: &[f64; D],
+        args: &CoreArgs<'_, N, D>,
         nominal: &Core<D, M>,
-        brake: &[f64; N],
+        tau: &[f64; N],
+        sent: &impl Fn(&[f64; D]) -> [f64; N],
     ) -> Result<Option<(Core<D, M>, (f64, f64), [bool; N])>, Fault> {
         let c = &self.config;
-        let real = |g: &[f64; D]| {
-            let mut r = control::real_rows(&c.real_index, g);
-            for (x, b) in r.iter_mut().zip(brake.iter()) {
-                *x += b;
-            }
-            r
-        };
-        let tau = real(&nominal.gamma);
         let fits = tau
             .iter()
             .zip(c.effort_limit.iter())
             .all(|(t, l)| !(l.is_finite() && *l > 0.0) || t.abs() <= *l);
-        if !c.limit_scaling || fits || !linalg::all_finite(&tau) {
+        if !c.limit_scaling || fits || !linalg::all_finite(tau) {
             return Ok(None);
         }
         // Without Gamma_0, and without Gamma_0 and f* (kp = kv = 0, no feed-forward).
-        let task_only = evaluate(robot, c, state, target, qd, q_virtual, &[0.0; D])?;
+        let no_null = CoreArgs {
+            gamma0: &[0.0; D],
+            ..*args
+        };
+        let task_only = evaluate(robot, c, &no_null)?;
         let mut hold_config = *c;
         hold_config.gains.kp = [0.0; M];
         hold_config.gains.kv = [0.0; M];
-        let mut hold_target = *target;
+        let mut hold_target = *args.target;
         hold_target.acceleration = [0.0; 6];
-        let hold = evaluate(
-            robot,
-            &hold_config,
-            state,
-            &hold_target,
-            qd,
-            q_virtual,
-            &[0.0; D],
-        )?;
-        let (t_hold, t_task) = (real(&hold.gamma), real(&task_only.gamma));
+        let hold_args = CoreArgs {
+            target: &hold_target,
+            ..no_null
+        };
+        let hold = evaluate(robot, &hold_config, &hold_args)?;
+        let (t_hold, t_task) = (sent(&hold.gamma), sent(&task_only.gamma));
         let d_task: [f64; N] = core::array::from_fn(|i| t_task[i] - t_hold[i]);
         let d_null: [f64; N] = core::array::from_fn(|i| tau[i] - t_task[i]);
         let (s, r) = match largest_fitting(&t_task, &d_null, &c.effort_limit) {
@@ -522,11 +517,9 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         let core = Core {
             gamma: mix(&hold.gamma, &task_only.gamma, &nominal.gamma),
             qdd: mix(&hold.qdd, &task_only.qdd, &nominal.qdd),
-            error: nominal.error,
-            lambda: nominal.lambda,
-            mass_diagonal: nominal.mass_diagonal,
+            ..*nominal
         };
-        let sent = real(&core.gamma);
+        let sent = sent(&core.gamma);
         let binding: [bool; N] = core::array::from_fn(|i| {
             let l = c.effort_limit[i];
             s < 1.0 && l.is_finite() && sent[i].abs() >= l * (1.0 - 1e-9)
@@ -540,18 +533,14 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
 fn evaluate<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
     robot: &R,
     c: &VirtualOscConfig<N, D, M>,
-    state: &ArmState<N>,
-    target: &TaskTarget,
-    qd: &[f64; D],
-    q_virtual: &[f64; D],
-    gamma0: &[f64; D],
+    args: &CoreArgs<'_, N, D>,
 ) -> Result<Core<D, M>, Fault> {
-    let core = match generated_core(robot, c, state, target, qd, q_virtual, gamma0) {
+    let core = match generated_core(robot, c, args) {
         Some(Ok(core)) => core,
         Some(Err(e)) => return Err(Fault::Kernel(e)),
-        None => runtime_core(robot, c, state, target, qd, q_virtual, gamma0)?,
+        None => runtime_core(robot, c, args)?,
     };
-    if linalg::all_finite(&core.gamma) && linalg::all_finite(&core.qdd) {
+    if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
         Ok(core)
     } else {
         Err(Fault::NonFiniteOutput)
@@ -559,57 +548,28 @@ fn evaluate<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
 }
 
 /// What the core of a step produces, by either route: `Gamma` (`D`), `qdd = M^-1 (Gamma - b -
-/// g)` (read on the virtual rows), the task error, Lambda and the diagonal of M.
-struct Core<const D: usize, const M: usize> {
-    gamma: [f64; D],
-    qdd: [f64; D],
-    error: [f64; M],
-    lambda: [[f64; M]; M],
-    mass_diagonal: [f64; D],
-}
+/// g)` (read on the virtual rows), the task error, Lambda and the diagonal of M (the
+/// generated step's output).
+type Core<const D: usize, const M: usize> = OscStepOutput<D, M>;
 
 /// The robot's generated step ([`Robot::virtual_osc_step`]), where it has one and the
-/// configuration is one it covers (full compensation, the robot's own task rows); `None`
-/// otherwise.
+/// configuration is one it covers (full compensation, the robot's own task rows, and the
+/// robot's step covering the `rotation_only` flags); `None` otherwise.
 fn generated_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
     robot: &R,
     c: &VirtualOscConfig<N, D, M>,
-    state: &ArmState<N>,
-    target: &TaskTarget,
-    qd: &[f64; D],
-    q_virtual: &[f64; D],
-    gamma0: &[f64; D],
+    args: &CoreArgs<'_, N, D>,
 ) -> Option<Result<Core<D, M>, KernelError>> {
-    if !(c.full_compensation
-        && rows_match(&c.gains, robot.info())
-        && c.virtual_weight.iter().all(|&w| w == 1.0)
-        && !c.rotation_only.iter().any(|&r| r))
-    {
+    if !(c.full_compensation && rows_match(&c.gains, robot.info())) {
         return None;
     }
-    let input = OscStepInput {
-        q: state.q,
-        qd: *qd,
-        q_virtual: *q_virtual,
-        gamma0: *gamma0,
-        position: target.position,
-        rotation: target.rotation,
-        velocity: c.gains.select(&target.velocity),
-        acceleration: c.gains.select(&target.acceleration),
-        force: force_rows(&c.gains, target, &state.wrench),
-        kp: c.gains.kp,
-        kv: c.gains.kv,
-        motion: c.gains.motion,
-        pivot_tolerance: c.pivot_tolerance,
-    };
-    let out = robot.virtual_osc_step(&input)?;
-    Some(out.map(|o| Core {
-        gamma: o.gamma,
-        qdd: o.qdd,
-        error: o.error,
-        lambda: o.lambda,
-        mass_diagonal: o.mass_diagonal,
-    }))
+    let input = args.step_input(
+        &c.gains,
+        c.pivot_tolerance,
+        &c.virtual_weight,
+        &c.rotation_only,
+    );
+    robot.virtual_osc_step(&input)
 }
 
 /// The step's core on the robot's kernels and the runtime's own algebra (eqs. 6-7 as in the
@@ -617,12 +577,15 @@ fn generated_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D,
 fn runtime_core<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
     robot: &R,
     c: &VirtualOscConfig<N, D, M>,
-    state: &ArmState<N>,
-    target: &TaskTarget,
-    qd: &[f64; D],
-    q_virtual: &[f64; D],
-    gamma0: &[f64; D],
+    args: &CoreArgs<'_, N, D>,
 ) -> Result<Core<D, M>, Fault> {
+    let CoreArgs {
+        state,
+        target,
+        qd,
+        q_virtual,
+        gamma0,
+    } = *args;
     let mut terms = robot.dynamics_terms(&state.q, qd);
     for (k, row) in terms.mass.iter_mut().enumerate() {
         if c.is_virtual[k] {

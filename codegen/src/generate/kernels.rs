@@ -404,7 +404,7 @@ fn symmetric_fill(arg: TokenStream, size: usize) -> TokenStream {
 }
 
 /// Whether any node reachable from `outputs` is the input `input`.
-fn uses(graph: &Graph, outputs: &[ExprId], input: ExprId) -> bool {
+pub(super) fn uses(graph: &Graph, outputs: &[ExprId], input: ExprId) -> bool {
     let mut seen = vec![false; graph.len()];
     let mut stack: Vec<ExprId> = outputs.to_vec();
     while let Some(n) = stack.pop() {

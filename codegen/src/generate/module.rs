@@ -3,7 +3,7 @@
 
 use proc_macro2::{Literal, TokenStream};
 use quote::{format_ident, quote};
-use vjoint_model::{ChainJoint, Model};
+use vjoint_model::{ChainJoint, JointKind, Model};
 
 use super::sections::int;
 use super::{fingerprint, upper_camel};
@@ -156,11 +156,35 @@ pub(super) fn robot_impl(model: &Model, kp: &TokenStream, kp_text: &str) -> Toke
     let robot_name = &model.name;
     let type_name = format_ident!("{}", upper_camel(robot_name));
     let virtual_step = if model.n_virtual() > 0 {
+        // The step covers `rotation_only` on the revolute virtual joints only.
+        let uncovered: Vec<TokenStream> = model
+            .chain
+            .iter()
+            .enumerate()
+            .filter(|&(_, &j)| {
+                !(matches!(j, ChainJoint::Virtual(_)) && model.joint_kind(j) == JointKind::Revolute)
+            })
+            .map(|(k, _)| {
+                let k = int(k);
+                quote!(input.rotation_only[#k])
+            })
+            .collect();
+        let guard = if uncovered.is_empty() {
+            TokenStream::new()
+        } else {
+            quote! {
+                // Rotation-only flags on other joints: not covered, the runtime's algebra.
+                if #(#uncovered)||* {
+                    return None;
+                }
+            }
+        };
         quote! {
             fn virtual_osc_step(
                 &self,
                 input: &#kp::OscStepInput<N_REAL, DOF, TASK_DIM>,
             ) -> Option<Result<#kp::OscStepOutput<DOF, TASK_DIM>, #kp::KernelError>> {
+                #guard
                 Some(virtual_osc_step(input))
             }
         }

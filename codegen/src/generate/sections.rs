@@ -241,11 +241,7 @@ fn emit_with(
                     let c = match g.constant_name(c) {
                         Some((id, negated)) => {
                             let id = Ident::new(id, Span::call_site());
-                            if negated {
-                                quote!(-#id)
-                            } else {
-                                quote!(#id)
-                            }
+                            if negated { quote!(-#id) } else { quote!(#id) }
                         }
                         None => crate::expr::float_literal(c),
                     };

@@ -5,7 +5,7 @@
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 
-use super::kernels::{Context, touch_unused};
+use super::kernels::{Context, touch_unused, uses};
 use super::sections::int;
 use crate::expr::{Emitter, ExprId, Graph, section_marker};
 use crate::sym::step::{StepNodes, Steps};
@@ -60,6 +60,8 @@ struct Variant {
     jqv_sub: TokenStream,
     jqv_decl: TokenStream,
     error_mut: TokenStream,
+    /// The virtual step's weight and rotation-only bindings (where the graph reads them).
+    law_bind: TokenStream,
 }
 
 const VIRTUAL_DOC: &str = " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
@@ -67,15 +69,19 @@ const VIRTUAL_DOC: &str = " The core of one virtual-joint operational-space step
     forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
     and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
     `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
-    `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).";
+    `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none);\n \
+    `input.virtual_weight`: multiplies each virtual joint's own diagonal entry of M;\n \
+    `input.rotation_only`: zeroes the position rows of those revolute virtual joints' columns of J\n \
+    (the robot's `virtual_osc_step` answers `None` for the flag on any other joint).";
 
 const PLAIN_DOC: &str = " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
     `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
     real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
     its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
-    `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.";
+    `input.qd`: real joint rates; `input.q_virtual`, `input.virtual_weight` and\n \
+    `input.rotation_only` are not read; `qdd` stays zero.";
 
-fn variant(s: &StepNodes, g: &Graph, uqv: TokenStream) -> Variant {
+fn variant(s: &StepNodes, g: &Graph, uqv: TokenStream, law_bind: TokenStream) -> Variant {
     if s.is_virtual {
         let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
             quote!(mut)
@@ -96,6 +102,7 @@ fn variant(s: &StepNodes, g: &Graph, uqv: TokenStream) -> Variant {
             },
             jqv_decl: quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
             error_mut: quote!(mut),
+            law_bind,
         }
     } else {
         Variant {
@@ -113,6 +120,7 @@ fn variant(s: &StepNodes, g: &Graph, uqv: TokenStream) -> Variant {
             jqv_sub: TokenStream::new(),
             jqv_decl: TokenStream::new(),
             error_mut: TokenStream::new(),
+            law_bind: TokenStream::new(),
         }
     }
 }
@@ -140,16 +148,17 @@ fn doc_lines(doc: &str) -> Vec<String> {
 /// The input check, the runtime's pivot tests and the numeric task law between the phases.
 fn checks(err: &TokenStream) -> (TokenStream, TokenStream, TokenStream) {
     let finite = quote! {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(&input.q)
-            && finite(&input.qd)
-            && finite(&input.q_virtual)
-            && finite(&input.position)
-            && input.rotation.iter().all(|r| finite(r))
-            && finite(&input.velocity)
-            && finite(&input.acceleration)
-            && finite(&input.force))
-        {
+        // `x * 0` is 0 for a finite `x` and NaN otherwise: one branch-free pass over the inputs.
+        let residue = |v: &[f64]| v.iter().fold(0.0_f64, |s, &x| s + x * 0.0);
+        let residue = residue(&input.q)
+            + residue(&input.qd)
+            + residue(&input.q_virtual)
+            + residue(&input.position)
+            + residue(input.rotation.as_flattened())
+            + residue(&input.velocity)
+            + residue(&input.acceleration)
+            + residue(&input.force);
+        if residue != 0.0 {
             return Err(#err::NonFiniteInput);
         }
     };
@@ -247,6 +256,22 @@ fn sections(g: &Graph, s: &StepNodes, task_dim: usize) -> [TokenStream; 6] {
     [body1, body1b, body2, fill, body2b, body2c]
 }
 
+/// `virtual_weight` and `keep_position` (from `input.rotation_only`), each bound where the
+/// step's graph reads it.
+fn law_bindings(g: &Graph, all: &[ExprId], steps: &Steps) -> TokenStream {
+    let reads = |inputs: &[ExprId]| inputs.iter().any(|&i| uses(g, all, i));
+    let mut ts = TokenStream::new();
+    if reads(&steps.virtual_weight) {
+        ts.extend(quote!(let virtual_weight = &input.virtual_weight;));
+    }
+    if reads(&steps.keep_position) {
+        ts.extend(quote! {
+            let keep_position = input.rotation_only.map(|r| if r { 0.0_f64 } else { 1.0 });
+        });
+    }
+    ts
+}
+
 fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     let (k, g) = (cx.k, &cx.k.graph);
     let kp = cx.kernel_path;
@@ -270,7 +295,13 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
         jqv_sub,
         jqv_decl,
         error_mut,
-    } = variant(s, g, used(&steps.q_virtual, "q_virtual"));
+        law_bind,
+    } = variant(
+        s,
+        g,
+        used(&steps.q_virtual, "q_virtual"),
+        law_bindings(g, &all, steps),
+    );
     let doc_lines = doc_lines(doc);
     let (finite, pivot_tests, task_law) = checks(&err);
     quote! {
@@ -283,6 +314,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             let q = &input.q;
             #qd_bind
             #qv_bind
+            #law_bind
             let gamma0 = &input.gamma0;
             let force = &input.force;
             #uq

@@ -43,7 +43,7 @@
 
 use std::collections::HashMap;
 
-use vjoint_model::{ChainJoint, Model};
+use vjoint_model::{ChainJoint, JointKind, Model};
 
 use super::dynamics::{control_point_acceleration, newton_euler};
 use super::factor::{Ldl, elimination_orders, permuted};
@@ -180,6 +180,16 @@ pub struct Steps {
     pub gamma0: Vec<ExprId>,
     /// Inputs `q_virtual[k]` (`D`, chain order).
     pub q_virtual: Vec<ExprId>,
+    /// Inputs `virtual_weight[k]` (`D`, chain order; the virtual step reads the virtual
+    /// joints'): each multiplies its joint's own diagonal entry of M.
+    pub virtual_weight: Vec<ExprId>,
+    /// Inputs `keep_position[k]` (`D`, chain order; 0 for a rotation-only joint, else 1): they
+    /// multiply the position rows of the revolute virtual joints' Jacobian columns in the
+    /// virtual step.
+    pub keep_position: Vec<ExprId>,
+    /// The chain joints whose `rotation_only` the virtual step covers: the revolute virtual
+    /// joints (a rotation-only flag elsewhere is not covered: the robot answers `None`).
+    pub rotation_only_covered: Vec<bool>,
 }
 
 impl Steps {
@@ -196,17 +206,35 @@ impl Steps {
         let q_virtual: Vec<ExprId> = (0..k.dof)
             .map(|a| g.input(&format!("q_virtual[{a}]")))
             .collect();
-        let io = StepInputs {
-            f_star: &f_star,
-            force: &force,
-            gamma0: &gamma0,
-            q_virtual: &q_virtual,
-        };
+        let virtual_weight: Vec<ExprId> = (0..k.dof)
+            .map(|a| g.input(&format!("virtual_weight[{a}]")))
+            .collect();
+        let keep_position: Vec<ExprId> = (0..k.dof)
+            .map(|a| g.input(&format!("keep_position[{a}]")))
+            .collect();
         let is_virtual: Vec<bool> = model
             .chain
             .iter()
             .map(|j| matches!(j, ChainJoint::Virtual(_)))
             .collect();
+        let rotation_only_covered: Vec<bool> = model
+            .chain
+            .iter()
+            .map(|&j| {
+                matches!(j, ChainJoint::Virtual(_)) && model.joint_kind(j) == JointKind::Revolute
+            })
+            .collect();
+        let position_row: Vec<bool> = model.task_rows.iter().map(|r| r.index() < 3).collect();
+        let io = StepInputs {
+            f_star: &f_star,
+            force: &force,
+            gamma0: &gamma0,
+            q_virtual: &q_virtual,
+            virtual_weight: &virtual_weight,
+            keep_position: &keep_position,
+            rotation_only_covered: &rotation_only_covered,
+            position_row: &position_row,
+        };
         let virtual_step = (model.n_virtual() > 0).then(|| {
             let joints: Vec<usize> = (0..k.dof).collect();
             let terms = Terms {
@@ -248,6 +276,9 @@ impl Steps {
             force,
             gamma0,
             q_virtual,
+            virtual_weight,
+            keep_position,
+            rotation_only_covered,
         }
     }
 
@@ -280,6 +311,13 @@ struct StepInputs<'a> {
     force: &'a [ExprId],
     gamma0: &'a [ExprId],
     q_virtual: &'a [ExprId],
+    /// `virtual_weight[k]`, `keep_position[k]` (chain order; the virtual step only).
+    virtual_weight: &'a [ExprId],
+    keep_position: &'a [ExprId],
+    /// The chain joints `keep_position` applies to (the revolute virtual joints).
+    rotation_only_covered: &'a [bool],
+    /// Whether each task row is a position row.
+    position_row: &'a [bool],
 }
 
 /// `x = L^-T z` by back substitution on the unit lower triangle of `ldl`.
@@ -297,23 +335,49 @@ fn back(g: &mut Graph, ldl: &Ldl, z: &[ExprId]) -> Vec<ExprId> {
     x
 }
 
-/// The law's `J` (`m x K`) and `M` (upper triangle, `K x K`), in the law's joint order.
-fn law_matrices(g: &mut Graph, t: &Terms, joints: &[usize]) -> LawMatrices {
+/// The law's `J` (`m x K`) and `M` (upper triangle, `K x K`), in the law's joint order. In the
+/// virtual step (`weighted`) a virtual joint's own diagonal entry of M is multiplied by its
+/// `virtual_weight` and the position rows of a revolute virtual joint's column by its
+/// `keep_position`, as `vjoint_runtime::VirtualOsc` weights M and zeroes the position rows of
+/// its `rotation_only` joints.
+fn law_matrices(
+    g: &mut Graph,
+    t: &Terms,
+    joints: &[usize],
+    is_virtual: &[bool],
+    io: &StepInputs<'_>,
+    weighted: bool,
+) -> LawMatrices {
     let kdim = joints.len();
     let zero = g.zero();
     let jac = t
         .jacobian
         .iter()
-        .map(|row| joints.iter().map(|&c| row[c]).collect())
+        .zip(io.position_row)
+        .map(|(row, &position)| {
+            joints
+                .iter()
+                .map(|&c| {
+                    if weighted && position && io.rotation_only_covered[c] {
+                        g.mul(row[c], io.keep_position[c])
+                    } else {
+                        row[c]
+                    }
+                })
+                .collect()
+        })
         .collect();
     let mass = (0..kdim)
         .map(|a| {
             (0..kdim)
                 .map(|b| {
-                    if a <= b {
-                        t.mass[joints[a]][joints[b]]
-                    } else {
+                    let (ca, cb) = (joints[a], joints[b]);
+                    if a > b {
                         zero
+                    } else if weighted && a == b && is_virtual[ca] {
+                        g.mul(t.mass[ca][cb], io.virtual_weight[ca])
+                    } else {
+                        t.mass[ca][cb]
                     }
                 })
                 .collect()
@@ -435,7 +499,7 @@ fn step(
     io: &StepInputs<'_>,
     virtual_step: bool,
 ) -> StepNodes {
-    let law = law_matrices(g, t, joints);
+    let law = law_matrices(g, t, joints, is_virtual, io, virtual_step);
     let virtual_local: Vec<bool> = joints
         .iter()
         .map(|&c| virtual_step && is_virtual[c])

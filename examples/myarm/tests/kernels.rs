@@ -131,6 +131,8 @@ fn the_generated_step_is_provided_and_matches_the_kernels() {
         kp: [400.0; myarm::TASK_DIM],
         kv: [40.0; myarm::TASK_DIM],
         motion: [true; myarm::TASK_DIM],
+        virtual_weight: [1.0; myarm::DOF],
+        rotation_only: [false; myarm::DOF],
         pivot_tolerance: vjoint_kernel::RELATIVE_PIVOT_TOLERANCE,
     };
     let out = robot

@@ -27,7 +27,7 @@ pub use jacobi::{
     singular_values, smallest_singular_value,
 };
 pub use ldlt::{Ldlt, PivotError};
-pub use norms::{all_finite, all_finite_mat, max_abs, norm};
+pub use norms::{all_finite, all_finite_mat, finite_residue, max_abs, norm};
 pub use products::{dot, mat_mat_t, mat_mul, mat_t_vec, mat_vec, mat3_mul, mat3_mul_t, transpose};
 pub use quaternion::quaternion_from_rotation;
 pub use rotation::{orientation_error, rotation_about, rotation_from_vector, rotation_vector};

@@ -16,14 +16,23 @@ pub fn norm<const K: usize>(a: &[f64; K]) -> f64 {
     libm::sqrt(dot(a, a))
 }
 
-/// Whether every entry of a `K`-vector is finite (neither NaN nor infinite).
+/// Whether every entry of a `K`-vector is finite (neither NaN nor infinite), by
+/// [`finite_residue`] in one branch-free pass.
 pub fn all_finite<const K: usize>(a: &[f64; K]) -> bool {
-    a.iter().all(|x| x.is_finite())
+    finite_residue(a) == 0.0
 }
 
 /// Whether every entry of an `R x C` matrix is finite.
 pub fn all_finite_mat<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> bool {
-    a.iter().all(all_finite)
+    a.iter().fold(0.0, |s, row| s + finite_residue(row)) == 0.0
+}
+
+/// `sum_k a_k * 0`: zero (of either sign) when every entry is finite, NaN as soon as one is
+/// NaN or infinite (`x * 0` is NaN for those, and NaN absorbs every sum). Adding the residues
+/// of several arrays checks them all with one test at the end and no branch per entry.
+#[inline]
+pub fn finite_residue<const K: usize>(a: &[f64; K]) -> f64 {
+    a.iter().fold(0.0, |s, &x| s + x * 0.0)
 }
 
 #[cfg(test)]
