@@ -1,8 +1,9 @@
 //! `VirtualOscConfig::virtual_weight` and `VirtualOscConfig::rotation_only` against a second
 //! route: the same controller, unweighted and without rotation-only joints, on a robot whose
 //! kernels ARE the weighted (or re-placed) model, built here by wrapping the generated
-//! kernels. The law runs on the runtime's algebra in both routes (neither robot provides a
-//! generated step for such configurations), so the two agree to rounding when the config
+//! kernels. The first route runs the robot's generated step (which takes the weights and
+//! flags as inputs), the second the runtime's algebra on the wrapped kernels (the wrapper has
+//! no generated step), so the two agree to rounding when the config
 //! fields mean what their docs say: a weight `w` is a virtual joint `w` times as heavy, as
 //! stiff and as damped; a rotation-only joint is one whose Jacobian column has no position rows.
 

@@ -52,7 +52,8 @@
 //! ([`VirtualOscConfig::rotation_only`], found in [`VirtualOscConfig::new`]) are taken as
 //! rotations about a parallel axis through the control point: the position rows of their
 //! Jacobian columns are zero in the whole law (`Lambda`, `J^T F`, the feedback `J q_v` and
-//! the velocity `J qd`), so the step runs on the runtime's algebra on such arms. At a lost
+//! the velocity `J qd`; the generated step takes the flags as an input and covers them on
+//! the revolute virtual joints). At a lost
 //! orientation the lost left singular direction of the real Jacobian is a pure rotation
 //! whatever the control point (moving the point adds angular rows to the linear ones, which
 //! leaves a null vector `[0; a]` unchanged), so the real arm can still do the position: the
@@ -70,8 +71,7 @@
 //! `sigma*` shrinks by `sqrt(w)`, the virtual joint takes only what the real arm nearly cannot
 //! do and hands it back as soon as it can. What it costs is the real rate along the lost
 //! direction, `v / (2 sigma*)` at most for a lost-direction speed `v`, which grows as `sqrt(w)`.
-//! With `w != 1` the step runs on the runtime's algebra (the generated step has the spec's
-//! `M`).
+//! The generated step takes the weights as an input (`OscStepInput::virtual_weight`).
 //!
 //! References: Khatib 1987 (operational space, unified motion/force); Chang & Khatib 1995
 //! (dynamically consistent inverse `Jbar = M^-1 J^T Lambda`); Oetomo, Ang & Lim (virtual joints).
