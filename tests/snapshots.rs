@@ -3,7 +3,8 @@
 //! `INSTA_UPDATE=no`, so an unreviewed change fails.
 //!
 //! The source is generated exactly as `generated/build.rs` does (same spec path in the header,
-//! same kernel path), so the snapshot is the file the build compiles.
+//! same kernel path, the batch kernels for the robots of `vjoint_generated::BATCH_ROBOTS`), so
+//! the snapshot is the file the build compiles.
 
 use vjoint_codegen::{GenerateOptions, generate_with};
 
@@ -13,9 +14,15 @@ fn snapshot(robot: &str) -> String {
     let model = vjoint_model::load(dir.join(&rel)).unwrap().model;
     let opts = GenerateOptions {
         spec_name: rel,
+        batch: has_batch(robot),
         ..GenerateOptions::default()
     };
     generate_with(&model, &opts).unwrap().source
+}
+
+/// Whether the shipped module of `robot` has the batch kernels.
+fn has_batch(robot: &str) -> bool {
+    vjoint_generated::BATCH_ROBOTS.contains(&robot)
 }
 
 #[test]
@@ -53,6 +60,38 @@ fn panda_plain_source() {
     insta::assert_snapshot!("panda_plain", snapshot("panda_plain"));
 }
 
+/// The batch kernels of one arm on their own (`<kernel>_lanes` and `<kernel>_batch`, from the
+/// first to the last): the part of the plain PUMA's source a change to the batch emitter moves.
+/// (The virtual PUMA's are in its whole-source snapshot; the other arms have none.)
+fn batch_section(src: &str) -> String {
+    let lines: Vec<&str> = src.lines().collect();
+    let first = lines
+        .iter()
+        .position(|l| l.starts_with("pub fn mass_matrix_lanes"))
+        .expect("the batch kernels are emitted");
+    let start = (0..first)
+        .rev()
+        .take_while(|&i| lines[i].starts_with("///") || lines[i].starts_with("#["))
+        .last()
+        .unwrap_or(first);
+    let last = lines
+        .iter()
+        .position(|l| l.starts_with("pub fn operational_space_inertia_batch"))
+        .expect("the last batch entry point");
+    let end = (last..lines.len())
+        .find(|&i| lines[i] == "}")
+        .expect("its closing brace");
+    lines[start..=end].join("\n")
+}
+
+#[test]
+fn puma560_plain_batch_kernels() {
+    insta::assert_snapshot!(
+        "puma560_plain_batch",
+        batch_section(&snapshot("puma560_plain"))
+    );
+}
+
 /// Generation does not depend on the process: `vjoint generate`, run as a separate process
 /// (its own hash seeds, allocation addresses and thread), writes byte for byte the source this
 /// process generates. An iteration over a randomly seeded hash map, or anything keyed by an
@@ -61,9 +100,14 @@ fn panda_plain_source() {
 fn another_process_generates_the_same_source() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("generated");
     for robot in vjoint_test_support::shipped::NAMES {
+        let spec = format!("robots/{robot}.toml");
+        let mut args = vec!["generate", &spec];
+        if has_batch(robot) {
+            args.push("--batch");
+        }
         let out = std::process::Command::new(env!("CARGO_BIN_EXE_vjoint"))
             .current_dir(&dir)
-            .args(["generate", &format!("robots/{robot}.toml")])
+            .args(&args)
             .output()
             .expect("vjoint runs");
         assert!(
@@ -97,6 +141,7 @@ fn spec_text_order_does_not_change_the_source() {
                 .model;
             let opts = GenerateOptions {
                 spec_name: rel.clone(),
+                batch: has_batch(robot),
                 ..GenerateOptions::default()
             };
             assert!(

@@ -146,6 +146,10 @@ pub const GENERATED_ITEMS: &[&str] = &[
     "RankDeficient",
     // The const parameter of the module's private `fill_lower<const K: usize>`.
     "K",
+    // The batch kernels: the lane type and the lane count the module imports
+    // (`use vjoint_kernel::lanes::{self, LANES, Lanes}`).
+    "Lanes",
+    "LANES",
 ];
 
 /// The capitalised names of Rust's standard prelude (editions 2015 to 2024): a unit type of

@@ -5,7 +5,7 @@
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 
-use super::kernels::{Context, touch_unused};
+use super::kernels::{Context, touch_unused, uses};
 use super::sections::int;
 use crate::expr::{Emitter, ExprId, Graph, section_marker};
 use crate::sym::step::{StepNodes, Steps};
@@ -49,142 +49,63 @@ fn upper(name: &str, m: &[Vec<ExprId>], g: &Graph) -> Vec<(ExprId, TokenStream)>
     out
 }
 
-/// The graph's sections of one step, emitted in order into one [`Emitter`].
-struct Sections {
-    /// Phase 1: the pose, `xd = J qd`, `J q_v`.
-    kinematics: TokenStream,
-    /// The factors of M and of `J M^-1 J^T`: diagonals and pivots.
-    factors: TokenStream,
-    /// Phase 2: the upper triangle of Lambda.
-    lambda: TokenStream,
-    /// The lower triangle of Lambda by symmetry (none for a one-row task).
-    fill: TokenStream,
-    /// The joint torques Gamma.
-    gamma: TokenStream,
-    /// The virtual rows of `qdd` (the virtual step only).
-    qdd: TokenStream,
-}
-
-fn sections(cx: &Context<'_>, s: &StepNodes, e: &mut Emitter) -> Sections {
-    let g = &cx.k.graph;
-    let mut p1 = Vec::new();
-    for (i, row) in s.pose.iter().enumerate() {
-        for (j, &x) in row.iter().enumerate() {
-            if !g.is_zero(x) {
-                let (i, j) = (int(i), int(j));
-                p1.push((x, quote!(pose[#i][#j])));
-            }
-        }
-    }
-    p1.extend(vector("xd", &s.xd, g));
-    p1.extend(vector("jqv", &s.jqv, g));
-    let kinematics = e.emit_section(
-        g,
-        "Phase 1: forward kinematics and the pose; xd = J qd and J q_v",
-        &p1,
-    );
-    let factors = e.emit_section(
-        g,
-        "M = L D L^T on M's known zeros (the virtual joints' entries are constants): its \
-         diagonal and pivots;\nJ M^-1 J^T = Y^T D^-1 Y, Y = L^-1 J^T: its diagonal and pivots",
-        &[
-            vector("out.mass_diagonal", &s.mass_diagonal, g),
-            vector("mass_pivots", &s.mass_pivots, g),
-            vector("task_diagonal", &s.task_diagonal, g),
-            vector("task_pivots", &s.task_pivots, g),
-        ]
-        .concat(),
-    );
-    let lambda = e.emit_section(
-        g,
-        "Phase 2: Lambda = L_A^-T D_A^-1 L_A^-1, upper triangle",
-        &upper("out.lambda", &s.lambda, g),
-    );
-    let gamma = e.emit_section(
-        g,
-        "Gamma = J^T (Lambda (f* - Jdot qd - J M^-1 Gamma_0) + F_force) + Gamma_0 + b + g",
-        &vector("out.gamma", &s.gamma, g),
-    );
-    let qdd = if s.is_virtual {
-        e.emit_section(
-            g,
-            "qdd = M^-1 (Gamma - b - g) = L^-T (D^-1 Y f_net + D^-1 L^-1 Gamma_0), virtual rows",
-            &vector("out.qdd", &s.qdd, g),
-        )
-    } else {
-        TokenStream::new()
-    };
-    let fill = if cx.k.task_dim > 1 {
-        let mut ts = section_marker("Lower triangle of Lambda by symmetry");
-        ts.extend(quote!(fill_lower(&mut out.lambda);));
-        ts
-    } else {
-        TokenStream::new()
-    };
-    Sections {
-        kinematics,
-        factors,
-        lambda,
-        fill,
-        gamma,
-        qdd,
-    }
-}
-
-/// What differs between the virtual-joint step and the plain step.
-struct Flavour {
+/// What differs between the virtual and the plain step function.
+struct Variant {
     name: Ident,
-    /// The joint dimension of the step's outputs (`DOF` or `N_REAL`).
     kdim: TokenStream,
     doc: &'static str,
-    /// Binds `qd` (the augmented rates; the plain step scatters the real ones).
     qd_bind: TokenStream,
-    /// Binds `q_virtual` (virtual step only).
     qv_bind: TokenStream,
-    /// Silences an unused `q_virtual`.
     uqv: TokenStream,
-    /// `error -= J q_v` (virtual step only).
     jqv_sub: TokenStream,
-    /// Declares `jqv` (virtual step only).
     jqv_decl: TokenStream,
+    error_mut: TokenStream,
+    /// The virtual step's weight and rotation-only bindings (where the graph reads them).
+    law_bind: TokenStream,
 }
 
 const VIRTUAL_DOC: &str = " The core of one virtual-joint operational-space step (`VirtualOsc` of `vjoint-runtime`, full\n \
-     compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
-     forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
-     and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
-     `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
-     `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none).";
+    compensation; the paper's eqs. 6-7 with the virtual state and `V_0`) in one pass: the\n \
+    forward kinematics and sines once, `M = L D L^T` on its known zeros, Lambda, `Jbar^T Gamma_0`\n \
+    and `qdd` from the same factors (the `osc` module of `vjoint-kernel` has the law).\n\n \
+    `input.qd`: augmented rates in chain order (the virtual state's in the virtual rows);\n \
+    `input.q_virtual`: the virtual displacement fed back as `J q_v` (zeros: none);\n \
+    `input.virtual_weight`: multiplies each virtual joint's own diagonal entry of M;\n \
+    `input.rotation_only`: zeroes the position rows of those revolute virtual joints' columns of J\n \
+    (the robot's `virtual_osc_step` answers `None` for the flag on any other joint).";
 
 const PLAIN_DOC: &str = " The core of one plain operational-space step on the real joints (`PlainOsc` of\n \
-     `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
-     real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
-     its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
-     `input.qd`: real joint rates; `input.q_virtual` is not read; `qdd` stays zero.";
+    `vjoint-runtime`, full compensation; Khatib 1987) in one pass: the real columns of J, the\n \
+    real block of M, `b + g` and `Jdot qd` at `qd = [qd_r; 0]` from the kernels' nodes, `M = L D L^T` on\n \
+    its known zeros, Lambda and `Jbar^T Gamma_0` from the same factors (`osc` of `vjoint-kernel`).\n\n \
+    `input.qd`: real joint rates; `input.q_virtual`, `input.virtual_weight` and\n \
+    `input.rotation_only` are not read; `qdd` stays zero.";
 
-fn flavour(g: &Graph, all: &[ExprId], steps: &Steps, s: &StepNodes) -> Flavour {
+fn variant(s: &StepNodes, g: &Graph, uqv: TokenStream, law_bind: TokenStream) -> Variant {
     if s.is_virtual {
         let jqv_mut = if s.jqv.iter().any(|&x| !g.is_zero(x)) {
             quote!(mut)
         } else {
             TokenStream::new()
         };
-        Flavour {
+        Variant {
             name: Ident::new("virtual_osc_step", Span::call_site()),
             kdim: quote!(DOF),
             doc: VIRTUAL_DOC,
             qd_bind: quote!(let qd = &input.qd;),
             qv_bind: quote!(let q_virtual = &input.q_virtual;),
-            uqv: touch_unused(g, all, &steps.q_virtual, "q_virtual"),
+            uqv,
             jqv_sub: quote! {
                 for (e, d) in error.iter_mut().zip(jqv.iter()) {
                     *e -= d;
                 }
             },
             jqv_decl: quote!(let #jqv_mut jqv = [0.0_f64; TASK_DIM];),
+            error_mut: quote!(mut),
+            law_bind,
         }
     } else {
-        Flavour {
+        Variant {
             name: Ident::new("plain_osc_step", Span::call_site()),
             kdim: quote!(N_REAL),
             doc: PLAIN_DOC,
@@ -198,11 +119,13 @@ fn flavour(g: &Graph, all: &[ExprId], steps: &Steps, s: &StepNodes) -> Flavour {
             uqv: TokenStream::new(),
             jqv_sub: TokenStream::new(),
             jqv_decl: TokenStream::new(),
+            error_mut: TokenStream::new(),
+            law_bind: TokenStream::new(),
         }
     }
 }
 
-/// The step's doc comment, one `#[doc]` per line (so the formatter writes `///` lines).
+/// The doc comment, one `#[doc]` per line (so the formatter writes `///` lines).
 fn doc_lines(doc: &str) -> Vec<String> {
     let doc = format!(
         "{doc}\n\n # Errors\n `NonFiniteInput` if `q`, `qd`, `q_virtual` or a target entry is NaN or infinite;\n \
@@ -222,27 +145,24 @@ fn doc_lines(doc: &str) -> Vec<String> {
         .collect()
 }
 
-/// The input check: every input entry finite, or `NonFiniteInput`.
-fn finite_check(err: &TokenStream) -> TokenStream {
-    quote! {
-        let finite = |v: &[f64]| v.iter().all(|x| x.is_finite());
-        if !(finite(&input.q)
-            && finite(&input.qd)
-            && finite(&input.q_virtual)
-            && finite(&input.position)
-            && input.rotation.iter().all(|r| finite(r))
-            && finite(&input.velocity)
-            && finite(&input.acceleration)
-            && finite(&input.force))
-        {
+/// The input check, the runtime's pivot tests and the numeric task law between the phases.
+fn checks(err: &TokenStream) -> (TokenStream, TokenStream, TokenStream) {
+    let finite = quote! {
+        // `x * 0` is 0 for a finite `x` and NaN otherwise: one branch-free pass over the inputs.
+        let residue = |v: &[f64]| v.iter().fold(0.0_f64, |s, &x| s + x * 0.0);
+        let residue = residue(&input.q)
+            + residue(&input.qd)
+            + residue(&input.q_virtual)
+            + residue(&input.position)
+            + residue(input.rotation.as_flattened())
+            + residue(&input.velocity)
+            + residue(&input.acceleration)
+            + residue(&input.force);
+        if residue != 0.0 {
             return Err(#err::NonFiniteInput);
         }
-    }
-}
-
-/// The runtime's pivot tests on the step's factors, in its order.
-fn pivot_tests(err: &TokenStream) -> TokenStream {
-    quote! {
+    };
+    let pivots = quote! {
         // The runtime's pivot tests, in its order.
         let mass_scale = out.mass_diagonal.iter().fold(0.0_f64, |a, &b| a.max(b));
         let threshold = input.pivot_tolerance * mass_scale;
@@ -258,7 +178,98 @@ fn pivot_tests(err: &TokenStream) -> TokenStream {
                 return Err(#err::RankDeficient { row });
             }
         }
+    };
+    let law = quote! {
+        let mut f_star = [0.0_f64; TASK_DIM];
+        for i in 0..TASK_DIM {
+            f_star[i] = if input.motion[i] {
+                input.acceleration[i]
+                    + input.kv[i] * (input.velocity[i] - xd[i])
+                    + input.kp[i] * error[i]
+            } else {
+                -input.kv[i] * xd[i]
+            };
+        }
+    };
+    (finite, pivots, law)
+}
+
+/// The emitted sections: phase 1 (pose, rates, factors), phase 2 (Lambda, Gamma, `qdd`).
+fn sections(g: &Graph, s: &StepNodes, task_dim: usize) -> [TokenStream; 6] {
+    let mut e = Emitter::new();
+    e.declare_outputs(g, &s.outputs());
+    let mut p1 = Vec::new();
+    for (i, row) in s.pose.iter().enumerate() {
+        for (j, &x) in row.iter().enumerate() {
+            if !g.is_zero(x) {
+                let (i, j) = (int(i), int(j));
+                p1.push((x, quote!(pose[#i][#j])));
+            }
+        }
     }
+    p1.extend(vector("xd", &s.xd, g));
+    p1.extend(vector("jqv", &s.jqv, g));
+    let body1 = e.emit_section(
+        g,
+        "Phase 1: forward kinematics and the pose; xd = J qd and J q_v",
+        &p1,
+    );
+    let body1b = e.emit_section(
+        g,
+        "M = L D L^T on M's known zeros (the virtual joints' entries are constants): its \
+         diagonal and pivots;\nJ M^-1 J^T = Y^T D^-1 Y, Y = L^-1 J^T: its diagonal and pivots",
+        &[
+            vector("out.mass_diagonal", &s.mass_diagonal, g),
+            vector("mass_pivots", &s.mass_pivots, g),
+            vector("task_diagonal", &s.task_diagonal, g),
+            vector("task_pivots", &s.task_pivots, g),
+        ]
+        .concat(),
+    );
+    let body2 = e.emit_section(
+        g,
+        "Phase 2: Lambda = L_A^-T D_A^-1 L_A^-1, upper triangle",
+        &upper("out.lambda", &s.lambda, g),
+    );
+    let body2b = e.emit_section(
+        g,
+        "Gamma = J^T (Lambda (f* - Jdot qd - J M^-1 Gamma_0) + F_force) + Gamma_0 + b + g \
+         (a square J of full rank: J^T Lambda J M^-1 = I, Gamma_0's terms cancel)",
+        &vector("out.gamma", &s.gamma, g),
+    );
+    let body2c = if s.is_virtual {
+        e.emit_section(
+            g,
+            "qdd = M^-1 (Gamma - b - g) = L^-T (D^-1 Y f_net + D^-1 L^-1 Gamma_0), virtual rows",
+            &vector("out.qdd", &s.qdd, g),
+        )
+    } else {
+        TokenStream::new()
+    };
+    let fill = if task_dim > 1 {
+        let mut ts = section_marker("Lower triangle of Lambda by symmetry");
+        ts.extend(quote!(fill_lower(&mut out.lambda);));
+        ts
+    } else {
+        TokenStream::new()
+    };
+    [body1, body1b, body2, fill, body2b, body2c]
+}
+
+/// `virtual_weight` and `keep_position` (from `input.rotation_only`), each bound where the
+/// step's graph reads it.
+fn law_bindings(g: &Graph, all: &[ExprId], steps: &Steps) -> TokenStream {
+    let reads = |inputs: &[ExprId]| inputs.iter().any(|&i| uses(g, all, i));
+    let mut ts = TokenStream::new();
+    if reads(&steps.virtual_weight) {
+        ts.extend(quote!(let virtual_weight = &input.virtual_weight;));
+    }
+    if reads(&steps.keep_position) {
+        ts.extend(quote! {
+            let keep_position = input.rotation_only.map(|r| if r { 0.0_f64 } else { 1.0 });
+        });
+    }
+    ts
 }
 
 fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
@@ -266,23 +277,15 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     let kp = cx.kernel_path;
     let err = quote!(#kp::KernelError);
     let all = s.outputs();
-    let mut e = Emitter::new();
-    e.declare_outputs(g, &all);
-    let Sections {
-        kinematics,
-        factors,
-        lambda,
-        fill,
-        gamma,
-        qdd,
-    } = sections(cx, s, &mut e);
+    let [body1, body1b, body2, fill, body2b, body2c] = sections(g, s, k.task_dim);
     let used = |inputs: &[ExprId], name: &str| touch_unused(g, &all, inputs, name);
-    let uq = used(&k.q, "q");
-    let uqd = used(&k.qd, "qd");
-    let ug0 = used(&steps.gamma0, "gamma0");
-    let uforce = used(&steps.force, "force");
-    let ufs = used(&steps.f_star, "f_star");
-    let Flavour {
+    let (uq, uqd, ug0) = (
+        used(&k.q, "q"),
+        used(&k.qd, "qd"),
+        used(&steps.gamma0, "gamma0"),
+    );
+    let (uforce, ufs) = (used(&steps.force, "force"), used(&steps.f_star, "f_star"));
+    let Variant {
         name,
         kdim,
         doc,
@@ -291,15 +294,16 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
         uqv,
         jqv_sub,
         jqv_decl,
-    } = flavour(g, &all, steps, s);
+        error_mut,
+        law_bind,
+    } = variant(
+        s,
+        g,
+        used(&steps.q_virtual, "q_virtual"),
+        law_bindings(g, &all, steps),
+    );
     let doc_lines = doc_lines(doc);
-    let error_mut = if s.is_virtual {
-        quote!(mut)
-    } else {
-        TokenStream::new()
-    };
-    let finite = finite_check(&err);
-    let pivots = pivot_tests(&err);
+    let (finite, pivot_tests, task_law) = checks(&err);
     quote! {
         #(#[doc = #doc_lines])*
         #[allow(clippy::needless_range_loop)]
@@ -310,6 +314,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             let q = &input.q;
             #qd_bind
             #qv_bind
+            #law_bind
             let gamma0 = &input.gamma0;
             let force = &input.force;
             #uq
@@ -331,9 +336,9 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
             let mut mass_pivots = [0.0_f64; #kdim];
             let mut task_diagonal = [0.0_f64; TASK_DIM];
             let mut task_pivots = [0.0_f64; TASK_DIM];
-            #kinematics
-            #factors
-            #pivots
+            #body1
+            #body1b
+            #pivot_tests
             // The task error and the task force f*, row by row (motion or force row).
             let #error_mut error = #kp::rotation::pose_error(
                 &pose,
@@ -342,22 +347,13 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
                 &TASK_ROWS,
             );
             #jqv_sub
-            let mut f_star = [0.0_f64; TASK_DIM];
-            for i in 0..TASK_DIM {
-                f_star[i] = if input.motion[i] {
-                    input.acceleration[i]
-                        + input.kv[i] * (input.velocity[i] - xd[i])
-                        + input.kp[i] * error[i]
-                } else {
-                    -input.kv[i] * xd[i]
-                };
-            }
+            #task_law
             #ufs
             out.error = error;
-            #lambda
+            #body2
             #fill
-            #gamma
-            #qdd
+            #body2b
+            #body2c
             Ok(out)
         }
     }

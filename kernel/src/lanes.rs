@@ -1,0 +1,220 @@
+//! Lanes of `f64` for the generated batch kernels: [`Lanes`] holds one value of [`LANES`]
+//! independent states (structure of arrays), and every arithmetic operator on it is a loop over
+//! the lanes of the same IEEE operation, so LLVM turns it into vector instructions (SSE2 on the
+//! x86_64 baseline: two lanes per `addpd`/`mulpd`/`divpd`; AVX with `-C target-cpu`).
+//!
+//! The batch kernels (`mass_matrix_lanes`, `forward_dynamics_lanes`, ...) are the one-state
+//! kernels' own expressions, emitted from the same graph in the same order, with `f64` replaced
+//! by [`Lanes`]: lane `l` performs exactly the operations of the one-state kernel on state `l`,
+//! in the same order and rounding (Rust never contracts `a * b + c` into a fused multiply-add),
+//! so its results are bit for bit those of the one-state kernel. The sines and cosines are
+//! `libm`'s, called per lane.
+//!
+//! The lane count is fixed (not a const parameter) and the generated lane kernels are plain,
+//! non-generic functions: they are compiled once, in the crate that generates them, not again
+//! in every crate that calls them (a generic lane kernel monomorphised per caller made one test
+//! file cost 35 CPU-minutes to compile).
+//!
+//! `no_std`, no allocation, no `unsafe`, no panics (the lane loops index within `0..LANES`).
+
+use core::ops::{Add, Div, Mul, Neg, Sub};
+
+/// The lane count of [`Lanes`] and so of the generated batch kernels (`mass_matrix_lanes`,
+/// `mass_matrix_batch`, ...).
+///
+/// Four: on the x86_64 baseline (SSE2, 16 registers of two `f64`) a four-lane value is two
+/// registers, so every operation is two independent vector instructions (some latency hidden)
+/// while the kernels' live temporaries still mostly fit the register file; eight lanes double
+/// the spills for no fewer instructions per state (`BENCHMARKS.md`, the batch table).
+pub const LANES: usize = 4;
+
+/// One `f64` per lane: the same quantity of [`LANES`] independent states.
+#[derive(Clone, Copy, Debug, PartialEq)]
+#[repr(transparent)]
+pub struct Lanes(pub [f64; LANES]);
+
+impl Lanes {
+    /// Every lane zero.
+    pub const ZERO: Self = Lanes([0.0; LANES]);
+
+    /// Every lane `x`.
+    #[inline(always)]
+    pub const fn splat(x: f64) -> Self {
+        Lanes([x; LANES])
+    }
+
+    #[inline(always)]
+    fn map(self, f: impl Fn(f64) -> f64) -> Self {
+        let a = self.0;
+        Lanes([f(a[0]), f(a[1]), f(a[2]), f(a[3])])
+    }
+}
+
+// The operators below write the four lanes out (no loop, no closure): the lane kernels are
+// thousands of operations each, and a loop per operation that the optimiser must unroll first
+// made them about 25 times costlier to compile (the same machine code: 52 CPU-s against 1.9
+// for the plain PUMA's module, standalone rustc).
+const _: () = assert!(LANES == 4, "the lane operators write four lanes out");
+
+impl Default for Lanes {
+    fn default() -> Self {
+        Self::ZERO
+    }
+}
+
+macro_rules! binary {
+    ($tr:ident, $f:ident, $op:tt) => {
+        impl $tr for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: Lanes) -> Lanes {
+                let (a, b) = (self.0, o.0);
+                Lanes([a[0] $op b[0], a[1] $op b[1], a[2] $op b[2], a[3] $op b[3]])
+            }
+        }
+        impl $tr<f64> for Lanes {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, b: f64) -> Lanes {
+                let a = self.0;
+                Lanes([a[0] $op b, a[1] $op b, a[2] $op b, a[3] $op b])
+            }
+        }
+        impl $tr<Lanes> for f64 {
+            type Output = Lanes;
+            #[inline(always)]
+            fn $f(self, o: Lanes) -> Lanes {
+                let b = o.0;
+                Lanes([self $op b[0], self $op b[1], self $op b[2], self $op b[3]])
+            }
+        }
+    };
+}
+
+binary!(Add, add, +);
+binary!(Sub, sub, -);
+binary!(Mul, mul, *);
+binary!(Div, div, /);
+
+impl Neg for Lanes {
+    type Output = Lanes;
+    #[inline(always)]
+    fn neg(self) -> Lanes {
+        let a = self.0;
+        Lanes([-a[0], -a[1], -a[2], -a[3]])
+    }
+}
+
+/// `libm::sin` per lane.
+#[inline]
+pub fn sin(x: Lanes) -> Lanes {
+    x.map(libm::sin)
+}
+
+/// `libm::cos` per lane.
+#[inline]
+pub fn cos(x: Lanes) -> Lanes {
+    x.map(libm::cos)
+}
+
+/// `libm::sqrt` per lane.
+#[inline]
+pub fn sqrt(x: Lanes) -> Lanes {
+    x.map(libm::sqrt)
+}
+
+/// `libm::sincos` per lane: `(sin x, cos x)`.
+#[inline]
+pub fn sincos(x: Lanes) -> (Lanes, Lanes) {
+    let a = x.0;
+    let (s0, c0) = libm::sincos(a[0]);
+    let (s1, c1) = libm::sincos(a[1]);
+    let (s2, c2) = libm::sincos(a[2]);
+    let (s3, c3) = libm::sincos(a[3]);
+    (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+}
+
+/// The states `states[0..LANES]` as lanes (structure of arrays); missing states are zeros.
+#[inline]
+pub fn gather<const N: usize>(states: &[[f64; N]]) -> [Lanes; N] {
+    let mut out = [Lanes::ZERO; N];
+    for (l, s) in states.iter().take(LANES).enumerate() {
+        for (o, &x) in out.iter_mut().zip(s) {
+            if let Some(v) = o.0.get_mut(l) {
+                *v = x;
+            }
+        }
+    }
+    out
+}
+
+/// Lane `l` of a vector of lanes.
+#[inline]
+pub fn lane<const N: usize>(v: &[Lanes; N], l: usize) -> [f64; N] {
+    let mut out = [0.0; N];
+    for (o, x) in out.iter_mut().zip(v) {
+        *o = x.0.get(l).copied().unwrap_or(0.0);
+    }
+    out
+}
+
+/// Lane `l` of a matrix of lanes.
+#[inline]
+pub fn lane_matrix<const R: usize, const C: usize>(m: &[[Lanes; C]; R], l: usize) -> [[f64; C]; R] {
+    let mut out = [[0.0; C]; R];
+    for (o, row) in out.iter_mut().zip(m) {
+        *o = lane(row, l);
+    }
+    out
+}
+
+/// Whether every entry of lane `l` of `v` is finite.
+#[inline]
+pub fn lane_is_finite(v: &[Lanes], l: usize) -> bool {
+    v.iter().all(|x| x.0.get(l).is_some_and(|x| x.is_finite()))
+}
+
+/// Copy the upper triangle of a square matrix into its lower triangle.
+#[inline]
+#[allow(clippy::needless_range_loop)]
+pub fn fill_lower<T: Copy, const K: usize>(a: &mut [[T; K]; K]) {
+    for i in 1..K {
+        for j in 0..i {
+            a[i][j] = a[j][i];
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    #[allow(clippy::needless_range_loop)]
+    fn every_operator_is_the_lane_wise_f64_operation() {
+        let a = Lanes([1.5, -2.25, 3.0e-300, f64::NAN]);
+        let b = Lanes([0.1, 7.0, 1.0e300, 2.0]);
+        for l in 0..4 {
+            let (x, y) = (a.0[l], b.0[l]);
+            let same = |u: f64, v: f64| u.to_bits() == v.to_bits() || (u.is_nan() && v.is_nan());
+            assert!(same((a + b).0[l], x + y));
+            assert!(same((a - b).0[l], x - y));
+            assert!(same((a * b).0[l], x * y));
+            assert!(same((a / b).0[l], x / y));
+            assert!(same((2.5 * a).0[l], 2.5 * x));
+            assert!(same((a - 0.5).0[l], x - 0.5));
+            assert!(same((-a).0[l], -x));
+            assert!(same(sincos(a).0.0[l], libm::sin(x)));
+            assert!(same(sincos(a).1.0[l], libm::cos(x)));
+        }
+    }
+
+    #[test]
+    fn gather_and_lane_round_trip() {
+        let states = [[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]];
+        let v: [Lanes; 2] = gather(&states);
+        assert_eq!(lane(&v, 2), [5.0, 6.0]);
+        assert_eq!(lane(&v, 3), [0.0, 0.0]);
+        assert!(lane_is_finite(&v, 0));
+    }
+}
