@@ -5,7 +5,8 @@ Reads the harness's timing output (`model NAME: ...` then `time KERNEL MEDIAN_NS
 lines) and criterion's JSON estimates written since `--since` (the same kernels of
 benches/kernels.rs), and writes one Markdown table with ratios to `--out`; with
 `--benchmarks FILE`, also between the `<!-- pinocchio:begin -->` / `<!-- pinocchio:end -->`
-markers of FILE.
+markers of FILE. With `--casadi VERSION`, the harness files also hold the CasADi-generated C's
+lines (`time casadi:KERNEL ...`, from casadi_harness), shown as a column of their own.
 """
 
 import argparse
@@ -78,6 +79,7 @@ def main():
     for k in ["date", "machine", "load-before", "load-after", "pinned", "rustc", "cxx", "out"]:
         ap.add_argument("--" + k, required=True)
     ap.add_argument("--benchmarks")
+    ap.add_argument("--casadi", metavar="VERSION", help="CasADi's version: add the CasADi-generated C column")
     ap.add_argument("times", nargs="+")
     a = ap.parse_args()
     crit = criterion_medians(a.criterion, a.since)
@@ -91,22 +93,40 @@ def main():
         "before timing.",
         "",
     ]
+    if a.casadi:
+        lines[0] += (
+            f" CasADi C: Pinocchio's algorithms on `casadi::SX` (CasADi {a.casadi}, PyPI `casadi` wheel), "
+            "written out by `casadi::CodeGenerator` (benches/pinocchio/casadi_codegen.cpp), compiled with "
+            f"`gcc -O3 -march=native` and timed the same way (casadi_harness.cpp), checked equal to "
+            "vjoint's (1e-9 relative) first; it covers M, J, g and the inverse dynamics."
+        )
     for path in a.times:
         model, times = harness_times(path)
         vj = model == "puma560_plain"
-        lines.append(f"| {model} | vjoint (generated) | Pinocchio | vjoint / Pinocchio | Pinocchio / vjoint |")
-        lines.append("| --- | ---: | ---: | ---: | ---: |")
+        if a.casadi:
+            lines.append(f"| {model} | vjoint (generated) | Pinocchio | CasADi C | Pinocchio / vjoint | CasADi C / vjoint |")
+            lines.append("| --- | ---: | ---: | ---: | ---: | ---: |")
+        else:
+            lines.append(f"| {model} | vjoint (generated) | Pinocchio | vjoint / Pinocchio | Pinocchio / vjoint |")
+            lines.append("| --- | ---: | ---: | ---: | ---: |")
         for row, pk, group, entry in ROWS:
             p = times.get(pk)
+            c = times.get("casadi:" + pk)
             v = crit.get((f"puma560_plain/{group}", entry)) if vj else None
             pc = f"{ns(p[0])} ({ns(p[1])})" if p else "—"
             vc = f"{ns(v[0])} ({ns(v[1])})" if v else "—"
             r1 = f"{v[0] / p[0]:.2f}" if v and p else ""
             r2 = f"**{p[0] / v[0]:.1f}x**" if v and p else ""
-            lines.append(f"| {row} | {vc} | {pc} | {r1} | {r2} |")
+            if a.casadi:
+                cc = f"{ns(c[0])} ({ns(c[1])})" if c else "—"
+                r3 = f"**{c[0] / v[0]:.2f}x**" if v and c else ""
+                lines.append(f"| {row} | {vc} | {pc} | {cc} | {r2} | {r3} |")
+            else:
+                lines.append(f"| {row} | {vc} | {pc} | {r1} | {r2} |")
         lines.append("")
         if not vj:
-            lines.append(f"({model}: no criterion bench of its generated kernels yet; Pinocchio only.)")
+            peers = "Pinocchio and CasADi C" if a.casadi else "Pinocchio"
+            lines.append(f"({model}: no criterion bench of its generated kernels yet; {peers} only.)")
             lines.append("")
     text = "\n".join(lines)
     with open(a.out, "w") as f:
