@@ -19,7 +19,8 @@
 # stays as it was): CasADi 3.7.2 from PyPI into the same venv, benches/pinocchio/casadi_codegen.cpp
 # built against its libcasadi.so, per spec the C it writes (M, J, g, inverse dynamics) compiled
 # with gcc -O3 -march=native and linked into benches/pinocchio/casadi_harness.cpp, checked
-# against vjoint (1e-9 relative) and, unless --check-only, timed beside the harness.
+# against vjoint (1e-9 relative) and, unless --check-only, timed beside the harness. CasADi's
+# default options; CASADI_CSE=1 turns on its `cse` option (common subexpression elimination).
 #
 # Environment: CARGO_TARGET_DIR (default ./target; the venv and the harness live in
 # $CARGO_TARGET_DIR/pinocchio), PINOCCHIO_VENV (another venv to use or create), PYTHON
@@ -107,7 +108,7 @@ fi
 casadi_build() {
     local out=$1 dir=${1%.txt}.casadi
     mkdir -p "$dir"
-    "$codegen" "$out" "$dir"
+    "$codegen" "$out" "$dir" $([ "${CASADI_CSE:-0}" = 1 ] && echo --cse)
     local t0=$SECONDS
     "${CC:-gcc}" -O3 -march=native -c "$dir/vj_casadi.c" -o "$dir/vj_casadi.o"
     echo "   gcc -O3 -march=native vj_casadi.c ($(wc -l <"$dir/vj_casadi.c") lines): $((SECONDS - t0)) s"
@@ -154,13 +155,19 @@ since=$(date +%s)
 load_after=$(cut -d' ' -f1-3 /proc/loadavg)
 
 echo "== the table"
+casadi_table=()
+if [ "$casadi" = 1 ] && [ "${CASADI_CSE:-0}" = 1 ]; then
+    casadi_table=(--casadi "3.7.2, cse on")
+elif [ "$casadi" = 1 ]; then
+    casadi_table=(--casadi 3.7.2)
+fi
 machine="$(lscpu 2>/dev/null | sed -n 's/^Model name: *//p' | head -1), $(nproc) CPUs, $(uname -sr)"
 "${PYTHON:-python3}" benches/pinocchio/table.py \
     --criterion "$target/criterion" --since "$since" \
     --date "$(date -u '+%Y-%m-%d %H:%M UTC')" --machine "$machine" \
     --load-before "$load_before" --load-after "$load_after" \
     --pinned "${pin[*]:-no}" --rustc "$(rustc --version)" --cxx "$("${CXX:-g++}" --version | head -1)" \
-    $([ "$casadi" = 1 ] && echo --casadi 3.7.2) \
+    "${casadi_table[@]}" \
     --out benches/pinocchio/results.md \
     $([ "$write_benchmarks" = 1 ] && echo --benchmarks BENCHMARKS.md) \
     "${exports[@]/%/.times}"
