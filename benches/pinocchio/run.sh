@@ -77,7 +77,7 @@ if [ ! -x "$harness" ] || [ "$src" -nt "$harness" ] || [ benches/pinocchio/expor
 fi
 
 if [ "$casadi" = 1 ]; then
-    echo "== CasADi 3.7.2 from PyPI, and the code generator (g++; about 5 minutes, 3 GB)"
+    echo "== CasADi 3.7.2 from PyPI, and the code generator (g++; about 2.5 CPU-minutes, 4 GB)"
     if ! "$venv/bin/python" -m pip show casadi 2>/dev/null | grep -qx 'Version: 3.7.2'; then
         "$venv/bin/python" -m pip install --quiet 'casadi==3.7.2'
     fi
