@@ -14,15 +14,17 @@ use vjoint_codegen::{GenerateOptions, generate_with};
 /// regrouped parameters had names: panda 487, panda_plain 434, planar2 45, puma560 486,
 /// puma560_plain 328, ur5e 736, ur5e_plain 435; before the body-frame parameters (`MX4`,
 /// `XX4`), the long folds and the pivots' reciprocals (`INV_...`) had names: panda 248,
-/// panda_plain 86, planar2 14, puma560 158, puma560_plain 71, ur5e 337, ur5e_plain 147.
+/// panda_plain 86, planar2 14, puma560 158, puma560_plain 71, ur5e 337, ur5e_plain 147; the
+/// step algebra of round five (the linear pass over the step's sums) folds one more product on
+/// the plain PUMA and both UR5e (+1 each), and one fewer pair on the Panda (-2).
 const BUDGET: &[(&str, usize)] = &[
-    ("panda", 106),
+    ("panda", 104),
     ("panda_plain", 8),
     ("planar2", 0),
     ("puma560", 14),
-    ("puma560_plain", 13),
-    ("ur5e", 82),
-    ("ur5e_plain", 19),
+    ("puma560_plain", 14),
+    ("ur5e", 83),
+    ("ur5e_plain", 20),
 ];
 
 /// Every number (float or integer) the TOML text writes, as an absolute value.
