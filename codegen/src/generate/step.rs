@@ -148,8 +148,8 @@ fn doc_lines(doc: &str) -> Vec<String> {
 /// The input check, the runtime's pivot tests and the numeric task law between the phases.
 fn checks(err: &TokenStream) -> (TokenStream, TokenStream, TokenStream) {
     let finite = quote! {
-        // `x * 0` is 0 for a finite `x` and NaN otherwise: one branch-free pass over the inputs.
-        let residue = |v: &[f64]| v.iter().fold(0.0_f64, |s, &x| s + x * 0.0);
+        // `x - x` is 0 for a finite `x` and NaN otherwise: one branch-free pass over the inputs.
+        let residue = |v: &[f64]| v.iter().fold(0.0_f64, |s, &x| s + (x - x));
         let residue = residue(&input.q)
             + residue(&input.qd)
             + residue(&input.q_virtual)
