@@ -22,7 +22,7 @@ pub mod ldlt;
 pub mod osc;
 pub mod rotation;
 pub use ldlt::Ldlt;
-pub use osc::{OscStepInput, OscStepOutput};
+pub use osc::{OscStepInput, OscStepOutput, finite_residue};
 
 /// Relative pivot tolerance of every `L D L^T` / Cholesky factorisation in vjoint (generated
 /// Lambda kernel, runtime solves, faer reference): a pivot at or below this fraction of the

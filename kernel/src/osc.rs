@@ -78,3 +78,12 @@ pub struct OscStepOutput<const K: usize, const M: usize> {
     /// The diagonal of the law's mass matrix (`K`; the rate guard's inertias).
     pub mass_diagonal: [f64; K],
 }
+
+/// `sum_k v_k * 0`: zero (of either sign) when every entry of `v` is finite, NaN as soon as one
+/// is NaN or infinite (`x * 0` is NaN for those, and NaN absorbs every sum). Adding the residues
+/// of several slices checks them all with one test at the end and no branch per entry; the
+/// generated steps check their inputs with it.
+#[inline]
+pub fn finite_residue(v: &[f64]) -> f64 {
+    v.iter().fold(0.0, |s, &x| s + x * 0.0)
+}

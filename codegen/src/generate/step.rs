@@ -146,10 +146,10 @@ fn doc_lines(doc: &str) -> Vec<String> {
 }
 
 /// The input check, the runtime's pivot tests and the numeric task law between the phases.
-fn checks(err: &TokenStream) -> (TokenStream, TokenStream, TokenStream) {
+fn checks(kp: &TokenStream, err: &TokenStream) -> (TokenStream, TokenStream, TokenStream) {
     let finite = quote! {
-        // `x - x` is 0 for a finite `x` and NaN otherwise: one branch-free pass over the inputs.
-        let residue = |v: &[f64]| v.iter().fold(0.0_f64, |s, &x| s + (x - x));
+        // Zero when every input is finite, NaN otherwise: one branch-free pass over the inputs.
+        let residue = #kp::finite_residue;
         let residue = residue(&input.q)
             + residue(&input.qd)
             + residue(&input.q_virtual)
@@ -303,7 +303,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
         law_bindings(g, &all, steps),
     );
     let doc_lines = doc_lines(doc);
-    let (finite, pivot_tests, task_law) = checks(&err);
+    let (finite, pivot_tests, task_law) = checks(&kp, &err);
     quote! {
         #(#[doc = #doc_lines])*
         #[allow(clippy::needless_range_loop)]

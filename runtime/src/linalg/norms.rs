@@ -27,12 +27,11 @@ pub fn all_finite_mat<const R: usize, const C: usize>(a: &[[f64; C]; R]) -> bool
     a.iter().fold(0.0, |s, row| s + finite_residue(row)) == 0.0
 }
 
-/// `sum_k a_k * 0`: zero (of either sign) when every entry is finite, NaN as soon as one is
-/// NaN or infinite (`x * 0` is NaN for those, and NaN absorbs every sum). Adding the residues
-/// of several arrays checks them all with one test at the end and no branch per entry.
+/// [`vjoint_kernel::finite_residue`] of an array: zero when every entry is finite, NaN
+/// otherwise (the generated steps check their inputs with the same function).
 #[inline]
 pub fn finite_residue<const K: usize>(a: &[f64; K]) -> f64 {
-    a.iter().fold(0.0, |s, &x| s + x * 0.0)
+    vjoint_kernel::finite_residue(a)
 }
 
 #[cfg(test)]
