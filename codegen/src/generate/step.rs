@@ -303,7 +303,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
         law_bindings(g, &all, steps),
     );
     let doc_lines = doc_lines(doc);
-    let (finite, pivot_tests, task_law) = checks(&kp, &err);
+    let (finite, pivot_tests, task_law) = checks(kp, &err);
     quote! {
         #(#[doc = #doc_lines])*
         #[allow(clippy::needless_range_loop)]
