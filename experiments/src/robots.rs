@@ -43,8 +43,11 @@ pub trait RobotJob {
         R: Robot<N, D, M>;
 }
 
-/// The one list of reference dimensions: hands them to the macro `$then` (the constant and
-/// the dispatch both read it).
+/// The one list of reference dimensions: hands them to the macro `$then`, after `$args`
+/// (the constant [`REFERENCE_DIMENSIONS`], this crate's dispatch and the Python package's all
+/// read it): `reference_dimensions!(my_dispatch!(model;))` expands to
+/// `my_dispatch!(model; (2, 2, 2), (2, 3, 2), ...)`.
+#[macro_export]
 macro_rules! reference_dimensions {
     ($then:ident ! ( $($args:tt)* )) => {
         $then!(

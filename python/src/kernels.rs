@@ -1,11 +1,7 @@
-//! The robot kernels by name: their inputs and output shapes, one evaluation routine shared by
-//! the single and the batch forms.
+//! The robot kernels by name, with their inputs and output shapes (`DynRobot::evaluate`, shared
+//! by the single and the batch forms, runs one).
 
-use vjoint_runtime::KernelError;
-
-use crate::robot::DynRobot;
-
-/// One kernel of [`DynRobot`].
+/// One kernel of a robot (`DynRobot::evaluate` runs it).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kernel {
     /// Pose (4 x 4).
@@ -52,27 +48,4 @@ pub fn output_shape(kernel: Kernel, (_, dof, m): (usize, usize, usize)) -> Vec<u
         Kernel::JdotQdot => vec![m],
         Kernel::Lambda => vec![m, m],
     }
-}
-
-/// Evaluate `kernel` at `q` and the extra inputs into `out` (its output size).
-pub fn evaluate(
-    robot: &dyn DynRobot,
-    kernel: Kernel,
-    q: &[f64],
-    extra: &[&[f64]],
-    out: &mut [f64],
-) -> Result<(), KernelError> {
-    match kernel {
-        Kernel::Pose => robot.pose(q, out),
-        Kernel::Jacobian => robot.jacobian(q, out),
-        Kernel::MassMatrix => robot.mass_matrix(q, out),
-        Kernel::Gravity => robot.gravity(q, out),
-        Kernel::Bias => robot.bias(q, extra[0], out),
-        Kernel::JdotQdot => robot.jdot_qdot(q, extra[0], out),
-        Kernel::Lambda => return robot.operational_space_inertia(q, out),
-        Kernel::InverseDynamics => robot.inverse_dynamics(q, extra[0], extra[1], out),
-        Kernel::ForwardDynamics => return robot.forward_dynamics(q, extra[0], extra[1], out),
-        Kernel::MassMatrixInverse => return robot.mass_matrix_inverse(q, out),
-    }
-    Ok(())
 }

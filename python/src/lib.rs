@@ -28,7 +28,7 @@ mod spec;
 
 use arrays::{MAX_ROW, batch, batch_row, matrix4, vector};
 
-use kernels::{Kernel, evaluate, extra_inputs, output_shape};
+use kernels::{Kernel, extra_inputs, output_shape};
 use robot::DynRobot;
 pub use spec::Spec;
 
@@ -80,14 +80,9 @@ impl Robot {
         let size: usize = shape.iter().product();
         let mut out = [0.0; MAX_ROW * MAX_ROW];
         let inputs: [&[f64]; 2] = [&bufs[0][..dof], &bufs[1][..dof]];
-        evaluate(
-            &*self.inner,
-            kernel,
-            &q[..n],
-            &inputs[..names.len()],
-            &mut out[..size],
-        )
-        .map_err(kernel_error)?;
+        self.inner
+            .evaluate(kernel, &q[..n], &inputs[..names.len()], &mut out[..size])
+            .map_err(kernel_error)?;
         arrays::new_array(py, shape, &out[..size])
     }
 
@@ -145,7 +140,8 @@ impl Robot {
                     *b = batch_row(v, k);
                 }
                 let inputs: [&[f64]; 2] = [&bufs[0][..dof], &bufs[1][..dof]];
-                evaluate(&*self.inner, kernel, &q[..n], &inputs[..names.len()], chunk)
+                self.inner
+                    .evaluate(kernel, &q[..n], &inputs[..names.len()], chunk)
                     .map_err(|e| KernelError::new_err(format!("row {k}: {e}")))?;
             }
         }
@@ -428,7 +424,7 @@ impl Robot {
         let start = std::time::Instant::now();
         for _ in 0..iterations {
             let q = std::hint::black_box(&q[..dims.0]);
-            let _ = evaluate(&*self.inner, kernel, q, &[], &mut out[..size]);
+            let _ = self.inner.evaluate(kernel, q, &[], &mut out[..size]);
             std::hint::black_box(&out);
         }
         Ok(start.elapsed().as_secs_f64() / iterations.max(1) as f64)

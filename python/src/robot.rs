@@ -48,6 +48,29 @@ pub trait DynRobot: Send + Sync {
     ) -> Result<(), KernelError>;
     /// `M^-1` (`dof * dof`).
     fn mass_matrix_inverse(&self, q: &[f64], out: &mut [f64]) -> Result<(), KernelError>;
+    /// Evaluate `kernel` at `q` and the extra inputs ([`extra_inputs`](crate::kernels::extra_inputs))
+    /// into `out` (its output size, [`output_shape`](crate::kernels::output_shape)).
+    fn evaluate(
+        &self,
+        kernel: Kernel,
+        q: &[f64],
+        extra: &[&[f64]],
+        out: &mut [f64],
+    ) -> Result<(), KernelError> {
+        match kernel {
+            Kernel::Pose => self.pose(q, out),
+            Kernel::Jacobian => self.jacobian(q, out),
+            Kernel::MassMatrix => self.mass_matrix(q, out),
+            Kernel::Gravity => self.gravity(q, out),
+            Kernel::Bias => self.bias(q, extra[0], out),
+            Kernel::JdotQdot => self.jdot_qdot(q, extra[0], out),
+            Kernel::Lambda => return self.operational_space_inertia(q, out),
+            Kernel::InverseDynamics => self.inverse_dynamics(q, extra[0], extra[1], out),
+            Kernel::ForwardDynamics => return self.forward_dynamics(q, extra[0], extra[1], out),
+            Kernel::MassMatrixInverse => return self.mass_matrix_inverse(q, out),
+        }
+        Ok(())
+    }
     /// `kernel` over `rows` states at once by the robot's generated batch kernels
     /// (`<kernel>_batch` of `vjoint-generated`, bit for bit the one-state kernels): `q` holds
     /// `rows * n` entries, each of `extra` `rows * dof` (row-major), `out` `rows` outputs. `None`
@@ -80,20 +103,27 @@ pub struct Fixed<R, const N: usize, const D: usize, const M: usize> {
 /// `Result` of one state of a batch kernel that can fail.
 type Each<T> = Result<T, KernelError>;
 
+/// A batch of `N`-vectors (one joint configuration per state).
+type States<const N: usize> = [[f64; N]];
+/// A batch of `D x D` matrices.
+type Matrices<const D: usize> = [[[f64; D]; D]];
+/// A batch of results, one per state, for the kernels that can fail.
+type Results<T> = [Each<T>];
+
 /// The batch kernels of one generated robot module (`<kernel>_batch`), as function pointers.
 pub struct BatchKernels<const N: usize, const D: usize, const M: usize> {
     /// `mass_matrix_batch`.
-    pub mass_matrix: fn(&[[f64; N]], &mut [[[f64; D]; D]]) -> usize,
+    pub mass_matrix: fn(&States<N>, &mut Matrices<D>) -> usize,
     /// `gravity_batch`.
-    pub gravity: fn(&[[f64; N]], &mut [[f64; D]]) -> usize,
+    pub gravity: fn(&States<N>, &mut States<D>) -> usize,
     /// `inverse_dynamics_batch`.
-    pub inverse_dynamics: fn(&[[f64; N]], &[[f64; D]], &[[f64; D]], &mut [[f64; D]]) -> usize,
+    pub inverse_dynamics: fn(&States<N>, &States<D>, &States<D>, &mut States<D>) -> usize,
     /// `mass_matrix_inverse_batch`.
-    pub mass_matrix_inverse: fn(&[[f64; N]], &mut [Each<[[f64; D]; D]>]) -> usize,
+    pub mass_matrix_inverse: fn(&States<N>, &mut Results<[[f64; D]; D]>) -> usize,
     /// `forward_dynamics_batch`.
-    pub forward_dynamics: fn(&[[f64; N]], &[[f64; D]], &[[f64; D]], &mut [Each<[f64; D]>]) -> usize,
+    pub forward_dynamics: fn(&States<N>, &States<D>, &States<D>, &mut Results<[f64; D]>) -> usize,
     /// `operational_space_inertia_batch`.
-    pub operational_space_inertia: fn(&[[f64; N]], &mut [Each<[[f64; M]; M]>]) -> usize,
+    pub operational_space_inertia: fn(&States<N>, &mut Results<[[f64; M]; M]>) -> usize,
 }
 
 /// The [`BatchKernels`] of a generated module.
@@ -281,35 +311,16 @@ macro_rules! reference_dispatch {
     };
 }
 
-/// The dimensions of [`reference_robot`]'s dispatch, for the test against the experiments'.
-pub const REFERENCE_DIMENSIONS: [(usize, usize, usize); 13] = [
-    (2, 2, 2),
-    (2, 3, 2),
-    (3, 3, 2),
-    (3, 3, 3),
-    (3, 4, 3),
-    (3, 5, 3),
-    (6, 6, 6),
-    (6, 9, 6),
-    (6, 10, 6),
-    (7, 7, 6),
-    (7, 9, 6),
-    (7, 10, 6),
-    (7, 11, 6),
-];
-
 /// The faer reference of `model` as a [`DynRobot`].
 ///
 /// # Errors
-/// Dimensions outside [`REFERENCE_DIMENSIONS`].
+/// Dimensions outside `vjoint_experiments::robots::REFERENCE_DIMENSIONS`.
 pub fn reference_robot(model: &Model) -> Result<Box<dyn DynRobot>, String> {
     let dims = (model.n_real(), model.dof(), model.task_dim());
-    if !REFERENCE_DIMENSIONS.contains(&dims) {
+    if !vjoint_experiments::robots::REFERENCE_DIMENSIONS.contains(&dims) {
         return Err(vjoint_experiments::robots::unsupported(model));
     }
-    reference_dispatch!(model;
-        (2, 2, 2), (2, 3, 2), (3, 3, 2), (3, 3, 3), (3, 4, 3), (3, 5, 3), (6, 6, 6),
-        (6, 9, 6), (6, 10, 6), (7, 7, 6), (7, 9, 6), (7, 10, 6), (7, 11, 6))
+    vjoint_experiments::reference_dimensions!(reference_dispatch!(model;))
 }
 
 /// The generated kernels of `model`, if it is one of the compiled robots (matched by the
@@ -346,13 +357,12 @@ pub fn generated_robot(model: &Model) -> Option<Box<dyn DynRobot>> {
             label,
             None,
         ),
-        "ur5e_plain" => {
-            fixed::<_, { g::ur5e_plain::N_REAL }, { g::ur5e_plain::DOF }, { g::ur5e_plain::TASK_DIM }>(
-                g::ur5e_plain::Ur5ePlain,
-                label,
-                None,
-            )
-        }
+        "ur5e_plain" => fixed::<
+            _,
+            { g::ur5e_plain::N_REAL },
+            { g::ur5e_plain::DOF },
+            { g::ur5e_plain::TASK_DIM },
+        >(g::ur5e_plain::Ur5ePlain, label, None),
         "panda" => fixed::<_, { g::panda::N_REAL }, { g::panda::DOF }, { g::panda::TASK_DIM }>(
             g::panda::Panda,
             label,
@@ -363,25 +373,20 @@ pub fn generated_robot(model: &Model) -> Option<Box<dyn DynRobot>> {
             { g::panda_plain::N_REAL },
             { g::panda_plain::DOF },
             { g::panda_plain::TASK_DIM },
-        >(
-            g::panda_plain::PandaPlain,
-            label,
-            None,
-        ),
+        >(g::panda_plain::PandaPlain, label, None),
         _ => return None,
     })
 }
 
 #[cfg(test)]
 mod tests {
-    /// The dispatch covers the dimensions the experiments build reference robots for.
+    /// Every dimension the dispatch covers fits the package's fixed-size row buffers.
     #[test]
-    fn reference_dimensions_match_the_experiments() {
-        assert_eq!(
-            super::REFERENCE_DIMENSIONS,
-            vjoint_experiments::robots::REFERENCE_DIMENSIONS
-        );
-        let largest = super::REFERENCE_DIMENSIONS.iter().map(|d| d.1).max();
+    fn reference_dimensions_fit_the_row_buffers() {
+        let largest = vjoint_experiments::robots::REFERENCE_DIMENSIONS
+            .iter()
+            .map(|d| d.1)
+            .max();
         assert!(largest <= Some(crate::arrays::MAX_ROW));
     }
 }
