@@ -111,20 +111,15 @@ fn rel_err(got: &[f64], want: &[f64]) -> f64 {
         .fold(0.0, f64::max)
 }
 
-/// The generated kernels through the `Robot` trait against the faer functions.
-fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
-    c: &mut Criterion,
+/// The generated kernels agree with the faer functions on every configuration (every kernel
+/// but Lambda, where it is defined), before anything is timed.
+fn check_agreement<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
     label: &str,
     robot: &R,
     model: &Model,
     inp: &Inputs<N, D>,
+    tau: &[[f64; D]],
 ) {
-    // Torques for the forward dynamics.
-    let tau: Vec<[f64; D]> = draws::vectors(draws::SEED_TAU, NCFG, D, 20.0)
-        .iter()
-        .map(|t| arr(t))
-        .collect();
-    // Agreement first (every configuration, every kernel but Lambda where it is defined).
     let mut worst = 0.0f64;
     for i in 0..NCFG {
         let (q, qa, qd, qda) = (&inp.q[i], &inp.qa[i], &inp.qd[i], &inp.qda[i]);
@@ -166,6 +161,22 @@ fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
         "{label}: generated and reference disagree ({worst:e})"
     );
     eprintln!("{label}: generated == reference on {NCFG} configurations (worst {worst:.1e})");
+}
+
+/// The generated kernels through the `Robot` trait against the faer functions.
+fn kernels<R: Robot<N, D, M>, const N: usize, const D: usize, const M: usize>(
+    c: &mut Criterion,
+    label: &str,
+    robot: &R,
+    model: &Model,
+    inp: &Inputs<N, D>,
+) {
+    // Torques for the forward dynamics.
+    let tau: Vec<[f64; D]> = draws::vectors(draws::SEED_TAU, NCFG, D, 20.0)
+        .iter()
+        .map(|t| arr(t))
+        .collect();
+    check_agreement(label, robot, model, inp, &tau);
 
     macro_rules! pair {
         ($kernel:literal, |$i:ident| $gen:expr, $refr:expr) => {{

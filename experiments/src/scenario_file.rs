@@ -871,53 +871,14 @@ fn check_controllers(
         for (name, v) in values {
             let Some(v) = v else { continue };
             if !takes.contains(&name) {
-                p.add(
-                    f(name),
-                    format!(
-                        "{} has no such gain (it takes {})",
-                        e.name,
-                        takes.join(", ")
-                    ),
-                );
+                p.add(f(name), no_such_gain(&e.name, takes));
             } else if name == "null_space_damping" {
                 p.non_negative(&f(name), v);
             } else {
                 p.positive(&f(name), v);
             }
         }
-        let mut damped = None;
-        if let Some(names) = &e.damped_joints {
-            if !takes.contains(&"damped_joints") {
-                p.add(
-                    f("damped_joints"),
-                    format!(
-                        "{} has no such gain (it takes {})",
-                        e.name,
-                        takes.join(", ")
-                    ),
-                );
-            }
-            let mut idx = Vec::new();
-            for (jn, n) in names.iter().enumerate() {
-                match model.joints.iter().position(|j| &j.name == n) {
-                    Some(i) => idx.push(i),
-                    None => p.add(
-                        f(&format!("damped_joints[{jn}]")),
-                        format!(
-                            "names no real joint of {}: {n:?} (expected one of {})",
-                            model.name,
-                            model
-                                .joints
-                                .iter()
-                                .map(|j| j.name.as_str())
-                                .collect::<Vec<_>>()
-                                .join(", ")
-                        ),
-                    ),
-                }
-            }
-            damped = Some(idx);
-        }
+        let damped = check_damped_joints(p, &f, e, takes, model);
         if let Some(i) = &e.integral {
             if !takes.contains(&"integral") {
                 p.add(
@@ -958,6 +919,48 @@ fn check_controllers(
         });
     }
     out
+}
+
+/// The message for a gain `controller` does not take (`takes`: the ones it does).
+fn no_such_gain(controller: &str, takes: &[&str]) -> String {
+    format!(
+        "{controller} has no such gain (it takes {})",
+        takes.join(", ")
+    )
+}
+
+/// `controllers[k].damped_joints`: the chain indices of the real joints it names.
+fn check_damped_joints(
+    p: &mut Problems<'_>,
+    field: &dyn Fn(&str) -> String,
+    e: &ControllerEntry,
+    takes: &[&str],
+    model: &Model,
+) -> Option<Vec<usize>> {
+    let names = e.damped_joints.as_ref()?;
+    if !takes.contains(&"damped_joints") {
+        p.add(field("damped_joints"), no_such_gain(&e.name, takes));
+    }
+    let mut idx = Vec::new();
+    for (jn, n) in names.iter().enumerate() {
+        match model.joints.iter().position(|j| &j.name == n) {
+            Some(i) => idx.push(i),
+            None => p.add(
+                field(&format!("damped_joints[{jn}]")),
+                format!(
+                    "names no real joint of {}: {n:?} (expected one of {})",
+                    model.name,
+                    model
+                        .joints
+                        .iter()
+                        .map(|j| j.name.as_str())
+                        .collect::<Vec<_>>()
+                        .join(", ")
+                ),
+            ),
+        }
+    }
+    Some(idx)
 }
 
 fn check_plant(p: &mut Problems<'_>, spec: Option<&PlantSpec>) -> ScenarioPlant {

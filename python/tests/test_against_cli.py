@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 import vjoint
-from conftest import ROBOTS, SHIPPED, eval_json, random_q
+from conftest import ROBOTS, ROOT, SHIPPED, eval_json, random_q
 
 
 def augment(spec, real):
@@ -55,3 +55,22 @@ def test_generated_equals_reference(rng, name):
     close(gen.bias_batch(q, qd), ref.bias_batch(q, qd), 1e-10)
     close(gen.jdot_qdot_batch(q, qd), ref.jdot_qdot_batch(q, qd), 1e-10)
     close(gen.inverse_dynamics_batch(q, qd, qdd), ref.inverse_dynamics_batch(q, qd, qdd), 1e-10)
+
+
+@pytest.mark.parametrize("rows", [["x", "y", "z"], ["x", "y", "z", "rz"]])
+def test_four_joint_reference_robot_equals_the_cli(cli, rng, tmp_path, rows):
+    """A four-joint arm (the SCARA the UR5 example imports) with a three- or four-row task:
+    dimensions the experiments' reference dispatch covers, so Python must take it too."""
+    text = (ROOT / "examples/ur5/robots/scara.toml").read_text()
+    text += "\n[task]\nrows = [" + ", ".join(f'"{r}"' for r in rows) + "]\n"
+    path = tmp_path / "scara_task.toml"
+    path.write_text(text)
+    spec = vjoint.load_spec(path)
+    robot = vjoint.Robot(spec, backend="reference")
+    assert (robot.n, robot.dof, robot.m) == (4, 4, len(rows))
+    q = random_q(rng, spec)
+    qd = rng.uniform(-1, 1, 4)
+    ref = eval_json(cli, path, q, qd, "reference")
+    close(robot.jacobian(q), ref["jacobian"])
+    close(robot.mass_matrix(q), ref["mass"])
+    close(robot.bias(q, qd), ref["bias"])
