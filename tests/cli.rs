@@ -1,35 +1,13 @@
 //! The `vjoint` program end to end: exit codes, one-line errors, and `eval` through the
 //! generated kernels agreeing with `eval` through the reference.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::{scratch, stderr, stdout, vjoint};
 
-fn vjoint(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vjoint"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run vjoint")
-}
+use std::path::Path;
 
 fn robot(name: &str) -> String {
     format!("generated/robots/{name}.toml")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn stdout(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stdout).into_owned()
-}
-
-fn scratch(name: &str, content: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli");
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, content).unwrap();
-    p
 }
 
 #[test]

@@ -1,28 +1,10 @@
 //! `vjoint import` end to end: the spec on stdout or in a file (the library's text exactly),
 //! and exit 2 with one line for every bad file or option.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::{scratch, stderr, vjoint};
 
-fn vjoint(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vjoint"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run vjoint")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn scratch(name: &str, content: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_import");
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, content).unwrap();
-    p
-}
+use std::path::Path;
 
 const UR5: &str = "urdf/tests/data/ur5_robot.urdf";
 

@@ -3,28 +3,10 @@
 //! default that breaks its bound; `vjoint simulate` refuses a scenario whose override breaks
 //! one, in one line naming the file, the field and the bound (exit 2).
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+mod cli_support;
+use cli_support::{scratch, text, vjoint};
 
-fn vjoint(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vjoint"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run vjoint")
-}
-
-fn text(b: &[u8]) -> String {
-    String::from_utf8_lossy(b).into_owned()
-}
-
-fn scratch(name: &str, content: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("cli_margins");
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, content).unwrap();
-    p
-}
+use std::path::Path;
 
 /// The line of `controller` in the margins block.
 fn margins_line<'a>(out: &'a str, controller: &str) -> &'a str {

@@ -1,14 +1,8 @@
 //! `vjoint simulate --plant-model`: the generated plant runs, both plants are timed, a bad
 //! value is refused with clap's message, and an arm without a generated plant says so.
 
-use std::process::Command;
-
-fn vjoint(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vjoint"))
-        .args(args)
-        .output()
-        .expect("the vjoint binary runs")
-}
+mod cli_support;
+use cli_support::vjoint;
 
 #[test]
 fn both_plant_models_run_and_the_speed_up_is_reported() {

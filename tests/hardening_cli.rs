@@ -3,19 +3,8 @@
 //! 2, an `error: ...` line, then clap's usage hint. `--help` of `simulate` and `demo` carries
 //! an example like the other subcommands'.
 
-use std::process::{Command, Output};
-
-fn vjoint(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vjoint"))
-        .args(args)
-        .current_dir(env!("CARGO_MANIFEST_DIR"))
-        .output()
-        .expect("run vjoint")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
+mod cli_support;
+use cli_support::{stderr, vjoint};
 
 /// Exit `code`, stderr's first line contains every fragment; `one_line`: nothing else.
 fn fails(args: &[&str], code: i32, fragments: &[&str], one_line: bool) {

@@ -8,7 +8,10 @@
 //! - a virtual layout that does not restore rank at the arm's position singularities
 //!   (warning: the lost direction and what to add).
 
-use std::path::{Path, PathBuf};
+mod cli_support;
+use cli_support::scratch;
+
+use std::path::Path;
 use std::process::{Command, Output};
 
 fn spec(name: &str) -> String {
@@ -22,14 +25,6 @@ fn spec(name: &str) -> String {
 fn mutate(src: &str, from: &str, to: &str) -> String {
     assert_eq!(src.matches(from).count(), 1, "{from:?} occurs once");
     src.replacen(from, to, 1)
-}
-
-fn scratch(name: &str, content: &str) -> PathBuf {
-    let dir = Path::new(env!("CARGO_TARGET_TMPDIR")).join("hardening_specs");
-    std::fs::create_dir_all(&dir).unwrap();
-    let p = dir.join(name);
-    std::fs::write(&p, content).unwrap();
-    p
 }
 
 fn check(name: &str, content: &str) -> (Output, String, String) {
