@@ -85,23 +85,10 @@ static bool check(std::vector<Generated> &kernels, const Export &ex, double tol)
 }
 
 int main(int argc, char **argv) {
-  std::string file;
-  bool check_only = false;
-  int samples = 50;
-  for (int a = 1; a < argc; ++a) {
-    std::string s = argv[a];
-    if (s == "--check-only") check_only = true;
-    else if (s == "--samples" && a + 1 < argc) samples = std::max(1, std::atoi(argv[++a]));
-    else if (!s.empty() && s[0] != '-' && file.empty()) file = s;
-    else {
-      std::cerr << "usage: casadi_harness EXPORT.txt [--check-only] [--samples S]\n";
-      return 2;
-    }
-  }
-  if (file.empty()) {
-    std::cerr << "usage: casadi_harness EXPORT.txt [--check-only] [--samples S]\n";
-    return 2;
-  }
+  const Args args = parse_args(argc, argv, "casadi_harness");
+  const std::string &file = args.file;
+  const bool check_only = args.check_only;
+  const int samples = args.samples;
   const Export ex = read_export(file);
   const long n = ex.model.nv, m = static_cast<long>(ex.task_rows.size());
   std::vector<Generated> kernels;

@@ -76,7 +76,44 @@ struct Reader {
     MatrixXd h = mat(field, 4, 4);
     return pin::SE3(Eigen::Matrix3d(h.topLeftCorner<3, 3>()), Eigen::Vector3d(h.topRightCorner<3, 1>()));
   }
+  // The keyword `key`, then its n numbers (`where key` names them in an error).
+  VectorXd keyed_vec(const std::string &where, const std::string &key, long n) {
+    expect(key);
+    return vec(where + " " + key, n);
+  }
+  // The keyword `key`, then its r x c numbers, row-major.
+  MatrixXd keyed_mat(const std::string &where, const std::string &key, long r, long c) {
+    expect(key);
+    return mat(where + " " + key, r, c);
+  }
 };
+
+// ------------------------------------------------------------------------------------------------
+// The command line every program of the harness takes: EXPORT.txt [--check-only] [--samples S].
+
+struct Args {
+  std::string file;
+  bool check_only = false;
+  int samples = 50;
+};
+
+// Exits with status 2 and the usage line of `program` on anything else.
+static Args parse_args(int argc, char **argv, const char *program) {
+  Args args;
+  bool bad = false;
+  for (int a = 1; a < argc && !bad; ++a) {
+    std::string s = argv[a];
+    if (s == "--check-only") args.check_only = true;
+    else if (s == "--samples" && a + 1 < argc) args.samples = std::max(1, std::atoi(argv[++a]));
+    else if (!s.empty() && s[0] != '-' && args.file.empty()) args.file = s;
+    else bad = true;
+  }
+  if (bad || args.file.empty()) {
+    std::cerr << "usage: " << program << " EXPORT.txt [--check-only] [--samples S]\n";
+    std::exit(2);
+  }
+  return args;
+}
 
 struct Config {
   VectorXd q, v, a, tau;
@@ -173,30 +210,19 @@ static Export read_export(const std::string &file) {
     const std::string f = "configuration " + std::to_string(c);
     Config cf;
     Expected w;
-    r.expect("q");
-    cf.q = r.vec(f + " q", n);
-    r.expect("qd");
-    cf.v = r.vec(f + " qd", n);
-    r.expect("qdd");
-    cf.a = r.vec(f + " qdd", n);
-    r.expect("tau");
-    cf.tau = r.vec(f + " tau", n);
+    cf.q = r.keyed_vec(f, "q", n);
+    cf.v = r.keyed_vec(f, "qd", n);
+    cf.a = r.keyed_vec(f, "qdd", n);
+    cf.tau = r.keyed_vec(f, "tau", n);
     r.expect("target");
     cf.target = r.se3(f + " target");
-    r.expect("mass_matrix");
-    w.mass = r.mat(f + " mass_matrix", n, n);
-    r.expect("jacobian");
-    w.jacobian = r.mat(f + " jacobian", m, n);
-    r.expect("gravity");
-    w.gravity = r.vec(f + " gravity", n);
-    r.expect("inverse_dynamics");
-    w.rnea = r.vec(f + " inverse_dynamics", n);
-    r.expect("forward_dynamics");
-    w.aba = r.vec(f + " forward_dynamics", n);
-    r.expect("mass_matrix_inverse");
-    w.minv = r.mat(f + " mass_matrix_inverse", n, n);
-    r.expect("osc_step");
-    w.osc = r.vec(f + " osc_step", n);
+    w.mass = r.keyed_mat(f, "mass_matrix", n, n);
+    w.jacobian = r.keyed_mat(f, "jacobian", m, n);
+    w.gravity = r.keyed_vec(f, "gravity", n);
+    w.rnea = r.keyed_vec(f, "inverse_dynamics", n);
+    w.aba = r.keyed_vec(f, "forward_dynamics", n);
+    w.minv = r.keyed_mat(f, "mass_matrix_inverse", n, n);
+    w.osc = r.keyed_vec(f, "osc_step", n);
     ex.cfg.push_back(cf);
     ex.want.push_back(w);
   }
