@@ -16,15 +16,21 @@ use vjoint_codegen::{GenerateOptions, generate_with};
 /// `XX4`), the long folds and the pivots' reciprocals (`INV_...`) had names: panda 248,
 /// panda_plain 86, planar2 14, puma560 158, puma560_plain 71, ur5e 337, ur5e_plain 147; the
 /// step algebra of round five (the linear pass over the step's sums) folds one more product on
-/// the plain PUMA and both UR5e (+1 each), and one fewer pair on the Panda (-2).
+/// the plain PUMA and both UR5e (+1 each), and one fewer pair on the Panda (-2); before the
+/// labels kept up to 64 terms (16), the linear passes' recipes 128 steps (24) and their
+/// quotients (a reused sum's factor, `(a7 m7 rc7y) / (-a7)`), a rounding residue the label zero,
+/// and the virtual joints' parameters had labels (`v2ax`, `Iv1`, their body-frame values):
+/// panda 104, panda_plain 8, planar2 0, puma560 14, puma560_plain 14, ur5e 83, ur5e_plain 20.
+/// Now none: every computed constant is a named `const` (`VJOINT_TRACE_CONSTANTS=1` prints
+/// where one that stays bare was made, should one come back).
 const BUDGET: &[(&str, usize)] = &[
-    ("panda", 104),
-    ("panda_plain", 8),
+    ("panda", 0),
+    ("panda_plain", 0),
     ("planar2", 0),
-    ("puma560", 14),
-    ("puma560_plain", 14),
-    ("ur5e", 83),
-    ("ur5e_plain", 20),
+    ("puma560", 0),
+    ("puma560_plain", 0),
+    ("ur5e", 0),
+    ("ur5e_plain", 0),
 ];
 
 /// Every number (float or integer) the TOML text writes, as an absolute value.

@@ -22,7 +22,8 @@ fn shipped(name: &str) -> Model {
 
 /// The value of a spec parameter named as the labels name them, from the model itself:
 /// `m{i}`, `rc{i}{x|y|z}`, `I{ab}{i}` (about the centre of mass), `Ir{i}` (rotor), `a{i}` and
-/// `d{i}` (DH row), `o{i}{x|y|z}` (URDF origin), `g{x|y|z}`.
+/// `d{i}` (DH row), `o{i}{x|y|z}` (URDF origin), `g{x|y|z}`, and virtual joint `i`'s `Iv{i}`,
+/// `v{i}a{x|y|z}` (axis), `v{i}o{x|y|z}` (origin).
 fn parameter(model: &Model, name: &str) -> Option<f64> {
     let axis = |c: char| "xyz".find(c);
     if let Some(a) = name
@@ -66,6 +67,23 @@ fn parameter(model: &Model, name: &str) -> Option<f64> {
     if let Some((j, tail)) = split("rc") {
         let a = axis(tail.chars().next()?)?;
         return Some(model.joints.get(j)?.link.com[a]);
+    }
+    // Virtual joint i (spec order): `Iv{i}` (inertia), `v{i}a{x|y|z}` (axis), `v{i}o{x|y|z}`
+    // (origin).
+    if let Some((v, tail)) = split("Iv")
+        && tail.is_empty()
+    {
+        return Some(model.virtual_joints.get(v)?.inertia);
+    }
+    if let Some((v, tail)) = split("v") {
+        let mut ch = tail.chars();
+        let (what, a) = (ch.next()?, axis(ch.next()?)?);
+        let vj = model.virtual_joints.get(v)?;
+        return match (what, ch.next()) {
+            ('a', None) => Some(vj.axis[a]),
+            ('o', None) => Some(vj.origin[a]),
+            _ => None,
+        };
     }
     // I{ab}{i}: the axes come before the joint number.
     let rest = name.strip_prefix('I')?;

@@ -398,7 +398,13 @@ impl Emitter {
         prec: Prec,
     ) -> (TokenStream, Prec) {
         let (mut ta, pa) = self.expr(graph, a);
-        let (mut tb, pb) = self.expr(graph, b);
+        // `a + -N * x` is `a - N * x` and `a - -N` is `a + N` for a named constant's negative
+        // `-N`, bit for bit (IEEE negation is exact and commutes with `*` and `/`).
+        let (op, (mut tb, pb)) = match (op, self.negated_operand(graph, b)) {
+            ('+', Some(t)) => ('-', t),
+            ('-', Some(t)) => ('+', t),
+            _ => (op, self.expr(graph, b)),
+        };
         // Left-associative operators: the left operand needs parentheses only if it binds more
         // loosely; the right one also if it binds equally (`a - (b - c)`, and `a + (b + c)` to
         // keep the graph's evaluation order).
@@ -410,6 +416,38 @@ impl Emitter {
         }
         let op = Punct::new(op, Spacing::Alone);
         (quote!(#ta #op #tb), prec)
+    }
+
+    /// The expression of `-n` without a leading minus, where `n` is written with one from a
+    /// named constant's negative (`-N`, `-N * x`, `-N * x / y`): `N`, `N * x`, `N * x / y`.
+    fn negated_operand(&self, graph: &Graph, n: ExprId) -> Option<(TokenStream, Prec)> {
+        if self.bound[n.index()].is_some() {
+            return None;
+        }
+        match *graph.node(n) {
+            Node::Const(c) => match graph.constant_name(c) {
+                Some((name, true)) => {
+                    let id = Ident::new(name, Span::call_site());
+                    Some((quote!(#id), Prec::Atom))
+                }
+                _ => None,
+            },
+            Node::Mul(a, b) | Node::Div(a, b) => {
+                let (ta, pa) = self.negated_operand(graph, a)?;
+                let (mut tb, pb) = self.expr(graph, b);
+                let ta = if pa < Prec::Product { paren(ta) } else { ta };
+                if pb <= Prec::Product {
+                    tb = paren(tb);
+                }
+                let op = if matches!(graph.node(n), Node::Mul(..)) {
+                    Punct::new('*', Spacing::Alone)
+                } else {
+                    Punct::new('/', Spacing::Alone)
+                };
+                Some((quote!(#ta #op #tb), Prec::Product))
+            }
+            _ => None,
+        }
     }
 
     fn call(&self, graph: &Graph, path: &TokenStream, a: ExprId) -> (TokenStream, Prec) {

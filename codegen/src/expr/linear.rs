@@ -40,8 +40,9 @@ struct Coef {
     recipe: Option<Rc<Recipe>>,
 }
 
-/// Most label operations a [`Recipe`] holds (beyond it the label is unknown).
-const MAX_RECIPE: u32 = 24;
+/// Most label operations a [`Recipe`] holds (beyond it the label is unknown): a bound on the
+/// label arithmetic a coefficient can cost when its constant is made.
+const MAX_RECIPE: u32 = 128;
 
 /// How a coefficient's label is made: built in constant time per operation of the passes,
 /// turned into a label ([`Recipe::label`], the same operations on the labels) only when a
@@ -59,13 +60,18 @@ enum Recipe {
     Product(u32, Rc<Recipe>, Rc<Recipe>),
     /// `(size, a)`: `-a`.
     Negated(u32, Rc<Recipe>),
+    /// `(size, a, b)`: `a / b` (a label only where `b`'s is a number, [`Label::div`]).
+    Quotient(u32, Rc<Recipe>, Rc<Recipe>),
 }
 
 impl Recipe {
     fn size(&self) -> u32 {
         match self {
             Recipe::Number(_) | Recipe::Constant(_) => 1,
-            Recipe::Sum(n, ..) | Recipe::Product(n, ..) | Recipe::Negated(n, _) => *n,
+            Recipe::Sum(n, ..)
+            | Recipe::Product(n, ..)
+            | Recipe::Quotient(n, ..)
+            | Recipe::Negated(n, _) => *n,
         }
     }
 
@@ -76,8 +82,45 @@ impl Recipe {
             Recipe::Constant(v) => g.label_of_value(*v),
             Recipe::Sum(_, a, b) => a.label(g)?.add(&b.label(g)?),
             Recipe::Product(_, a, b) => a.label(g)?.mul(&b.label(g)?),
+            Recipe::Quotient(_, a, b) => a.label(g)?.div(&b.label(g)?),
             Recipe::Negated(_, a) => Some(a.label(g)?.scale(-1.0)),
         }
+    }
+
+    /// The constants without a label the recipe reads (for `VJOINT_TRACE_CONSTANTS`).
+    fn unlabelled(&self, g: &Graph, out: &mut Vec<f64>) {
+        match self {
+            Recipe::Number(_) => {}
+            Recipe::Constant(v) => {
+                if !g.has_label(*v) {
+                    out.push(*v);
+                }
+            }
+            Recipe::Sum(_, a, b) | Recipe::Product(_, a, b) | Recipe::Quotient(_, a, b) => {
+                a.unlabelled(g, out);
+                b.unlabelled(g, out);
+            }
+            Recipe::Negated(_, a) => a.unlabelled(g, out),
+        }
+    }
+
+    /// Which operation of the recipe loses the label (for `VJOINT_TRACE_CONSTANTS`).
+    fn failure(&self, g: &Graph) -> Option<String> {
+        let (a, b, op) = match self {
+            Recipe::Number(_) | Recipe::Constant(_) => return None,
+            Recipe::Negated(_, a) => return a.failure(g),
+            Recipe::Sum(_, a, b) => (a, b, "+"),
+            Recipe::Product(_, a, b) => (a, b, "*"),
+            Recipe::Quotient(_, a, b) => (a, b, "/"),
+        };
+        if let Some(f) = a.failure(g).or_else(|| b.failure(g)) {
+            return Some(f);
+        }
+        let (la, lb) = (a.label(g)?, b.label(g)?);
+        if self.label(g).is_some() {
+            return None;
+        }
+        Some(format!("({}) {op} ({}) dropped", la.render(), lb.render()))
     }
 
     fn negated(a: &Option<Rc<Recipe>>) -> Option<Rc<Recipe>> {
@@ -100,6 +143,26 @@ impl Recipe {
 }
 
 impl Coef {
+    /// `a / b`, its recipe the quotient's (while small).
+    fn quotient(a: &Coef, b: &Coef) -> Coef {
+        let value = a.value / b.value;
+        let recipe = if b.value == 1.0 {
+            a.recipe.clone()
+        } else if b.value == -1.0 {
+            Recipe::negated(&a.recipe)
+        } else {
+            a.recipe.as_ref().zip(b.recipe.as_ref()).and_then(|(x, y)| {
+                let n = x.size() + y.size() + 1;
+                (n <= MAX_RECIPE).then(|| Rc::new(Recipe::Quotient(n, x.clone(), y.clone())))
+            })
+        };
+        Coef {
+            value,
+            scale: value.abs(),
+            recipe,
+        }
+    }
+
     /// The number `value` (labelled if round).
     fn number(value: f64) -> Coef {
         Coef {
@@ -110,17 +173,15 @@ impl Coef {
     }
 
     /// The graph's constant `value`, with its label.
-    fn of(g: &Graph, value: f64) -> Coef {
+    fn of(_g: &Graph, value: f64) -> Coef {
         Coef {
             value,
             scale: value.abs(),
-            recipe: g.has_label(value).then(|| {
-                Rc::new(if is_round(value) {
-                    Recipe::Number(value)
-                } else {
-                    Recipe::Constant(value)
-                })
-            }),
+            recipe: Some(Rc::new(if is_round(value) {
+                Recipe::Number(value)
+            } else {
+                Recipe::Constant(value)
+            })),
         }
     }
 
@@ -480,7 +541,7 @@ impl Graph {
             let Some(d0) = f.terms.get(&x0) else {
                 continue;
             };
-            let k = Coef::number(d0.value / c0.value);
+            let k = Coef::quotient(d0, c0);
             let fits = fs.terms.iter().all(|(x, c)| {
                 f.terms.get(x).is_some_and(|d| {
                     (d.value - k.value * c.value).abs() <= 4.0 * f64::EPSILON * d.value.abs()
@@ -807,9 +868,29 @@ impl Graph {
             && v.is_finite()
             && !is_round(v)
             && !self.labels.contains_key(&v.abs().to_bits())
-            && let Some(r) = recipe
         {
-            let label = r.label(self);
+            let label = recipe.as_ref().and_then(|r| r.label(self));
+            if label.is_none() && super::provenance::trace_enabled() {
+                let why = match recipe {
+                    None => "a linear pass's coefficient without a recipe".to_owned(),
+                    Some(r) => {
+                        let mut bare = Vec::new();
+                        r.unlabelled(self, &mut bare);
+                        let mut why = format!(
+                            "a linear pass's recipe of {} steps, no label; unlabelled: {bare:?}; {}",
+                            r.size(),
+                            r.failure(self).unwrap_or_default()
+                        );
+                        for w in bare {
+                            if let Some(o) = self.origins.get(&w.abs().to_bits()) {
+                                why.push_str(&format!("\n  < {w:?}: {}", o.replace('\n', "\n  ")));
+                            }
+                        }
+                        why
+                    }
+                };
+                self.trace_why(v, &why);
+            }
             self.record_label(v, label);
         }
         self.constant(v)

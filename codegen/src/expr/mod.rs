@@ -267,6 +267,10 @@ pub struct Graph {
     derived: std::collections::BTreeMap<String, Derived>,
     /// The spec parameters' own values (absolute), by name (`Graph::label_link`).
     parameter_values: std::collections::BTreeMap<String, f64>,
+    /// Where each constant was first created without a label, by the bits of its absolute
+    /// value: filled only when `VJOINT_TRACE_CONSTANTS` is set ([`provenance::trace_enabled`]),
+    /// reported by [`Graph::constant_names`] for the reachable ones that stay bare.
+    origins: FxHashMap<u64, String>,
 }
 
 impl std::fmt::Debug for Graph {
@@ -376,6 +380,9 @@ impl Graph {
     /// The constant `v`. `-0.0` is normalised to `0.0`; constants with equal bits are one node.
     pub fn constant(&mut self, v: f64) -> ExprId {
         let v = if v == 0.0 { 0.0 } else { v };
+        if provenance::trace_enabled() {
+            self.trace_origin(v);
+        }
         self.intern(Node::Const(v))
     }
 

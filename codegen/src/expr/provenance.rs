@@ -5,8 +5,12 @@
 //! coefficients. Labels are set where spec parameters enter the symbolic model
 //! ([`Graph::label_constant`]) and combined by the constructors whenever they fold constants
 //! (`c1 + c2`, `c1 * c2`, the Pythagorean rewrite's `k1 - k2`, ...), in real arithmetic, so
-//! terms that cancel numerically cancel in the label too. A label that grows past a few terms
-//! is dropped (the constant stays a bare literal).
+//! terms that cancel numerically cancel in the label too (a rounding residue of such a
+//! cancellation is labelled zero). A label that grows past [`MAX_TERMS`] terms or a monomial
+//! past [`MAX_DEGREE`] factors is dropped (the constant stays a bare literal); none of the
+//! shipped specs' constants is (`codegen/tests/literals.rs`). Setting `VJOINT_TRACE_CONSTANTS`
+//! prints where each constant that stays bare was made and which label it lost
+//! ([`trace_enabled`]).
 //!
 //! The table is keyed by the constant's value (its absolute value's bits, the label carrying
 //! the sign), not by node: a constant node is shared by every use of its value, and folding
@@ -25,8 +29,10 @@ use std::fmt::Write as _;
 
 use super::{ExprId, Graph, Node};
 
-/// Most terms a label keeps while folding (beyond it the label is dropped).
-const MAX_TERMS: usize = 16;
+/// Most terms a label keeps while folding (beyond it the label is dropped): the shipped
+/// specs' longest named folds (the PUMA's `M[0][0]` constant, a sum of inertias over all its
+/// links) have 34.
+const MAX_TERMS: usize = 64;
 /// Most factors of one monomial while folding.
 const MAX_DEGREE: usize = 4;
 /// Most terms of a label that names a constant.
@@ -101,12 +107,33 @@ impl Label {
         Label::from_terms(terms)
     }
 
-    /// `self / other`, only for a number `other` (a quotient of parameters is no polynomial).
+    /// `self / other`, only for a single term `other` (`k` or `k * a4 ...`) that divides every
+    /// term of `self` (another quotient of parameters is no polynomial).
     pub fn div(&self, other: &Label) -> Option<Label> {
-        match other.terms.as_slice() {
-            [(m, c)] if m.is_empty() => Some(self.scale(1.0 / c)),
-            _ => None,
+        let [(d, k)] = other.terms.as_slice() else {
+            return None;
+        };
+        if d.is_empty() {
+            return Some(self.scale(1.0 / k));
         }
+        let mut terms = Vec::with_capacity(self.terms.len());
+        for (m, c) in &self.terms {
+            // `m` and `d` are sorted: remove `d`'s factors from `m`, all of them or fail.
+            let mut rest = Vec::with_capacity(m.len());
+            let mut want = d.iter().peekable();
+            for a in m {
+                if want.peek() == Some(&a) {
+                    want.next();
+                } else {
+                    rest.push(a.clone());
+                }
+            }
+            if want.next().is_some() {
+                return None;
+            }
+            terms.push((rest, c / k));
+        }
+        Label::from_terms(terms)
     }
 
     /// `c * self`.
@@ -258,6 +285,16 @@ impl Label {
     }
 }
 
+/// Whether the debugging hook `VJOINT_TRACE_CONSTANTS` is set (read once): the graph then
+/// records where each constant is first created without a label, and
+/// [`Graph::constant_names`] prints, on standard error, the reachable constants that stay bare
+/// (no label, or a label that names nothing) with that call stack, to find where a label is
+/// lost.
+pub(crate) fn trace_enabled() -> bool {
+    static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *ON.get_or_init(|| std::env::var_os("VJOINT_TRACE_CONSTANTS").is_some())
+}
+
 /// Whether `c` is a round number that folds as a number, never as a parameter: an integer or
 /// a multiple of 1/64 up to 64 in magnitude.
 pub(crate) fn is_round(c: f64) -> bool {
@@ -397,6 +434,48 @@ pub mod lab {
 use lab::Lab;
 
 impl Graph {
+    /// Record where the constant `v` is created if it has no label yet and is not round
+    /// ([`trace_enabled`]): the generator's frames of the call stack.
+    pub(super) fn trace_origin(&mut self, v: f64) {
+        self.trace_why(v, "");
+    }
+
+    /// [`Graph::trace_origin`], saying why the constant has no label (`why`).
+    pub(super) fn trace_why(&mut self, v: f64, why: &str) {
+        let key = v.abs().to_bits();
+        if !v.is_finite() || is_round(v) || self.labels.contains_key(&key) {
+            return;
+        }
+        if self.origins.contains_key(&key) {
+            return;
+        }
+        let trace = std::backtrace::Backtrace::force_capture().to_string();
+        let frames: Vec<&str> = trace
+            .lines()
+            .map(str::trim)
+            .filter(|l| l.contains("vjoint") && !l.contains("trace_origin"))
+            .filter(|l| !l.starts_with("at "))
+            .take(12)
+            .collect();
+        let mut origin = why.to_owned();
+        for f in frames {
+            origin.push_str("\n    ");
+            origin.push_str(f);
+        }
+        self.origins.insert(key, origin);
+    }
+
+    /// Print the reachable constant `c` (positive) that stays bare, with its label and where it
+    /// was created ([`trace_enabled`]).
+    fn trace_bare(&self, c: f64, label: Option<&Label>) {
+        let origin = self
+            .origins
+            .get(&c.to_bits())
+            .map_or("(not recorded)", String::as_str);
+        let label = label.map_or_else(|| "no label".to_owned(), Label::render);
+        eprintln!("bare constant {c:?} ({label}), created at {origin}");
+    }
+
     /// Record that the constant `v` is the spec quantity `label` (the first label of a value
     /// wins; round numbers and zero are never labelled). Returns the constant's node.
     pub fn label_constant(&mut self, v: f64, label: Label) -> ExprId {
@@ -426,7 +505,9 @@ impl Graph {
 
     pub(super) fn record_label(&mut self, v: f64, label: Option<Label>) {
         let Some(label) = label else { return };
-        if v == 0.0 || !v.is_finite() || is_round(v) || label.is_number() {
+        // A number labels nothing, but zero does: a residue of rounding (`5.6e-17` where the
+        // spec's quantities cancel in real arithmetic) keeps the folds it enters labelled.
+        if v == 0.0 || !v.is_finite() || is_round(v) || (label.is_number() && !label.is_zero()) {
             return;
         }
         let (key, label) = if v < 0.0 {
@@ -553,6 +634,94 @@ impl Graph {
                         f.define(self, joint, name, &quantity, io, io_label);
                     }
                 }
+            }
+        }
+    }
+
+    /// Label the spec's parameters of virtual joint number `number` (1-based, in spec order):
+    /// its axis `v{number}ax` ..., its origin `v{number}ox` ... (spec frame of the link it
+    /// rides on) and its inertia `Iv{number}`; and the values the kernels use: `axis` and
+    /// `origin` in the body frame (`frame` moved them there where it is `Some`: their labels
+    /// follow it exactly for signed-permutation rotations, else they are defined as body-frame
+    /// parameters `V{number}AX` ..., [`Graph::define_parameter`]), and, for a revolute joint,
+    /// the velocity `moment = origin x axis` of the body origin for a unit rate.
+    #[allow(clippy::too_many_arguments)]
+    pub fn label_virtual(
+        &mut self,
+        number: usize,
+        spec: &vjoint_model::VirtualJoint,
+        frame: Option<&BodyFrame>,
+        axis: [f64; 3],
+        origin: [f64; 3],
+        moment: Option<[f64; 3]>,
+    ) {
+        const AXES: [&str; 3] = ["x", "y", "z"];
+        self.record_parameter(spec.inertia, Label::parameter(&format!("Iv{number}")));
+        let own = |v: f64, name: String| {
+            if v == 0.0 {
+                lab::number(0.0)
+            } else {
+                Some(Label::parameter(&name))
+            }
+        };
+        let a: [Lab; 3] =
+            std::array::from_fn(|k| own(spec.axis[k], format!("v{number}a{}", AXES[k])));
+        let o: [Lab; 3] =
+            std::array::from_fn(|k| own(spec.origin[k], format!("v{number}o{}", AXES[k])));
+        for k in 0..3 {
+            if let Some(l) = &a[k] {
+                self.record_parameter(spec.axis[k], l.clone());
+            }
+            if let Some(l) = &o[k] {
+                self.record_parameter(spec.origin[k], l.clone());
+            }
+        }
+        let zero_or = |v: f64, l: Lab| if v == 0.0 { lab::number(0.0) } else { l };
+        let (a, o) = match frame {
+            None => (a, o),
+            Some(f) => {
+                let entry = |x: f64| (x == 0.0 || x.abs() == 1.0).then(|| Label::number(x));
+                let rot: [[Lab; 3]; 3] = f.rot.map(|row| row.map(entry));
+                let turn = |v: &[Lab; 3], r: usize| {
+                    (0..3).fold(lab::number(0.0), |acc, b| {
+                        lab::add(&acc, &lab::mul(&rot[r][b], &v[b]))
+                    })
+                };
+                let ab: [Lab; 3] = std::array::from_fn(|r| zero_or(axis[r], turn(&a, r)));
+                let ob: [Lab; 3] = std::array::from_fn(|r| {
+                    zero_or(
+                        origin[r],
+                        lab::add(&turn(&o, r), &self.label_of_value(f.pos[r])),
+                    )
+                });
+                let mut define = |what: &str, letter: &str, v: [f64; 3], l: &[Lab; 3]| {
+                    std::array::from_fn(|r| {
+                        if l[r].is_some() || v[r] == 0.0 {
+                            return l[r].clone();
+                        }
+                        let name = format!("V{number}{letter}{}", AXES[r].to_uppercase());
+                        let description = format!(
+                            "virtual joint {number}'s {what}, `{}` component,\nin {}",
+                            AXES[r], f.words
+                        );
+                        self.define_parameter(&name, v[r], DerivedKind::Body, description, None);
+                        self.label_of_value(v[r])
+                    })
+                };
+                let ab = define("unit axis", "A", axis, &ab);
+                let ob = define("point on the axis (m)", "O", origin, &ob);
+                (ab, ob)
+            }
+        };
+        for k in 0..3 {
+            self.record_label(axis[k], a[k].clone());
+            self.record_label(origin[k], o[k].clone());
+        }
+        if let Some(m) = moment {
+            for k in 0..3 {
+                let (i, j) = ((k + 1) % 3, (k + 2) % 3);
+                let l = lab::sub(&lab::mul(&o[i], &a[j]), &lab::mul(&o[j], &a[i]));
+                self.record_label(m[k], zero_or(m[k], l));
             }
         }
     }
@@ -736,10 +905,23 @@ impl Graph {
         // The first label of a value wins: a value that has one (or can have none) costs no
         // label arithmetic.
         if self.can_take_label(v) {
-            let label = match (self.label_of_value(x), self.label_of_value(y)) {
-                (Some(a), Some(b)) => op(&a, &b),
+            let (lx, ly) = (self.label_of_value(x), self.label_of_value(y));
+            let label = match (&lx, &ly) {
+                (Some(a), Some(b)) => op(a, b),
                 _ => None,
             };
+            if label.is_none() && trace_enabled() {
+                let show = |l: &Option<Label>| l.as_ref().map_or("no label".into(), Label::render);
+                let mut why = format!("fold of {x:?} [{}] and {y:?} [{}]", show(&lx), show(&ly));
+                for (w, l) in [(x, &lx), (y, &ly)] {
+                    if l.is_none()
+                        && let Some(o) = self.origins.get(&w.abs().to_bits())
+                    {
+                        let _ = write!(why, "\n  < {w:?}: {}", o.replace('\n', "\n  "));
+                    }
+                }
+                self.trace_why(v, &why);
+            }
             self.record_label(v, label);
         }
         self.constant(v)
@@ -771,8 +953,12 @@ impl Graph {
         let mut taken: BTreeMap<String, usize> = BTreeMap::new();
         let mut folds = Vec::new();
         let mut derived: BTreeMap<&str, &Derived> = BTreeMap::new();
+        let trace = trace_enabled();
         for c in consts {
             let Some(label) = self.labels.get(&c.to_bits()) else {
+                if trace && !is_round(c) {
+                    self.trace_bare(c, None);
+                }
                 continue;
             };
             let rounded = self.is_rounded_parameter(c, label);
@@ -783,6 +969,9 @@ impl Graph {
                 }
             }
             if !label.is_fold() && !rounded {
+                if trace && !is_round(c) && label.terms.len() != 1 {
+                    self.trace_bare(c, Some(label));
+                }
                 continue;
             }
             for p in label.parameters() {
@@ -847,7 +1036,15 @@ mod tests {
         assert_eq!(two.render(), "2 * m4");
         assert!(two.is_fold() && !m.is_fold() && d.is_fold());
         assert_eq!(two.div(&Label::number(4.0)).unwrap().render(), "0.5 * m4");
-        assert_eq!(two.div(&m), None);
+        assert_eq!(two.div(&m).unwrap().render(), "2");
+        assert_eq!(two.div(&z), None);
+        assert_eq!(
+            mzz.scale(3.0)
+                .div(&m.mul(&z).unwrap().scale(-2.0))
+                .unwrap()
+                .render(),
+            "-1.5 * rc4z"
+        );
         let v = |p: &str| match p {
             "m4" => Some(0.82),
             "rc4z" => Some(-0.019),

@@ -992,6 +992,54 @@ pub fn fk(q: &[f64; 2], out: &mut [f64; 7]) {
 }
 
 #[test]
+fn a_named_negative_constant_flips_the_sum_it_enters() {
+    let mut g = Graph::new();
+    let a = g.input("q[0]");
+    let x = g.input("q[1]");
+    let k = g.constant(0.861795);
+    let kx = g.mul(k, x);
+    let sum = g.add(a, kx);
+    let ka = g.mul(k, a);
+    let kax = g.mul(ka, x);
+    let sum2 = g.sub(a, kax);
+    let diff = g.sub(a, k);
+    let outs = [sum, sum2, diff];
+    // Bit for bit what the literals compute: the interpreter runs the literal form.
+    let x0 = [0.3, -1.7];
+    let want = g.eval(&outs, &x0);
+    let mut mini = Mini::new(&g, &x0);
+    mini.run(&Emitter::new().emit_assignments(&g, &pairs(&outs)));
+    for (k, w) in want.iter().enumerate() {
+        assert_eq!(mini.out[&k].to_bits(), w.to_bits());
+    }
+    let named = NamedConstant {
+        name: "MXR3".to_owned(),
+        value: -0.861795,
+        label: Label::parameter("MXR3"),
+        derived: None,
+    };
+    g.use_constant_names(&[named]);
+    let body = Emitter::new().emit_assignments(&g, &pairs(&outs));
+    // The named code, the constant written back as its value, runs bit-identically too.
+    let back: TokenStream = body
+        .to_string()
+        .replace("MXR3", "(-0.861795)")
+        .parse()
+        .unwrap();
+    let mut mini = Mini::new(&g, &x0);
+    mini.run(&back);
+    for (k, w) in want.iter().enumerate() {
+        assert_eq!(mini.out[&k].to_bits(), w.to_bits(), "{back}");
+    }
+    let src = format_source(quote!(fn f() { #body })).unwrap();
+    // `a + -MXR3 * x` is `a - MXR3 * x`, `a - -MXR3` is `a + MXR3`: the same IEEE operations
+    // (negation is exact).
+    assert!(src.contains("out[0] = q[0] - MXR3 * q[1];"), "{src}");
+    assert!(src.contains("out[2] = q[0] + MXR3;"), "{src}");
+    assert!(!src.contains("- -") && !src.contains("+ -"), "{src}");
+}
+
+#[test]
 fn emission_is_deterministic() {
     let emit = || {
         let (g, outs) = planar_2r();

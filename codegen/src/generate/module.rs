@@ -134,11 +134,15 @@ pub(super) fn named_constants(named: &[NamedConstant]) -> TokenStream {
                 if !n.label.has_plain_coefficients() {
                     docs.push(String::new());
                     docs.push(
-                        " A coefficient other than the algorithms' own (`2`, `0.5`) is itself a"
+                        " A coefficient other than the algorithms' own (`2`, `0.5`) is a round"
                             .to_owned(),
                     );
                     docs.push(
-                        " fold whose value came out round (a sum of masses), its parameters lost."
+                        " number of the spec (a virtual joint's inertia) or a fold whose value"
+                            .to_owned(),
+                    );
+                    docs.push(
+                        " came out round (a sum of masses): numbers never fold as parameters."
                             .to_owned(),
                     );
                 }

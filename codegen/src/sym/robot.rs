@@ -323,6 +323,16 @@ fn body_frame(model: &Model, r: usize, st: &Step) -> BodyFrame {
     }
 }
 
+/// `o x a`: the velocity of the body origin for a unit rotation about the axis `a` through
+/// `o` (`a x (0 - o)`).
+fn moment(o: [f64; 3], a: [f64; 3]) -> [f64; 3] {
+    [
+        o[1] * a[2] - o[2] * a[1],
+        o[2] * a[0] - o[0] * a[2],
+        o[0] * a[1] - o[1] * a[0],
+    ]
+}
+
 /// Number of non-zero entries.
 fn nnz(v: [f64; 3]) -> usize {
     v.iter().filter(|x| **x != 0.0).count()
@@ -475,6 +485,15 @@ impl SymRobot {
                         )
                     }
                 };
+                let frame = match v.after {
+                    Attachment::Joint(k) if axis != v.axis || origin != v.origin => {
+                        Some(body_frame(model, k, &steps[k]))
+                    }
+                    _ => None,
+                };
+                let turns = v.kind == JointKind::Revolute;
+                let m = turns.then(|| moment(origin, axis));
+                g.label_virtual(i + 1, v, frame.as_ref(), axis, origin, m);
                 SymVirtual {
                     body,
                     kind: v.kind,
@@ -558,12 +577,7 @@ impl SymRobot {
                         let (o, a) = (vj.origin, vj.axis);
                         // velocity of the body origin for a unit rotation about the axis
                         // through o: a x (0 - o) = o x a.
-                        let lin = [
-                            o[1] * a[2] - o[2] * a[1],
-                            o[2] * a[0] - o[0] * a[2],
-                            o[0] * a[1] - o[1] * a[0],
-                        ];
-                        (vj.body, a, lin)
+                        (vj.body, a, moment(o, a))
                     }
                     JointKind::Prismatic => (vj.body, [0.0; 3], vj.axis),
                 }
