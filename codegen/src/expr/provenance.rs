@@ -365,12 +365,17 @@ pub struct BodyFrame {
 }
 
 impl BodyFrame {
+    /// The rotation's entries as labels: known where they are `0` or `+-1`.
+    fn exact_rotation(&self) -> [[Lab; 3]; 3] {
+        let entry = |x: f64| (x == 0.0 || x.abs() == 1.0).then(|| Label::number(x));
+        self.rot.map(|row| row.map(entry))
+    }
+
     /// The labels of a centre of mass and an inertia about it carried into the body frame:
     /// `rot c + pos`, `rot I rot^T`; unknown where the rotation has an entry other than `0`
     /// and `+-1` or an offset has no label.
     fn carry(&self, g: &Graph, c: &[Lab; 3], ic: &[[Lab; 3]; 3]) -> ([Lab; 3], [[Lab; 3]; 3]) {
-        let entry = |x: f64| (x == 0.0 || x.abs() == 1.0).then(|| Label::number(x));
-        let k: [[Lab; 3]; 3] = self.rot.map(|row| row.map(entry));
+        let k = self.exact_rotation();
         let pos: [Lab; 3] = self.pos.map(|x| g.label_of_value(x));
         let apply = |a: usize, v: &dyn Fn(usize) -> Lab| {
             (0..3).fold(lab::number(0.0), |acc, b| {
@@ -396,6 +401,15 @@ impl BodyFrame {
             description,
             expression,
         );
+    }
+}
+
+/// The label of the spec parameter `name` of value `v`: an exact zero has no term.
+fn spec_label(v: f64, name: String) -> Lab {
+    if v == 0.0 {
+        lab::number(0.0)
+    } else {
+        Some(Label::parameter(&name))
     }
 }
 
@@ -557,13 +571,7 @@ impl Graph {
         const AXES: [&str; 3] = ["x", "y", "z"];
         let m = p("m");
         // The spec's own labels (zero entries are exact zeros: no term).
-        let own = |v: f64, name: String| {
-            if v == 0.0 {
-                lab::number(0.0)
-            } else {
-                Some(Label::parameter(&name))
-            }
-        };
+        let own = spec_label;
         let c: [Lab; 3] =
             std::array::from_fn(|a| own(link.com[a], format!("rc{joint}{}", AXES[a])));
         let ic: [[Lab; 3]; 3] = std::array::from_fn(|a| {
@@ -657,13 +665,7 @@ impl Graph {
     ) {
         const AXES: [&str; 3] = ["x", "y", "z"];
         self.record_parameter(spec.inertia, Label::parameter(&format!("Iv{number}")));
-        let own = |v: f64, name: String| {
-            if v == 0.0 {
-                lab::number(0.0)
-            } else {
-                Some(Label::parameter(&name))
-            }
-        };
+        let own = spec_label;
         let a: [Lab; 3] =
             std::array::from_fn(|k| own(spec.axis[k], format!("v{number}a{}", AXES[k])));
         let o: [Lab; 3] =
@@ -680,8 +682,7 @@ impl Graph {
         let (a, o) = match frame {
             None => (a, o),
             Some(f) => {
-                let entry = |x: f64| (x == 0.0 || x.abs() == 1.0).then(|| Label::number(x));
-                let rot: [[Lab; 3]; 3] = f.rot.map(|row| row.map(entry));
+                let rot = f.exact_rotation();
                 let turn = |v: &[Lab; 3], r: usize| {
                     (0..3).fold(lab::number(0.0), |acc, b| {
                         lab::add(&acc, &lab::mul(&rot[r][b], &v[b]))
@@ -718,10 +719,10 @@ impl Graph {
             self.record_label(origin[k], o[k].clone());
         }
         if let Some(m) = moment {
-            for k in 0..3 {
+            for (k, &v) in m.iter().enumerate() {
                 let (i, j) = ((k + 1) % 3, (k + 2) % 3);
                 let l = lab::sub(&lab::mul(&o[i], &a[j]), &lab::mul(&o[j], &a[i]));
-                self.record_label(m[k], zero_or(m[k], l));
+                self.record_label(v, zero_or(v, l));
             }
         }
     }
