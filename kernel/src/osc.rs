@@ -83,7 +83,48 @@ pub struct OscStepOutput<const K: usize, const M: usize> {
 /// is NaN or infinite (`x * 0` is NaN for those, and NaN absorbs every sum). Adding the residues
 /// of several slices checks them all with one test at the end and no branch per entry; the
 /// generated steps check their inputs with it.
+///
+/// Computed as the plain sum first (one add per entry): it is finite whenever every entry is,
+/// unless it overflows, and never finite when one is not (NaN or an infinity stays); only a
+/// sum that is not finite takes the exact pass, so the answer is always the exact one.
 #[inline]
 pub fn finite_residue(v: &[f64]) -> f64 {
-    v.iter().fold(0.0, |s, &x| s + x * 0.0)
+    // (From -0: `-0 + x` is `x` for every `x`, so the first add folds away.)
+    let sum = v.iter().fold(-0.0, |s, &x| s + x);
+    if sum * 0.0 == 0.0 {
+        0.0
+    } else {
+        v.iter().fold(0.0, |s, &x| s + x * 0.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::finite_residue;
+
+    #[test]
+    fn the_residue_is_zero_exactly_when_every_entry_is_finite() {
+        let cases: [(&[f64], bool); 9] = [
+            (&[], true),
+            (&[1.0, -2.0, 3.5], true),
+            (&[-0.0], true),
+            // The plain sum overflows: the exact pass answers.
+            (&[f64::MAX, f64::MAX, 1.0], true),
+            (&[f64::NAN], false),
+            (&[1.0, f64::INFINITY], false),
+            (&[f64::INFINITY, f64::NEG_INFINITY], false),
+            (&[f64::MAX, f64::MAX, f64::NAN], false),
+            (&[2.0, 3.0, f64::NEG_INFINITY, 4.0], false),
+        ];
+        for (v, finite) in cases {
+            let r = finite_residue(v);
+            // Against the entries' own test.
+            assert_eq!(v.iter().all(|x| x.is_finite()), finite);
+            if finite {
+                assert_eq!(r, 0.0, "{v:?}");
+            } else {
+                assert!(r.is_nan(), "{v:?}: {r}");
+            }
+        }
+    }
 }

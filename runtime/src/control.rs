@@ -264,10 +264,30 @@ impl<const N: usize> RealNullSpace<N> {
     /// The term for real joint `i` at `q`, `qd` (pass `qd = 0` for velocity control).
     pub fn term(&self, i: usize, q: f64, qd: f64) -> f64 {
         let get = |a: &[f64; N]| a.get(i).copied().unwrap_or(0.0);
-        let mut t = -get(&self.kp_posture) * (q - get(&self.q_rest)) - get(&self.kd_posture) * qd;
+        let t = -get(&self.kp_posture) * (q - get(&self.q_rest)) - get(&self.kd_posture) * qd;
+        self.with_limit(t, q, get(&self.lower), get(&self.upper))
+    }
+
+    /// [`RealNullSpace::term`] of every real joint at once (the same numbers), the
+    /// joint-limit test skipped when its gain is 0.
+    pub fn terms(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N] {
+        let mut t: [f64; N] = core::array::from_fn(|i| {
+            -self.kp_posture[i] * (q[i] - self.q_rest[i]) - self.kd_posture[i] * qd[i]
+        });
         if self.k_limit != 0.0 {
-            let hi = get(&self.upper) - self.limit_margin;
-            let lo = get(&self.lower) + self.limit_margin;
+            for (i, t) in t.iter_mut().enumerate() {
+                *t = self.with_limit(*t, q[i], self.lower[i], self.upper[i]);
+            }
+        }
+        t
+    }
+
+    /// `t` with the joint-limit term of a joint at `q` within `[lower, upper]`.
+    #[inline]
+    fn with_limit(&self, mut t: f64, q: f64, lower: f64, upper: f64) -> f64 {
+        if self.k_limit != 0.0 {
+            let hi = upper - self.limit_margin;
+            let lo = lower + self.limit_margin;
             if q > hi && hi.is_finite() {
                 t -= self.k_limit * (q - hi);
             } else if q < lo && lo.is_finite() {
@@ -282,11 +302,13 @@ impl<const N: usize> RealNullSpace<N> {
 pub(crate) fn saturate<const N: usize>(raw: &[f64; N], limit: &[f64; N]) -> ([f64; N], [bool; N]) {
     let mut out = *raw;
     let mut sat = [false; N];
+    // Branch-free per joint (`&`, not `&&`): `|x| > l > 0` makes `x` non-zero, so `l` with
+    // `x`'s sign is the limit on its side. (`l` finite needs no test of its own: no `|x|`
+    // exceeds `+inf`, and `-inf` and NaN fail `l > 0`.)
     for ((o, s), &l) in out.iter_mut().zip(sat.iter_mut()).zip(limit.iter()) {
-        if l.is_finite() && l > 0.0 && libm::fabs(*o) > l {
-            *o = if *o > 0.0 { l } else { -l };
-            *s = true;
-        }
+        let over = (l > 0.0) & (libm::fabs(*o) > l);
+        *o = if over { l.copysign(*o) } else { *o };
+        *s = over;
     }
     (out, sat)
 }

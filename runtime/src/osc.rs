@@ -149,9 +149,13 @@ pub(crate) fn force_rows<const M: usize>(
     target: &TaskTarget,
     measured_wrench: &[f64; 6],
 ) -> [f64; M] {
+    let mut f = [0.0; M];
+    // (Motion rows only, the usual case: no wrench is read.)
+    if gains.motion.iter().all(|&m| m) {
+        return f;
+    }
     let wd = gains.select(&target.wrench);
     let wm = gains.select(measured_wrench);
-    let mut f = [0.0; M];
     for i in 0..M {
         if !gains.motion[i] {
             f[i] = wd[i] + gains.kf[i] * (wd[i] - wm[i]);

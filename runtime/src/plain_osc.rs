@@ -139,8 +139,7 @@ impl<const N: usize, const M: usize> PlainOsc<N, M> {
             return control::faulted(robot, kind, c.safe, &state.q, Fault::NonFiniteInput);
         }
         let q = &state.q;
-        let gamma0: [f64; N] =
-            core::array::from_fn(|i| c.real_null.term(i, state.q[i], state.qd[i]));
+        let gamma0 = c.real_null.terms(&state.q, &state.qd);
         let args = CoreArgs {
             state,
             target,

@@ -385,7 +385,10 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             q_virtual: &q_virtual,
             gamma0: &gamma0,
         };
-        let nominal = match evaluate(robot, c, &args) {
+        // Each evaluation stays in its slot and is borrowed, not moved (every move of the
+        // step's output was a `memcpy` call: about 300 Ir a step).
+        let mut slot = Slot::EMPTY;
+        let nominal = match evaluate(robot, c, &args, &mut slot) {
             Ok(core) => core,
             Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
         };
@@ -397,11 +400,12 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             core::array::from_fn(|i| g.get(c.real_index[i]).copied().unwrap_or(0.0) + brake[i])
         };
         let tau = sent(&nominal.gamma);
-        let fitted = match self.fit_limits(robot, &args, &nominal, &tau, &sent) {
+        let fitted = self.fit_limits(robot, &args, nominal, &tau, &sent);
+        let fitted = match &fitted {
             Ok(fitted) => fitted,
-            Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
+            Err(fault) => return control::faulted(robot, kind, c.safe, q, *fault),
         };
-        let (core, raw, flagged) = match &fitted {
+        let (core, raw, flagged) = match fitted {
             Some((core, scales, binding)) => {
                 ws.scales = *scales;
                 let flagged: [bool; N] = core::array::from_fn(|i| braked[i] | binding[i]);
@@ -409,7 +413,7 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             }
             None => {
                 ws.scales = (1.0, 1.0);
-                (&nominal, tau, braked)
+                (nominal, tau, braked)
             }
         };
         let mut next = vs;
@@ -425,7 +429,10 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         ws.virtual_state = next;
         ws.gamma = core.gamma;
         ws.error = core.error;
-        ws.lambda = core.lambda;
+        // Row by row: moves in registers, not a call to `memcpy`.
+        for (w, l) in ws.lambda.iter_mut().zip(core.lambda.iter()) {
+            *w = *l;
+        }
         ws.mass_diagonal = core.mass_diagonal;
         control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, flagged)
     }
@@ -453,10 +460,11 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             let m = robot.mass_matrix(&state.q);
             ws.mass_diagonal = core::array::from_fn(|k| m[k][k]);
         }
+        let real = c.real_null.terms(&state.q, &state.qd);
         for (i, &k) in c.real_index.iter().enumerate() {
             let mkk = ws.mass_diagonal.get(k).copied().unwrap_or(0.0);
             if let Some(g0) = gamma0.get_mut(k) {
-                *g0 += c.real_null.term(i, state.q[i], state.qd[i]);
+                *g0 += real[i];
                 if rated && mkk.is_finite() {
                     *g0 -= c.null_space_damping_rate[i] * mkk * state.qd[i];
                 }
@@ -478,10 +486,12 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         sent: &impl Fn(&[f64; D]) -> [f64; N],
     ) -> Result<Option<(Core<D, M>, (f64, f64), [bool; N])>, Fault> {
         let c = &self.config;
+        // (Every joint, branch-free: `&`, `|`. An infinite limit needs no test of its own: a
+        // finite `|t|` is within it, and a non-finite `tau` returns `None` below either way.)
         let fits = tau
             .iter()
             .zip(c.effort_limit.iter())
-            .all(|(t, l)| !(l.is_finite() && *l > 0.0) || t.abs() <= *l);
+            .fold(true, |f, (t, l)| f & (!(*l > 0.0) | (t.abs() <= *l)));
         if !c.limit_scaling || fits || !linalg::all_finite(tau) {
             return Ok(None);
         }
@@ -490,7 +500,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             gamma0: &[0.0; D],
             ..*args
         };
-        let task_only = evaluate(robot, c, &no_null)?;
+        let mut task_slot = Slot::EMPTY;
+        let task_only = evaluate(robot, c, &no_null, &mut task_slot)?;
         let mut hold_config = *c;
         hold_config.gains.kp = [0.0; M];
         hold_config.gains.kv = [0.0; M];
@@ -500,7 +511,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             target: &hold_target,
             ..no_null
         };
-        let hold = evaluate(robot, &hold_config, &hold_args)?;
+        let mut hold_slot = Slot::EMPTY;
+        let hold = evaluate(robot, &hold_config, &hold_args, &mut hold_slot)?;
         let (t_hold, t_task) = (sent(&hold.gamma), sent(&task_only.gamma));
         let d_task: [f64; N] = core::array::from_fn(|i| t_task[i] - t_hold[i]);
         let d_null: [f64; N] = core::array::from_fn(|i| tau[i] - t_task[i]);
@@ -528,17 +540,33 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
     }
 }
 
+/// Where one evaluation's result stays: the generated step's answer as it returned it, or the
+/// runtime algebra's.
+struct Slot<const D: usize, const M: usize> {
+    generated: Option<Result<Core<D, M>, KernelError>>,
+    fallback: Option<Core<D, M>>,
+}
+
+impl<const D: usize, const M: usize> Slot<D, M> {
+    const EMPTY: Self = Slot {
+        generated: None,
+        fallback: None,
+    };
+}
+
 /// One evaluation of the law's core: the robot's generated step where it covers the
-/// configuration, the runtime's algebra otherwise.
-fn evaluate<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+/// configuration, the runtime's algebra otherwise; the result stays in `slot`.
+fn evaluate<'s, const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
     robot: &R,
     c: &VirtualOscConfig<N, D, M>,
     args: &CoreArgs<'_, N, D>,
-) -> Result<Core<D, M>, Fault> {
-    let core = match generated_core(robot, c, args) {
+    slot: &'s mut Slot<D, M>,
+) -> Result<&'s Core<D, M>, Fault> {
+    slot.generated = generated_core(robot, c, args);
+    let core = match &slot.generated {
         Some(Ok(core)) => core,
-        Some(Err(e)) => return Err(Fault::Kernel(e)),
-        None => runtime_core(robot, c, args)?,
+        Some(Err(e)) => return Err(Fault::Kernel(*e)),
+        None => slot.fallback.insert(runtime_core(robot, c, args)?),
     };
     if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
         Ok(core)
