@@ -83,19 +83,9 @@ pub struct OscStepOutput<const K: usize, const M: usize> {
 /// is NaN or infinite (`x * 0` is NaN for those, and NaN absorbs every sum). Adding the residues
 /// of several slices checks them all with one test at the end and no branch per entry; the
 /// generated steps check their inputs with it.
-///
-/// Computed as the plain sum first (one add per entry): it is finite whenever every entry is,
-/// unless it overflows, and never finite when one is not (NaN or an infinity stays); only a
-/// sum that is not finite takes the exact pass, so the answer is always the exact one.
 #[inline]
 pub fn finite_residue(v: &[f64]) -> f64 {
-    // (From -0: `-0 + x` is `x` for every `x`, so the first add folds away.)
-    let sum = v.iter().fold(-0.0, |s, &x| s + x);
-    if sum * 0.0 == 0.0 {
-        0.0
-    } else {
-        v.iter().fold(0.0, |s, &x| s + x * 0.0)
-    }
+    v.iter().fold(0.0, |s, &x| s + x * 0.0)
 }
 
 #[cfg(test)]

@@ -147,12 +147,17 @@ impl<const N: usize, const M: usize> PlainOsc<N, M> {
             q_virtual: &[0.0; N],
             gamma0: &gamma0,
         };
-        let mut result = match generated_core(robot, c, &args) {
-            Some(result) => result,
-            None => runtime_core(robot, c, &args),
-        };
         // (Borrowed, not moved: the step's output stays where it was returned.)
-        let core = match &mut result {
+        let mut generated = generated_core(robot, c, &args);
+        let mut fallback;
+        let result = match &mut generated {
+            Some(result) => result,
+            None => {
+                fallback = runtime_core(robot, c, &args);
+                &mut fallback
+            }
+        };
+        let core = match result {
             Ok(core) => core,
             Err(e) => return control::faulted(robot, kind, c.safe, q, Fault::Kernel(*e)),
         };

@@ -109,6 +109,19 @@ impl<const D: usize> VirtualState<D> {
         linalg::finite_residue(&self.q) + linalg::finite_residue(&self.qd) == 0.0
     }
 
+    /// One semi-implicit Euler step of the virtual joints (`is_virtual`, chain order) at the
+    /// accelerations `qdd` over `dt`; real entries unchanged.
+    #[inline]
+    fn integrated(mut self, is_virtual: &[bool; D], dt: f64, qdd: &[f64; D]) -> Self {
+        for k in 0..D {
+            if is_virtual[k] {
+                self.qd[k] += dt * qdd[k];
+                self.q[k] += dt * self.qd[k];
+            }
+        }
+        self
+    }
+
     /// Largest `|q_v|`.
     pub fn max_abs_q(&self) -> f64 {
         linalg::max_abs(&self.q)
@@ -374,10 +387,11 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             ws.virtual_state = VirtualState::default();
         }
         let q = &state.q;
-        let vs = ws.virtual_state;
-        let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
+        // (The two arrays apart: each copy is a few moves, the whole state a `memcpy` call.)
+        let (vq, vqd) = (ws.virtual_state.q, ws.virtual_state.qd);
+        let qd = control::augment(&c.real_index, &state.qd, &vqd);
         let gamma0 = self.null_space_torque(robot, ws, state);
-        let q_virtual = if c.virtual_feedback { vs.q } else { [0.0; D] };
+        let q_virtual = if c.virtual_feedback { vq } else { [0.0; D] };
         let args = CoreArgs {
             state,
             target,
@@ -387,8 +401,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         };
         // Each evaluation stays in its slot and is borrowed, not moved (every move of the
         // step's output was a `memcpy` call: about 300 Ir a step).
-        let mut slot = Slot::EMPTY;
-        let nominal = match evaluate(robot, c, &args, &mut slot) {
+        let mut slot = Slot::new(robot, c, &args);
+        let nominal = match slot.core(robot, c, &args) {
             Ok(core) => core,
             Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
         };
@@ -416,17 +430,12 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
                 (nominal, tau, braked)
             }
         };
-        let mut next = vs;
-        for k in 0..D {
-            if c.is_virtual[k] {
-                next.qd[k] += c.dt * core.qdd[k];
-                next.q[k] += c.dt * next.qd[k];
-            }
-        }
+        let next = VirtualState { q: vq, qd: vqd }.integrated(&c.is_virtual, c.dt, &core.qdd);
         if !next.is_finite() {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
-        ws.virtual_state = next;
+        ws.virtual_state.q = next.q;
+        ws.virtual_state.qd = next.qd;
         ws.gamma = core.gamma;
         ws.error = core.error;
         // Row by row: moves in registers, not a call to `memcpy`.
@@ -500,8 +509,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             gamma0: &[0.0; D],
             ..*args
         };
-        let mut task_slot = Slot::EMPTY;
-        let task_only = evaluate(robot, c, &no_null, &mut task_slot)?;
+        let mut task_slot = Slot::new(robot, c, &no_null);
+        let task_only = task_slot.core(robot, c, &no_null)?;
         let mut hold_config = *c;
         hold_config.gains.kp = [0.0; M];
         hold_config.gains.kv = [0.0; M];
@@ -511,8 +520,8 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             target: &hold_target,
             ..no_null
         };
-        let mut hold_slot = Slot::EMPTY;
-        let hold = evaluate(robot, &hold_config, &hold_args, &mut hold_slot)?;
+        let mut hold_slot = Slot::new(robot, &hold_config, &hold_args);
+        let hold = hold_slot.core(robot, &hold_config, &hold_args)?;
         let (t_hold, t_task) = (sent(&hold.gamma), sent(&task_only.gamma));
         let d_task: [f64; N] = core::array::from_fn(|i| t_task[i] - t_hold[i]);
         let d_null: [f64; N] = core::array::from_fn(|i| tau[i] - t_task[i]);
@@ -540,38 +549,47 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
     }
 }
 
-/// Where one evaluation's result stays: the generated step's answer as it returned it, or the
-/// runtime algebra's.
+/// Where one evaluation of the law's core stays (borrowed, not moved: every move of the
+/// step's output was a `memcpy` call): the robot's generated step's answer as it returned it,
+/// and the runtime algebra's where the generated step does not cover the configuration.
 struct Slot<const D: usize, const M: usize> {
     generated: Option<Result<Core<D, M>, KernelError>>,
     fallback: Option<Core<D, M>>,
 }
 
 impl<const D: usize, const M: usize> Slot<D, M> {
-    const EMPTY: Self = Slot {
-        generated: None,
-        fallback: None,
-    };
-}
+    /// The generated step's evaluation (the runtime's, if needed, in [`Slot::core`]).
+    #[inline]
+    fn new<const N: usize, R: Robot<N, D, M>>(
+        robot: &R,
+        c: &VirtualOscConfig<N, D, M>,
+        args: &CoreArgs<'_, N, D>,
+    ) -> Self {
+        Slot {
+            generated: generated_core(robot, c, args),
+            fallback: None,
+        }
+    }
 
-/// One evaluation of the law's core: the robot's generated step where it covers the
-/// configuration, the runtime's algebra otherwise; the result stays in `slot`.
-fn evaluate<'s, const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
-    robot: &R,
-    c: &VirtualOscConfig<N, D, M>,
-    args: &CoreArgs<'_, N, D>,
-    slot: &'s mut Slot<D, M>,
-) -> Result<&'s Core<D, M>, Fault> {
-    slot.generated = generated_core(robot, c, args);
-    let core = match &slot.generated {
-        Some(Ok(core)) => core,
-        Some(Err(e)) => return Err(Fault::Kernel(*e)),
-        None => slot.fallback.insert(runtime_core(robot, c, args)?),
-    };
-    if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
-        Ok(core)
-    } else {
-        Err(Fault::NonFiniteOutput)
+    /// The evaluation: the generated step's, or the runtime algebra's where it has none; a
+    /// non-finite `Gamma` or `qdd` is a fault.
+    #[inline]
+    fn core<const N: usize, R: Robot<N, D, M>>(
+        &mut self,
+        robot: &R,
+        c: &VirtualOscConfig<N, D, M>,
+        args: &CoreArgs<'_, N, D>,
+    ) -> Result<&Core<D, M>, Fault> {
+        let core = match &self.generated {
+            Some(Ok(core)) => core,
+            Some(Err(e)) => return Err(Fault::Kernel(*e)),
+            None => self.fallback.insert(runtime_core(robot, c, args)?),
+        };
+        if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
+            Ok(core)
+        } else {
+            Err(Fault::NonFiniteOutput)
+        }
     }
 }
 
