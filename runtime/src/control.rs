@@ -446,7 +446,9 @@ impl<const N: usize> RateGuard<N> {
         for i in 0..N {
             let threshold = self.onset * self.limit[i];
             let excess = qd[i].abs() - threshold;
-            if threshold.is_finite() && excess > 0.0 {
+            // (`threshold` finite without a test of its own: an infinite limit leaves no
+            // excess, a NaN one fails the comparison; only `-inf` needs one.)
+            if (excess > 0.0) & (threshold > f64::NEG_INFINITY) {
                 tau[i] -= inertia[i] * self.gain * excess * qd[i].signum();
                 braked[i] = true;
             }

@@ -144,6 +144,7 @@ pub(crate) fn osc_torque<const K: usize, const M: usize>(
 
 /// `F_force` on the task rows: `F_d + kf (F_d - F_measured)` on force rows, 0 on motion rows
 /// (the term [`osc_torque`] adds after Lambda), for the generated step's input.
+#[inline]
 pub(crate) fn force_rows<const M: usize>(
     gains: &TaskGains<M>,
     target: &TaskTarget,

@@ -401,8 +401,9 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         };
         // Each evaluation stays in its slot and is borrowed, not moved (every move of the
         // step's output was a `memcpy` call: about 300 Ir a step).
-        let mut slot = Slot::new(robot, c, &args);
-        let nominal = match slot.core(robot, c, &args) {
+        let generated = generated_core(robot, c, &args);
+        let mut fallback = None;
+        let nominal = match settle(&generated, &mut fallback, robot, c, &args) {
             Ok(core) => core,
             Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
         };
@@ -509,8 +510,9 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             gamma0: &[0.0; D],
             ..*args
         };
-        let mut task_slot = Slot::new(robot, c, &no_null);
-        let task_only = task_slot.core(robot, c, &no_null)?;
+        let task_generated = generated_core(robot, c, &no_null);
+        let mut task_fallback = None;
+        let task_only = settle(&task_generated, &mut task_fallback, robot, c, &no_null)?;
         let mut hold_config = *c;
         hold_config.gains.kp = [0.0; M];
         hold_config.gains.kv = [0.0; M];
@@ -520,8 +522,15 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             target: &hold_target,
             ..no_null
         };
-        let mut hold_slot = Slot::new(robot, &hold_config, &hold_args);
-        let hold = hold_slot.core(robot, &hold_config, &hold_args)?;
+        let hold_generated = generated_core(robot, &hold_config, &hold_args);
+        let mut hold_fallback = None;
+        let hold = settle(
+            &hold_generated,
+            &mut hold_fallback,
+            robot,
+            &hold_config,
+            &hold_args,
+        )?;
         let (t_hold, t_task) = (sent(&hold.gamma), sent(&task_only.gamma));
         let d_task: [f64; N] = core::array::from_fn(|i| t_task[i] - t_hold[i]);
         let d_null: [f64; N] = core::array::from_fn(|i| tau[i] - t_task[i]);
@@ -549,47 +558,26 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
     }
 }
 
-/// Where one evaluation of the law's core stays (borrowed, not moved: every move of the
-/// step's output was a `memcpy` call): the robot's generated step's answer as it returned it,
-/// and the runtime algebra's where the generated step does not cover the configuration.
-struct Slot<const D: usize, const M: usize> {
-    generated: Option<Result<Core<D, M>, KernelError>>,
-    fallback: Option<Core<D, M>>,
-}
-
-impl<const D: usize, const M: usize> Slot<D, M> {
-    /// The generated step's evaluation (the runtime's, if needed, in [`Slot::core`]).
-    #[inline]
-    fn new<const N: usize, R: Robot<N, D, M>>(
-        robot: &R,
-        c: &VirtualOscConfig<N, D, M>,
-        args: &CoreArgs<'_, N, D>,
-    ) -> Self {
-        Slot {
-            generated: generated_core(robot, c, args),
-            fallback: None,
-        }
-    }
-
-    /// The evaluation: the generated step's, or the runtime algebra's where it has none; a
-    /// non-finite `Gamma` or `qdd` is a fault.
-    #[inline]
-    fn core<const N: usize, R: Robot<N, D, M>>(
-        &mut self,
-        robot: &R,
-        c: &VirtualOscConfig<N, D, M>,
-        args: &CoreArgs<'_, N, D>,
-    ) -> Result<&Core<D, M>, Fault> {
-        let core = match &self.generated {
-            Some(Ok(core)) => core,
-            Some(Err(e)) => return Err(Fault::Kernel(*e)),
-            None => self.fallback.insert(runtime_core(robot, c, args)?),
-        };
-        if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
-            Ok(core)
-        } else {
-            Err(Fault::NonFiniteOutput)
-        }
+/// One evaluation of the law's core, borrowed where it was returned (not moved: every move of
+/// the step's output, a struct literal holding it included, was a `memcpy` call): the robot's
+/// generated step's answer `generated` ([`generated_core`]), or where it has none the runtime
+/// algebra's, put in `fallback`. A non-finite `Gamma` or `qdd` is a fault.
+fn settle<'a, const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    generated: &'a Option<Result<Core<D, M>, KernelError>>,
+    fallback: &'a mut Option<Core<D, M>>,
+    robot: &R,
+    c: &VirtualOscConfig<N, D, M>,
+    args: &CoreArgs<'_, N, D>,
+) -> Result<&'a Core<D, M>, Fault> {
+    let core = match generated {
+        Some(Ok(core)) => core,
+        Some(Err(e)) => return Err(Fault::Kernel(*e)),
+        None => fallback.insert(runtime_core(robot, c, args)?),
+    };
+    if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
+        Ok(core)
+    } else {
+        Err(Fault::NonFiniteOutput)
     }
 }
 
