@@ -98,7 +98,7 @@ mod tests {
             (&[], true),
             (&[1.0, -2.0, 3.5], true),
             (&[-0.0], true),
-            // The plain sum overflows: the exact pass answers.
+            // (A plain sum of these would overflow; the residue does not.)
             (&[f64::MAX, f64::MAX, 1.0], true),
             (&[f64::NAN], false),
             (&[1.0, f64::INFINITY], false),

@@ -557,6 +557,40 @@ mod tests {
     use crate::TwistRow;
 
     #[test]
+    fn the_null_space_terms_of_every_joint_are_the_per_joint_terms() {
+        let mut ns = RealNullSpace {
+            q_rest: [0.1, -0.2, 0.3],
+            kp_posture: [2.0, 0.0, 5.0],
+            kd_posture: [0.5, 1.5, 0.0],
+            k_limit: 0.0,
+            limit_margin: 0.1,
+            lower: [-1.0, f64::NEG_INFINITY, -2.0],
+            upper: [1.0, f64::INFINITY, 2.0],
+        };
+        let (q, qd) = ([0.95, 7.0, -1.97], [0.3, -0.4, 0.2]);
+        for k_limit in [0.0, 40.0] {
+            ns.k_limit = k_limit;
+            let each: [f64; 3] = core::array::from_fn(|i| ns.term(i, q[i], qd[i]));
+            assert_eq!(ns.terms(&q, &qd), each, "k_limit {k_limit}");
+        }
+        // By hand, joint 0 past `upper - margin = 0.9`: -2 (0.95 - 0.1) - 0.5 0.3 - 40 (0.05).
+        let t0 = ns.terms(&q, &qd)[0];
+        assert!(
+            (t0 - (-2.0 * 0.85 - 0.15 - 40.0 * 0.05)).abs() < 1e-12,
+            "{t0}"
+        );
+    }
+
+    #[test]
+    fn saturation_clips_to_the_limit_on_each_side_and_ignores_non_limits() {
+        let raw = [3.0, -3.0, 0.5, 9.0, -9.0, 9.0];
+        let limit = [2.0, 2.0, 2.0, f64::INFINITY, f64::NAN, 0.0];
+        let (out, sat) = saturate(&raw, &limit);
+        assert_eq!(out, [2.0, -2.0, 0.5, 9.0, -9.0, 9.0]);
+        assert_eq!(sat, [true, true, false, false, false, false]);
+    }
+
+    #[test]
     fn uniform_gains_select_the_typed_task_rows() {
         let info: RobotInfo<1, 1, 2> = RobotInfo {
             name: "t",
