@@ -87,3 +87,34 @@ pub struct OscStepOutput<const K: usize, const M: usize> {
 pub fn finite_residue(v: &[f64]) -> f64 {
     v.iter().fold(0.0, |s, &x| s + x * 0.0)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::finite_residue;
+
+    #[test]
+    fn the_residue_is_zero_exactly_when_every_entry_is_finite() {
+        let cases: [(&[f64], bool); 9] = [
+            (&[], true),
+            (&[1.0, -2.0, 3.5], true),
+            (&[-0.0], true),
+            // (A plain sum of these would overflow; the residue does not.)
+            (&[f64::MAX, f64::MAX, 1.0], true),
+            (&[f64::NAN], false),
+            (&[1.0, f64::INFINITY], false),
+            (&[f64::INFINITY, f64::NEG_INFINITY], false),
+            (&[f64::MAX, f64::MAX, f64::NAN], false),
+            (&[2.0, 3.0, f64::NEG_INFINITY, 4.0], false),
+        ];
+        for (v, finite) in cases {
+            let r = finite_residue(v);
+            // Against the entries' own test.
+            assert_eq!(v.iter().all(|x| x.is_finite()), finite);
+            if finite {
+                assert_eq!(r, 0.0, "{v:?}");
+            } else {
+                assert!(r.is_nan(), "{v:?}: {r}");
+            }
+        }
+    }
+}

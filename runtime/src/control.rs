@@ -264,10 +264,30 @@ impl<const N: usize> RealNullSpace<N> {
     /// The term for real joint `i` at `q`, `qd` (pass `qd = 0` for velocity control).
     pub fn term(&self, i: usize, q: f64, qd: f64) -> f64 {
         let get = |a: &[f64; N]| a.get(i).copied().unwrap_or(0.0);
-        let mut t = -get(&self.kp_posture) * (q - get(&self.q_rest)) - get(&self.kd_posture) * qd;
+        let t = -get(&self.kp_posture) * (q - get(&self.q_rest)) - get(&self.kd_posture) * qd;
+        self.with_limit(t, q, get(&self.lower), get(&self.upper))
+    }
+
+    /// [`RealNullSpace::term`] of every real joint at once (the same numbers), the
+    /// joint-limit test skipped when its gain is 0.
+    pub fn terms(&self, q: &[f64; N], qd: &[f64; N]) -> [f64; N] {
+        let mut t: [f64; N] = core::array::from_fn(|i| {
+            -self.kp_posture[i] * (q[i] - self.q_rest[i]) - self.kd_posture[i] * qd[i]
+        });
         if self.k_limit != 0.0 {
-            let hi = get(&self.upper) - self.limit_margin;
-            let lo = get(&self.lower) + self.limit_margin;
+            for (i, t) in t.iter_mut().enumerate() {
+                *t = self.with_limit(*t, q[i], self.lower[i], self.upper[i]);
+            }
+        }
+        t
+    }
+
+    /// `t` with the joint-limit term of a joint at `q` within `[lower, upper]`.
+    #[inline]
+    fn with_limit(&self, mut t: f64, q: f64, lower: f64, upper: f64) -> f64 {
+        if self.k_limit != 0.0 {
+            let hi = upper - self.limit_margin;
+            let lo = lower + self.limit_margin;
             if q > hi && hi.is_finite() {
                 t -= self.k_limit * (q - hi);
             } else if q < lo && lo.is_finite() {
@@ -282,11 +302,13 @@ impl<const N: usize> RealNullSpace<N> {
 pub(crate) fn saturate<const N: usize>(raw: &[f64; N], limit: &[f64; N]) -> ([f64; N], [bool; N]) {
     let mut out = *raw;
     let mut sat = [false; N];
+    // Branch-free per joint (`&`, not `&&`): `|x| > l > 0` makes `x` non-zero, so `l` with
+    // `x`'s sign is the limit on its side. (`l` finite needs no test of its own: no `|x|`
+    // exceeds `+inf`, and `-inf` and NaN fail `l > 0`.)
     for ((o, s), &l) in out.iter_mut().zip(sat.iter_mut()).zip(limit.iter()) {
-        if l.is_finite() && l > 0.0 && libm::fabs(*o) > l {
-            *o = if *o > 0.0 { l } else { -l };
-            *s = true;
-        }
+        let over = (l > 0.0) & (libm::fabs(*o) > l);
+        *o = if over { l.copysign(*o) } else { *o };
+        *s = over;
     }
     (out, sat)
 }
@@ -424,7 +446,9 @@ impl<const N: usize> RateGuard<N> {
         for i in 0..N {
             let threshold = self.onset * self.limit[i];
             let excess = qd[i].abs() - threshold;
-            if threshold.is_finite() && excess > 0.0 {
+            // (`threshold` finite without a test of its own: an infinite limit leaves no
+            // excess, a NaN one fails the comparison; only `-inf` needs one.)
+            if (excess > 0.0) & (threshold > f64::NEG_INFINITY) {
                 tau[i] -= inertia[i] * self.gain * excess * qd[i].signum();
                 braked[i] = true;
             }
@@ -531,6 +555,40 @@ pub(crate) fn dynamically_consistent<const D: usize, const M: usize>(
 mod tests {
     use super::*;
     use crate::TwistRow;
+
+    #[test]
+    fn the_null_space_terms_of_every_joint_are_the_per_joint_terms() {
+        let mut ns = RealNullSpace {
+            q_rest: [0.1, -0.2, 0.3],
+            kp_posture: [2.0, 0.0, 5.0],
+            kd_posture: [0.5, 1.5, 0.0],
+            k_limit: 0.0,
+            limit_margin: 0.1,
+            lower: [-1.0, f64::NEG_INFINITY, -2.0],
+            upper: [1.0, f64::INFINITY, 2.0],
+        };
+        let (q, qd) = ([0.95, 7.0, -1.97], [0.3, -0.4, 0.2]);
+        for k_limit in [0.0, 40.0] {
+            ns.k_limit = k_limit;
+            let each: [f64; 3] = core::array::from_fn(|i| ns.term(i, q[i], qd[i]));
+            assert_eq!(ns.terms(&q, &qd), each, "k_limit {k_limit}");
+        }
+        // By hand, joint 0 past `upper - margin = 0.9`: -2 (0.95 - 0.1) - 0.5 0.3 - 40 (0.05).
+        let t0 = ns.terms(&q, &qd)[0];
+        assert!(
+            (t0 - (-2.0 * 0.85 - 0.15 - 40.0 * 0.05)).abs() < 1e-12,
+            "{t0}"
+        );
+    }
+
+    #[test]
+    fn saturation_clips_to_the_limit_on_each_side_and_ignores_non_limits() {
+        let raw = [3.0, -3.0, 0.5, 9.0, -9.0, 9.0];
+        let limit = [2.0, 2.0, 2.0, f64::INFINITY, f64::NAN, 0.0];
+        let (out, sat) = saturate(&raw, &limit);
+        assert_eq!(out, [2.0, -2.0, 0.5, 9.0, -9.0, 9.0]);
+        assert_eq!(sat, [true, true, false, false, false, false]);
+    }
 
     #[test]
     fn uniform_gains_select_the_typed_task_rows() {

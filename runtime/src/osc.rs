@@ -144,14 +144,19 @@ pub(crate) fn osc_torque<const K: usize, const M: usize>(
 
 /// `F_force` on the task rows: `F_d + kf (F_d - F_measured)` on force rows, 0 on motion rows
 /// (the term [`osc_torque`] adds after Lambda), for the generated step's input.
+#[inline]
 pub(crate) fn force_rows<const M: usize>(
     gains: &TaskGains<M>,
     target: &TaskTarget,
     measured_wrench: &[f64; 6],
 ) -> [f64; M] {
+    let mut f = [0.0; M];
+    // (Motion rows only, the usual case: no wrench is read.)
+    if gains.motion.iter().all(|&m| m) {
+        return f;
+    }
     let wd = gains.select(&target.wrench);
     let wm = gains.select(measured_wrench);
-    let mut f = [0.0; M];
     for i in 0..M {
         if !gains.motion[i] {
             f[i] = wd[i] + gains.kf[i] * (wd[i] - wm[i]);

@@ -109,6 +109,19 @@ impl<const D: usize> VirtualState<D> {
         linalg::finite_residue(&self.q) + linalg::finite_residue(&self.qd) == 0.0
     }
 
+    /// One semi-implicit Euler step of the virtual joints (`is_virtual`, chain order) at the
+    /// accelerations `qdd` over `dt`; real entries unchanged.
+    #[inline]
+    fn integrated(mut self, is_virtual: &[bool; D], dt: f64, qdd: &[f64; D]) -> Self {
+        for k in 0..D {
+            if is_virtual[k] {
+                self.qd[k] += dt * qdd[k];
+                self.q[k] += dt * self.qd[k];
+            }
+        }
+        self
+    }
+
     /// Largest `|q_v|`.
     pub fn max_abs_q(&self) -> f64 {
         linalg::max_abs(&self.q)
@@ -374,10 +387,11 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             ws.virtual_state = VirtualState::default();
         }
         let q = &state.q;
-        let vs = ws.virtual_state;
-        let qd = control::augment(&c.real_index, &state.qd, &vs.qd);
+        // (The two arrays apart: each copy is a few moves, the whole state a `memcpy` call.)
+        let (vq, vqd) = (ws.virtual_state.q, ws.virtual_state.qd);
+        let qd = control::augment(&c.real_index, &state.qd, &vqd);
         let gamma0 = self.null_space_torque(robot, ws, state);
-        let q_virtual = if c.virtual_feedback { vs.q } else { [0.0; D] };
+        let q_virtual = if c.virtual_feedback { vq } else { [0.0; D] };
         let args = CoreArgs {
             state,
             target,
@@ -385,7 +399,11 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             q_virtual: &q_virtual,
             gamma0: &gamma0,
         };
-        let nominal = match evaluate(robot, c, &args) {
+        // Each evaluation stays in its slot and is borrowed, not moved (every move of the
+        // step's output was a `memcpy` call: about 300 Ir a step).
+        let generated = generated_core(robot, c, &args);
+        let mut fallback = None;
+        let nominal = match settle(&generated, &mut fallback, robot, c, &args) {
             Ok(core) => core,
             Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
         };
@@ -397,11 +415,12 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             core::array::from_fn(|i| g.get(c.real_index[i]).copied().unwrap_or(0.0) + brake[i])
         };
         let tau = sent(&nominal.gamma);
-        let fitted = match self.fit_limits(robot, &args, &nominal, &tau, &sent) {
+        let fitted = self.fit_limits(robot, &args, nominal, &tau, &sent);
+        let fitted = match &fitted {
             Ok(fitted) => fitted,
-            Err(fault) => return control::faulted(robot, kind, c.safe, q, fault),
+            Err(fault) => return control::faulted(robot, kind, c.safe, q, *fault),
         };
-        let (core, raw, flagged) = match &fitted {
+        let (core, raw, flagged) = match fitted {
             Some((core, scales, binding)) => {
                 ws.scales = *scales;
                 let flagged: [bool; N] = core::array::from_fn(|i| braked[i] | binding[i]);
@@ -409,23 +428,21 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             }
             None => {
                 ws.scales = (1.0, 1.0);
-                (&nominal, tau, braked)
+                (nominal, tau, braked)
             }
         };
-        let mut next = vs;
-        for k in 0..D {
-            if c.is_virtual[k] {
-                next.qd[k] += c.dt * core.qdd[k];
-                next.q[k] += c.dt * next.qd[k];
-            }
-        }
+        let next = VirtualState { q: vq, qd: vqd }.integrated(&c.is_virtual, c.dt, &core.qdd);
         if !next.is_finite() {
             return control::faulted(robot, kind, c.safe, q, Fault::NonFiniteOutput);
         }
-        ws.virtual_state = next;
+        ws.virtual_state.q = next.q;
+        ws.virtual_state.qd = next.qd;
         ws.gamma = core.gamma;
         ws.error = core.error;
-        ws.lambda = core.lambda;
+        // Row by row: moves in registers, not a call to `memcpy`.
+        for (w, l) in ws.lambda.iter_mut().zip(core.lambda.iter()) {
+            *w = *l;
+        }
         ws.mass_diagonal = core.mass_diagonal;
         control::finish_guarded(robot, kind, c.safe, q, raw, &c.effort_limit, flagged)
     }
@@ -453,10 +470,11 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             let m = robot.mass_matrix(&state.q);
             ws.mass_diagonal = core::array::from_fn(|k| m[k][k]);
         }
+        let real = c.real_null.terms(&state.q, &state.qd);
         for (i, &k) in c.real_index.iter().enumerate() {
             let mkk = ws.mass_diagonal.get(k).copied().unwrap_or(0.0);
             if let Some(g0) = gamma0.get_mut(k) {
-                *g0 += c.real_null.term(i, state.q[i], state.qd[i]);
+                *g0 += real[i];
                 if rated && mkk.is_finite() {
                     *g0 -= c.null_space_damping_rate[i] * mkk * state.qd[i];
                 }
@@ -478,10 +496,12 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
         sent: &impl Fn(&[f64; D]) -> [f64; N],
     ) -> Result<Option<(Core<D, M>, (f64, f64), [bool; N])>, Fault> {
         let c = &self.config;
+        // (Every joint, branch-free: `&`, `|`. An infinite limit needs no test of its own: a
+        // finite `|t|` is within it, and a non-finite `tau` returns `None` below either way.)
         let fits = tau
             .iter()
             .zip(c.effort_limit.iter())
-            .all(|(t, l)| !(l.is_finite() && *l > 0.0) || t.abs() <= *l);
+            .fold(true, |f, (t, l)| f & (!(*l > 0.0) | (t.abs() <= *l)));
         if !c.limit_scaling || fits || !linalg::all_finite(tau) {
             return Ok(None);
         }
@@ -490,7 +510,9 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             gamma0: &[0.0; D],
             ..*args
         };
-        let task_only = evaluate(robot, c, &no_null)?;
+        let task_generated = generated_core(robot, c, &no_null);
+        let mut task_fallback = None;
+        let task_only = settle(&task_generated, &mut task_fallback, robot, c, &no_null)?;
         let mut hold_config = *c;
         hold_config.gains.kp = [0.0; M];
         hold_config.gains.kv = [0.0; M];
@@ -500,7 +522,15 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
             target: &hold_target,
             ..no_null
         };
-        let hold = evaluate(robot, &hold_config, &hold_args)?;
+        let hold_generated = generated_core(robot, &hold_config, &hold_args);
+        let mut hold_fallback = None;
+        let hold = settle(
+            &hold_generated,
+            &mut hold_fallback,
+            robot,
+            &hold_config,
+            &hold_args,
+        )?;
         let (t_hold, t_task) = (sent(&hold.gamma), sent(&task_only.gamma));
         let d_task: [f64; N] = core::array::from_fn(|i| t_task[i] - t_hold[i]);
         let d_null: [f64; N] = core::array::from_fn(|i| tau[i] - t_task[i]);
@@ -528,17 +558,21 @@ impl<const N: usize, const D: usize, const M: usize> VirtualOsc<N, D, M> {
     }
 }
 
-/// One evaluation of the law's core: the robot's generated step where it covers the
-/// configuration, the runtime's algebra otherwise.
-fn evaluate<const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+/// One evaluation of the law's core, borrowed where it was returned (not moved: every move of
+/// the step's output, a struct literal holding it included, was a `memcpy` call): the robot's
+/// generated step's answer `generated` ([`generated_core`]), or where it has none the runtime
+/// algebra's, put in `fallback`. A non-finite `Gamma` or `qdd` is a fault.
+fn settle<'a, const N: usize, const D: usize, const M: usize, R: Robot<N, D, M>>(
+    generated: &'a Option<Result<Core<D, M>, KernelError>>,
+    fallback: &'a mut Option<Core<D, M>>,
     robot: &R,
     c: &VirtualOscConfig<N, D, M>,
     args: &CoreArgs<'_, N, D>,
-) -> Result<Core<D, M>, Fault> {
-    let core = match generated_core(robot, c, args) {
+) -> Result<&'a Core<D, M>, Fault> {
+    let core = match generated {
         Some(Ok(core)) => core,
-        Some(Err(e)) => return Err(Fault::Kernel(e)),
-        None => runtime_core(robot, c, args)?,
+        Some(Err(e)) => return Err(Fault::Kernel(*e)),
+        None => fallback.insert(runtime_core(robot, c, args)?),
     };
     if linalg::finite_residue(&core.gamma) + linalg::finite_residue(&core.qdd) == 0.0 {
         Ok(core)
