@@ -21,8 +21,10 @@ pub mod lanes;
 pub mod ldlt;
 pub mod osc;
 pub mod rotation;
+pub mod trig;
 pub use ldlt::Ldlt;
 pub use osc::{OscStepInput, OscStepOutput, finite_residue};
+pub use trig::{sincos, sincos_all};
 
 /// Relative pivot tolerance of every `L D L^T` / Cholesky factorisation in vjoint (generated
 /// Lambda kernel, runtime solves, faer reference): a pivot at or below this fraction of the

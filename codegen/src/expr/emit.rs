@@ -32,6 +32,14 @@ pub struct EmitOptions {
     /// reduction instead of two; libm's results are bit-identical to the separate calls).
     /// `None`: always separate calls. Default `libm::sincos`.
     pub sincos: Option<TokenStream>,
+    /// Path of a function `fn([f64; N]) -> [(f64, f64); N]` returning the sine and cosine of
+    /// every entry (`vjoint_kernel::sincos_all`, four at a time in vector registers). When
+    /// set, every `sin`/`cos` the function needs (the outputs announced by
+    /// [`Emitter::declare_outputs`] and the first section's) comes from one call of it at the
+    /// top of the first section, later sections' own leftovers from one call each (`let [(s1, c1), (s2, c2), (_, c3)] = vjoint_kernel::sincos_all([q[0], q[1],
+    /// q[2]]);`), and [`sincos`](Self::sincos), [`sin`](Self::sin) and [`cos`](Self::cos) are
+    /// not used. Default `None`.
+    pub sincos_all: Option<TokenStream>,
     /// Prefix of the temporaries without a name hint: `t0`, `t1`, ... Default `"t"`.
     ///
     /// Must be a valid start of an identifier.
@@ -45,6 +53,7 @@ impl Default for EmitOptions {
             cos: quote!(libm::cos),
             sqrt: quote!(libm::sqrt),
             sincos: Some(quote!(libm::sincos)),
+            sincos_all: None,
             temp_prefix: "t".to_owned(),
         }
     }
@@ -91,6 +100,11 @@ pub struct Emitter {
     epoch: u32,
     taken: HashSet<String>,
     next_temp: usize,
+    /// Everything announced by `declare_outputs` (the trigonometry of all of it is hoisted
+    /// into the first section when [`EmitOptions::sincos_all`] is set).
+    declared_list: Vec<ExprId>,
+    /// Whether the first section (and so the hoisted trigonometry) has been emitted.
+    started: bool,
 }
 
 impl Default for Emitter {
@@ -117,6 +131,8 @@ impl Emitter {
             epoch: 0,
             taken: HashSet::new(),
             next_temp: 0,
+            declared_list: Vec::new(),
+            started: false,
         }
     }
 
@@ -130,6 +146,7 @@ impl Emitter {
     /// output should later be emitted once.
     pub fn declare_outputs(&mut self, graph: &Graph, outputs: &[ExprId]) {
         self.grow(graph);
+        self.declared_list.extend_from_slice(outputs);
         for &o in outputs {
             self.declared[o.index()] += 1;
             self.uses[o.index()] += 1;
@@ -195,6 +212,11 @@ impl Emitter {
         self.epoch += 1;
         let mut trig = Vec::new();
         let mut stack: Vec<ExprId> = outputs.iter().map(|(o, _)| *o).collect();
+        if self.opts.sincos_all.is_some() && !self.started {
+            // One call for the whole function: the trigonometry of every declared output.
+            stack.extend_from_slice(&self.declared_list);
+        }
+        self.started = true;
         while let Some(n) = stack.pop() {
             let i = n.index();
             if self.visited[i] == self.epoch || self.bound[i].is_some() {
@@ -209,7 +231,9 @@ impl Emitter {
         }
         trig.sort_unstable();
         self.epoch += 1;
-        if let Some(sincos) = self.opts.sincos.clone() {
+        if let Some(all) = self.opts.sincos_all.clone() {
+            self.emit_sincos_all(graph, &trig, &all, &mut stmts);
+        } else if let Some(sincos) = self.opts.sincos.clone() {
             // Pairs sin(a), cos(a) of one argument: one call for both.
             for &t in &trig {
                 let Node::Sin(arg) = *graph.node(t) else {
@@ -244,6 +268,67 @@ impl Emitter {
             stmts.extend(quote!(#target = #value;));
         }
         stmts
+    }
+
+    /// One `sincos_all` call for every `sin`/`cos` in `trig` (not yet bound), grouped by
+    /// argument in order of first appearance: `let [(s1, c1), (_, c3)] = all([q[0], q[2]]);`
+    /// after a comment saying what it computes.
+    fn emit_sincos_all(
+        &mut self,
+        graph: &Graph,
+        trig: &[ExprId],
+        all: &TokenStream,
+        stmts: &mut TokenStream,
+    ) {
+        // (argument, sin node, cos node)
+        let mut args: Vec<(ExprId, Option<ExprId>, Option<ExprId>)> = Vec::new();
+        for &t in trig {
+            if self.bound[t.index()].is_some() {
+                continue;
+            }
+            let (arg, is_sin) = match *graph.node(t) {
+                Node::Sin(a) => (a, true),
+                Node::Cos(a) => (a, false),
+                _ => continue,
+            };
+            let i = match args.iter().position(|&(a, _, _)| a == arg) {
+                Some(i) => i,
+                None => {
+                    args.push((arg, None, None));
+                    args.len() - 1
+                }
+            };
+            if is_sin {
+                args[i].1 = Some(t);
+            } else {
+                args[i].2 = Some(t);
+            }
+        }
+        if args.is_empty() {
+            return;
+        }
+        for &(arg, _, _) in &args {
+            self.bind_below(graph, arg, stmts);
+        }
+        let mut values = Vec::new();
+        let mut pairs = Vec::new();
+        for &(arg, sin, cos) in &args {
+            values.push(self.expr(graph, arg).0);
+            let mut name = |n: Option<ExprId>| match n {
+                Some(n) => {
+                    let id = self.fresh_name(graph, n);
+                    self.bound[n.index()] = Some(id.clone());
+                    quote!(#id)
+                }
+                None => quote!(_),
+            };
+            let (sn, cn) = (name(sin), name(cos));
+            pairs.push(quote!((#sn, #cn)));
+        }
+        stmts.extend(section_marker(
+            "Sines and cosines, four at a time (vjoint's fdlibm sincos, bit for bit libm's)",
+        ));
+        stmts.extend(quote!(let [#(#pairs),*] = #all([#(#values),*]);));
     }
 
     fn grow(&mut self, graph: &Graph) {

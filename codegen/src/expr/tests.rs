@@ -1111,6 +1111,7 @@ fn custom_function_paths_and_temp_prefix() {
         cos: quote!(crate::math::cos),
         sqrt: quote!(my_sqrt),
         sincos: None,
+        sincos_all: None,
         temp_prefix: "v".to_owned(),
     };
     let code = Emitter::with_options(opts).emit_assignments(&g, &[(r2, quote!(out[0]))]);
@@ -1140,6 +1141,35 @@ fn sin_and_cos_of_one_argument_share_a_sincos_call() {
     );
     assert!(src.contains("let cos_q1 = libm::cos(q[1]);"), "{src}");
     assert_eq!(src.matches("libm::sin(").count(), 0, "{src}");
+}
+
+#[test]
+fn every_sine_and_cosine_of_a_section_comes_from_one_sincos_all_call() {
+    let (mut g, x, y) = xy();
+    let s = g.sin(x);
+    let c = g.cos(x);
+    let d = g.cos(y);
+    let xy = g.add(x, y);
+    let s2 = g.sin(xy);
+    let sc = g.mul(s, c);
+    let e = g.add(sc, d);
+    let e = g.add(e, s2);
+    let opts = EmitOptions {
+        sincos_all: Some(quote!(vjoint_kernel::sincos_all)),
+        ..EmitOptions::default()
+    };
+    let code = Emitter::with_options(opts).emit_assignments(&g, &[(e, quote!(out[0]))]);
+    let src = format_source(quote!(fn f() { #code })).unwrap();
+    assert!(
+        src.contains(
+            "let [(sin_q0, cos_q0), (_, cos_q1), (t0, _)] = vjoint_kernel::sincos_all([\n"
+        ) || src.contains(
+            "let [(sin_q0, cos_q0), (_, cos_q1), (t0, _)] = vjoint_kernel::sincos_all([q[0], q[1], q[0] + q[1]]);"
+        ),
+        "{src}"
+    );
+    assert!(src.contains("// Sines and cosines"), "{src}");
+    assert_eq!(src.matches("libm::").count(), 0, "{src}");
 }
 
 #[test]
