@@ -8,8 +8,7 @@
 //! by [`Lanes`]: lane `l` performs exactly the operations of the one-state kernel on state `l`,
 //! in the same order and rounding (Rust never contracts `a * b + c` into a fused multiply-add),
 //! so its results are bit for bit those of the one-state kernel. The sines and cosines are
-//! [`sincos`]: vjoint's own (fdlibm's algorithm, [`crate::trig`]), the same operations on
-//! every lane as the one-state kernels' [`crate::sincos`], vectorised.
+//! `libm`'s, called per lane.
 //!
 //! The lane count is fixed (not a const parameter) and the generated lane kernels are plain,
 //! non-generic functions: they are compiled once, in the crate that generates them, not again
@@ -19,8 +18,6 @@
 //! `no_std`, no allocation, no `unsafe`, no panics (the lane loops index within `0..LANES`).
 
 use core::ops::{Add, Div, Mul, Neg, Sub};
-
-use crate::trig::sincos_fast;
 
 /// The lane count of [`Lanes`] and so of the generated batch kernels (`mass_matrix_lanes`,
 /// `mass_matrix_batch`, ...).
@@ -126,27 +123,15 @@ pub fn sqrt(x: Lanes) -> Lanes {
     x.map(libm::sqrt)
 }
 
-/// `(sin x, cos x)` per lane: [`crate::sincos`]'s operations on every lane (fdlibm's
-/// reduction and polynomials, branch-free, so vectorised), each lane bit for bit
-/// `crate::sincos` and so `libm::sincos` of that lane. One branch: if any lane needs libm's
-/// slow path (`|x| >= 2^20 pi/2`, `x` near a multiple of `pi/2`, infinite or NaN), those
-/// lanes are recomputed by `libm::sincos`.
+/// `libm::sincos` per lane: `(sin x, cos x)`.
 #[inline]
 pub fn sincos(x: Lanes) -> (Lanes, Lanes) {
     let a = x.0;
-    let (s0, c0, f0) = sincos_fast(a[0]);
-    let (s1, c1, f1) = sincos_fast(a[1]);
-    let (s2, c2, f2) = sincos_fast(a[2]);
-    let (s3, c3, f3) = sincos_fast(a[3]);
-    let (mut s, mut c) = ([s0, s1, s2, s3], [c0, c1, c2, c3]);
-    if f0 | f1 | f2 | f3 {
-        for ((s, c), (&x, f)) in s.iter_mut().zip(&mut c).zip(a.iter().zip([f0, f1, f2, f3])) {
-            if f {
-                (*s, *c) = libm::sincos(x);
-            }
-        }
-    }
-    (Lanes(s), Lanes(c))
+    let (s0, c0) = libm::sincos(a[0]);
+    let (s1, c1) = libm::sincos(a[1]);
+    let (s2, c2) = libm::sincos(a[2]);
+    let (s3, c3) = libm::sincos(a[3]);
+    (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
 }
 
 /// The states `states[0..LANES]` as lanes (structure of arrays); missing states are zeros.

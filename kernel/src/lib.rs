@@ -24,7 +24,7 @@ pub mod rotation;
 pub mod trig;
 pub use ldlt::Ldlt;
 pub use osc::{OscStepInput, OscStepOutput, finite_residue};
-pub use trig::{sincos, sincos_all};
+pub use trig::{sincos, sincos_all, sincos_lanes};
 
 /// Relative pivot tolerance of every `L D L^T` / Cholesky factorisation in vjoint (generated
 /// Lambda kernel, runtime solves, faer reference): a pivot at or below this fraction of the

@@ -6,7 +6,7 @@
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
-use vjoint_kernel::lanes::{self, Lanes};
+use vjoint_kernel::lanes::Lanes;
 
 /// SplitMix64: a small seeded generator (reproducible, no dependency).
 struct Rng(u64);
@@ -201,7 +201,7 @@ fn lanes_are_the_scalar_function_to_the_bit() {
     let mut checked = 0;
     for chunk in args.chunks_exact(4) {
         let x = Lanes([chunk[0], chunk[1], chunk[2], chunk[3]]);
-        let (s, c) = lanes::sincos(x);
+        let (s, c) = vjoint_kernel::sincos_lanes(x);
         for l in 0..4 {
             let (ss, sc) = vjoint_kernel::sincos(chunk[l]);
             assert!(

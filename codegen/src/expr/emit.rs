@@ -34,11 +34,12 @@ pub struct EmitOptions {
     pub sincos: Option<TokenStream>,
     /// Path of a function `fn([f64; N]) -> [(f64, f64); N]` returning the sine and cosine of
     /// every entry (`vjoint_kernel::sincos_all`, four at a time in vector registers). When
-    /// set, every `sin`/`cos` the function needs (the outputs announced by
-    /// [`Emitter::declare_outputs`] and the first section's) comes from one call of it at the
-    /// top of the first section, later sections' own leftovers from one call each (`let [(s1, c1), (s2, c2), (_, c3)] = vjoint_kernel::sincos_all([q[0], q[1],
-    /// q[2]]);`), and [`sincos`](Self::sincos), [`sin`](Self::sin) and [`cos`](Self::cos) are
-    /// not used. Default `None`.
+    /// set, every `sin`/`cos` the function needs (of the outputs announced by
+    /// [`Emitter::declare_outputs`] and of the first section) comes from one call at the top
+    /// of the first section, a later section's leftovers from one call each:
+    /// `let [(s1, c1), (s2, c2), (_, c3)] = vjoint_kernel::sincos_all([q[0], q[1], q[2]]);`
+    /// ([`sincos`](Self::sincos), [`sin`](Self::sin) and [`cos`](Self::cos) are then unused).
+    /// Default `None`.
     pub sincos_all: Option<TokenStream>,
     /// Prefix of the temporaries without a name hint: `t0`, `t1`, ... Default `"t"`.
     ///

@@ -1,0 +1,34 @@
+//! A driver for `valgrind --tool=callgrind`: `CALLS` rounds of six sines and cosines of
+//! joint-angle-sized arguments, by `libm` (`libm`), [`vjoint_kernel::sincos`] (`scalar`),
+//! [`vjoint_kernel::sincos_all`] (`all`) or [`vjoint_kernel::sincos_lanes`] of four states
+//! (`lanes`, 24 per round); instructions per round are `(Ir(CALLS) - Ir(0)) / CALLS`.
+
+use std::hint::black_box;
+
+use vjoint_kernel::lanes::Lanes;
+
+fn main() {
+    let args: Vec<String> = std::env::args().collect();
+    let which = args.get(1).map_or("scalar", String::as_str);
+    let calls: usize = args.get(2).and_then(|c| c.parse().ok()).unwrap_or(0);
+    let mut sum = 0.0;
+    for i in 0..calls {
+        let x0 = black_box(-2.5 + 5.0 * (i % 97) as f64 / 97.0);
+        let q: [f64; 6] = std::array::from_fn(|k| x0 + 0.37 * k as f64);
+        let q = black_box(q);
+        sum += match which {
+            "libm" => q.iter().map(|&x| libm::sincos(x).0).sum(),
+            "scalar" => q.iter().map(|&x| vjoint_kernel::sincos(x).0).sum(),
+            "all" => vjoint_kernel::sincos_all(q).iter().map(|p| p.0).sum(),
+            _ => q
+                .iter()
+                .map(|&x| {
+                    vjoint_kernel::sincos_lanes(Lanes([x, x + 0.1, x + 0.2, x + 0.3]))
+                        .0
+                        .0[3]
+                })
+                .sum::<f64>(),
+        };
+    }
+    println!("{sum}");
+}
