@@ -13,8 +13,11 @@ fn main() {
     let calls: usize = args.get(2).and_then(|c| c.parse().ok()).unwrap_or(0);
     let mut sum = 0.0;
     for i in 0..calls {
-        let x0 = black_box(-2.5 + 5.0 * (i % 97) as f64 / 97.0);
-        let q: [f64; 6] = std::array::from_fn(|k| x0 + 0.37 * k as f64);
+        // Pseudo-random angles in [-2.5, 2.5) (libm's branches on |x| unpredictable).
+        let q: [f64; 6] = std::array::from_fn(|k| {
+            let h = ((i * 6 + k) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15);
+            -2.5 + 5.0 * (h >> 11) as f64 / (1u64 << 53) as f64
+        });
         let q = black_box(q);
         sum += match which {
             "libm" => q.iter().map(|&x| libm::sincos(x).0).sum(),
