@@ -7,6 +7,11 @@ use std::hint::black_box;
 
 use vjoint_kernel::lanes::Lanes;
 
+/// Uses both results (so that neither is optimised away).
+fn both((s, c): (f64, f64)) -> f64 {
+    s + c
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let which = args.get(1).map_or("scalar", String::as_str);
@@ -20,15 +25,14 @@ fn main() {
         });
         let q = black_box(q);
         sum += match which {
-            "libm" => q.iter().map(|&x| libm::sincos(x).0).sum(),
-            "scalar" => q.iter().map(|&x| vjoint_kernel::sincos(x).0).sum(),
-            "all" => vjoint_kernel::sincos_all(q).iter().map(|p| p.0).sum(),
+            "libm" => q.iter().map(|&x| both(libm::sincos(x))).sum(),
+            "scalar" => q.iter().map(|&x| both(vjoint_kernel::sincos(x))).sum(),
+            "all" => vjoint_kernel::sincos_all(q).into_iter().map(both).sum(),
             _ => q
                 .iter()
                 .map(|&x| {
-                    vjoint_kernel::sincos_lanes(Lanes([x, x + 0.1, x + 0.2, x + 0.3]))
-                        .0
-                        .0[3]
+                    let (s, c) = vjoint_kernel::sincos_lanes(Lanes([x, x + 0.1, x + 0.2, x + 0.3]));
+                    both((s.0[3], c.0[0]))
                 })
                 .sum::<f64>(),
         };

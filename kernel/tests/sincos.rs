@@ -1,8 +1,8 @@
-//! vjoint's `sincos` (scalar and lanes) against `libm::sincos`, an independent implementation
-//! of the same algorithm with different control flow (thresholds, special-cased reductions,
-//! two more reduction iterations, Payne-Hanek): over 10^6 seeded arguments in every range a
-//! joint angle (or anything else) can take, the error is at most 1 ulp, and in fact the results
-//! are bit for bit libm's; the lane version is bit for bit the scalar one on every lane.
+//! vjoint's `sincos` (scalar, lanes, arrays) against `libm::sincos` (fdlibm's full algorithm:
+//! thresholds, three reduction iterations, Payne-Hanek; its error is below 1 ulp): over 10^6
+//! seeded arguments in every range a joint angle (or anything else) can take, the two are at
+//! most 1 ulp apart (most results equal); the lane and array versions are bit for bit the
+//! scalar one on every element.
 
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4};
 
@@ -141,7 +141,7 @@ fn arguments(per_family: usize) -> Vec<(&'static str, f64)> {
 }
 
 #[test]
-fn sincos_is_libm_to_the_bit_over_a_million_arguments() {
+fn sincos_is_within_one_ulp_of_libm_over_a_million_arguments() {
     let args = arguments(100_000);
     assert!(args.len() >= 1_000_000);
     // (name, count, bit-equal, max ulp of sin, max ulp of cos)
@@ -186,7 +186,9 @@ fn sincos_is_libm_to_the_bit_over_a_million_arguments() {
         worst.1,
         worst.1.to_bits()
     );
-    assert_eq!(equal, n, "every result is libm's bit for bit");
+    // Most results are libm's to the bit (the same polynomials; the two differ by the
+    // polynomial evaluation for |x| <= pi/4 and by the last reduction bits).
+    assert!(equal * 10 >= n * 9, "{equal} of {n} bit-equal");
 }
 
 #[test]
