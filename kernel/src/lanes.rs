@@ -8,7 +8,7 @@
 //! by [`Lanes`]: lane `l` performs exactly the operations of the one-state kernel on state `l`,
 //! in the same order and rounding (Rust never contracts `a * b + c` into a fused multiply-add),
 //! so its results are bit for bit those of the one-state kernel. The sines and cosines are
-//! `libm`'s, called per lane.
+//! [`sincos`]: vjoint's own ([`crate::trig`]), the one-state kernels' operations on every lane.
 //!
 //! The lane count is fixed (not a const parameter) and the generated lane kernels are plain,
 //! non-generic functions: they are compiled once, in the crate that generates them, not again
@@ -105,16 +105,17 @@ impl Neg for Lanes {
     }
 }
 
-/// `libm::sin` per lane.
+/// `sin x` per lane: the sine of [`sincos`] (so bit for bit the one-state kernels' sines,
+/// which all come from [`crate::sincos_all`]).
 #[inline]
 pub fn sin(x: Lanes) -> Lanes {
-    x.map(libm::sin)
+    sincos(x).0
 }
 
-/// `libm::cos` per lane.
+/// `cos x` per lane: the cosine of [`sincos`].
 #[inline]
 pub fn cos(x: Lanes) -> Lanes {
-    x.map(libm::cos)
+    sincos(x).1
 }
 
 /// `libm::sqrt` per lane.
@@ -123,15 +124,12 @@ pub fn sqrt(x: Lanes) -> Lanes {
     x.map(libm::sqrt)
 }
 
-/// `libm::sincos` per lane: `(sin x, cos x)`.
+/// `(sin x, cos x)` per lane: [`crate::sincos_lanes`], vjoint's own sine and cosine (within
+/// 1 ulp of `libm`), the operations of the one-state kernels' [`crate::sincos_all`] and
+/// [`crate::sincos`] on every lane (vectorised), so bit for bit theirs.
 #[inline]
 pub fn sincos(x: Lanes) -> (Lanes, Lanes) {
-    let a = x.0;
-    let (s0, c0) = libm::sincos(a[0]);
-    let (s1, c1) = libm::sincos(a[1]);
-    let (s2, c2) = libm::sincos(a[2]);
-    let (s3, c3) = libm::sincos(a[3]);
-    (Lanes([s0, s1, s2, s3]), Lanes([c0, c1, c2, c3]))
+    crate::sincos_lanes(x)
 }
 
 /// The states `states[0..LANES]` as lanes (structure of arrays); missing states are zeros.
@@ -204,8 +202,10 @@ mod tests {
             assert!(same((2.5 * a).0[l], 2.5 * x));
             assert!(same((a - 0.5).0[l], x - 0.5));
             assert!(same((-a).0[l], -x));
-            assert!(same(sincos(a).0.0[l], libm::sin(x)));
-            assert!(same(sincos(a).1.0[l], libm::cos(x)));
+            assert!(same(sincos(a).0.0[l], crate::sincos(x).0));
+            assert!(same(sincos(a).1.0[l], crate::sincos(x).1));
+            assert!(same(sin(a).0[l], crate::sincos(x).0));
+            assert!(same(cos(a).0[l], crate::sincos(x).1));
         }
     }
 

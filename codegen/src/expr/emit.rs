@@ -33,7 +33,7 @@ pub struct EmitOptions {
     /// `None`: always separate calls. Default `libm::sincos`.
     pub sincos: Option<TokenStream>,
     /// Path of a function `fn([f64; N]) -> [(f64, f64); N]` returning the sine and cosine of
-    /// every entry (`vjoint_kernel::sincos_all`, four at a time in vector registers). When
+    /// every entry (`vjoint_kernel::sincos_all`, all entries at once in vector registers). When
     /// set, every `sin`/`cos` the function needs (of the outputs announced by
     /// [`Emitter::declare_outputs`] and of the first section) comes from one call at the top
     /// of the first section, a later section's leftovers from one call each:
@@ -327,7 +327,7 @@ impl Emitter {
             pairs.push(quote!((#sn, #cn)));
         }
         stmts.extend(section_marker(
-            "Sines and cosines, four at a time (vjoint's fdlibm sincos, bit for bit libm's)",
+            "Sines and cosines, all at once (vjoint_kernel::sincos_all, within 1 ulp of libm)",
         ));
         stmts.extend(quote!(let [#(#pairs),*] = #all([#(#values),*]);));
     }

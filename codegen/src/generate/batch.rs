@@ -5,7 +5,8 @@
 //!
 //! A lane kernel is the one-state kernel's body emitted again from the same graph, the same
 //! sections in the same order, with the arithmetic on `Lanes` (each operator a loop of the
-//! same `f64` operation over the lanes) and `libm`'s sine and cosine per lane: every lane does
+//! same `f64` operation over the lanes) and `vjoint_kernel::lanes::sincos` (the one-state
+//! kernels' `vjoint_kernel::sincos_all` lane by lane, bit for bit, vectorised): every lane does
 //! the one-state kernel's operations in its order, so the results are equal to the last bit.
 //! Each lane keeps its own fault: the input check, the pivot tests of M and of `J M^-1 J^T`
 //! are the one-state kernel's, lane by lane, in a status array (`Ok(())` or the error the

@@ -5,7 +5,7 @@ use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 
 use super::sections::{self, FUSED};
-use crate::expr::{Emitter, ExprId, Graph};
+use crate::expr::{EmitOptions, Emitter, ExprId, Graph};
 use crate::sym::{Kernel, Kernels};
 
 /// What every kernel emitter reads: the symbolic kernels and the path of `vjoint-kernel`.
@@ -32,9 +32,18 @@ pub(super) fn kernel_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     }
 }
 
+/// An emitter for a one-state function: every sine and cosine of a section from one
+/// `vjoint_kernel::sincos_all` call (vjoint's own sine and cosine, within 1 ulp of libm, vectorised).
+pub(super) fn scalar_emitter(kp: &TokenStream) -> Emitter {
+    Emitter::with_options(EmitOptions {
+        sincos_all: Some(quote!(#kp::sincos_all)),
+        ..EmitOptions::default()
+    })
+}
+
 /// The body of one kernel's own function: its sections, with a fresh emitter.
 fn body(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
-    let mut e = Emitter::new();
+    let mut e = scalar_emitter(cx.kernel_path);
     e.declare_outputs(&cx.k.graph, &cx.k.outputs(kernel));
     sections::emit(
         &mut e,
@@ -345,7 +354,7 @@ fn forward_dynamics_fn(cx: &Context<'_>) -> TokenStream {
 pub(super) fn fused_fn(cx: &Context<'_>) -> TokenStream {
     let (k, g) = (cx.k, &cx.k.graph);
     let all: Vec<ExprId> = FUSED.iter().flat_map(|&kn| k.outputs(kn)).collect();
-    let mut e = Emitter::new();
+    let mut e = scalar_emitter(cx.kernel_path);
     e.declare_outputs(g, &all);
     let uq = touch_unused(g, &all, &k.q, "q");
     let uqd = touch_unused(g, &all, &k.qd, "qd");

@@ -1,8 +1,10 @@
 //! Model -> Rust source: the pure generation step (no files, no environment).
 //!
 //! The emitted module is `no_std`, allocation-free and panic-free: fixed-size arrays in and
-//! out, `libm` for the trigonometry, pivots checked instead of trusted. It uses
-//! `vjoint-kernel` (the `Robot` trait and its types) and `libm`, nothing else.
+//! out, `vjoint_kernel::sincos_all` for the trigonometry (vjoint's own sine and cosine, within
+//! 1 ulp of `libm`), `libm` for square roots, pivots checked instead of trusted. It uses
+//! `vjoint-kernel` (the `Robot` trait and its types, the sine and cosine) and `libm`, nothing
+//! else.
 //!
 //! The rooms: `sections` lists what each kernel's body assigns (the one list the kernel's own
 //! function and the fused `dynamics_terms` both emit from), `kernels` holds one emitter per

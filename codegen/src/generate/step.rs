@@ -5,9 +5,9 @@
 use proc_macro2::{Ident, Span, TokenStream};
 use quote::quote;
 
-use super::kernels::{Context, touch_unused, uses};
+use super::kernels::{Context, scalar_emitter, touch_unused, uses};
 use super::sections::int;
-use crate::expr::{Emitter, ExprId, Graph, section_marker};
+use crate::expr::{ExprId, Graph, section_marker};
 use crate::sym::step::{StepNodes, Steps};
 
 /// Both step functions (the virtual one only where the robot has virtual joints).
@@ -195,8 +195,8 @@ fn checks(kp: &TokenStream, err: &TokenStream) -> (TokenStream, TokenStream, Tok
 }
 
 /// The emitted sections: phase 1 (pose, rates, factors), phase 2 (Lambda, Gamma, `qdd`).
-fn sections(g: &Graph, s: &StepNodes, task_dim: usize) -> [TokenStream; 6] {
-    let mut e = Emitter::new();
+fn sections(g: &Graph, s: &StepNodes, task_dim: usize, kp: &TokenStream) -> [TokenStream; 6] {
+    let mut e = scalar_emitter(kp);
     e.declare_outputs(g, &s.outputs());
     let mut p1 = Vec::new();
     for (i, row) in s.pose.iter().enumerate() {
@@ -277,7 +277,7 @@ fn step_fn(cx: &Context<'_>, steps: &Steps, s: &StepNodes) -> TokenStream {
     let kp = cx.kernel_path;
     let err = quote!(#kp::KernelError);
     let all = s.outputs();
-    let [body1, body1b, body2, fill, body2b, body2c] = sections(g, s, k.task_dim);
+    let [body1, body1b, body2, fill, body2b, body2c] = sections(g, s, k.task_dim, kp);
     let used = |inputs: &[ExprId], name: &str| touch_unused(g, &all, inputs, name);
     let (uq, uqd, ug0) = (
         used(&k.q, "q"),
