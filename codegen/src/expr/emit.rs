@@ -327,7 +327,7 @@ impl Emitter {
             pairs.push(quote!((#sn, #cn)));
         }
         stmts.extend(section_marker(
-            "Sines and cosines, all at once (vjoint_kernel::sincos_all, within 1 ulp of libm)",
+            "Sines and cosines, all at once (sincos_all: within 1 ulp of libm, vectorised)",
         ));
         stmts.extend(quote!(let [#(#pairs),*] = #all([#(#values),*]);));
     }
