@@ -19,8 +19,14 @@
 //!
 //! `libm::sincos` itself takes over when the reduction error could show (`|y0| < |n| 2^-30`,
 //! `x` close to a nonzero multiple of `pi/2`), for `|x| >= 10^5` and for infinities and NaN.
-//! The results are within 1 ulp of libm's (the tests check `10^6` arguments), equal to them
-//! for most arguments, but not always bit for bit.
+//! The results are within 1 ulp of libm's (the tests check `1.1 * 10^6` arguments: 99.6 %
+//! equal), not always bit for bit.
+//!
+//! # Cost (callgrind, SSE2 baseline, six joint-sized angles, `kernel/examples/sincos_profile`)
+//!
+//! [`sincos_all`] of six: about 470 instructions against 670 for six `libm::sincos` (wall
+//! clock about 1.5x faster); [`sincos_lanes`]: about 50 per sine-cosine pair. One [`sincos`]
+//! alone is not faster than libm (about 130 against 110): the gain is the vectorisation.
 
 use crate::lanes::{LANES, Lanes};
 
