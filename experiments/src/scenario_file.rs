@@ -241,12 +241,7 @@ impl Problems<'_> {
                     q.len(),
                     model.name,
                     model.n_real(),
-                    model
-                        .joints
-                        .iter()
-                        .map(|j| j.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    real_joint_names(model)
                 ),
             );
             return false;
@@ -921,6 +916,16 @@ fn check_controllers(
     out
 }
 
+/// The real joints' names, comma-separated (`q1, q2, ...`), for error messages.
+fn real_joint_names(model: &Model) -> String {
+    model
+        .joints
+        .iter()
+        .map(|j| j.name.as_str())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 /// The message for a gain `controller` does not take (`takes`: the ones it does).
 fn no_such_gain(controller: &str, takes: &[&str]) -> String {
     format!(
@@ -950,12 +955,7 @@ fn check_damped_joints(
                 format!(
                     "names no real joint of {}: {n:?} (expected one of {})",
                     model.name,
-                    model
-                        .joints
-                        .iter()
-                        .map(|j| j.name.as_str())
-                        .collect::<Vec<_>>()
-                        .join(", ")
+                    real_joint_names(model)
                 ),
             ),
         }
