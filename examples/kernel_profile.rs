@@ -9,6 +9,9 @@
 //! valgrind --tool=callgrind target/release/examples/kernel_profile jacobian 1000
 //! ```
 //!
+//! With `VJOINT_BASELINE=1` in the environment the generated code runs its baseline build
+//! (SSE2) instead of the AVX2 one (`vjoint_kernel::dispatch::set_baseline_only`).
+//!
 //! Kernels: `jacobian`, `mass_matrix`, `gravity`, `inverse_dynamics`, `mass_matrix_batch`,
 //! `forward_dynamics_batch`, `sincos` (six `vjoint_kernel::sincos`), `libm_sincos` (six
 //! `libm::sincos`), `lanes_sincos` (six `lanes::sincos` of four states).
@@ -25,6 +28,10 @@ const STATES: usize = 64;
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = "usage: kernel_profile KERNEL CALLS";
+    // The baseline build of the generated code, on any CPU (`vjoint_kernel::dispatch`).
+    if std::env::var_os("VJOINT_BASELINE").is_some() {
+        vjoint_kernel::dispatch::set_baseline_only(true);
+    }
     let (Some(which), Some(calls)) = (
         args.get(1),
         args.get(2).and_then(|c| c.parse::<usize>().ok()),

@@ -8,6 +8,9 @@
 //! valgrind --tool=callgrind target/release/examples/step_profile plain 0
 //! valgrind --tool=callgrind target/release/examples/step_profile plain 1000
 //! ```
+//!
+//! With `VJOINT_BASELINE=1` in the environment the generated code runs its baseline build
+//! (SSE2) instead of the AVX2 one (`vjoint_kernel::dispatch::set_baseline_only`).
 
 use std::hint::black_box;
 
@@ -53,6 +56,10 @@ fn run<C: Controller<6, D, 6>, R: Robot<6, D, 6>, const D: usize>(
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let usage = "usage: step_profile plain|virtual CALLS";
+    // The baseline build of the generated code, on any CPU (`vjoint_kernel::dispatch`).
+    if std::env::var_os("VJOINT_BASELINE").is_some() {
+        vjoint_kernel::dispatch::set_baseline_only(true);
+    }
     let (Some(which), Some(calls)) = (args.get(1), args.get(2).and_then(|c| c.parse().ok())) else {
         eprintln!("{usage}");
         std::process::exit(2);

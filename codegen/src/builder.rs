@@ -94,6 +94,7 @@ pub struct Builder {
     kernel_path: String,
     index_file: Option<String>,
     batch: BatchSelection,
+    cpu_dispatch: bool,
 }
 
 /// Which robots get the batch kernels ([`Builder::batch`], [`Builder::batch_robots`]).
@@ -122,6 +123,7 @@ pub fn configure() -> Builder {
         kernel_path: DEFAULT_KERNEL_PATH.into(),
         index_file: None,
         batch: BatchSelection::Named(Vec::new()),
+        cpu_dispatch: true,
     }
 }
 
@@ -184,6 +186,13 @@ impl Builder {
         self
     }
 
+    /// Whether the kernels are compiled for AVX2 as well and dispatched at run time (see
+    /// [`GenerateOptions::cpu_dispatch`]); default true.
+    pub fn cpu_dispatch(mut self, yes: bool) -> Self {
+        self.cpu_dispatch = yes;
+        self
+    }
+
     /// The batch kernels for the robots of these names only (the `name` of their specs). A
     /// name that none of the compiled specs has is a build error.
     pub fn batch_robots(mut self, robots: &[&str]) -> Self {
@@ -233,6 +242,7 @@ impl Builder {
                         spec_name: spec.display().to_string(),
                         kernel_path: self.kernel_path.clone(),
                         batch: self.batch.includes(&checked.model.name),
+                        cpu_dispatch: self.cpu_dispatch,
                     };
                     match generate_with(&checked.model, &opts) {
                         Ok(g) => generated.push((

@@ -107,13 +107,13 @@ impl Neg for Lanes {
 
 /// `sin x` per lane: the sine of [`sincos`] (so bit for bit the one-state kernels' sines,
 /// which all come from [`crate::sincos_all`]).
-#[inline]
+#[inline(always)]
 pub fn sin(x: Lanes) -> Lanes {
     sincos(x).0
 }
 
 /// `cos x` per lane: the cosine of [`sincos`].
-#[inline]
+#[inline(always)]
 pub fn cos(x: Lanes) -> Lanes {
     sincos(x).1
 }
@@ -127,13 +127,13 @@ pub fn sqrt(x: Lanes) -> Lanes {
 /// `(sin x, cos x)` per lane: [`crate::sincos_lanes`], vjoint's own sine and cosine (within
 /// 1 ulp of `libm`), the operations of the one-state kernels' [`crate::sincos_all`] and
 /// [`crate::sincos`] on every lane (vectorised), so bit for bit theirs.
-#[inline]
+#[inline(always)]
 pub fn sincos(x: Lanes) -> (Lanes, Lanes) {
     crate::sincos_lanes(x)
 }
 
 /// The states `states[0..LANES]` as lanes (structure of arrays); missing states are zeros.
-#[inline]
+#[inline(always)]
 pub fn gather<const N: usize>(states: &[[f64; N]]) -> [Lanes; N] {
     let mut out = [Lanes::ZERO; N];
     for (l, s) in states.iter().take(LANES).enumerate() {
@@ -147,7 +147,7 @@ pub fn gather<const N: usize>(states: &[[f64; N]]) -> [Lanes; N] {
 }
 
 /// Lane `l` of a vector of lanes.
-#[inline]
+#[inline(always)]
 pub fn lane<const N: usize>(v: &[Lanes; N], l: usize) -> [f64; N] {
     let mut out = [0.0; N];
     for (o, x) in out.iter_mut().zip(v) {
@@ -157,7 +157,7 @@ pub fn lane<const N: usize>(v: &[Lanes; N], l: usize) -> [f64; N] {
 }
 
 /// Lane `l` of a matrix of lanes.
-#[inline]
+#[inline(always)]
 pub fn lane_matrix<const R: usize, const C: usize>(m: &[[Lanes; C]; R], l: usize) -> [[f64; C]; R] {
     let mut out = [[0.0; C]; R];
     for (o, row) in out.iter_mut().zip(m) {
@@ -166,8 +166,47 @@ pub fn lane_matrix<const R: usize, const C: usize>(m: &[[Lanes; C]; R], l: usize
     out
 }
 
+/// The states of a vector of lanes, one after another: `out[l * v.len() + k] = v[k]`'s lane
+/// `l`, for `out` of `LANES * v.len()` entries (a slice of `LANES` states, flattened;
+/// entries past that are left alone). Four entries at a time by a 4 x 4 transposition, so the
+/// values are written as whole vectors (AVX2: four shuffles and four stores per block) rather
+/// than one scalar store per lane and entry.
+#[inline(always)]
+pub fn scatter(v: &[Lanes], out: &mut [f64]) {
+    let n = v.len();
+    let mut k = 0;
+    while k + 4 <= n {
+        if let (Some(&[a, b, c, d]), true) = (v.get(k..k + 4), out.len() >= (LANES - 1) * n + k + 4)
+        {
+            let (a, b, c, d) = (a.0, b.0, c.0, d.0);
+            for (l, block) in [
+                [a[0], b[0], c[0], d[0]],
+                [a[1], b[1], c[1], d[1]],
+                [a[2], b[2], c[2], d[2]],
+                [a[3], b[3], c[3], d[3]],
+            ]
+            .into_iter()
+            .enumerate()
+            {
+                if let Some(o) = out.get_mut(l * n + k..l * n + k + 4) {
+                    o.copy_from_slice(&block);
+                }
+            }
+        }
+        k += 4;
+    }
+    while k < n {
+        for l in 0..LANES {
+            if let (Some(o), Some(x)) = (out.get_mut(l * n + k), v.get(k)) {
+                *o = x.0[l];
+            }
+        }
+        k += 1;
+    }
+}
+
 /// Whether every entry of lane `l` of `v` is finite.
-#[inline]
+#[inline(always)]
 pub fn lane_is_finite(v: &[Lanes], l: usize) -> bool {
     v.iter().all(|x| x.0.get(l).is_some_and(|x| x.is_finite()))
 }
@@ -186,6 +225,27 @@ pub fn fill_lower<T: Copy, const K: usize>(a: &mut [[T; K]; K]) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `scatter` writes state `l` of entry `k` at `l * n + k`, for every length (whole blocks of
+    /// four and the remainder), as `lane` reads it.
+    #[test]
+    fn scatter_lays_the_states_out_one_after_another() {
+        for n in 0..11 {
+            let v: [Lanes; 10] =
+                core::array::from_fn(|k| Lanes(core::array::from_fn(|l| (10 * k + l) as f64)));
+            let mut out = [f64::NAN; 4 * 10 + 1];
+            scatter(&v[..n], &mut out[..4 * n]);
+            for l in 0..LANES {
+                for k in 0..n {
+                    assert_eq!(out[l * n + k], v[k].0[l], "n {n} lane {l} entry {k}");
+                }
+            }
+            assert!(
+                out[4 * n..].iter().all(|x| x.is_nan()),
+                "n {n}: wrote past the states"
+            );
+        }
+    }
 
     #[test]
     #[allow(clippy::needless_range_loop)]

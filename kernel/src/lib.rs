@@ -10,13 +10,16 @@
 //! the orientation error both the step and the runtime compute ([`rotation`]).
 //!
 //! A generated robot crate depends on this crate and `libm` only; it needs `vjoint-runtime`
-//! only to run one of its controllers. `no_std`, `libm` its one dependency, no `unsafe`.
+//! only to run one of its controllers. `no_std`; `libm` and (on x86_64) `cpufeatures` its
+//! dependencies; one `unsafe` block, the call of a kernel's AVX2 build behind the CPU's own
+//! answer ([`dispatch`]).
 #![no_std]
-#![forbid(unsafe_code)]
+#![deny(unsafe_code)]
 #![warn(missing_docs)]
 
 use core::fmt;
 
+pub mod dispatch;
 pub mod lanes;
 pub mod ldlt;
 pub mod osc;

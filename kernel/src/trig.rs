@@ -130,7 +130,7 @@ fn sincos_n<const L: usize>(x: [f64; L]) -> ([f64; L], [f64; L]) {
 
 /// `(sin x, cos x)` per lane, each lane bit for bit [`sincos`] of that lane (the same
 /// operations on every lane; LLVM vectorises them).
-#[inline]
+#[inline(always)]
 pub fn sincos_lanes(x: Lanes) -> (Lanes, Lanes) {
     let (s, c) = sincos_n::<LANES>(x.0);
     (Lanes(s), Lanes(c))
@@ -139,7 +139,7 @@ pub fn sincos_lanes(x: Lanes) -> (Lanes, Lanes) {
 /// `(sin x, cos x)` of every entry of `x`, entry for entry bit for bit [`sincos`] (all of
 /// them at once, vectorised). Meant for the generated one-state kernels (every sine and cosine
 /// of a kernel in one call: `EmitOptions::sincos_all` of `vjoint-codegen`).
-#[inline]
+#[inline(always)]
 pub fn sincos_all<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     let (s, c) = sincos_n::<N>(x);
     core::array::from_fn(|i| (s[i], c[i]))

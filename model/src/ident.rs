@@ -150,6 +150,11 @@ pub const GENERATED_ITEMS: &[&str] = &[
     // (`use vjoint_kernel::lanes::{self, LANES, Lanes}`).
     "Lanes",
     "LANES",
+    // The local type each public function's arguments travel in to its body
+    // (`struct Args<'a>(...)`, `vjoint_kernel::dispatch::Body`), and that trait's associated
+    // type.
+    "Args",
+    "Output",
 ];
 
 /// The capitalised names of Rust's standard prelude (editions 2015 to 2024): a unit type of

@@ -32,6 +32,7 @@ pub fn run(args: &GenerateArgs) -> Result<(), CliError> {
         spec_name: args.spec.display().to_string(),
         kernel_path: args.kernel_path.clone(),
         batch: args.batch,
+        ..GenerateOptions::default()
     };
     let generated = generate_with(&model, &opts).map_err(|e| match e {
         GenerateError::InvalidKernelPath { .. } => CliError::bad_input(e.to_string()),

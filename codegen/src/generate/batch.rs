@@ -303,33 +303,41 @@ fn batch_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     } else {
         quote!(Result<#out_ty, #err>)
     };
-    let lane_out = if s.output.1.to_string().contains("[[") {
-        quote!(lanes::lane_matrix)
+    // The lanes written out state after state (`lanes::scatter`), through a flat view of the
+    // output (`[[f64; C]; R]` twice flattened, `[f64; K]` once).
+    let flat = |x: TokenStream| {
+        if s.output.1.to_string().contains("[[") {
+            quote!(#x.as_flattened_mut().as_flattened_mut())
+        } else {
+            quote!(#x.as_flattened_mut())
+        }
+    };
+    let value_flat = if s.output.1.to_string().contains("[[") {
+        quote!(value.as_flattened())
     } else {
-        quote!(lanes::lane)
+        quote!(&value)
     };
     let gathers = ids
         .iter()
         .map(|id| quote!(let #id = lanes::gather(&#id[s..s + LANES]);));
-    let scatter = if s.pivots == Pivots::None {
-        quote! {
-            let value = #lane_out(&value, l);
-            *o = value;
-        }
+    let (value_pat, scatter) = if s.pivots == Pivots::None {
+        let dest = flat(quote!(out[s..s + LANES]));
+        (
+            quote!(value),
+            quote! { lanes::scatter(#value_flat, #dest); },
+        )
     } else {
-        quote! {
-            *o = st.map(|()| #lane_out(&value, l));
-        }
-    };
-    let (value_pat, zip_status) = if s.pivots == Pivots::None {
-        (quote!(value), quote!(o))
-    } else {
-        (quote!((value, status)), quote!((o, st)))
-    };
-    let iter = if s.pivots == Pivots::None {
-        quote!(out[s..s + LANES].iter_mut().enumerate())
-    } else {
-        quote!(out[s..s + LANES].iter_mut().zip(status).enumerate())
+        let dest = flat(quote!(states));
+        (
+            quote!((value, status)),
+            quote! {
+                let mut states = [<#out_ty as Default>::default(); LANES];
+                lanes::scatter(#value_flat, #dest);
+                for ((o, st), v) in out[s..s + LANES].iter_mut().zip(status).zip(states) {
+                    *o = st.map(|()| v);
+                }
+            },
+        )
     };
     let tail_args = ids.iter().map(|id| quote!(&#id[i]));
     let len = ids.iter().map(|id| quote!(.min(#id.len())));
@@ -351,9 +359,7 @@ fn batch_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
             while s + LANES <= n {
                 #(#gathers)*
                 let #value_pat = #lanes_name(#(&#ids),*);
-                for (l, #zip_status) in #iter {
-                    #scatter
-                }
+                #scatter
                 s += LANES;
             }
             for (i, o) in out.iter_mut().enumerate().take(n).skip(s) {

@@ -9,7 +9,9 @@
 //! The rooms: `sections` lists what each kernel's body assigns (the one list the kernel's own
 //! function and the fused `dynamics_terms` both emit from), `kernels` holds one emitter per
 //! kernel of [`Kernel::ALL`] and the fused one, `module` the constants, `INFO` and the
-//! `Robot` impl; this file puts them together and formats the result.
+//! `Robot` impl, `dispatch` wraps every public function so that it runs its AVX2 build where
+//! the CPU has one (`vjoint_kernel::dispatch`); this file puts them together and formats the
+//! result.
 
 use std::fmt::Write as _;
 
@@ -21,6 +23,7 @@ use crate::expr::{ExprId, OpCount, format_source};
 use crate::sym::{Kernel, Kernels, Steps};
 
 mod batch;
+mod dispatch;
 mod kernels;
 mod module;
 mod sections;
@@ -58,6 +61,11 @@ pub struct GenerateOptions {
     /// source again as the one-state kernels, compiled in the crate that includes the module,
     /// which a robot whose users never evaluate many states at once need not carry.
     pub batch: bool,
+    /// Compile every public kernel and step twice, for the target's baseline and with AVX2 and
+    /// FMA, and run the second on CPUs that have them (`vjoint_kernel::dispatch`; the same bits
+    /// either way, and no `unsafe` in the generated code). Default true; false halves the
+    /// module's compile time, for a build that is never timed or that sets `-C target-cpu`.
+    pub cpu_dispatch: bool,
 }
 
 impl Default for GenerateOptions {
@@ -66,6 +74,7 @@ impl Default for GenerateOptions {
             spec_name: "<memory>".into(),
             kernel_path: DEFAULT_KERNEL_PATH.into(),
             batch: false,
+            cpu_dispatch: true,
         }
     }
 }
@@ -204,11 +213,17 @@ pub fn generate_with(model: &Model, opts: &GenerateOptions) -> Result<Generated,
         #batch_fns
         #robot_impl
     };
-    let formatted = format_source(file).map_err(|e| GenerateError::Unparsable {
+    let unparsable = |message: &str| GenerateError::Unparsable {
         spec: opts.spec_name.clone(),
         robot: model.name.clone(),
-        message: e.to_string(),
-    })?;
+        message: message.to_owned(),
+    };
+    let file = if opts.cpu_dispatch {
+        dispatch::dispatch_all(file, &kp).map_err(|m| unparsable(&m))?
+    } else {
+        file
+    };
+    let formatted = format_source(file).map_err(|e| unparsable(&e.to_string()))?;
     let source = header(model, opts, &op_counts, &step_op_counts) + &space_items(&formatted);
     Ok(Generated {
         source,
