@@ -15,6 +15,7 @@
 /// r_22` (and its `y`, `z` twins) is taken from the diagonal, the other three components from
 /// the off-diagonal sums and differences divided by it, so that no square root of a small
 /// number is taken. The result is normalised against a slightly non-orthogonal `r`.
+#[inline]
 pub fn quaternion_from_rotation(r: &[[f64; 3]; 3]) -> [f64; 4] {
     let tr = r[0][0] + r[1][1] + r[2][2];
     let mut q = if tr >= r[0][0] && tr >= r[1][1] && tr >= r[2][2] {
@@ -78,6 +79,7 @@ pub fn quaternion_from_rotation(r: &[[f64; 3]; 3]) -> [f64; 4] {
 /// neither its square root nor the divisions nor the normalisation are needed. Both `atan2(|v|,
 /// w)` and `v / |v|` are invariant under a positive scale of `[w, v]`, so the result is the
 /// normalised quaternion's, to rounding (one square root and one division fewer than three).
+#[inline]
 pub fn rotation_vector(r: &[[f64; 3]; 3]) -> [f64; 3] {
     let tr = r[0][0] + r[1][1] + r[2][2];
     // [w, x, y, z] times 4 c (c >= 0 the diagonal component; `max(0)` as Shepperd's square
@@ -127,6 +129,7 @@ pub fn rotation_vector(r: &[[f64; 3]; 3]) -> [f64; 3] {
 /// displacement that takes `r` onto `r_d`. For small errors it is the integral of the
 /// angular-velocity error, so it is the right quantity to multiply by a proportional gain
 /// next to `w_d - w`.
+#[inline]
 pub fn orientation_error(r_d: &[[f64; 3]; 3], r: &[[f64; 3]; 3]) -> [f64; 3] {
     let mut rel = [[0.0; 3]; 3];
     for i in 0..3 {
@@ -140,6 +143,7 @@ pub fn orientation_error(r_d: &[[f64; 3]; 3], r: &[[f64; 3]; 3]) -> [f64; 3] {
 /// The 6-D pose error `[p_d - p; log(R_d R^T)]` of a 4 x 4 homogeneous `pose` with respect to
 /// the desired position `p_d` (3) and rotation `r_d` (3 x 3), restricted to the task `rows`
 /// (`M`, task order): the error the operational-space controllers multiply by `kp`.
+#[inline]
 pub fn pose_error<const M: usize>(
     pose: &[[f64; 4]; 4],
     p_d: &[f64; 3],
