@@ -7,6 +7,7 @@
 //! ```sh
 //! cargo bench --bench kernels                    # generated vs reference
 //! cargo bench --bench kernels --features peers   # and k, dynibo
+//! VJOINT_BASELINE=1 cargo bench --bench kernels  # the generated code's baseline (SSE2) build
 //! ```
 //!
 //! Every benchmark walks through 1024 seeded random configurations (one per iteration, so the
@@ -897,6 +898,19 @@ fn summary(since: SystemTime) {
 
 fn main() {
     let since = SystemTime::now() - Duration::from_secs(1);
+    // `VJOINT_BASELINE=1`: the generated code's baseline build (SSE2) instead of the AVX2 one
+    // it picks on this CPU (`vjoint_kernel::dispatch`), to time the two in one session.
+    if std::env::var_os("VJOINT_BASELINE").is_some() {
+        vjoint_kernel::dispatch::set_baseline_only(true);
+    }
+    println!(
+        "generated code: {} build",
+        if vjoint_kernel::dispatch::uses_avx2() {
+            "AVX2"
+        } else {
+            "baseline"
+        }
+    );
     // Short windows (the whole run, six arms, about 6 minutes); `--measurement-time` and
     // `--warm-up-time` on the command line override them.
     let mut c = Criterion::default()

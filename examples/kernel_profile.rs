@@ -12,7 +12,8 @@
 //! With `VJOINT_BASELINE=1` in the environment the generated code runs its baseline build
 //! (SSE2) instead of the AVX2 one (`vjoint_kernel::dispatch::set_baseline_only`).
 //!
-//! Kernels: `jacobian`, `mass_matrix`, `gravity`, `inverse_dynamics`, `mass_matrix_batch`,
+//! Kernels: `pose`, `jacobian`, `mass_matrix`, `gravity`, `bias`, `jdot_qdot`,
+//! `operational_space_inertia`, `inverse_dynamics`, `mass_matrix_inverse`, `forward_dynamics`, `mass_matrix_batch`,
 //! `forward_dynamics_batch`, `sincos` (six `vjoint_kernel::sincos`), `libm_sincos` (six
 //! `libm::sincos`), `lanes_sincos` (six `lanes::sincos` of four states).
 
@@ -56,7 +57,15 @@ fn main() {
         let s = i % STATES;
         let (q1, qd1, qdd1) = (black_box(&q[s]), black_box(&qd[s]), black_box(&qdd[s]));
         sum += match which.as_str() {
+            "pose" => p::pose(q1)[0][3],
             "jacobian" => p::jacobian(q1)[0][0],
+            "bias" => p::bias(q1, qd1)[1],
+            "jdot_qdot" => p::jdot_qdot(q1, qd1)[1],
+            "operational_space_inertia" => {
+                p::operational_space_inertia(q1).map_or(0.0, |l| l[0][0])
+            }
+            "mass_matrix_inverse" => p::mass_matrix_inverse(q1).map_or(0.0, |m| m[0][0]),
+            "forward_dynamics" => p::forward_dynamics(q1, qd1, qdd1).map_or(0.0, |v| v[0]),
             "mass_matrix" => p::mass_matrix(q1)[0][0],
             "gravity" => p::gravity(q1)[1],
             "inverse_dynamics" => p::inverse_dynamics(q1, qd1, qdd1)[0],

@@ -1,5 +1,5 @@
-//! Every public kernel and step compiled twice, for the baseline and for AVX2
-//! (`vjoint_kernel::dispatch`): the function keeps its signature and documentation, and its
+//! Every public kernel and step (but the Jacobian: [`BASELINE_ONLY`]) compiled twice, for the
+//! baseline and for AVX2 (`vjoint_kernel::dispatch`): the function keeps its signature and documentation, and its
 //! body moves into a local type implementing `vjoint_kernel::dispatch::Body`, run through
 //! `vjoint_kernel::dispatch::run`:
 //!
@@ -26,7 +26,14 @@
 use proc_macro2::{Delimiter, Ident, Punct, Spacing, Span, TokenStream, TokenTree};
 use quote::quote;
 
-/// `file` with every public function dispatched. The file
+/// The public functions left on the baseline build: measured slower with AVX2. The Jacobian of
+/// the plain PUMA 560 took 69.5 ns a call on its AVX2 build against 52.5 ns on the baseline
+/// (2026-12-25, the project's AMD EPYC Zen 3 guest, best of 5 runs of 2e6 calls each,
+/// `examples/kernel_profile.rs`), though 15 % fewer instructions (521 against 611); every other
+/// kernel was as fast or faster (gravity 1.7x, Lambda 1.4x, the inverse dynamics 1.36x).
+const BASELINE_ONLY: &[&str] = &["jacobian"];
+
+/// `file` with every public function dispatched but those of [`BASELINE_ONLY`]. The file
 /// is read as tokens (top-level `pub fn NAME(ARGS) -> OUTPUT { BODY }`, everything else kept
 /// as it is). An error if a function's arguments are not plain `name: Type` (a generator bug,
 /// reported as such by the caller).
@@ -35,7 +42,9 @@ pub(super) fn dispatch_all(file: TokenStream, kp: &TokenStream) -> Result<TokenS
     let mut out = TokenStream::new();
     let mut i = 0;
     while i < tokens.len() {
-        if let Some((f, next)) = public_fn(&tokens, i) {
+        if let Some((f, next)) =
+            public_fn(&tokens, i).filter(|(f, _)| !BASELINE_ONLY.contains(&f.name.as_str()))
+        {
             out.extend(dispatched(&f, kp)?);
             i = next;
         } else {
