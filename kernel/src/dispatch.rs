@@ -27,7 +27,7 @@ use core::sync::atomic::{AtomicU8, Ordering::Relaxed};
 /// The body of one generated kernel or step: its arguments in `self`, its operations in
 /// [`run`](Body::run).
 ///
-/// Implementations mark `run` `#[inline(always)]`: [`run`](self::run) relies on it being
+/// Implementations mark `run` `#[inline(always)]`: the module's [`run`] relies on it being
 /// compiled into its AVX2 copy (a body left out of line would run the baseline build on every
 /// CPU, still correct).
 pub trait Body {

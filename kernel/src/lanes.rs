@@ -1,7 +1,8 @@
 //! Lanes of `f64` for the generated batch kernels: [`Lanes`] holds one value of [`LANES`]
 //! independent states (structure of arrays), and every arithmetic operator on it is a loop over
 //! the lanes of the same IEEE operation, so LLVM turns it into vector instructions (SSE2 on the
-//! x86_64 baseline: two lanes per `addpd`/`mulpd`/`divpd`; AVX with `-C target-cpu`).
+//! x86_64 baseline: two lanes per `addpd`/`mulpd`/`divpd`; on the AVX2 build the generated
+//! kernels run where the CPU has it, [`crate::dispatch`], all four lanes in one `vaddpd`).
 //!
 //! The batch kernels (`mass_matrix_lanes`, `forward_dynamics_lanes`, ...) are the one-state
 //! kernels' own expressions, emitted from the same graph in the same order, with `f64` replaced
@@ -25,7 +26,8 @@ use core::ops::{Add, Div, Mul, Neg, Sub};
 /// Four: on the x86_64 baseline (SSE2, 16 registers of two `f64`) a four-lane value is two
 /// registers, so every operation is two independent vector instructions (some latency hidden)
 /// while the kernels' live temporaries still mostly fit the register file; eight lanes double
-/// the spills for no fewer instructions per state (`BENCHMARKS.md`, the batch table).
+/// the spills for no fewer instructions per state (`BENCHMARKS.md`, the batch table). On the
+/// AVX2 build (16 registers of four `f64`) a four-lane value is one register.
 pub const LANES: usize = 4;
 
 /// One `f64` per lane: the same quantity of [`LANES`] independent states.

@@ -173,7 +173,7 @@ impl Coef {
     }
 
     /// The graph's constant `value`, with its label.
-    fn of(_g: &Graph, value: f64) -> Coef {
+    fn of(value: f64) -> Coef {
         Coef {
             value,
             scale: value.abs(),
@@ -422,7 +422,7 @@ impl Graph {
             return f.clone();
         }
         let f = match self.nodes[e.index()] {
-            Node::Const(c) => Form::constant(Coef::of(self, c)),
+            Node::Const(c) => Form::constant(Coef::of(c)),
             Node::Add(a, b) | Node::Sub(a, b) => {
                 let k = if matches!(self.nodes[e.index()], Node::Add(..)) {
                     1.0
@@ -442,7 +442,7 @@ impl Graph {
                 f
             }
             Node::Mul(c, x) if self.as_const(c).is_some() => {
-                let k = Coef::of(self, self.as_const(c).unwrap_or(1.0));
+                let k = Coef::of(self.as_const(c).unwrap_or(1.0));
                 if self.is_sum(x) {
                     let mut f = Form::constant(Coef::number(0.0));
                     let fx = self.form(pass, x);
@@ -749,7 +749,7 @@ impl Graph {
     ) {
         let inline = root || uses[e.index()] == 1;
         match self.nodes[e.index()] {
-            Node::Const(c) => *constant = constant.plus(&Coef::number(k).times(&Coef::of(self, c))),
+            Node::Const(c) => *constant = constant.plus(&Coef::number(k).times(&Coef::of(c))),
             Node::Add(a, b) if inline => {
                 self.inline_terms(a, k, uses, map, false, terms, constant);
                 self.inline_terms(b, k, uses, map, false, terms, constant);
@@ -788,7 +788,7 @@ impl Graph {
         factors: &mut Vec<ExprId>,
     ) {
         match self.nodes[e.index()] {
-            Node::Const(c) => *coef = coef.times(&Coef::of(self, c)),
+            Node::Const(c) => *coef = coef.times(&Coef::of(c)),
             Node::Mul(a, b) if root || uses[e.index()] == 1 => {
                 self.product_factors(a, uses, map, false, coef, factors);
                 self.product_factors(b, uses, map, false, coef, factors);
@@ -921,7 +921,7 @@ impl Graph {
                 match g.nodes[e.index()] {
                     Node::Const(c) => {
                         constants += 1;
-                        constant = constant.plus(&k.times(&Coef::of(g, c)));
+                        constant = constant.plus(&k.times(&Coef::of(c)));
                     }
                     Node::Add(p, q) if inline => {
                         stack.push((q, k.clone(), false));
@@ -938,7 +938,7 @@ impl Graph {
                             && matches!(g.nodes[p.index()], Node::Add(..) | Node::Sub(..))
                             && g.as_const(c).is_some() =>
                     {
-                        let kc = Coef::of(g, g.as_const(c).unwrap_or(1.0));
+                        let kc = Coef::of(g.as_const(c).unwrap_or(1.0));
                         stack.push((p, k.times(&kc), false));
                     }
                     _ => terms.push((map[e.index()], k)),
