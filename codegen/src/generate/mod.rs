@@ -63,8 +63,9 @@ pub struct GenerateOptions {
     pub batch: bool,
     /// Compile every public kernel and step twice, for the target's baseline and with AVX2 and
     /// FMA, and run the second on CPUs that have them (`vjoint_kernel::dispatch`; the same bits
-    /// either way, and no `unsafe` in the generated code). Default true; false halves the
-    /// module's compile time, for a build that is never timed or that sets `-C target-cpu`.
+    /// either way, and no `unsafe` in the generated code). Default true; false compiles each
+    /// function once (about half the module's compile time), for a build that is never timed
+    /// or that sets `-C target-cpu`.
     pub cpu_dispatch: bool,
 }
 
