@@ -13,8 +13,8 @@
 //! (SSE2) instead of the AVX2 one (`vjoint_kernel::dispatch::set_baseline_only`).
 //!
 //! Kernels: `pose`, `jacobian`, `mass_matrix`, `gravity`, `bias`, `jdot_qdot`,
-//! `operational_space_inertia`, `inverse_dynamics`, `mass_matrix_inverse`, `forward_dynamics`, `mass_matrix_batch`,
-//! `forward_dynamics_batch`, `sincos` (six `vjoint_kernel::sincos`), `libm_sincos` (six
+//! `operational_space_inertia`, `inverse_dynamics`, `mass_matrix_inverse`, `forward_dynamics`,
+//! `mass_matrix_batch`, `forward_dynamics_batch`, `sincos` (six `vjoint_kernel::sincos`), `libm_sincos` (six
 //! `libm::sincos`), `lanes_sincos` (six `lanes::sincos` of four states).
 
 use std::hint::black_box;

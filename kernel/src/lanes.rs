@@ -170,9 +170,10 @@ pub fn lane_matrix<const R: usize, const C: usize>(m: &[[Lanes; C]; R], l: usize
 
 /// The states of a vector of lanes, one after another: `out[l * v.len() + k] = v[k]`'s lane
 /// `l`, for `out` of `LANES * v.len()` entries (a slice of `LANES` states, flattened;
-/// entries past that are left alone). Four entries at a time by a 4 x 4 transposition, so the
-/// values are written as whole vectors (AVX2: four shuffles and four stores per block) rather
-/// than one scalar store per lane and entry.
+/// entries past that are left alone). Written four entries at a time, each a 4 x 4
+/// transposition in registers: one load and one store per value, where the per-state copy it
+/// replaced spilled every value to the stack and read it back (rustc 1.95's LLVM still stores the
+/// blocks' values one by one, not as whole vectors).
 #[inline(always)]
 pub fn scatter(v: &[Lanes], out: &mut [f64]) {
     let n = v.len();

@@ -305,14 +305,15 @@ fn batch_fn(kernel: Kernel, cx: &Context<'_>) -> TokenStream {
     };
     // The lanes written out state after state (`lanes::scatter`), through a flat view of the
     // output (`[[f64; C]; R]` twice flattened, `[f64; K]` once).
+    let matrix = s.output.1.to_string().contains("[[");
     let flat = |x: TokenStream| {
-        if s.output.1.to_string().contains("[[") {
+        if matrix {
             quote!(#x.as_flattened_mut().as_flattened_mut())
         } else {
             quote!(#x.as_flattened_mut())
         }
     };
-    let value_flat = if s.output.1.to_string().contains("[[") {
+    let value_flat = if matrix {
         quote!(value.as_flattened())
     } else {
         quote!(&value)
