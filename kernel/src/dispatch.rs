@@ -13,10 +13,15 @@
 //! never a rounding. `tests/generated_dispatch.rs` checks every shipped kernel and step bit for
 //! bit on both paths ([`set_baseline_only`] forces the baseline copy).
 //!
-//! This is the crate's one `unsafe` block: calling a `#[target_feature]` function is `unsafe`
-//! because running AVX2 instructions on a CPU without them is undefined, and the call sits
-//! behind the CPU's own answer (`cpuid`, through `cpufeatures`). On other architectures [`run`]
-//! is the body, nothing else.
+//! The body learns which copy it is compiled into from the [`Isa`] it is given, a constant in
+//! each copy: the AVX2 copy's [`Isa::sincos_all`] takes the sines and cosines four at a time
+//! in AVX2 registers (`core::arch` intrinsics, the same IEEE operations: the same bits), the
+//! baseline copy's is [`crate::sincos_all`].
+//!
+//! `unsafe` is used twice, both behind the CPU's own answer (`cpuid`, through `cpufeatures`):
+//! calling the `#[target_feature]` copy (running AVX2 instructions on a CPU without them is
+//! undefined), and the intrinsics of [`Isa::sincos_all`], whose AVX2 `Isa` only that copy can
+//! hold (its field is private). On other architectures [`run`] is the body, nothing else.
 //!
 //! The generated code stays free of `unsafe`: each function's body is a local type
 //! implementing [`Body`], whose `run` is `#[inline(always)]` so that it is compiled into both
@@ -33,8 +38,42 @@ use core::sync::atomic::{AtomicU8, Ordering::Relaxed};
 pub trait Body {
     /// What the kernel returns.
     type Output;
-    /// The kernel's operations.
-    fn run(self) -> Self::Output;
+    /// The kernel's operations, for the copy `isa` names.
+    fn run(self, isa: Isa) -> Self::Output;
+}
+
+/// Which copy of a [`Body`] runs: the baseline or the AVX2 one. Only [`run`] makes one (the
+/// AVX2 one only where the CPU has AVX2 and FMA), so its operations may use the instructions
+/// it names.
+#[derive(Clone, Copy, Debug)]
+pub struct Isa {
+    avx2: bool,
+}
+
+impl Isa {
+    /// The baseline copy's: what runs on any CPU of the target (also where [`run`] is not
+    /// used).
+    pub const BASELINE: Isa = Isa { avx2: false };
+
+    /// Whether this is the AVX2 copy.
+    #[inline(always)]
+    pub fn is_avx2(self) -> bool {
+        self.avx2
+    }
+
+    /// [`crate::sincos_all`], bit for bit: in the AVX2 copy four angles per instruction
+    /// (`ymm` registers), in the baseline copy two.
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    pub fn sincos_all<const N: usize>(self, x: [f64; N]) -> [(f64, f64); N] {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: an `Isa` with `avx2` set is made only by `run_avx2`, which runs only
+            // where `uses_avx2` found AVX2 and FMA.
+            return unsafe { crate::trig::avx2::sincos_all(x) };
+        }
+        crate::sincos_all(x)
+    }
 }
 
 /// Not yet detected.
@@ -92,7 +131,7 @@ pub fn run<B: Body>(body: B) -> B::Output {
         // saves the AVX state): the instructions `run_avx2` may use exist on this CPU.
         return unsafe { run_avx2(body) };
     }
-    body.run()
+    body.run(Isa::BASELINE)
 }
 
 /// [`Body::run`] compiled with AVX2 and FMA enabled (the body is `#[inline(always)]`, so its
@@ -100,7 +139,7 @@ pub fn run<B: Body>(body: B) -> B::Output {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 fn run_avx2<B: Body>(body: B) -> B::Output {
-    body.run()
+    body.run(Isa { avx2: true })
 }
 
 #[cfg(test)]
@@ -111,7 +150,7 @@ mod tests {
     impl Body for Dot<'_> {
         type Output = f64;
         #[inline(always)]
-        fn run(self) -> f64 {
+        fn run(self, _: Isa) -> f64 {
             self.0.iter().zip(self.1).map(|(a, b)| a * b).sum()
         }
     }
@@ -129,5 +168,53 @@ mod tests {
         set_baseline_only(false);
         #[cfg(target_arch = "x86_64")]
         assert_eq!(uses_avx2(), avx2_fma::get());
+    }
+
+    /// The AVX2 copy's sines and cosines are [`crate::sincos`]'s, bit for bit, entry for entry:
+    /// for every array length up to 20 (one to five groups of four, the last padded; past 16 in
+    /// the loop), over ordinary angles and the arguments libm takes (NaN, infinities, large,
+    /// near the multiples of pi/2), in every position of a group.
+    #[test]
+    #[cfg(target_arch = "x86_64")]
+    fn the_avx2_sines_are_the_portable_ones() {
+        if !avx2_fma::get() {
+            return;
+        }
+        let avx2 = Isa { avx2: true };
+        let special = [
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            1e6,
+            -3e5,
+            core::f64::consts::PI,
+            core::f64::consts::FRAC_PI_2,
+            -core::f64::consts::FRAC_PI_2 * 3.0,
+            -0.0,
+            0.0,
+            1e-300,
+            99_999.9,
+        ];
+        let mut pool: [f64; 4096] =
+            core::array::from_fn(|i| -7.0 + 14.0 * (i as f64 + 0.37) / 4096.0);
+        for (k, &x) in special.iter().enumerate() {
+            pool[k * 331 + 5] = x;
+        }
+        fn check<const N: usize>(avx2: Isa, pool: &[f64]) {
+            for start in 0..pool.len() - N {
+                let x: [f64; N] = core::array::from_fn(|i| pool[start + i]);
+                let got = avx2.sincos_all(x);
+                for (i, &(s, c)) in got.iter().enumerate() {
+                    let (es, ec) = crate::sincos(x[i]);
+                    assert!(
+                        s.to_bits() == es.to_bits() && c.to_bits() == ec.to_bits(),
+                        "N = {N}, x = {}: ({s}, {c}) against ({es}, {ec})",
+                        x[i]
+                    );
+                }
+            }
+        }
+        macro_rules! lengths { ($($n:literal)*) => { $(check::<$n>(avx2, &pool);)* } }
+        lengths!(1 2 3 4 5 6 7 8 9 10 11 12 13 14 15 16 17 18 19 20);
     }
 }

@@ -138,11 +138,175 @@ pub fn sincos_lanes(x: Lanes) -> (Lanes, Lanes) {
 
 /// `(sin x, cos x)` of every entry of `x`, entry for entry bit for bit [`sincos`] (all of
 /// them at once, vectorised). Meant for the generated one-state kernels (every sine and cosine
-/// of a kernel in one call: `EmitOptions::sincos_all` of `vjoint-codegen`).
+/// of a kernel in one call: `EmitOptions::sincos_all` of `vjoint-codegen`). LLVM vectorises
+/// it in pairs (`xmm` registers, also where AVX2 is enabled: its vectoriser splits six or seven
+/// angles into pairs); the dispatched kernels' AVX2 copy calls
+/// [`Isa::sincos_all`](crate::dispatch::Isa::sincos_all) instead, four at a time.
 #[inline(always)]
 pub fn sincos_all<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
     let (s, c) = sincos_n::<N>(x);
     core::array::from_fn(|i| (s[i], c[i]))
+}
+
+/// [`short`] and [`sincos_all`] in AVX2 intrinsics, four lanes per instruction, for
+/// [`Isa::sincos_all`](crate::dispatch::Isa::sincos_all) in the kernels' AVX2 copy.
+///
+/// The functions are `unsafe` and `#[inline(always)]`, not `#[target_feature]`: they are
+/// compiled into their caller, the AVX2 copy of `dispatch::run`, where the intrinsics inline
+/// too. (As `#[target_feature]` functions LLVM kept them out of line, and the seven angles went
+/// through memory: stored one by one, loaded four at a time, a failed store-to-load
+/// forwarding each, slower than the pairs.) Callers must run them on a CPU with AVX2 only.
+#[cfg(target_arch = "x86_64")]
+#[allow(unsafe_code)]
+pub(crate) mod avx2 {
+    use core::arch::x86_64::{
+        __m256d, __m256i, _CMP_GE_OQ, _CMP_LT_OQ, _mm_cvtsd_f64, _mm_unpackhi_pd, _mm256_add_epi64,
+        _mm256_add_pd, _mm256_and_pd, _mm256_and_si256, _mm256_andnot_si256, _mm256_castpd_si256,
+        _mm256_castpd256_pd128, _mm256_castsi256_pd, _mm256_cmp_pd, _mm256_extractf128_pd,
+        _mm256_movemask_pd, _mm256_mul_pd, _mm256_or_si256, _mm256_set_pd, _mm256_set1_epi64x,
+        _mm256_set1_pd, _mm256_setzero_si256, _mm256_slli_epi64, _mm256_sub_epi64, _mm256_sub_pd,
+        _mm256_xor_si256,
+    };
+
+    use super::{
+        BOUND, C1, C2, C3, C4, C5, C6, INV_PIO2, PIO2_1, PIO2_1T, S1, S2, S3, S4, S5, S6, TO_INT,
+        TWO_M30,
+    };
+
+    /// [`super::short`] of four lanes, operation for operation (so bit for bit): `(sin, cos,
+    /// ok mask)`, bit `l` of the mask set where lane `l` is valid.
+    #[inline(always)]
+    unsafe fn short(x: __m256d) -> (__m256d, __m256d, i32) {
+        // SAFETY: the caller's (AVX2 present).
+        unsafe {
+            let k = |c: f64| _mm256_set1_pd(c);
+            let (add, sub, mul) = (_mm256_add_pd, _mm256_sub_pd, _mm256_mul_pd);
+            let t = add(mul(x, k(INV_PIO2)), k(TO_INT));
+            let n = sub(t, k(TO_INT));
+            let r = sub(x, mul(n, k(PIO2_1)));
+            let w = mul(n, k(PIO2_1T));
+            let y0 = sub(r, w);
+            let y1 = sub(sub(r, y0), w);
+            let abs =
+                |v: __m256d| _mm256_and_pd(v, _mm256_castsi256_pd(_mm256_set1_epi64x(i64::MAX)));
+            // Ordered, quiet comparisons: NaN fails both, as in `super::short`.
+            let small = _mm256_cmp_pd::<_CMP_LT_OQ>(abs(x), k(BOUND));
+            let away = _mm256_cmp_pd::<_CMP_GE_OQ>(abs(y0), mul(abs(n), k(TWO_M30)));
+            let ok = _mm256_movemask_pd(_mm256_and_pd(small, away));
+            let z = mul(y0, y0);
+            let zz = mul(z, z);
+            let rs = add(
+                add(mul(z, add(mul(z, k(S4)), k(S3))), k(S2)),
+                mul(mul(z, zz), add(mul(z, k(S6)), k(S5))),
+            );
+            let v = mul(z, y0);
+            let s = sub(
+                y0,
+                sub(
+                    sub(mul(z, sub(mul(y1, k(0.5)), mul(v, rs))), y1),
+                    mul(v, k(S1)),
+                ),
+            );
+            let rc = add(
+                mul(z, add(mul(z, add(mul(z, k(C3)), k(C2))), k(C1))),
+                mul(mul(zz, zz), add(mul(z, add(mul(z, k(C6)), k(C5))), k(C4))),
+            );
+            let hz = mul(z, k(0.5));
+            let w = sub(k(1.0), hz);
+            let c = add(
+                w,
+                add(sub(sub(k(1.0), w), hz), sub(mul(z, rc), mul(y0, y1))),
+            );
+            // The quadrant, as in `super::short`: a swap mask and two sign bits.
+            let q = _mm256_castpd_si256(t);
+            let one = _mm256_set1_epi64x(1);
+            let two = _mm256_set1_epi64x(2);
+            let swap = _mm256_sub_epi64(_mm256_setzero_si256(), _mm256_and_si256(q, one));
+            let (sb, cb): (__m256i, __m256i) = (_mm256_castpd_si256(s), _mm256_castpd_si256(c));
+            let pick = |a: __m256i, b: __m256i| {
+                _mm256_or_si256(_mm256_and_si256(a, swap), _mm256_andnot_si256(swap, b))
+            };
+            let sin_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(q, two));
+            let cos_sign = _mm256_slli_epi64::<62>(_mm256_and_si256(_mm256_add_epi64(q, one), two));
+            let sin = _mm256_castsi256_pd(_mm256_xor_si256(pick(cb, sb), sin_sign));
+            let cos = _mm256_castsi256_pd(_mm256_xor_si256(pick(sb, cb), cos_sign));
+            (sin, cos, ok)
+        }
+    }
+
+    /// The four lanes of `v`.
+    #[inline(always)]
+    unsafe fn lanes(v: __m256d) -> [f64; 4] {
+        // SAFETY: the caller's (AVX2 present).
+        unsafe {
+            let lo = _mm256_castpd256_pd128(v);
+            let hi = _mm256_extractf128_pd::<1>(v);
+            [
+                _mm_cvtsd_f64(lo),
+                _mm_cvtsd_f64(_mm_unpackhi_pd(lo, lo)),
+                _mm_cvtsd_f64(hi),
+                _mm_cvtsd_f64(_mm_unpackhi_pd(hi, hi)),
+            ]
+        }
+    }
+
+    /// [`super::sincos_all`] four entries at a time (the last group padded with zeros); where
+    /// [`short`] leaves a lane, every entry again through [`super::sincos`] (libm for that one).
+    #[inline(always)]
+    pub(crate) unsafe fn sincos_all<const N: usize>(x: [f64; N]) -> [(f64, f64); N] {
+        // SAFETY: the caller's (AVX2 present).
+        unsafe {
+            let mut out = [(0.0, 0.0); N];
+            // The first four groups written out (`N` is a constant, the tests fold away): a loop
+            // over them is not unrolled. More than 16 angles, in a loop.
+            let mut ok = group(&x, &mut out, 0);
+            if N > 4 {
+                ok &= group(&x, &mut out, 4);
+            }
+            if N > 8 {
+                ok &= group(&x, &mut out, 8);
+            }
+            if N > 12 {
+                ok &= group(&x, &mut out, 12);
+            }
+            let mut start = 16;
+            while start < N {
+                ok &= group(&x, &mut out, start);
+                start += 4;
+            }
+            if !ok {
+                fixup(&x, &mut out);
+            }
+            out
+        }
+    }
+
+    /// Entries `start..start + 4` of [`sincos_all`] (those that exist); whether all four lanes
+    /// are valid.
+    #[inline(always)]
+    unsafe fn group<const N: usize>(x: &[f64; N], out: &mut [(f64, f64); N], start: usize) -> bool {
+        // SAFETY: the caller's (AVX2 present).
+        unsafe {
+            let at = |i: usize| x.get(i).copied().unwrap_or(0.0);
+            let v = _mm256_set_pd(at(start + 3), at(start + 2), at(start + 1), at(start));
+            let (s, c, ok) = short(v);
+            let (s, c) = (lanes(s), lanes(c));
+            for (l, o) in out.iter_mut().skip(start).take(4).enumerate() {
+                *o = (s[l], c[l]);
+            }
+            ok == 0b1111
+        }
+    }
+
+    /// Every entry through [`super::sincos`]: the same bits as [`short`] where it is valid,
+    /// libm where not.
+    #[cold]
+    #[inline(never)]
+    fn fixup<const N: usize>(x: &[f64; N], out: &mut [(f64, f64); N]) {
+        for (o, &v) in out.iter_mut().zip(x) {
+            *o = super::sincos(v);
+        }
+    }
 }
 
 #[cfg(test)]

@@ -1,7 +1,8 @@
-//! Every public kernel and step (but the Jacobian: [`BASELINE_ONLY`]) compiled twice, for the
-//! baseline and for AVX2 (`vjoint_kernel::dispatch`): the function keeps its signature and documentation, and its
+//! Every public kernel and step compiled twice, for the baseline and for AVX2
+//! (`vjoint_kernel::dispatch`): the function keeps its signature and documentation, and its
 //! body moves into a local type implementing `vjoint_kernel::dispatch::Body`, run through
-//! `vjoint_kernel::dispatch::run`:
+//! `vjoint_kernel::dispatch::run`; its call of `vjoint_kernel::sincos_all` becomes the copy's
+//! own, `isa.sincos_all` (four angles per instruction in the AVX2 copy):
 //!
 //! ```text
 //! pub fn gravity(q: &[f64; N_REAL]) -> [f64; DOF] {
@@ -9,8 +10,9 @@
 //!     impl ::vjoint_kernel::dispatch::Body for Args<'_> {
 //!         type Output = [f64; DOF];
 //!         #[inline(always)]
-//!         fn run(self) -> [f64; DOF] {
+//!         fn run(self, isa: ::vjoint_kernel::dispatch::Isa) -> [f64; DOF] {
 //!             let Args(q) = self;
+//!             let [(s2, c2), (s3, c3), (s23, c23)] = isa.sincos_all([q[1], q[2], t0]);
 //!             // ... the kernel's operations, as before ...
 //!         }
 //!     }
@@ -23,17 +25,10 @@
 //! is dispatched as well, for its gathering and scattering of the states; the lane kernel it
 //! calls dispatches again (one load of an atomic and a branch, predicted).
 
-use proc_macro2::{Delimiter, Ident, Punct, Spacing, Span, TokenStream, TokenTree};
+use proc_macro2::{Delimiter, Group, Ident, Punct, Spacing, Span, TokenStream, TokenTree};
 use quote::quote;
 
-/// The public functions left on the baseline build: measured slower with AVX2. The Jacobian of
-/// the plain PUMA 560 took 69.5 ns a call on its AVX2 build against 52.5 ns on the baseline
-/// (2026-12-25, the project's AMD EPYC Zen 3 guest, best of 5 runs of 2e6 calls each,
-/// `examples/kernel_profile.rs`), though 15 % fewer instructions (521 against 611); every other
-/// kernel was as fast or faster (gravity 1.7x, Lambda 1.4x, the inverse dynamics 1.36x).
-const BASELINE_ONLY: &[&str] = &["jacobian"];
-
-/// `file` with every public function dispatched but those of [`BASELINE_ONLY`]. The file
+/// `file` with every public function dispatched. The file
 /// is read as tokens (top-level `pub fn NAME(ARGS) -> OUTPUT { BODY }`, everything else kept
 /// as it is). An error if a function's arguments are not plain `name: Type` (a generator bug,
 /// reported as such by the caller).
@@ -42,9 +37,7 @@ pub(super) fn dispatch_all(file: TokenStream, kp: &TokenStream) -> Result<TokenS
     let mut out = TokenStream::new();
     let mut i = 0;
     while i < tokens.len() {
-        if let Some((f, next)) =
-            public_fn(&tokens, i).filter(|(f, _)| !BASELINE_ONLY.contains(&f.name.as_str()))
-        {
+        if let Some((f, next)) = public_fn(&tokens, i) {
             out.extend(dispatched(&f, kp)?);
             i = next;
         } else {
@@ -156,6 +149,8 @@ fn dispatched(f: &PublicFn, kp: &TokenStream) -> Result<TokenStream, String> {
         body,
         ..
     } = f;
+    let (body, sines) = route_sincos(body.clone(), kp);
+    let isa = if sines { quote!(isa) } else { quote!(_isa) };
     let (output_ty, returns) = if output.is_empty() {
         (quote!(()), TokenStream::new())
     } else {
@@ -167,7 +162,7 @@ fn dispatched(f: &PublicFn, kp: &TokenStream) -> Result<TokenStream, String> {
             impl #kp::dispatch::Body for #used {
                 type Output = #output_ty;
                 #[inline(always)]
-                fn run(self) #returns {
+                fn run(self, #isa: #kp::dispatch::Isa) #returns {
                     let Args(#(#names),*) = self;
                     #body
                 }
@@ -175,6 +170,44 @@ fn dispatched(f: &PublicFn, kp: &TokenStream) -> Result<TokenStream, String> {
             #kp::dispatch::run(Args(#(#names),*))
         }
     })
+}
+
+/// `body` with every call `KP::sincos_all(...)` made `isa.sincos_all(...)` (the copy's own,
+/// `vjoint_kernel::dispatch::Isa::sincos_all`), and whether there was one.
+fn route_sincos(body: TokenStream, kp: &TokenStream) -> (TokenStream, bool) {
+    let mut pattern: Vec<String> = kp.clone().into_iter().map(|t| t.to_string()).collect();
+    pattern.extend([":", ":", "sincos_all"].map(String::from));
+    fn walk(body: TokenStream, pattern: &[String], found: &mut bool) -> TokenStream {
+        let tokens: Vec<TokenTree> = body.into_iter().collect();
+        let mut out = TokenStream::new();
+        let mut i = 0;
+        while i < tokens.len() {
+            let matches = tokens.len() - i >= pattern.len()
+                && tokens[i..i + pattern.len()]
+                    .iter()
+                    .zip(pattern)
+                    .all(|(t, p)| !matches!(t, TokenTree::Group(_)) && t.to_string() == *p);
+            if matches {
+                *found = true;
+                out.extend(quote!(isa.sincos_all));
+                i += pattern.len();
+                continue;
+            }
+            match &tokens[i] {
+                TokenTree::Group(g) => {
+                    let mut inner = Group::new(g.delimiter(), walk(g.stream(), pattern, found));
+                    inner.set_span(g.span());
+                    out.extend([TokenTree::Group(inner)]);
+                }
+                t => out.extend([t.clone()]),
+            }
+            i += 1;
+        }
+        out
+    }
+    let mut found = false;
+    let body = walk(body, &pattern, &mut found);
+    (body, found)
 }
 
 /// `args` split at its top-level commas (a trailing comma ends no argument).
@@ -211,6 +244,11 @@ mod tests {
             pub fn twice(q: &[f64; 2], out: &mut [f64; 2]) {
                 out[0] = 2.0 * q[0];
             }
+            /// Sines.
+            pub fn sines(q: &[f64; 2]) -> f64 {
+                let [(s1, c1), (s2, c2)] = ::vjoint_kernel::sincos_all([q[0], q[1]]);
+                { ::vjoint_kernel::sincos_all([s1])[0].0 + c1 + s2 * c2 }
+            }
             fn private() {}
         };
         let src = crate::expr::format_source(dispatch_all(file, &kp).unwrap()).unwrap();
@@ -220,7 +258,20 @@ mod tests {
             "{src}"
         );
         assert!(src.contains("type Output = ();"), "{src}");
-        assert!(src.contains("fn run(self) {"), "{src}");
+        assert!(
+            src.contains("fn run(self, _isa: ::vjoint_kernel::dispatch::Isa) {"),
+            "{src}"
+        );
+        // The copy's own sines and cosines, also in a nested block; `isa` named where used.
+        assert!(
+            src.contains("fn run(self, isa: ::vjoint_kernel::dispatch::Isa) -> f64 {"),
+            "{src}"
+        );
+        assert!(
+            src.contains("= isa.sincos_all([q[0], q[1]]);") && src.contains("isa.sincos_all([s1])"),
+            "{src}"
+        );
+        assert!(!src.contains("::vjoint_kernel::sincos_all"), "{src}");
         assert!(src.contains("let Args(q, out) = self;"), "{src}");
         assert!(
             src.contains("::vjoint_kernel::dispatch::run(Args(q, out))"),
