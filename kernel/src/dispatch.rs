@@ -74,6 +74,23 @@ impl Isa {
         }
         crate::sincos_all(x)
     }
+
+    /// [`crate::lanes::sincos`], bit for bit: in the AVX2 copy the four lanes in one `ymm`
+    /// register through AVX2 intrinsics (one test of the four lanes' validity), in the
+    /// baseline copy the portable code.
+    #[inline(always)]
+    #[allow(unsafe_code)]
+    pub fn sincos_lanes(
+        self,
+        x: crate::lanes::Lanes,
+    ) -> (crate::lanes::Lanes, crate::lanes::Lanes) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: as in `sincos_all`.
+            return unsafe { crate::trig::avx2::sincos_lanes(x) };
+        }
+        crate::lanes::sincos(x)
+    }
 }
 
 /// Not yet detected.
@@ -170,7 +187,8 @@ mod tests {
         assert_eq!(uses_avx2(), avx2_fma::get());
     }
 
-    /// The AVX2 copy's sines and cosines are [`crate::sincos`]'s, bit for bit, entry for entry:
+    /// The AVX2 copy's sines and cosines ([`Isa::sincos_all`], [`Isa::sincos_lanes`]) are
+    /// [`crate::sincos`]'s, bit for bit, entry for entry:
     /// for every array length up to 20 (one to five groups of four, the last padded; past 16 in
     /// the loop), over ordinary angles and the arguments libm takes (NaN, infinities, large,
     /// near the multiples of pi/2), in every position of a group.
@@ -212,6 +230,18 @@ mod tests {
                         x[i]
                     );
                 }
+            }
+        }
+        // The batch kernels' four lanes, every window of the pool.
+        for w in pool.windows(4) {
+            let x = crate::lanes::Lanes([w[0], w[1], w[2], w[3]]);
+            let (s, c) = avx2.sincos_lanes(x);
+            for (l, &v) in w.iter().enumerate() {
+                let (es, ec) = crate::sincos(v);
+                assert!(
+                    s.0[l].to_bits() == es.to_bits() && c.0[l].to_bits() == ec.to_bits(),
+                    "lanes, x = {v}"
+                );
             }
         }
         macro_rules! lengths { ($($n:literal)*) => { $(check::<$n>(avx2, &pool);)* } }

@@ -169,8 +169,8 @@ pub(crate) mod avx2 {
     };
 
     use super::{
-        BOUND, C1, C2, C3, C4, C5, C6, INV_PIO2, PIO2_1, PIO2_1T, S1, S2, S3, S4, S5, S6, TO_INT,
-        TWO_M30,
+        BOUND, C1, C2, C3, C4, C5, C6, INV_PIO2, Lanes, PIO2_1, PIO2_1T, S1, S2, S3, S4, S5, S6,
+        TO_INT, TWO_M30,
     };
 
     /// [`super::short`] of four lanes, operation for operation (so bit for bit): `(sin, cos,
@@ -279,6 +279,32 @@ pub(crate) mod avx2 {
             }
             out
         }
+    }
+
+    /// [`super::sincos_lanes`]: the four lanes in one register.
+    #[inline(always)]
+    pub(crate) unsafe fn sincos_lanes(x: Lanes) -> (Lanes, Lanes) {
+        // SAFETY: the caller's (AVX2 present).
+        unsafe {
+            let [a, b, c, d] = x.0;
+            let (s, c, ok) = short(_mm256_set_pd(d, c, b, a));
+            if ok == 0b1111 {
+                (Lanes(lanes(s)), Lanes(lanes(c)))
+            } else {
+                fixup_lanes(x)
+            }
+        }
+    }
+
+    /// [`super::sincos_lanes`] lane by lane through [`super::sincos`] (libm where needed).
+    #[cold]
+    #[inline(never)]
+    fn fixup_lanes(x: Lanes) -> (Lanes, Lanes) {
+        let (mut s, mut c) = ([0.0; 4], [0.0; 4]);
+        for l in 0..4 {
+            (s[l], c[l]) = super::sincos(x.0[l]);
+        }
+        (Lanes(s), Lanes(c))
     }
 
     /// Entries `start..start + 4` of [`sincos_all`] (those that exist); whether all four lanes

@@ -172,30 +172,42 @@ fn dispatched(f: &PublicFn, kp: &TokenStream) -> Result<TokenStream, String> {
     })
 }
 
-/// `body` with every call `KP::sincos_all(...)` made `isa.sincos_all(...)` (the copy's own,
-/// `vjoint_kernel::dispatch::Isa::sincos_all`), and whether there was one.
+/// `body` with every call `KP::sincos_all(...)` made `isa.sincos_all(...)` and every
+/// `lanes::sincos(...)` (the batch kernels') `isa.sincos_lanes(...)` (the copy's own,
+/// `vjoint_kernel::dispatch::Isa`), and whether there was one.
 fn route_sincos(body: TokenStream, kp: &TokenStream) -> (TokenStream, bool) {
-    let mut pattern: Vec<String> = kp.clone().into_iter().map(|t| t.to_string()).collect();
-    pattern.extend([":", ":", "sincos_all"].map(String::from));
-    fn walk(body: TokenStream, pattern: &[String], found: &mut bool) -> TokenStream {
+    let mut all: Vec<String> = kp.clone().into_iter().map(|t| t.to_string()).collect();
+    all.extend([":", ":", "sincos_all"].map(String::from));
+    let lanes: Vec<String> = ["lanes", ":", ":", "sincos"].map(String::from).to_vec();
+    let patterns = [
+        (all, quote!(isa.sincos_all)),
+        (lanes, quote!(isa.sincos_lanes)),
+    ];
+    fn walk(
+        body: TokenStream,
+        patterns: &[(Vec<String>, TokenStream)],
+        found: &mut bool,
+    ) -> TokenStream {
         let tokens: Vec<TokenTree> = body.into_iter().collect();
         let mut out = TokenStream::new();
         let mut i = 0;
         while i < tokens.len() {
-            let matches = tokens.len() - i >= pattern.len()
-                && tokens[i..i + pattern.len()]
-                    .iter()
-                    .zip(pattern)
-                    .all(|(t, p)| !matches!(t, TokenTree::Group(_)) && t.to_string() == *p);
-            if matches {
+            let hit = patterns.iter().find(|(pattern, _)| {
+                tokens.len() - i >= pattern.len()
+                    && tokens[i..i + pattern.len()]
+                        .iter()
+                        .zip(pattern)
+                        .all(|(t, p)| !matches!(t, TokenTree::Group(_)) && t.to_string() == *p)
+            });
+            if let Some((pattern, call)) = hit {
                 *found = true;
-                out.extend(quote!(isa.sincos_all));
+                out.extend(call.clone());
                 i += pattern.len();
                 continue;
             }
             match &tokens[i] {
                 TokenTree::Group(g) => {
-                    let mut inner = Group::new(g.delimiter(), walk(g.stream(), pattern, found));
+                    let mut inner = Group::new(g.delimiter(), walk(g.stream(), patterns, found));
                     inner.set_span(g.span());
                     out.extend([TokenTree::Group(inner)]);
                 }
@@ -206,7 +218,7 @@ fn route_sincos(body: TokenStream, kp: &TokenStream) -> (TokenStream, bool) {
         out
     }
     let mut found = false;
-    let body = walk(body, &pattern, &mut found);
+    let body = walk(body, &patterns, &mut found);
     (body, found)
 }
 
