@@ -77,3 +77,91 @@ impl Graph {
         n
     }
 }
+
+/// Latencies in cycles for [`Graph::critical_path`]: AMD Zen 3's (`addsd`/`mulsd` 3, `divsd`
+/// 13, `sqrtsd` 20) and about 40 for a sine or cosine of `sincos_all`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Latency {
+    /// Add or subtract.
+    pub add: u32,
+    /// Multiply.
+    pub mul: u32,
+    /// Divide.
+    pub div: u32,
+    /// Square root.
+    pub sqrt: u32,
+    /// Sine or cosine.
+    pub sin_cos: u32,
+}
+
+impl Default for Latency {
+    fn default() -> Self {
+        Latency {
+            add: 3,
+            mul: 3,
+            div: 13,
+            sqrt: 20,
+            sin_cos: 40,
+        }
+    }
+}
+
+impl Graph {
+    /// The longest chain of dependent operations from the inputs (ready at `start` of the
+    /// input's index, in cycles) to any of `outputs`, in cycles of `lat`: the time no schedule
+    /// beats, however many execution units. A surviving negation costs one cycle.
+    pub fn critical_path(
+        &self,
+        outputs: &[ExprId],
+        lat: &Latency,
+        start: &dyn Fn(u32) -> u32,
+    ) -> u32 {
+        let seen = self.reachable(outputs);
+        let mut t = vec![0u32; self.nodes.len()];
+        for (i, node) in self.nodes.iter().enumerate() {
+            if !seen[i] {
+                continue;
+            }
+            let ready = node.operands().map(|o| t[o.index()]).max().unwrap_or(0);
+            t[i] = ready
+                + match *node {
+                    Node::Const(_) => 0,
+                    Node::Input(k) => start(k),
+                    Node::Add(..) | Node::Sub(..) => lat.add,
+                    Node::Mul(..) => lat.mul,
+                    Node::Div(..) => lat.div,
+                    Node::Neg(_) => 1,
+                    Node::Sqrt(_) => lat.sqrt,
+                    Node::Sin(_) | Node::Cos(_) => lat.sin_cos,
+                };
+        }
+        outputs.iter().map(|o| t[o.index()]).max().unwrap_or(0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Counted by hand: `sin(a) * b + c` is 40 + 3 + 3; `(b + c) / a` 3 + 13; an input
+    /// starting late delays everything after it.
+    #[test]
+    fn the_longest_chain_is_counted() {
+        let mut g = Graph::new();
+        let (a, b, c) = (g.input("a"), g.input("b"), g.input("c"));
+        let s = g.sin(a);
+        let sb = g.mul(s, b);
+        let x = g.add(sb, c);
+        let bc = g.add(b, c);
+        let y = g.div(bc, a);
+        let lat = Latency::default();
+        assert_eq!(g.critical_path(&[x], &lat, &|_| 0), 46);
+        assert_eq!(g.critical_path(&[y], &lat, &|_| 0), 16);
+        assert_eq!(g.critical_path(&[x, y], &lat, &|_| 0), 46);
+        assert_eq!(
+            g.critical_path(&[y], &lat, &|i| if i == 2 { 100 } else { 0 }),
+            116
+        );
+        assert_eq!(g.critical_path(&[], &lat, &|_| 0), 0);
+    }
+}

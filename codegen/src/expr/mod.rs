@@ -120,7 +120,7 @@ mod tests;
 
 use std::collections::HashMap;
 
-pub use count::OpCount;
+pub use count::{Latency, OpCount};
 pub use emit::{EmitOptions, Emitter, SECTION_MACRO, float_literal, format_source, section_marker};
 pub(crate) use provenance::is_round;
 pub use provenance::{BodyFrame, Derived, DerivedKind, Label, NamedConstant, lab};
