@@ -5,7 +5,7 @@
 
 use std::collections::HashMap;
 
-use vjoint_codegen::expr::{ExprId, Graph, Latency, Node};
+use vjoint_codegen::expr::{ExprId, Graph, Latency};
 use vjoint_codegen::sym::{Kernel, Kernels, Steps};
 
 /// Longest path to `e` by recursion (inputs ready at 0).
@@ -14,15 +14,7 @@ fn depth(g: &Graph, e: ExprId, lat: &Latency, memo: &mut HashMap<ExprId, u32>) -
         return d;
     }
     let node = *g.node(e);
-    let own = match node {
-        Node::Const(_) | Node::Input(_) => 0,
-        Node::Add(..) | Node::Sub(..) => lat.add,
-        Node::Mul(..) => lat.mul,
-        Node::Div(..) => lat.div,
-        Node::Neg(_) => 1,
-        Node::Sqrt(_) => lat.sqrt,
-        Node::Sin(_) | Node::Cos(_) => lat.sin_cos,
-    };
+    let own = lat.of(&node);
     let below = node
         .operands()
         .map(|o| depth(g, o, lat, memo))

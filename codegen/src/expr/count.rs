@@ -94,6 +94,21 @@ pub struct Latency {
     pub sin_cos: u32,
 }
 
+impl Latency {
+    /// The latency of `node`'s own operation (0 for constants and inputs, 1 for a negation).
+    pub fn of(&self, node: &Node) -> u32 {
+        match *node {
+            Node::Const(_) | Node::Input(_) => 0,
+            Node::Add(..) | Node::Sub(..) => self.add,
+            Node::Mul(..) => self.mul,
+            Node::Div(..) => self.div,
+            Node::Neg(_) => 1,
+            Node::Sqrt(_) => self.sqrt,
+            Node::Sin(_) | Node::Cos(_) => self.sin_cos,
+        }
+    }
+}
+
 impl Default for Latency {
     fn default() -> Self {
         Latency {
@@ -123,17 +138,11 @@ impl Graph {
                 continue;
             }
             let ready = node.operands().map(|o| t[o.index()]).max().unwrap_or(0);
-            t[i] = ready
-                + match *node {
-                    Node::Const(_) => 0,
-                    Node::Input(k) => start(k),
-                    Node::Add(..) | Node::Sub(..) => lat.add,
-                    Node::Mul(..) => lat.mul,
-                    Node::Div(..) => lat.div,
-                    Node::Neg(_) => 1,
-                    Node::Sqrt(_) => lat.sqrt,
-                    Node::Sin(_) | Node::Cos(_) => lat.sin_cos,
-                };
+            let own = match *node {
+                Node::Input(k) => start(k),
+                _ => lat.of(node),
+            };
+            t[i] = ready + own;
         }
         outputs.iter().map(|o| t[o.index()]).max().unwrap_or(0)
     }
