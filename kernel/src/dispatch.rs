@@ -18,7 +18,7 @@
 //! in AVX2 registers (`core::arch` intrinsics, the same IEEE operations: the same bits), the
 //! baseline copy's is [`crate::sincos_all`].
 //!
-//! `unsafe` is used twice, both behind the CPU's own answer (`cpuid`, through `cpufeatures`):
+//! `unsafe` is used for two things, both behind the CPU's own answer (`cpuid`, through `cpufeatures`):
 //! calling the `#[target_feature]` copy (running AVX2 instructions on a CPU without them is
 //! undefined), and the intrinsics of [`Isa::sincos_all`], whose AVX2 `Isa` only that copy can
 //! hold (its field is private). On other architectures [`run`] is the body, nothing else.

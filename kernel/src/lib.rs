@@ -11,7 +11,7 @@
 //!
 //! A generated robot crate depends on this crate and `libm` only; it needs `vjoint-runtime`
 //! only to run one of its controllers. `no_std`; `libm` and (on x86_64) `cpufeatures` its
-//! dependencies; `unsafe` in two places, both behind the CPU's own answer ([`dispatch`]): the
+//! dependencies; `unsafe` for two things only, both behind the CPU's own answer ([`dispatch`]): the
 //! call of a kernel's AVX2 build, and the AVX2 intrinsics of that build's sines and cosines.
 #![no_std]
 #![deny(unsafe_code)]
